@@ -1,0 +1,7 @@
+// Placeholder until the `usbl calibrate` sub-command lands: registers nothing, so the
+// program rejects the sub-command with a one-line error instead of pretending to run it.
+#include "commands.hpp"
+
+namespace usbl::app {
+void register_calibrate(CLI::App& /*app*/, Action& /*action*/) {}
+}  // namespace usbl::app

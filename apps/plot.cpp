@@ -1,0 +1,65 @@
+#include "plot.hpp"
+
+#include <cstdlib>
+#include <fstream>
+
+namespace usbl::app {
+namespace {
+std::string quoted(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+std::string shell_quoted(const std::string& text) {
+  std::string out = "'";
+  for (const char c : text) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+}  // namespace
+
+std::optional<std::string> render_png(const PlotSpec& spec, const std::filesystem::path& png_path) {
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    return "gnuplot is not installed (apt-get install gnuplot-nox)";
+  }
+  auto data_path = png_path;
+  data_path.replace_extension(".dat");
+  auto script_path = png_path;
+  script_path.replace_extension(".gp");
+  {
+    std::ofstream data(data_path);
+    data.precision(10);
+    for (const auto& s : spec.series) {
+      data << "# " << s.title << "\n";
+      for (std::size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) data << s.x[k] << ' ' << s.y[k] << '\n';
+      data << "\n\n";  // gnuplot index separator
+    }
+    if (!data) return "cannot write " + data_path.string();
+  }
+  {
+    std::ofstream gp(script_path);
+    gp << "set terminal pngcairo size 900,640 enhanced font 'sans,11'\n";
+    gp << "set output " << quoted(png_path.filename().string()) << "\n";
+    gp << "set title " << quoted(spec.title) << "\n";
+    gp << "set xlabel " << quoted(spec.x_label) << "\nset ylabel " << quoted(spec.y_label) << "\n";
+    gp << "set grid\nset key outside right top\n";
+    if (spec.equal_axes) gp << "set size ratio -1\n";
+    if (spec.log_y) gp << "set logscale y\n";
+    gp << "plot ";
+    for (std::size_t k = 0; k < spec.series.size(); ++k) {
+      gp << (k ? ", \\\n     " : "") << quoted(data_path.filename().string()) << " index " << k << " using 1:2 with "
+         << (spec.points ? "points pt 7 ps 0.4" : "linespoints pt 7 ps 0.6") << " title "
+         << quoted(spec.series[k].title);
+    }
+    gp << "\n";
+    if (!gp) return "cannot write " + script_path.string();
+  }
+  auto log_path = png_path;
+  log_path.replace_extension(".log");
+  const std::string command = "cd " + shell_quoted(png_path.parent_path().empty() ? "." : png_path.parent_path().string()) +
+                              " && gnuplot " + shell_quoted(script_path.filename().string()) + " >" +
+                              shell_quoted(log_path.filename().string()) + " 2>&1";
+  if (std::system(command.c_str()) != 0) return "gnuplot failed on " + script_path.string() + " (see " + log_path.string() + ")";
+  return std::nullopt;
+}
+
+}  // namespace usbl::app

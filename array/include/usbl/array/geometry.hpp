@@ -1,0 +1,59 @@
+#pragma once
+/// \file
+/// \brief Receive-array element layout in the array frame U.
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+namespace usbl::array {
+
+/// \brief An ordered element pair (i, j), 0-based; every quantity of the pair is "i minus j":
+/// `tdoa_ij_s = t_i - t_j`, `baseline_ij_array_m = p_i - p_j`.
+struct ElementPair {
+  int i = 0;
+  int j = 0;
+};
+
+/// \brief The paper's 4-element cross: elements 1,3 on x (1 at +x), 2,4 on y (2 at +y).
+/// Pairs are 0-based channel indices: `pair_13 = {0, 2}`, `pair_24 = {1, 3}` for the
+/// default channel order, but any channel order whose layout is a cross is recognised.
+struct CrossPairs {
+  ElementPair pair_13;  ///< +x element minus -x element
+  ElementPair pair_24;  ///< +y element minus -y element
+  double baseline_13_m = 0.0;
+  double baseline_24_m = 0.0;
+};
+
+/// \brief Positions of the receive elements in U (row k of the configuration = WAV channel k).
+///
+/// The constructor checks the layout: at least 3 elements, finite coordinates, no two
+/// elements closer than 1 mm, not all on one line, and planar (all z equal within 1 um),
+/// since the direction's z component comes from the unit-vector constraint.
+class ArrayGeometry {
+ public:
+  explicit ArrayGeometry(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_array_m);
+
+  /// \brief The 4-element cross of the paper: element spacing `spacing_m` between 1 and 3
+  /// (and between 2 and 4), acoustic centre at the origin.
+  [[nodiscard]] static ArrayGeometry cross(double spacing_m);
+
+  [[nodiscard]] int element_count() const { return static_cast<int>(elements_array_m_.cols()); }
+  [[nodiscard]] const Eigen::Matrix3Xd& elements_array_m() const { return elements_array_m_; }
+  [[nodiscard]] Eigen::Vector3d element_array_m(int index) const { return elements_array_m_.col(index); }
+  /// \brief `p_i - p_j` in U.
+  [[nodiscard]] Eigen::Vector3d baseline_array_m(ElementPair pair) const;
+  /// \brief Every unordered pair once, with i < j.
+  [[nodiscard]] std::vector<ElementPair> all_pairs() const;
+  /// \brief The cross pairs when the layout is the paper's cross (4 elements, two
+  /// orthogonal baselines along x and y through the centre), otherwise empty.
+  [[nodiscard]] const std::optional<CrossPairs>& cross_pairs() const { return cross_pairs_; }
+  /// \brief Longest distance between two elements.
+  [[nodiscard]] double max_baseline_m() const;
+
+ private:
+  Eigen::Matrix3Xd elements_array_m_;
+  std::optional<CrossPairs> cross_pairs_;
+};
+
+}  // namespace usbl::array

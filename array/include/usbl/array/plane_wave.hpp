@@ -1,0 +1,55 @@
+#pragma once
+/// \file
+/// \brief Far-field plane-wave model: direction <-> TDOA <-> carrier phase difference.
+///
+/// Signs (conventions.md): `u_array` is the unit vector in U pointing from the array
+/// toward the transponder. Element i receives at `t_i = t_0 - p_i . u / c`, so
+/// `tdoa_ij_s = t_i - t_j = -(p_i - p_j) . u / c` and, with `phi_i = -2*pi*f0*t_i`,
+/// `phase_ij_rad = phi_i - phi_j = -2*pi*f0*tdoa_ij_s = 2*pi*(p_i - p_j) . u / lambda`.
+/// For the cross (1 at +x, 3 at -x, spacing d) that is the paper's Eq. 11.
+
+#include <usbl/array/geometry.hpp>
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+namespace usbl::array {
+
+/// \brief `tdoa_ij_s = t_i - t_j` for a plane wave from unit direction `u_array`.
+[[nodiscard]] double plane_wave_tdoa_s(const ArrayGeometry& geometry, ElementPair pair,
+                                       const Eigen::Ref<const Eigen::Vector3d>& u_array, double sound_speed_mps);
+
+/// \brief Unwrapped carrier phase difference `phi_i - phi_j` at `frequency_hz`.
+[[nodiscard]] double plane_wave_phase_rad(const ArrayGeometry& geometry, ElementPair pair,
+                                          const Eigen::Ref<const Eigen::Vector3d>& u_array, double frequency_hz,
+                                          double sound_speed_mps);
+
+/// \brief Phase difference (unwrapped) from a TDOA: `-2*pi*f0*tdoa`.
+[[nodiscard]] double phase_from_tdoa_rad(double tdoa_s, double frequency_hz);
+/// \brief TDOA from an unwrapped phase difference: `-phase/(2*pi*f0)`.
+[[nodiscard]] double tdoa_from_phase_s(double phase_rad, double frequency_hz);
+
+/// \brief Wrap a phase into (-pi, pi].
+[[nodiscard]] double wrap_phase_rad(double phase_rad);
+
+/// \brief Direction cosine along one cross baseline from its unwrapped phase difference
+/// (paper Eq. 14-15): `cos = lambda * phase / (2*pi*d)` with `lambda = c/f0`.
+[[nodiscard]] double direction_cosine_from_phase(double phase_rad, double frequency_hz, double sound_speed_mps,
+                                                 double baseline_m);
+
+/// \brief Unit direction from horizontal direction cosines, for a transponder below a
+/// planar array: `u_z = -sqrt(1 - cos_x^2 - cos_y^2)`. Empty when `cos_x^2 + cos_y^2`
+/// exceeds 1 by more than `tolerance` (no real direction); a smaller excess is clamped.
+[[nodiscard]] std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y,
+                                                                    double tolerance = 1e-9);
+
+/// \brief Least-squares horizontal direction cosines from path differences over any set
+/// of pairs of a planar array: solves `(p_i - p_j)_xy . u_xy = -c * tdoa_ij` for u_xy.
+/// `tdoa_s[k]` belongs to `pairs[k]`. Empty when the pairs do not span the plane.
+[[nodiscard]] std::optional<Eigen::Vector2d> direction_cosines_from_tdoas(const ArrayGeometry& geometry,
+                                                                          const std::vector<ElementPair>& pairs,
+                                                                          const std::vector<double>& tdoa_s,
+                                                                          double sound_speed_mps);
+
+}  // namespace usbl::array

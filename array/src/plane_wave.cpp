@@ -1,0 +1,71 @@
+#include <usbl/array/plane_wave.hpp>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace usbl::array {
+
+double plane_wave_tdoa_s(const ArrayGeometry& geometry, ElementPair pair,
+                         const Eigen::Ref<const Eigen::Vector3d>& u_array, double sound_speed_mps) {
+  return -geometry.baseline_array_m(pair).dot(u_array) / sound_speed_mps;
+}
+
+double plane_wave_phase_rad(const ArrayGeometry& geometry, ElementPair pair,
+                            const Eigen::Ref<const Eigen::Vector3d>& u_array, double frequency_hz,
+                            double sound_speed_mps) {
+  return phase_from_tdoa_rad(plane_wave_tdoa_s(geometry, pair, u_array, sound_speed_mps), frequency_hz);
+}
+
+double phase_from_tdoa_rad(double tdoa_s, double frequency_hz) {
+  return -2.0 * std::numbers::pi * frequency_hz * tdoa_s;
+}
+
+double tdoa_from_phase_s(double phase_rad, double frequency_hz) {
+  return -phase_rad / (2.0 * std::numbers::pi * frequency_hz);
+}
+
+double wrap_phase_rad(double phase_rad) {
+  const double two_pi = 2.0 * std::numbers::pi;
+  double wrapped = std::fmod(phase_rad + std::numbers::pi, two_pi);
+  if (wrapped <= 0.0) wrapped += two_pi;
+  return wrapped - std::numbers::pi;
+}
+
+double direction_cosine_from_phase(double phase_rad, double frequency_hz, double sound_speed_mps,
+                                   double baseline_m) {
+  const double wavelength_m = sound_speed_mps / frequency_hz;
+  return wavelength_m * phase_rad / (2.0 * std::numbers::pi * baseline_m);
+}
+
+std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y, double tolerance) {
+  const double horizontal_sq = cos_x * cos_x + cos_y * cos_y;
+  if (!std::isfinite(horizontal_sq) || horizontal_sq > 1.0 + tolerance) return std::nullopt;
+  const double u_z = -std::sqrt(std::max(0.0, 1.0 - horizontal_sq));
+  Eigen::Vector3d u(cos_x, cos_y, u_z);
+  if (horizontal_sq > 1.0) u.head<2>() /= std::sqrt(horizontal_sq);
+  return u;
+}
+
+std::optional<Eigen::Vector2d> direction_cosines_from_tdoas(const ArrayGeometry& geometry,
+                                                            const std::vector<ElementPair>& pairs,
+                                                            const std::vector<double>& tdoa_s,
+                                                            double sound_speed_mps) {
+  if (pairs.size() != tdoa_s.size()) {
+    throw std::invalid_argument("direction_cosines_from_tdoas: " + std::to_string(pairs.size()) + " pairs but " +
+                                std::to_string(tdoa_s.size()) + " delays");
+  }
+  Eigen::MatrixX2d design(static_cast<Eigen::Index>(pairs.size()), 2);
+  Eigen::VectorXd path_difference_m(static_cast<Eigen::Index>(pairs.size()));
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    design.row(row) = geometry.baseline_array_m(pairs[k]).head<2>().transpose();
+    path_difference_m(row) = -sound_speed_mps * tdoa_s[k];
+  }
+  const Eigen::Matrix2d normal = design.transpose() * design;
+  if (std::abs(normal.determinant()) < 1e-18) return std::nullopt;
+  return Eigen::Vector2d(normal.ldlt().solve(design.transpose() * path_difference_m));
+}
+
+}  // namespace usbl::array

@@ -1,0 +1,53 @@
+#pragma once
+/// \file
+/// \brief Detection on matched-filter output: noise floor, threshold, peak, sub-sample
+/// interpolation, carrier phase and SNR.
+///
+/// SNR definition (used everywhere in the project): the post-matched-filter SNR of one
+/// channel is the signal's peak power |y_s(m_peak)|^2 over the noise power E|y_n|^2 of the
+/// same complex filter output. For a real reply of energy E in white noise of two-sided
+/// density N0/2 this equals E/N0. It is estimated as (|y(m_peak)|^2 - P_n) / P_n.
+
+#include <complex>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace usbl::dsp {
+
+/// \brief Noise power E|y_n|^2 from output powers |y|^2 by the median: for complex
+/// Gaussian noise |y|^2 is exponential, whose median is P_n ln 2, so P_n = median / ln 2.
+/// Robust: a reply occupying a few percent of the samples moves the median very little.
+/// `powers` is reordered. Returns 0 for an empty input.
+[[nodiscard]] double noise_power_from_median(std::span<float> powers);
+
+/// \brief Power threshold `threshold_db` above a noise power.
+[[nodiscard]] double threshold_power(double noise_power, double threshold_db);
+
+/// \brief Index of the largest |y|^2 in [begin, end) (clamped to the span), empty if empty.
+[[nodiscard]] std::optional<std::size_t> find_peak(std::span<const std::complex<float>> y, std::size_t begin,
+                                                   std::size_t end);
+
+/// \brief Sub-sample peak position by a parabola through the magnitudes |y| at the peak
+/// sample and its two neighbours; returns the vertex offset in samples, in [-0.5, 0.5]
+/// (empty when the centre is not a local maximum). On the analytic output the magnitude is
+/// the baseband envelope, which is smooth (no carrier ripple), so the fit is accurate: for
+/// an envelope main lobe spanning W samples the bias is of order 1/W^2 of a sample
+/// (measured in tests/dsp: < 0.01 sample for W >= 16).
+[[nodiscard]] std::optional<double> parabolic_peak_offset(double magnitude_left, double magnitude_centre,
+                                                          double magnitude_right);
+
+/// \brief Carrier phase phi = -2*pi*f0*t of a reply whose matched-filter output at integer
+/// lag `lag_samples` is `value`: arg(value) - 2*pi*f0*lag/rate, wrapped into (-pi, pi].
+/// Exact anywhere in the main lobe because the baseband autocorrelation of a
+/// symmetric-window reply is real and positive there.
+[[nodiscard]] double carrier_phase_rad(std::complex<double> value, std::int64_t lag_samples, double centre_frequency_hz,
+                                       double sample_rate_hz);
+
+/// \brief Estimated post-matched-filter SNR in dB: 10 log10((peak_power - P_n)/P_n),
+/// floored at -30 dB when the peak is not above the noise.
+[[nodiscard]] double snr_db(double peak_power, double noise_power);
+
+}  // namespace usbl::dsp

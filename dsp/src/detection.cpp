@@ -1,0 +1,61 @@
+#include <usbl/dsp/detection.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace usbl::dsp {
+
+double noise_power_from_median(std::span<float> powers) {
+  if (powers.empty()) return 0.0;
+  const auto middle = powers.begin() + static_cast<std::ptrdiff_t>(powers.size() / 2);
+  std::nth_element(powers.begin(), middle, powers.end());
+  return static_cast<double>(*middle) / std::numbers::ln2;
+}
+
+double threshold_power(double noise_power, double threshold_db) {
+  return noise_power * std::pow(10.0, threshold_db / 10.0);
+}
+
+std::optional<std::size_t> find_peak(std::span<const std::complex<float>> y, std::size_t begin, std::size_t end) {
+  end = std::min(end, y.size());
+  if (begin >= end) return std::nullopt;
+  std::size_t best = begin;
+  float best_power = std::norm(y[begin]);
+  for (std::size_t m = begin + 1; m < end; ++m) {
+    const float power = std::norm(y[m]);
+    if (power > best_power) {
+      best_power = power;
+      best = m;
+    }
+  }
+  return best;
+}
+
+std::optional<double> parabolic_peak_offset(double magnitude_left, double magnitude_centre, double magnitude_right) {
+  if (!(magnitude_centre >= magnitude_left && magnitude_centre >= magnitude_right)) return std::nullopt;
+  const double curvature = magnitude_left - 2.0 * magnitude_centre + magnitude_right;
+  if (!(curvature < 0.0)) return 0.0;  // flat top: the sample itself is the best estimate
+  const double offset = 0.5 * (magnitude_left - magnitude_right) / curvature;
+  return std::clamp(offset, -0.5, 0.5);
+}
+
+double carrier_phase_rad(std::complex<double> value, std::int64_t lag_samples, double centre_frequency_hz,
+                         double sample_rate_hz) {
+  // Reduce f0*lag/rate to a fraction of a cycle first: hours of samples would otherwise
+  // cost the phase its precision.
+  const double cycles = centre_frequency_hz * static_cast<double>(lag_samples) / sample_rate_hz;
+  const double fraction = cycles - std::floor(cycles);
+  double phase = std::arg(value) - 2.0 * std::numbers::pi * fraction;
+  phase = std::remainder(phase, 2.0 * std::numbers::pi);
+  if (phase <= -std::numbers::pi) phase += 2.0 * std::numbers::pi;
+  return phase;
+}
+
+double snr_db(double peak_power, double noise_power) {
+  if (!(noise_power > 0.0)) return peak_power > 0.0 ? 300.0 : -30.0;
+  const double ratio = (peak_power - noise_power) / noise_power;
+  return ratio > 1e-3 ? 10.0 * std::log10(ratio) : -30.0;
+}
+
+}  // namespace usbl::dsp

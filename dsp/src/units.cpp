@@ -1,0 +1,1 @@
+#include <usbl/dsp/units.hpp>

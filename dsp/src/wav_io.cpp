@@ -1,0 +1,164 @@
+#include <usbl/dsp/wav_io.hpp>
+
+#include <sndfile.h>
+
+#include <utility>
+
+namespace usbl::dsp {
+namespace {
+
+std::string quoted(const std::filesystem::path& path) { return path.string(); }
+
+int format_code(SampleFormat format) {
+  switch (format) {
+    case SampleFormat::pcm16: return SF_FORMAT_PCM_16;
+    case SampleFormat::pcm24: return SF_FORMAT_PCM_24;
+    case SampleFormat::pcm32: return SF_FORMAT_PCM_32;
+    case SampleFormat::float32: return SF_FORMAT_FLOAT;
+    case SampleFormat::float64: return SF_FORMAT_DOUBLE;
+  }
+  return 0;
+}
+
+int container_code(Container container) {
+  switch (container) {
+    case Container::wav: return SF_FORMAT_WAV;
+    case Container::w64: return SF_FORMAT_W64;
+    case Container::rf64: return SF_FORMAT_RF64;
+    case Container::flac: return SF_FORMAT_FLAC;
+  }
+  return 0;
+}
+
+}  // namespace
+
+WavReader::WavReader(const std::filesystem::path& path) : path_(path) {
+  SF_INFO info{};
+  file_ = sf_open(path.string().c_str(), SFM_READ, &info);
+  if (file_ == nullptr) {
+    throw WavError(quoted(path) + ": cannot read recording: " + sf_strerror(nullptr));
+  }
+  sample_rate_hz_ = static_cast<double>(info.samplerate);
+  channel_count_ = info.channels;
+  frame_count_ = static_cast<std::int64_t>(info.frames);
+  const int subtype = info.format & SF_FORMAT_SUBMASK;
+  integer_pcm_ = subtype == SF_FORMAT_PCM_16 || subtype == SF_FORMAT_PCM_24 || subtype == SF_FORMAT_PCM_32 ||
+                 subtype == SF_FORMAT_PCM_S8 || subtype == SF_FORMAT_PCM_U8;
+  std::string problem;
+  if (channel_count_ <= 0) problem = "no channels";
+  else if (!(sample_rate_hz_ > 0.0)) problem = "sample rate " + std::to_string(info.samplerate) + " Hz";
+  else if (frame_count_ <= 0) problem = "zero frames (empty recording)";
+  if (!problem.empty()) {
+    sf_close(file_);
+    file_ = nullptr;
+    throw WavError(quoted(path) + ": unusable recording: " + problem);
+  }
+}
+
+WavReader::~WavReader() {
+  if (file_ != nullptr) sf_close(file_);
+}
+
+WavReader::WavReader(WavReader&& other) noexcept
+    : path_(std::move(other.path_)),
+      file_(std::exchange(other.file_, nullptr)),
+      sample_rate_hz_(other.sample_rate_hz_),
+      channel_count_(other.channel_count_),
+      frame_count_(other.frame_count_),
+      integer_pcm_(other.integer_pcm_) {}
+
+WavReader& WavReader::operator=(WavReader&& other) noexcept {
+  if (this != &other) {
+    if (file_ != nullptr) sf_close(file_);
+    path_ = std::move(other.path_);
+    file_ = std::exchange(other.file_, nullptr);
+    sample_rate_hz_ = other.sample_rate_hz_;
+    channel_count_ = other.channel_count_;
+    frame_count_ = other.frame_count_;
+    integer_pcm_ = other.integer_pcm_;
+  }
+  return *this;
+}
+
+std::int64_t WavReader::read(std::span<float> interleaved) {
+  const auto frames = static_cast<sf_count_t>(interleaved.size() / static_cast<std::size_t>(channel_count_));
+  if (frames == 0) return 0;
+  const sf_count_t got = sf_readf_float(file_, interleaved.data(), frames);
+  if (got < frames && sf_error(file_) != SF_ERR_NO_ERROR) {
+    throw WavError(quoted(path_) + ": read error: " + sf_strerror(file_));
+  }
+  return static_cast<std::int64_t>(got);
+}
+
+void WavReader::seek(std::int64_t frame_index) {
+  if (sf_seek(file_, static_cast<sf_count_t>(frame_index), SEEK_SET) < 0) {
+    throw WavError(quoted(path_) + ": cannot seek to frame " + std::to_string(frame_index) + ": " +
+                   sf_strerror(file_));
+  }
+}
+
+WavWriter::WavWriter(const std::filesystem::path& path, double sample_rate_hz, int channel_count,
+                     SampleFormat format, Container container)
+    : path_(path), channel_count_(channel_count) {
+  if (!(sample_rate_hz >= 1.0) || sample_rate_hz != static_cast<double>(static_cast<int>(sample_rate_hz))) {
+    throw std::invalid_argument("WavWriter: sample rate must be a positive whole number of Hz, got " +
+                                std::to_string(sample_rate_hz));
+  }
+  if (channel_count < 1) {
+    throw std::invalid_argument("WavWriter: channel count must be at least 1, got " + std::to_string(channel_count));
+  }
+  if (container == Container::flac && format != SampleFormat::pcm16 && format != SampleFormat::pcm24) {
+    throw std::invalid_argument("WavWriter: FLAC holds pcm16 or pcm24 only, got format code " +
+                                std::to_string(static_cast<int>(format)));
+  }
+  SF_INFO info{};
+  info.samplerate = static_cast<int>(sample_rate_hz);
+  info.channels = channel_count;
+  info.format = container_code(container) | format_code(format);
+  if (sf_format_check(&info) == 0) {
+    throw std::invalid_argument("WavWriter: libsndfile rejects this container/format/channel combination for " +
+                                quoted(path));
+  }
+  file_ = sf_open(path.string().c_str(), SFM_WRITE, &info);
+  if (file_ == nullptr) throw WavError(quoted(path) + ": cannot create recording: " + sf_strerror(nullptr));
+  sf_command(file_, SFC_SET_CLIPPING, nullptr, SF_TRUE);
+}
+
+WavWriter::~WavWriter() {
+  try {
+    close();
+  } catch (...) {
+    // A destructor must not throw; callers who care call close() themselves.
+  }
+}
+
+void WavWriter::write(std::span<const double> interleaved) {
+  if (interleaved.size() % static_cast<std::size_t>(channel_count_) != 0) {
+    throw std::invalid_argument("WavWriter::write: " + std::to_string(interleaved.size()) +
+                                " samples is not a multiple of " + std::to_string(channel_count_) + " channels");
+  }
+  const auto frames = static_cast<sf_count_t>(interleaved.size() / static_cast<std::size_t>(channel_count_));
+  if (file_ == nullptr || sf_writef_double(file_, interleaved.data(), frames) != frames) {
+    throw WavError(quoted(path_) + ": write error: " + (file_ ? sf_strerror(file_) : "file closed"));
+  }
+}
+
+void WavWriter::write(std::span<const float> interleaved) {
+  if (interleaved.size() % static_cast<std::size_t>(channel_count_) != 0) {
+    throw std::invalid_argument("WavWriter::write: " + std::to_string(interleaved.size()) +
+                                " samples is not a multiple of " + std::to_string(channel_count_) + " channels");
+  }
+  const auto frames = static_cast<sf_count_t>(interleaved.size() / static_cast<std::size_t>(channel_count_));
+  if (file_ == nullptr || sf_writef_float(file_, interleaved.data(), frames) != frames) {
+    throw WavError(quoted(path_) + ": write error: " + (file_ ? sf_strerror(file_) : "file closed"));
+  }
+}
+
+void WavWriter::close() {
+  if (file_ == nullptr) return;
+  const int rc = sf_close(file_);
+  file_ = nullptr;
+  if (rc != 0) throw WavError(quoted(path_) + ": error closing recording: " + sf_error_number(rc));
+}
+
+}  // namespace usbl::dsp

@@ -1,0 +1,63 @@
+#pragma once
+/// \file
+/// \brief Vessel navigation (position of the B origin in G and attitude) and its CSV file.
+
+#include <usbl/positioning/frames.hpp>
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace usbl::positioning {
+
+/// \brief A problem in an input file; the message starts with "file:line:" or "file: key".
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// \brief One navigation record: `time_s,east_m,north_m,up_m,heading_deg,pitch_deg,roll_deg`.
+struct NavRecord {
+  double time_s = 0.0;
+  Eigen::Vector3d origin_local_m = Eigen::Vector3d::Zero();
+  double heading_deg = 0.0;
+  double pitch_deg = 0.0;
+  double roll_deg = 0.0;
+};
+
+/// \brief Time-ordered navigation with interpolation.
+///
+/// Positions are interpolated linearly; angles along the shorter arc, so a heading
+/// crossing 359 -> 1 deg passes through 0, not 180.
+class Navigation {
+ public:
+  /// \brief Throws std::invalid_argument when there are fewer than 2 records, a value is
+  /// not finite, or times do not strictly increase (the message gives the record index).
+  explicit Navigation(std::vector<NavRecord> records);
+
+  /// \brief Pose at `time_s`; empty outside [first, last] or when the records around
+  /// `time_s` are more than `max_gap_s` apart (when given).
+  [[nodiscard]] std::optional<VesselPose> pose_at(double time_s,
+                                                  std::optional<double> max_gap_s = std::nullopt) const;
+  [[nodiscard]] const std::vector<NavRecord>& records() const { return records_; }
+  [[nodiscard]] double first_time_s() const { return records_.front().time_s; }
+  [[nodiscard]] double last_time_s() const { return records_.back().time_s; }
+
+ private:
+  std::vector<NavRecord> records_;
+};
+
+/// \brief Reads the navigation CSV of formats.md (header row required, columns by name, so
+/// extra columns are allowed). Throws InputError naming the file and the line.
+[[nodiscard]] Navigation read_navigation_csv(const std::filesystem::path& path);
+/// \brief Writes the navigation CSV atomically.
+void write_navigation_csv(const std::filesystem::path& path, const std::vector<NavRecord>& records);
+
+/// \brief `a + t (b - a)` for angles in degrees along the shorter arc, result in [0, 360)
+/// for heading-like angles when `wrap_360`, else in (-180, 180].
+[[nodiscard]] double interpolate_angle_deg(double a_deg, double b_deg, double fraction, bool wrap_360);
+
+}  // namespace usbl::positioning

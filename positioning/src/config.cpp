@@ -1,0 +1,328 @@
+#include <usbl/positioning/atomic_file.hpp>
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/csv.hpp>
+#include <usbl/positioning/navigation.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace usbl::positioning {
+namespace {
+
+// Walks the YAML tree and turns every problem into "file:line: key: reason".
+class Reader {
+ public:
+  Reader(std::string source, std::vector<std::string>& warnings) : source_(std::move(source)), warnings_(warnings) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& reason) const {
+    std::string where = source_;
+    if (node.IsDefined() && node.Mark().line >= 0) where += ":" + std::to_string(node.Mark().line + 1);
+    throw InputError(where + ": " + key + ": " + reason);
+  }
+
+  void check_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
+    if (!map.IsMap()) fail(map, key, "expected a mapping");
+    for (const auto& item : map) {
+      const auto name = item.first.as<std::string>();
+      if (!known.count(name)) {
+        warnings_.push_back(source_ + ":" + std::to_string(item.first.Mark().line + 1) + ": unknown key '" +
+                            (key.empty() ? name : key + "." + name) + "' ignored");
+      }
+    }
+  }
+
+  YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) const {
+    const YAML::Node child = map[name];
+    if (!child.IsDefined() || child.IsNull()) fail(map, join(parent, name), "missing required key");
+    return child;
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "expected a number");
+    double value = 0.0;
+    try {
+      value = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(node, key, "'" + node.Scalar() + "' is not a number");
+    }
+    if (!std::isfinite(value)) fail(node, key, "must be finite, got " + node.Scalar());
+    return value;
+  }
+
+  double number_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback) const {
+    const YAML::Node child = map[name];
+    if (!child.IsDefined() || child.IsNull()) return fallback;
+    return number(child, join(parent, name));
+  }
+
+  std::string text(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "expected a string");
+    return node.Scalar();
+  }
+
+  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 3) fail(node, key, "expected a list of 3 numbers");
+    return {number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]")};
+  }
+
+  static std::string join(const std::string& parent, const std::string& name) {
+    return parent.empty() ? name : parent + "." + name;
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string>& warnings_;
+};
+
+dsp::ReplySpec parse_reply(const Reader& r, const YAML::Node& node, const std::string& key) {
+  dsp::ReplySpec reply;
+  const std::string type = r.text(r.required(node, key, "type"), key + ".type");
+  if (type == "lfm") {
+    reply.type = dsp::ReplyType::lfm;
+    r.check_keys(node, key, {"type", "f_start_hz", "f_end_hz", "duration_s", "taper_fraction"});
+    reply.f_start_hz = r.number(r.required(node, key, "f_start_hz"), key + ".f_start_hz");
+    reply.f_end_hz = r.number(r.required(node, key, "f_end_hz"), key + ".f_end_hz");
+  } else if (type == "cw") {
+    reply.type = dsp::ReplyType::cw;
+    r.check_keys(node, key, {"type", "f_hz", "duration_s", "taper_fraction"});
+    reply.f_hz = r.number(r.required(node, key, "f_hz"), key + ".f_hz");
+  } else {
+    r.fail(node["type"], key + ".type", "'" + type + "' is not a reply type (lfm or cw)");
+  }
+  reply.duration_s = r.number(r.required(node, key, "duration_s"), key + ".duration_s");
+  reply.taper_fraction = r.number_or(node, key, "taper_fraction", reply.taper_fraction);
+  try {
+    reply.validate();
+  } catch (const std::invalid_argument& e) {
+    r.fail(node, key, e.what());
+  }
+  return reply;
+}
+
+std::vector<double> read_ping_times(const std::filesystem::path& path) {
+  const CsvTable table(path);
+  table.require_columns({"t_tx_s"});
+  std::vector<double> times_s;
+  for (std::size_t row = 0; row < table.row_count(); ++row) {
+    const double t_s = table.number(row, "t_tx_s");
+    if (!times_s.empty() && !(t_s > times_s.back())) {
+      throw InputError(path.string() + ":" + std::to_string(table.line_of(row)) + ": t_tx_s does not increase");
+    }
+    times_s.push_back(t_s);
+  }
+  if (times_s.empty()) throw InputError(path.string() + ": no ping times");
+  return times_s;
+}
+
+}  // namespace
+
+std::optional<double> PingSchedule::time_of_ping_s(std::size_t index) const {
+  if (!times_s.empty()) {
+    if (index >= times_s.size()) return std::nullopt;
+    return times_s[index];
+  }
+  return first_s + static_cast<double>(index) * interval_s;
+}
+
+std::optional<std::size_t> SystemConfig::transponder_index(const std::string& id) const {
+  for (std::size_t k = 0; k < transponders.size(); ++k) {
+    if (transponders[k].id == id) return k;
+  }
+  return std::nullopt;
+}
+
+SystemConfig parse_system_config(const std::string& yaml_text, const std::string& source_name,
+                                 const std::filesystem::path& base_dir) {
+  SystemConfig config;
+  config.source = source_name;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  const Reader r(source_name, config.warnings);
+  if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
+  r.check_keys(root, "", {"sound_speed_mps", "array", "installation", "transponders", "pings", "processing"});
+
+  const YAML::Node c_node = r.required(root, "", "sound_speed_mps");
+  config.sound_speed_mps = r.number(c_node, "sound_speed_mps");
+  if (config.sound_speed_mps < 1400.0 || config.sound_speed_mps > 1600.0) {
+    r.fail(c_node, "sound_speed_mps", "must be within 1400-1600 m/s for sea water, got " + c_node.Scalar());
+  }
+
+  const YAML::Node array_node = r.required(root, "", "array");
+  r.check_keys(array_node, "array", {"elements_m"});
+  const YAML::Node elements = r.required(array_node, "array", "elements_m");
+  if (!elements.IsSequence() || elements.size() < 3) {
+    r.fail(elements, "array.elements_m", "expected a list of at least 3 element positions [x, y, z]");
+  }
+  config.elements_array_m.resize(3, static_cast<Eigen::Index>(elements.size()));
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    config.elements_array_m.col(static_cast<Eigen::Index>(k)) =
+        r.vector3(elements[k], "array.elements_m[" + std::to_string(k) + "]");
+  }
+  try {
+    (void)config.geometry();
+  } catch (const std::invalid_argument& e) {
+    r.fail(elements, "array.elements_m", e.what());
+  }
+
+  if (const YAML::Node inst = root["installation"]; inst.IsDefined() && !inst.IsNull()) {
+    r.check_keys(inst, "installation", {"heading_deg", "pitch_deg", "roll_deg", "lever_arm_m"});
+    config.installation.angles.heading_rad = deg_to_rad(r.number_or(inst, "installation", "heading_deg", 0.0));
+    config.installation.angles.pitch_rad = deg_to_rad(r.number_or(inst, "installation", "pitch_deg", 0.0));
+    config.installation.angles.roll_rad = deg_to_rad(r.number_or(inst, "installation", "roll_deg", 0.0));
+    if (const YAML::Node lever = inst["lever_arm_m"]; lever.IsDefined() && !lever.IsNull()) {
+      config.installation.lever_arm_vessel_m = r.vector3(lever, "installation.lever_arm_m");
+    }
+  }
+
+  const YAML::Node transponders = r.required(root, "", "transponders");
+  if (!transponders.IsSequence() || transponders.size() == 0) {
+    r.fail(transponders, "transponders", "expected a non-empty list of transponders");
+  }
+  for (std::size_t k = 0; k < transponders.size(); ++k) {
+    const std::string key = "transponders[" + std::to_string(k) + "]";
+    const YAML::Node t = transponders[k];
+    r.check_keys(t, key, {"id", "reply", "turnaround_s", "position_enu_m"});
+    TransponderConfig tc;
+    tc.id = r.text(r.required(t, key, "id"), key + ".id");
+    if (tc.id.empty() || tc.id.find_first_of(", \t") != std::string::npos) {
+      r.fail(t["id"], key + ".id", "'" + tc.id + "' must be non-empty, without commas or spaces");
+    }
+    if (config.transponder_index(tc.id)) r.fail(t["id"], key + ".id", "duplicate transponder id '" + tc.id + "'");
+    tc.reply = parse_reply(r, r.required(t, key, "reply"), key + ".reply");
+    const YAML::Node turnaround = r.required(t, key, "turnaround_s");
+    tc.turnaround_s = r.number(turnaround, key + ".turnaround_s");
+    if (tc.turnaround_s < 0.0) r.fail(turnaround, key + ".turnaround_s", "must be >= 0, got " + turnaround.Scalar());
+    if (const YAML::Node pos = t["position_enu_m"]; pos.IsDefined() && !pos.IsNull()) {
+      tc.position_local_m = r.vector3(pos, key + ".position_enu_m");
+    }
+    for (std::size_t j = 0; j < config.transponders.size(); ++j) {
+      const auto& other = config.transponders[j].reply;
+      if (tc.reply.band_low_hz() < other.band_high_hz() && other.band_low_hz() < tc.reply.band_high_hz()) {
+        std::ostringstream msg;
+        msg << "reply band " << tc.reply.band_low_hz() << "-" << tc.reply.band_high_hz()
+            << " Hz overlaps transponder '" << config.transponders[j].id << "' (" << other.band_low_hz() << "-"
+            << other.band_high_hz() << " Hz); each transponder needs its own band";
+        r.fail(t["reply"], key + ".reply", msg.str());
+      }
+    }
+    config.transponders.push_back(std::move(tc));
+  }
+
+  const YAML::Node pings = r.required(root, "", "pings");
+  r.check_keys(pings, "pings", {"first_s", "interval_s", "times_csv"});
+  if (const YAML::Node csv = pings["times_csv"]; csv.IsDefined() && !csv.IsNull()) {
+    config.pings.times_csv = r.text(csv, "pings.times_csv");
+    const std::filesystem::path csv_path = std::filesystem::path(config.pings.times_csv).is_absolute()
+                                               ? std::filesystem::path(config.pings.times_csv)
+                                               : base_dir / config.pings.times_csv;
+    config.pings.times_s = read_ping_times(csv_path);
+  } else {
+    const YAML::Node first = r.required(pings, "pings", "first_s");
+    const YAML::Node interval = r.required(pings, "pings", "interval_s");
+    config.pings.first_s = r.number(first, "pings.first_s");
+    config.pings.interval_s = r.number(interval, "pings.interval_s");
+    if (!(config.pings.interval_s > 0.0)) r.fail(interval, "pings.interval_s", "must be positive, got " + interval.Scalar());
+    if (config.pings.first_s < 0.0) r.fail(first, "pings.first_s", "must be >= 0, got " + first.Scalar());
+  }
+
+  if (const YAML::Node proc = root["processing"]; proc.IsDefined() && !proc.IsNull()) {
+    r.check_keys(proc, "processing", {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s"});
+    auto& p = config.processing;
+    p.detection_threshold_db = r.number_or(proc, "processing", "detection_threshold_db", p.detection_threshold_db);
+    p.min_snr_db = r.number_or(proc, "processing", "min_snr_db", p.min_snr_db);
+    if (const YAML::Node n = proc["max_range_m"]; n.IsDefined() && !n.IsNull()) {
+      p.max_range_m = r.number(n, "processing.max_range_m");
+      if (!(*p.max_range_m > 0.0)) r.fail(n, "processing.max_range_m", "must be positive, got " + n.Scalar());
+    }
+    if (const YAML::Node n = proc["max_nav_gap_s"]; n.IsDefined() && !n.IsNull()) {
+      p.max_nav_gap_s = r.number(n, "processing.max_nav_gap_s");
+      if (!(*p.max_nav_gap_s > 0.0)) r.fail(n, "processing.max_nav_gap_s", "must be positive, got " + n.Scalar());
+    }
+  }
+  return config;
+}
+
+SystemConfig load_system_config(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot open configuration file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_system_config(buffer.str(), path.string(), path.parent_path().empty() ? "." : path.parent_path());
+}
+
+std::string system_config_to_yaml(const SystemConfig& config) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  auto vec = [&out](const Eigen::Vector3d& v) {
+    out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+  };
+  out << YAML::BeginMap;
+  out << YAML::Key << "sound_speed_mps" << YAML::Value << config.sound_speed_mps;
+  out << YAML::Key << "array" << YAML::Value << YAML::BeginMap << YAML::Key << "elements_m" << YAML::Value
+      << YAML::BeginSeq;
+  for (Eigen::Index k = 0; k < config.elements_array_m.cols(); ++k) vec(config.elements_array_m.col(k));
+  out << YAML::EndSeq << YAML::EndMap;
+  out << YAML::Key << "installation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "heading_deg" << YAML::Value << rad_to_deg(config.installation.angles.heading_rad);
+  out << YAML::Key << "pitch_deg" << YAML::Value << rad_to_deg(config.installation.angles.pitch_rad);
+  out << YAML::Key << "roll_deg" << YAML::Value << rad_to_deg(config.installation.angles.roll_rad);
+  out << YAML::Key << "lever_arm_m" << YAML::Value;
+  vec(config.installation.lever_arm_vessel_m);
+  out << YAML::EndMap;
+  out << YAML::Key << "transponders" << YAML::Value << YAML::BeginSeq;
+  for (const auto& t : config.transponders) {
+    out << YAML::BeginMap << YAML::Key << "id" << YAML::Value << t.id;
+    out << YAML::Key << "reply" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "type" << YAML::Value << std::string(dsp::to_string(t.reply.type));
+    if (t.reply.type == dsp::ReplyType::lfm) {
+      out << YAML::Key << "f_start_hz" << YAML::Value << t.reply.f_start_hz;
+      out << YAML::Key << "f_end_hz" << YAML::Value << t.reply.f_end_hz;
+    } else {
+      out << YAML::Key << "f_hz" << YAML::Value << t.reply.f_hz;
+    }
+    out << YAML::Key << "duration_s" << YAML::Value << t.reply.duration_s;
+    out << YAML::Key << "taper_fraction" << YAML::Value << t.reply.taper_fraction << YAML::EndMap;
+    out << YAML::Key << "turnaround_s" << YAML::Value << t.turnaround_s;
+    if (t.position_local_m) {
+      out << YAML::Key << "position_enu_m" << YAML::Value;
+      vec(*t.position_local_m);
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "pings" << YAML::Value << YAML::BeginMap;
+  if (!config.pings.times_csv.empty()) {
+    out << YAML::Key << "times_csv" << YAML::Value << config.pings.times_csv;
+  } else {
+    out << YAML::Key << "first_s" << YAML::Value << config.pings.first_s;
+    out << YAML::Key << "interval_s" << YAML::Value << config.pings.interval_s;
+  }
+  out << YAML::EndMap;
+  const auto& p = config.processing;
+  out << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "detection_threshold_db" << YAML::Value << p.detection_threshold_db;
+  out << YAML::Key << "min_snr_db" << YAML::Value << p.min_snr_db;
+  if (p.max_range_m) out << YAML::Key << "max_range_m" << YAML::Value << *p.max_range_m;
+  if (p.max_nav_gap_s) out << YAML::Key << "max_nav_gap_s" << YAML::Value << *p.max_nav_gap_s;
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void write_system_config(const std::filesystem::path& path, const SystemConfig& config) {
+  AtomicOutputFile file(path);
+  file.stream() << system_config_to_yaml(config);
+  file.commit();
+}
+
+}  // namespace usbl::positioning

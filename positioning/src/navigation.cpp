@@ -1,0 +1,94 @@
+#include <usbl/positioning/atomic_file.hpp>
+#include <usbl/positioning/csv.hpp>
+#include <usbl/positioning/navigation.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace usbl::positioning {
+
+double interpolate_angle_deg(double a_deg, double b_deg, double fraction, bool wrap_360) {
+  double diff_deg = std::fmod(b_deg - a_deg, 360.0);
+  if (diff_deg > 180.0) diff_deg -= 360.0;
+  if (diff_deg < -180.0) diff_deg += 360.0;
+  double value_deg = std::fmod(a_deg + fraction * diff_deg, 360.0);
+  if (wrap_360) {
+    if (value_deg < 0.0) value_deg += 360.0;
+  } else {
+    if (value_deg > 180.0) value_deg -= 360.0;
+    if (value_deg <= -180.0) value_deg += 360.0;
+  }
+  return value_deg;
+}
+
+Navigation::Navigation(std::vector<NavRecord> records) : records_(std::move(records)) {
+  if (records_.size() < 2) {
+    throw std::invalid_argument("navigation needs at least 2 records, got " + std::to_string(records_.size()));
+  }
+  for (std::size_t k = 0; k < records_.size(); ++k) {
+    const auto& r = records_[k];
+    if (!std::isfinite(r.time_s) || !r.origin_local_m.allFinite() || !std::isfinite(r.heading_deg) ||
+        !std::isfinite(r.pitch_deg) || !std::isfinite(r.roll_deg)) {
+      throw std::invalid_argument("navigation record " + std::to_string(k) + " has a non-finite value");
+    }
+    if (k > 0 && !(r.time_s > records_[k - 1].time_s)) {
+      throw std::invalid_argument("navigation times must increase: record " + std::to_string(k) + " at " +
+                                  std::to_string(r.time_s) + " s follows " + std::to_string(records_[k - 1].time_s) +
+                                  " s");
+    }
+  }
+}
+
+std::optional<VesselPose> Navigation::pose_at(double time_s, std::optional<double> max_gap_s) const {
+  if (!(time_s >= first_time_s() && time_s <= last_time_s())) return std::nullopt;
+  const auto after = std::upper_bound(records_.begin(), records_.end(), time_s,
+                                      [](double t, const NavRecord& r) { return t < r.time_s; });
+  const auto hi = (after == records_.end()) ? records_.end() - 1 : after;
+  const auto lo = hi - 1;
+  const double span_s = hi->time_s - lo->time_s;
+  if (max_gap_s && span_s > *max_gap_s) return std::nullopt;
+  const double fraction = std::clamp((time_s - lo->time_s) / span_s, 0.0, 1.0);
+  VesselPose pose;
+  pose.origin_local_m = lo->origin_local_m + fraction * (hi->origin_local_m - lo->origin_local_m);
+  pose.attitude.heading_rad = deg_to_rad(interpolate_angle_deg(lo->heading_deg, hi->heading_deg, fraction, true));
+  pose.attitude.pitch_rad = deg_to_rad(interpolate_angle_deg(lo->pitch_deg, hi->pitch_deg, fraction, false));
+  pose.attitude.roll_rad = deg_to_rad(interpolate_angle_deg(lo->roll_deg, hi->roll_deg, fraction, false));
+  return pose;
+}
+
+Navigation read_navigation_csv(const std::filesystem::path& path) {
+  const CsvTable table(path);
+  table.require_columns({"time_s", "east_m", "north_m", "up_m", "heading_deg", "pitch_deg", "roll_deg"});
+  std::vector<NavRecord> records;
+  records.reserve(table.row_count());
+  for (std::size_t row = 0; row < table.row_count(); ++row) {
+    NavRecord r;
+    r.time_s = table.number(row, "time_s");
+    r.origin_local_m = {table.number(row, "east_m"), table.number(row, "north_m"), table.number(row, "up_m")};
+    r.heading_deg = table.number(row, "heading_deg");
+    r.pitch_deg = table.number(row, "pitch_deg");
+    r.roll_deg = table.number(row, "roll_deg");
+    if (!records.empty() && !(r.time_s > records.back().time_s)) {
+      throw InputError(path.string() + ":" + std::to_string(table.line_of(row)) + ": time_s " +
+                       table.text(row, "time_s") + " does not increase (previous " +
+                       std::to_string(records.back().time_s) + ")");
+    }
+    records.push_back(r);
+  }
+  if (records.size() < 2) throw InputError(path.string() + ": navigation needs at least 2 records");
+  return Navigation(std::move(records));
+}
+
+void write_navigation_csv(const std::filesystem::path& path, const std::vector<NavRecord>& records) {
+  AtomicOutputFile file(path);
+  auto& out = file.stream();
+  out.precision(12);
+  out << "time_s,east_m,north_m,up_m,heading_deg,pitch_deg,roll_deg\n";
+  for (const auto& r : records) {
+    out << r.time_s << ',' << r.origin_local_m.x() << ',' << r.origin_local_m.y() << ',' << r.origin_local_m.z() << ','
+        << r.heading_deg << ',' << r.pitch_deg << ',' << r.roll_deg << '\n';
+  }
+  file.commit();
+}
+
+}  // namespace usbl::positioning

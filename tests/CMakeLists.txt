@@ -1,0 +1,6 @@
+# One GoogleTest executable per library; the tests mirror the pipeline stages.
+foreach(lib dsp array positioning calibration apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
+    add_subdirectory(${lib})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+usbl_add_gtest(test_array SOURCES test_geometry.cpp test_plane_wave.cpp DEPENDS usbl::array)

@@ -1,0 +1,125 @@
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/navigation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace usbl::positioning;
+
+namespace {
+
+const char* kGood = R"(sound_speed_mps: 1500.0
+array:
+  elements_m:
+    - [ 0.15,  0.00, 0.0]
+    - [ 0.00,  0.15, 0.0]
+    - [-0.15,  0.00, 0.0]
+    - [ 0.00, -0.15, 0.0]
+installation:
+  heading_deg: 2.0
+  pitch_deg: -1.0
+  roll_deg: 0.5
+  lever_arm_m: [0.1, 0.2, -1.5]
+transponders:
+  - id: T1
+    reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}
+    turnaround_s: 0.010
+    position_enu_m: [0.0, 0.0, -10.0]
+  - id: T2
+    reply: {type: cw, f_hz: 28000, duration_s: 0.004}
+    turnaround_s: 0.010
+pings:
+  first_s: 0.05
+  interval_s: 1.0
+)";
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return text.replace(pos, from.size(), to);
+}
+
+std::string error_of(const std::string& yaml) {
+  try {
+    (void)parse_system_config(yaml, "system.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Config, ReadsTheFormatsExample) {
+  const auto c = parse_system_config(kGood, "system.yaml");
+  EXPECT_DOUBLE_EQ(c.sound_speed_mps, 1500.0);
+  EXPECT_EQ(c.elements_array_m.cols(), 4);
+  EXPECT_TRUE(c.geometry().cross_pairs().has_value());
+  EXPECT_NEAR(rad_to_deg(c.installation.angles.heading_rad), 2.0, 1e-12);
+  EXPECT_NEAR(c.installation.lever_arm_vessel_m.z(), -1.5, 1e-15);
+  ASSERT_EQ(c.transponders.size(), 2u);
+  EXPECT_EQ(c.transponders[1].reply.type, usbl::dsp::ReplyType::cw);
+  ASSERT_TRUE(c.transponders[0].position_local_m);
+  EXPECT_FALSE(c.transponders[1].position_local_m);
+  EXPECT_NEAR(*c.pings.time_of_ping_s(3), 3.05, 1e-12);
+  EXPECT_TRUE(c.warnings.empty());
+}
+
+TEST(Config, WriteThenReadGivesTheSameValues) {
+  const auto c = parse_system_config(kGood, "system.yaml");
+  const auto back = parse_system_config(system_config_to_yaml(c), "round-trip.yaml");
+  EXPECT_TRUE(back.elements_array_m.isApprox(c.elements_array_m));
+  EXPECT_NEAR(back.installation.angles.pitch_rad, c.installation.angles.pitch_rad, 1e-15);
+  EXPECT_EQ(back.transponders[0].id, "T1");
+  EXPECT_DOUBLE_EQ(back.transponders[0].reply.f_end_hz, 24000.0);
+  EXPECT_DOUBLE_EQ(back.pings.interval_s, 1.0);
+}
+
+TEST(Config, ErrorsNameFileLineAndKey) {
+  struct Case {
+    std::string from, to, expect;
+  };
+  const std::vector<Case> cases{
+      {"sound_speed_mps: 1500.0", "sound_speed_mps: 1300.0", "system.yaml:1: sound_speed_mps"},
+      {"sound_speed_mps: 1500.0", "sound_speed_mps: fast", "not a number"},
+      {"    - [ 0.00, -0.15, 0.0]", "    - [ 0.00, -0.15]", "array.elements_m[3]"},
+      {"    - [ 0.00, -0.15, 0.0]", "    - [ 0.15, 0.00, 0.0]", "array.elements_m"},
+      {"  - id: T2", "  - id: T1", "duplicate transponder id 'T1'"},
+      {"{type: cw, f_hz: 28000", "{type: cw, f_hz: 22000", "overlaps transponder 'T1'"},
+      {"{type: cw,", "{type: sine,", "transponders[1].reply.type"},
+      {"  interval_s: 1.0", "  interval_s: 0", "pings.interval_s"},
+      {"    turnaround_s: 0.010\n    position", "    position", "transponders[0].turnaround_s: missing"},
+      {"duration_s: 0.004}\n    turnaround_s: 0.010\npings", "duration_s: -1}\n    turnaround_s: 0.010\npings",
+       "duration_s"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = error_of(replace(kGood, c.from, c.to));
+    EXPECT_NE(message.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << message;
+    EXPECT_EQ(message.rfind("system.yaml", 0), 0u) << "the message must start with the file: " << message;
+  }
+}
+
+TEST(Config, UnknownKeysAreWarningsNotErrors) {
+  const auto c = parse_system_config(replace(kGood, "pings:", "colour: blue\npings:"), "system.yaml");
+  ASSERT_EQ(c.warnings.size(), 1u);
+  EXPECT_NE(c.warnings[0].find("colour"), std::string::npos) << c.warnings[0];
+}
+
+TEST(Config, YamlSyntaxErrorNamesLine) {
+  const std::string message = error_of("sound_speed_mps: [1500\narray: {");
+  EXPECT_NE(message.find("system.yaml:"), std::string::npos) << message;
+}
+
+TEST(Config, PingTimesFromCsvRelativeToConfigFolder) {
+  const auto dir = std::filesystem::temp_directory_path() / "usbl_test_config_pings";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "pings.csv") << "t_tx_s\n0.5\n1.7\n2.0\n";
+  std::ofstream(dir / "system.yaml") << replace(kGood, "  first_s: 0.05\n  interval_s: 1.0\n", "  times_csv: pings.csv\n");
+  const auto c = load_system_config(dir / "system.yaml");
+  ASSERT_EQ(c.pings.times_s.size(), 3u);
+  EXPECT_DOUBLE_EQ(*c.pings.time_of_ping_s(1), 1.7);
+  EXPECT_FALSE(c.pings.time_of_ping_s(3));
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,57 @@
+#include <usbl/dsp/detection.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace {
+
+TEST(Detection, MedianNoiseFloorOfComplexGaussianNoise) {
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double power = 3.0;  // E|y|^2
+  std::vector<float> powers(100000);
+  for (auto& p : powers) {
+    const std::complex<double> y(normal(rng), normal(rng));
+    p = static_cast<float>(power * std::norm(y) / 2.0);
+  }
+  // A strong reply on 2 % of the samples must not move the estimate much.
+  for (std::size_t k = 0; k < 2000; ++k) powers[k] = 1e4f;
+  const double estimate = usbl::dsp::noise_power_from_median(powers);
+  // Sample median of an exponential: relative std 1/(ln2 sqrt(N)) = 0.46 %; the 2 % outliers
+  // shift the median quantile by 1 % -> +2 % in power. 4 % covers both with margin.
+  EXPECT_NEAR(estimate / power, 1.0, 0.04);
+}
+
+TEST(Detection, ParabolicOffsetIsExactForAParabola) {
+  for (const double true_offset : {-0.4, -0.1, 0.0, 0.2, 0.45}) {
+    auto f = [&](double x) { return 10.0 - 2.0 * (x - true_offset) * (x - true_offset); };
+    const auto offset = usbl::dsp::parabolic_peak_offset(f(-1.0), f(0.0), f(1.0));
+    ASSERT_TRUE(offset.has_value());
+    EXPECT_NEAR(*offset, true_offset, 1e-12);
+  }
+  EXPECT_FALSE(usbl::dsp::parabolic_peak_offset(1.0, 0.5, 2.0).has_value()) << "not a local maximum";
+}
+
+TEST(Detection, PeakPhaseAndSnr) {
+  std::vector<std::complex<float>> y(50, {0.1f, 0.0f});
+  y[31] = {0.0f, 5.0f};
+  EXPECT_EQ(usbl::dsp::find_peak(y, 0, y.size()).value(), 31u);
+  EXPECT_EQ(usbl::dsp::find_peak(y, 0, 20).value(), 0u) << "search is limited to the window";
+  EXPECT_FALSE(usbl::dsp::find_peak(y, 60, 70).has_value());
+  // arg = pi/2 at lag 0: phi = pi/2.
+  EXPECT_NEAR(usbl::dsp::carrier_phase_rad({0.0, 5.0}, 0, 1000.0, 8000.0), std::numbers::pi / 2, 1e-12);
+  // lag 1 at f0/rate = 1/8 cycle: phi = pi/2 - pi/4.
+  EXPECT_NEAR(usbl::dsp::carrier_phase_rad({0.0, 5.0}, 1, 1000.0, 8000.0), std::numbers::pi / 4, 1e-12);
+  // Hours of samples: the cycle count is reduced before forming the phase.
+  const std::int64_t lag = 96000LL * 3600 * 5 + 1;
+  EXPECT_NEAR(usbl::dsp::carrier_phase_rad({1.0, 0.0}, lag, 1000.0, 8000.0), -std::numbers::pi / 4, 1e-6);
+  EXPECT_NEAR(usbl::dsp::snr_db(101.0, 1.0), 20.0, 1e-12) << "(peak - noise)/noise";
+  EXPECT_DOUBLE_EQ(usbl::dsp::snr_db(0.5, 1.0), -30.0) << "floor when nothing is above the noise";
+  EXPECT_NEAR(usbl::dsp::threshold_power(2.0, 10.0), 20.0, 1e-12);
+}
+
+}  // namespace

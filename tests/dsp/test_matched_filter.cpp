@@ -1,0 +1,196 @@
+#include <usbl/dsp/detection.hpp>
+#include <usbl/dsp/matched_filter.hpp>
+#include <usbl/dsp/replica.hpp>
+#include <usbl/dsp/units.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using usbl::dsp::MatchedFilterBank;
+using usbl::dsp::ReplySpec;
+using usbl::dsp::ReplyType;
+using cf = std::complex<float>;
+
+std::string golden_dir() { return std::string(USBL_SOURCE_DIR) + "/tests/dsp/golden/"; }
+
+std::vector<std::vector<double>> read_columns(const std::string& path) {
+  std::ifstream in(path);
+  EXPECT_TRUE(in.good()) << "cannot open golden file " << path;
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::vector<double> row;
+    double v = 0.0;
+    while (fields >> v) row.push_back(v);
+    if (!row.empty()) rows.push_back(row);
+  }
+  return rows;
+}
+
+ReplySpec lfm(double f0, double f1, double duration_s, double taper) {
+  ReplySpec s;
+  s.type = ReplyType::lfm;
+  s.f_start_hz = f0;
+  s.f_end_hz = f1;
+  s.duration_s = duration_s;
+  s.taper_fraction = taper;
+  return s;
+}
+
+ReplySpec cw(double f, double duration_s, double taper) {
+  ReplySpec s;
+  s.type = ReplyType::cw;
+  s.f_hz = f;
+  s.duration_s = duration_s;
+  s.taper_fraction = taper;
+  return s;
+}
+
+// Runs the bank over a whole signal the way a stream would: consecutive fft_size frames
+// advancing by hop, zero padded at the end. Returns lags 0 .. size - L_max for each replica.
+std::vector<std::vector<cf>> correlate_all(MatchedFilterBank& bank, const std::vector<float>& x) {
+  const std::size_t n = bank.fft_size(), hop = bank.hop_samples();
+  const std::size_t lags = x.size() - bank.max_replica_length_samples() + 1;
+  std::vector<std::vector<cf>> out(bank.replica_count(), std::vector<cf>(lags + hop));
+  std::vector<float> frame(n);
+  for (std::size_t start = 0; start < lags; start += hop) {
+    for (std::size_t k = 0; k < n; ++k) frame[k] = start + k < x.size() ? x[start + k] : 0.0f;
+    std::vector<std::span<cf>> spans;
+    for (auto& o : out) spans.emplace_back(o.data() + start, hop);
+    bank.process(frame, spans);
+  }
+  for (auto& o : out) o.resize(lags);
+  return out;
+}
+
+TEST(MatchedFilter, ReplicaMatchesNumpyGolden) {
+  const auto golden = read_columns(golden_dir() + "mf_replica.txt");
+  const auto replica = usbl::dsp::make_replica(lfm(8000.0, 12000.0, 0.004, 0.2), 48000.0);
+  ASSERT_EQ(replica.size(), golden.size());
+  for (std::size_t k = 0; k < replica.size(); ++k) {
+    // Both are the same float32 rounding of the same double waveform: within 1 ulp of 1.0.
+    EXPECT_NEAR(replica[k].real(), golden[k][0], 1.2e-7) << "sample " << k;
+    EXPECT_NEAR(replica[k].imag(), golden[k][1], 1.2e-7) << "sample " << k;
+  }
+}
+
+TEST(MatchedFilter, OverlapSaveMatchesNumpyDirectCorrelation) {
+  const auto replica_rows = read_columns(golden_dir() + "mf_replica.txt");
+  const auto input_rows = read_columns(golden_dir() + "mf_input.txt");
+  const auto output_rows = read_columns(golden_dir() + "mf_output.txt");
+  std::vector<cf> replica;
+  for (const auto& r : replica_rows) replica.emplace_back(static_cast<float>(r[0]), static_cast<float>(r[1]));
+  std::vector<float> x;
+  for (const auto& r : input_rows) x.push_back(static_cast<float>(r[0]));
+  // fft 512, replica 192 -> hop 321: the 1309 lags span 5 overlap-save steps.
+  MatchedFilterBank bank({replica}, 512);
+  ASSERT_EQ(bank.hop_samples(), 321u);
+  const auto y = correlate_all(bank, x);
+  ASSERT_EQ(y[0].size(), output_rows.size());
+  double peak = 0.0;
+  for (const auto& r : output_rows) peak = std::max(peak, std::hypot(r[0], r[1]));
+  double worst = 0.0;
+  for (std::size_t m = 0; m < y[0].size(); ++m) {
+    worst = std::max(worst, std::abs(std::complex<double>(y[0][m]) - std::complex<double>(output_rows[m][0], output_rows[m][1])));
+  }
+  // float32 FFT of size 512: rounding ~ eps * log2(N) * (signal norm products) ~ 1e-6 of the
+  // peak; 1e-5 leaves room without hiding an indexing error (which costs O(peak)).
+  EXPECT_LT(worst, 1e-5 * peak) << "worst deviation " << worst << " vs peak " << peak;
+}
+
+struct DelayCase {
+  ReplySpec spec;
+  double sample_rate_hz;
+};
+
+class FractionalDelay : public ::testing::TestWithParam<DelayCase> {};
+
+TEST_P(FractionalDelay, PeakPositionAndCarrierPhaseAreExact) {
+  const auto [spec, rate_hz] = GetParam();
+  MatchedFilterBank bank({spec}, rate_hz, MatchedFilterBank::suggested_fft_size(
+                                              usbl::dsp::replica_length_samples(spec, rate_hz)));
+  const double f0_hz = spec.centre_frequency_hz();
+  double worst_offset = 0.0, worst_phase = 0.0;
+  for (const double fraction : {0.0, 0.13, 0.25, 0.5, 0.77, 0.99}) {
+    const double delay_s = usbl::dsp::samples_to_seconds(2000.0 + fraction, rate_hz);
+    std::vector<float> x(6000);
+    for (std::size_t n = 0; n < x.size(); ++n) {
+      // The reply evaluated at the delayed continuous time: an exact fractional delay.
+      const double t_s = usbl::dsp::samples_to_seconds(static_cast<double>(n), rate_hz);
+      x[n] = static_cast<float>(0.5 * usbl::dsp::reply_real(spec, t_s - delay_s));
+    }
+    const auto y = correlate_all(bank, x)[0];
+    const auto peak = usbl::dsp::find_peak(y, 0, y.size());
+    ASSERT_TRUE(peak.has_value());
+    const auto m = *peak;
+    const auto offset = usbl::dsp::parabolic_peak_offset(std::abs(y[m - 1]), std::abs(y[m]), std::abs(y[m + 1]));
+    ASSERT_TRUE(offset.has_value());
+    const double estimate_samples = static_cast<double>(m) + *offset;
+    worst_offset = std::max(worst_offset, std::abs(estimate_samples - (2000.0 + fraction)));
+    const double phase = usbl::dsp::carrier_phase_rad(std::complex<double>(y[m]), static_cast<std::int64_t>(m), f0_hz, rate_hz);
+    const double expected = -2.0 * std::numbers::pi * f0_hz * delay_s;
+    worst_phase = std::max(worst_phase, std::abs(std::remainder(phase - expected, 2.0 * std::numbers::pi)));
+  }
+  // Envelope main lobe spans >= 16 samples here, so the parabola's bias is < 0.01 sample.
+  EXPECT_LT(worst_offset, 0.01) << "sub-sample arrival error in samples";
+  // Noise-free: phase limited by float32 output rounding (~1e-6 rad) and the real-input
+  // image term (reply x its mirror, > 2 f_low apart): 2e-3 rad is 0.01 % of a cycle.
+  EXPECT_LT(worst_phase, 2e-3) << "carrier phase -2 pi f0 t at the peak lag, rad";
+}
+
+INSTANTIATE_TEST_SUITE_P(BothReplyTypesSeveralRates, FractionalDelay,
+                         ::testing::Values(DelayCase{lfm(20000.0, 24000.0, 0.004, 0.2), 64000.0},
+                                           DelayCase{lfm(20000.0, 24000.0, 0.004, 0.2), 96000.0},
+                                           DelayCase{lfm(24000.0, 20000.0, 0.006, 0.3), 192000.0},
+                                           DelayCase{cw(28000.0, 0.004, 0.2), 96000.0},
+                                           DelayCase{cw(28000.0, 0.002, 0.5), 64000.0}));
+
+TEST(MatchedFilter, OtherTransponderBandIsRejected) {
+  const double rate_hz = 96000.0;
+  const auto t1 = lfm(20000.0, 24000.0, 0.004, 0.2);
+  const auto t2 = cw(28000.0, 0.004, 0.2);
+  MatchedFilterBank bank({t1, t2}, rate_hz, 4096);
+  std::vector<float> x(5000);
+  for (std::size_t n = 0; n < x.size(); ++n) {
+    x[n] = static_cast<float>(0.5 * usbl::dsp::reply_real(t2, (static_cast<double>(n) - 1000.3) / rate_hz));
+  }
+  const auto y = correlate_all(bank, x);
+  double own = 0.0, other = 0.0;
+  for (std::size_t m = 0; m < y[0].size(); ++m) {
+    other = std::max(other, static_cast<double>(std::norm(y[0][m])));
+    own = std::max(own, static_cast<double>(std::norm(y[1][m])));
+  }
+  // 4 kHz from the tone, the Tukey tone's spectrum is > 40 dB down; leakage must stay far
+  // below any detection threshold (>= 10 dB above noise) at realistic SNRs (<= 50 dB).
+  EXPECT_LT(10.0 * std::log10(other / own), -40.0) << "T2's reply seen through T1's filter, dB re own";
+}
+
+TEST(MatchedFilter, BadConfigurationIsRejected) {
+  const auto spec = lfm(20000.0, 24000.0, 0.004, 0.2);
+  EXPECT_THROW(MatchedFilterBank({spec}, 96000.0, 1000), std::invalid_argument) << "not a power of two";
+  EXPECT_THROW(MatchedFilterBank({spec}, 96000.0, 512), std::invalid_argument) << "shorter than 2 x 384";
+  EXPECT_THROW(MatchedFilterBank(std::vector<ReplySpec>{}, 96000.0, 4096), std::invalid_argument);
+  try {
+    MatchedFilterBank bank({spec}, 48000.0, 4096);
+    FAIL() << "24 kHz band edge at 48 kHz sampling must be rejected";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("Nyquist"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("24000"), std::string::npos) << e.what();
+  }
+  MatchedFilterBank bank({spec}, 96000.0, 1024);
+  std::vector<float> wrong(100);
+  std::vector<cf> out(bank.hop_samples());
+  std::vector<std::span<cf>> spans{out};
+  EXPECT_THROW(bank.process(wrong, spans), std::invalid_argument);
+}
+
+}  // namespace

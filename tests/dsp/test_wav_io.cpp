@@ -1,0 +1,172 @@
+#include <usbl/dsp/wav_io.hpp>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace {
+
+using usbl::dsp::Container;
+using usbl::dsp::SampleFormat;
+using usbl::dsp::WavError;
+using usbl::dsp::WavReader;
+using usbl::dsp::WavWriter;
+
+std::filesystem::path temp_path(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("usbl_test_dsp_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+// Quantisation step of each format relative to full scale 1.0 (libsndfile scales by 2^(bits-1)).
+double format_step(SampleFormat format) {
+  switch (format) {
+    case SampleFormat::pcm16: return std::ldexp(1.0, -15);
+    case SampleFormat::pcm24: return std::ldexp(1.0, -23);
+    case SampleFormat::pcm32: return std::ldexp(1.0, -31);
+    case SampleFormat::float32: return std::ldexp(1.0, -24);
+    case SampleFormat::float64: return 0.0;
+  }
+  return 0.0;
+}
+
+struct RoundTrip {
+  SampleFormat format;
+  Container container;
+  double sample_rate_hz;
+};
+
+class WavRoundTrip : public ::testing::TestWithParam<RoundTrip> {};
+
+TEST_P(WavRoundTrip, WrittenSamplesReadBackWithinQuantisation) {
+  const auto [format, container, rate_hz] = GetParam();
+  const int channels = 4;
+  const std::size_t frames = 3001;  // not a multiple of the block size below
+  std::vector<double> samples(frames * channels);
+  for (std::size_t n = 0; n < frames; ++n) {
+    for (int c = 0; c < channels; ++c) {
+      samples[n * channels + c] = 0.7 * std::sin(2.0 * std::numbers::pi * (0.01 * (c + 1)) * static_cast<double>(n));
+    }
+  }
+  const auto path = temp_path("rt_" + std::to_string(static_cast<int>(format)) + "_" +
+                              std::to_string(static_cast<int>(container)) + "_" +
+                              std::to_string(static_cast<int>(rate_hz)) + ".snd");
+  {
+    WavWriter writer(path, rate_hz, channels, format, container);
+    writer.write(std::span<const double>(samples).first(1000 * channels));
+    writer.write(std::span<const double>(samples).subspan(1000 * channels));
+    writer.close();
+  }
+  WavReader reader(path);
+  EXPECT_EQ(reader.channel_count(), channels);
+  EXPECT_EQ(reader.frame_count(), static_cast<std::int64_t>(frames));
+  EXPECT_DOUBLE_EQ(reader.sample_rate_hz(), rate_hz);
+  // Read in 512-frame blocks: memory bounded, last block partial.
+  std::vector<float> block(512 * channels);
+  std::size_t offset = 0;
+  double worst = 0.0;
+  while (const auto got = reader.read(block)) {
+    for (std::int64_t k = 0; k < got * channels; ++k) {
+      worst = std::max(worst, std::abs(static_cast<double>(block[static_cast<std::size_t>(k)]) - samples[offset + static_cast<std::size_t>(k)]));
+    }
+    offset += static_cast<std::size_t>(got * channels);
+  }
+  EXPECT_EQ(offset, samples.size());
+  // Rounding to the format's step, plus libsndfile's scale asymmetry for PCM (it writes
+  // x * (2^(b-1) - 1) and reads n / 2^(b-1): a relative error of one step at |x| = 0.7),
+  // plus float32 rounding of the value read (2^-24).
+  const double tolerance = 0.5 * format_step(format) + 0.7 * format_step(format) + std::ldexp(1.0, -24) + 1e-12;
+  EXPECT_LE(worst, tolerance) << "error beyond half a quantisation step of the format";
+  std::filesystem::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    FormatsAndContainers, WavRoundTrip,
+    ::testing::Values(RoundTrip{SampleFormat::pcm16, Container::wav, 48000.0},
+                      RoundTrip{SampleFormat::pcm24, Container::wav, 96000.0},
+                      RoundTrip{SampleFormat::pcm32, Container::wav, 192000.0},
+                      RoundTrip{SampleFormat::float32, Container::wav, 96000.0},
+                      RoundTrip{SampleFormat::float64, Container::wav, 64000.0},
+                      RoundTrip{SampleFormat::pcm24, Container::w64, 96000.0},
+                      RoundTrip{SampleFormat::float32, Container::rf64, 96000.0},
+                      RoundTrip{SampleFormat::pcm16, Container::flac, 96000.0},
+                      RoundTrip{SampleFormat::pcm24, Container::flac, 192000.0}));
+
+TEST(WavReader, SeekThenReadGivesTheSameFrames) {
+  const auto path = temp_path("seek.wav");
+  std::vector<double> samples(2 * 100);
+  for (std::size_t k = 0; k < samples.size(); ++k) samples[k] = 0.001 * static_cast<double>(k);
+  {
+    WavWriter writer(path, 8000.0, 2, SampleFormat::float32);
+    writer.write(samples);
+  }
+  WavReader reader(path);
+  reader.seek(40);
+  std::vector<float> block(2 * 3);
+  ASSERT_EQ(reader.read(block), 3);
+  EXPECT_FLOAT_EQ(block[0], static_cast<float>(samples[80])) << "frame 40, channel 0";
+  EXPECT_FLOAT_EQ(block[5], static_cast<float>(samples[85])) << "frame 42, channel 1";
+}
+
+TEST(WavReader, MissingFileNamesTheFile) {
+  try {
+    WavReader reader(temp_path("does_not_exist.wav"));
+    FAIL() << "expected WavError";
+  } catch (const WavError& e) {
+    EXPECT_NE(std::string(e.what()).find("does_not_exist.wav"), std::string::npos) << e.what();
+  }
+}
+
+TEST(WavReader, GarbageFileIsUnreadable) {
+  const auto path = temp_path("garbage.wav");
+  std::ofstream(path) << "this is not a sound file at all";
+  EXPECT_THROW(WavReader{path}, WavError);
+}
+
+TEST(WavReader, ZeroFramesIsAnError) {
+  const auto path = temp_path("empty.wav");
+  {
+    WavWriter writer(path, 48000.0, 4, SampleFormat::pcm16);
+  }
+  try {
+    WavReader reader(path);
+    FAIL() << "expected WavError for an empty recording";
+  } catch (const WavError& e) {
+    EXPECT_NE(std::string(e.what()).find("zero frames"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("empty.wav"), std::string::npos) << e.what();
+  }
+}
+
+TEST(WavWriter, BadConfigurationIsRejected) {
+  EXPECT_THROW(WavWriter(temp_path("bad1.flac"), 48000.0, 2, SampleFormat::float32, Container::flac),
+               std::invalid_argument);
+  EXPECT_THROW(WavWriter(temp_path("bad2.wav"), 0.0, 2, SampleFormat::pcm16), std::invalid_argument);
+  EXPECT_THROW(WavWriter(temp_path("bad3.wav"), 48000.5, 2, SampleFormat::pcm16), std::invalid_argument);
+  EXPECT_THROW(WavWriter(temp_path("bad4.wav"), 48000.0, 0, SampleFormat::pcm16), std::invalid_argument);
+  WavWriter writer(temp_path("bad5.wav"), 48000.0, 2, SampleFormat::pcm16);
+  const std::vector<double> odd(3, 0.0);
+  EXPECT_THROW(writer.write(odd), std::invalid_argument);
+}
+
+TEST(WavWriter, PcmClipsInsteadOfWrapping) {
+  const auto path = temp_path("clip.wav");
+  {
+    WavWriter writer(path, 8000.0, 1, SampleFormat::pcm16);
+    const std::vector<double> loud = {1.5, -1.5};
+    writer.write(loud);
+  }
+  WavReader reader(path);
+  EXPECT_TRUE(reader.is_integer_pcm());
+  std::vector<float> block(2);
+  ASSERT_EQ(reader.read(block), 2);
+  EXPECT_GT(block[0], 0.999f) << "over-range positive must saturate, not wrap negative";
+  EXPECT_LT(block[1], -0.999f);
+}
+
+}  // namespace

@@ -136,10 +136,10 @@ void register_influence(CLI::App& app, Action& action) {
   auto* sub = app.add_subcommand("influence", "Positioning error caused by a heading, pitch or roll installation "
                                               "error alone (paper Eq. 41-53, Tables 1-3, Fig. 13-18)");
   sub->add_option("--horizontal-distance", options->horizontal_distance_m, "horizontal distance L in metres")
-      ->check(CLI::PositiveNumber)
+      ->check(number_at_least_zero(false))
       ->capture_default_str();
   sub->add_option("--depth", options->depth_m, "transponder depth h below the array in metres")
-      ->check(CLI::NonNegativeNumber)
+      ->check(number_at_least_zero(true))
       ->capture_default_str();
   sub->add_option("--angles", options->angles_deg, "installation error angles in degrees, comma separated")
       ->delimiter(',')

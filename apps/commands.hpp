@@ -5,7 +5,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <functional>
+#include <string>
 
 namespace usbl::app {
 
@@ -17,5 +19,22 @@ void register_process(CLI::App& app, Action& action);
 void register_calibrate(CLI::App& app, Action& action);
 void register_simulate(CLI::App& app, Action& action);
 void register_validate(CLI::App& app, Action& action);
+
+/// \brief Accepts a finite number > 0 (or >= 0 when `allow_zero`); the message shows the bad text.
+inline CLI::Validator number_at_least_zero(bool allow_zero) {
+  return CLI::Validator(
+      [allow_zero](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double value = 0.0;
+        try {
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        const bool ok = used == text.size() && std::isfinite(value) && (allow_zero ? value >= 0.0 : value > 0.0);
+        return ok ? std::string() : "'" + text + "' is not a " + (allow_zero ? "non-negative" : "positive") + " number";
+      },
+      allow_zero ? "NUMBER>=0" : "NUMBER>0");
+}
 
 }  // namespace usbl::app

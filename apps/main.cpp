@@ -2,6 +2,7 @@
 #include "commands.hpp"
 
 #include <exception>
+#include <string>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -14,6 +15,19 @@ int main(int argc, char** argv) {
   usbl::app::register_calibrate(app, action);
   usbl::app::register_simulate(app, action);
   usbl::app::register_validate(app, action);
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string name = argv[1];
+    bool known = false;
+    std::string names;
+    for (const auto* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == name;
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "usbl: unknown sub-command '" << name << "' (choose from: " << names << ")\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

@@ -59,6 +59,8 @@ std::optional<std::string> render_png(const PlotSpec& spec, const std::filesyste
                               " && gnuplot " + shell_quoted(script_path.filename().string()) + " >" +
                               shell_quoted(log_path.filename().string()) + " 2>&1";
   if (std::system(command.c_str()) != 0) return "gnuplot failed on " + script_path.string() + " (see " + log_path.string() + ")";
+  std::error_code ignored;
+  std::filesystem::remove(log_path, ignored);  // gnuplot's messages matter only on failure
   return std::nullopt;
 }
 

@@ -1,0 +1,101 @@
+#pragma once
+/// \file
+/// \brief Carrier-phase direction finding with integer-cycle resolution, for the cross
+/// and for any planar array of 3 or more elements, and the Cramer-Rao bound of the
+/// direction cosines (derivation in docs/front-end.md).
+///
+/// Model (signs of plane_wave.hpp): element i at p_i receives at t_i = t_0 - p_i . u / c and
+/// measures the wrapped carrier phase phi_i = -2*pi*f0*t_i + theta (theta: the reply's
+/// unknown start phase, common to all elements). With k = 2*pi*f0/c,
+///   phi_i = theta' + k * p_i . u        (theta' = theta - 2*pi*f0*t_0).
+/// Element phases are known modulo 2*pi only. Differences against element 0 (pairs
+/// (i, 0): phase_i0 = phi_i - phi_0) carry unknown integers n_i. Every integer vector n
+/// within reach of the coarse (envelope) arrival times and of the unit-vector constraint
+/// |u_xy| <= 1 is scored by the chi-square
+///   cost(n) = sum_i (psi_i(n) - fit)^2 / sigma_phi^2            (phase consistency)
+///           + (u(n) - u_coarse)^T Cov_coarse^-1 (u(n) - u_coarse) (agreement with envelope)
+/// where u(n) is the least-squares direction over all elements (equivalently over all
+/// pairs) of the unwrapped phases psi(n). The best candidate is accepted only when the
+/// second best costs at least `decision_margin` more: with Gaussian errors the odds of the
+/// second against the best are exp(-(c2 - c1)/2), so a margin of 2 ln(1000) = 13.8 keeps
+/// the chance that a wrong cycle is reported below 1e-3 per accepted fix near the
+/// decision boundary (and far lower on average).
+
+#include <usbl/array/geometry.hpp>
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <vector>
+
+namespace usbl::array {
+
+/// \brief Settings of the cycle search.
+struct CycleResolverSettings {
+  /// Chi-square difference needed between the best and second-best candidate.
+  double decision_margin = 13.815510557964274;  // 2 ln(1000)
+  /// Candidate integers are searched within +- (this many sigma + 1 cycle) of the coarse prediction.
+  double search_sigmas = 6.0;
+  /// Above this many candidates the search gives up (status too_many_candidates).
+  std::size_t max_candidates = 200000;
+};
+
+/// \brief Per-element measurements of one reply.
+struct ElementObservations {
+  std::vector<double> phase_rad;    ///< wrapped carrier phase phi_i = -2 pi f0 t_i (+ common offset)
+  std::vector<double> arrival_s;    ///< coarse (envelope) arrival time t_i
+  double phase_sigma_rad = 0.0;     ///< std of one element's phase
+  double arrival_sigma_s = 0.0;     ///< std of one element's coarse arrival
+};
+
+/// \brief Outcome of the cycle search.
+enum class CycleStatus {
+  resolved,             ///< best candidate clearly better than the second
+  ambiguous,            ///< two candidates within the decision margin
+  no_candidate,         ///< no integer vector gives a direction inside the unit circle
+  too_many_candidates,  ///< coarse arrivals too uncertain to bound the search
+};
+
+/// \brief Direction and unwrapped phases of the best candidate (meaningful when resolved;
+/// when ambiguous they describe the best candidate, for diagnostics).
+struct DirectionSolution {
+  CycleStatus status = CycleStatus::no_candidate;
+  Eigen::Vector2d cosines_xy = Eigen::Vector2d::Zero();         ///< (cos_x, cos_y) from the phases
+  Eigen::Vector2d coarse_cosines_xy = Eigen::Vector2d::Zero();  ///< from the envelope arrivals alone
+  /// Per element: phi_0 as measured, phi_i = phi_0 + unwrapped (phi_i - phi_0).
+  std::vector<double> unwrapped_phase_rad;
+  double best_cost = 0.0;
+  double second_cost = 0.0;  ///< +inf when there was a single candidate
+  std::size_t candidates = 0;
+};
+
+/// \brief Integer-cycle resolution and least-squares direction from element phases.
+class CycleResolver {
+ public:
+  /// \brief Throws std::invalid_argument for a non-positive or non-finite frequency or sound speed.
+  CycleResolver(const ArrayGeometry& geometry, double frequency_hz, double sound_speed_mps,
+                CycleResolverSettings settings = {});
+
+  /// \brief Throws std::invalid_argument when the vectors do not have one entry per element
+  /// or the sigmas are not positive.
+  [[nodiscard]] DirectionSolution solve(const ElementObservations& observations) const;
+
+  [[nodiscard]] const ArrayGeometry& geometry() const { return geometry_; }
+  [[nodiscard]] double frequency_hz() const { return frequency_hz_; }
+
+ private:
+  ArrayGeometry geometry_;
+  double frequency_hz_;
+  double sound_speed_mps_;
+  CycleResolverSettings settings_;
+};
+
+/// \brief Cramer-Rao bound of (cos_x, cos_y) for a planar array with independent white
+/// noise on every element, each at post-matched-filter SNR `snr_per_element` (linear,
+/// = E/N0), unknown reply amplitude, phase and start time:
+///   Cov >= [ 2 * SNR * (2*pi*f_rms/c)^2 * sum_i (p_i - p_mean)(p_i - p_mean)^T ]^-1
+/// with f_rms the rms frequency of the reply about 0 Hz (sqrt(f_c^2 + B_rms^2)).
+/// For the cross of spacing d: var(cos_x) = c^2 / (4 pi^2 f_rms^2 d^2 SNR).
+[[nodiscard]] Eigen::Matrix2d direction_cosine_crb(const ArrayGeometry& geometry, double snr_per_element,
+                                                   double rms_frequency_hz, double sound_speed_mps);
+
+}  // namespace usbl::array

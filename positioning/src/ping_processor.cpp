@@ -1,0 +1,475 @@
+#include <usbl/positioning/ping_processor.hpp>
+
+#include <usbl/array/plane_wave.hpp>
+#include <usbl/dsp/detection.hpp>
+#include <usbl/dsp/replica.hpp>
+#include <usbl/dsp/units.hpp>
+#include <usbl/positioning/fix_geometry.hpp>
+#include <usbl/positioning/frames.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace usbl::positioning {
+namespace {
+
+constexpr std::size_t kNoiseSampleCap = 16384;  // per channel; halved (decimated) when reached
+constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags are correlated anyway
+
+std::vector<double> ping_times(const PingSchedule& schedule, double duration_s) {
+  std::vector<double> times;
+  if (!schedule.times_s.empty()) return schedule.times_s;
+  if (!(schedule.interval_s > 0.0)) {
+    throw std::invalid_argument("pings.interval_s must be positive, got " + std::to_string(schedule.interval_s));
+  }
+  for (std::size_t i = 0;; ++i) {
+    const double t = schedule.first_s + static_cast<double>(i) * schedule.interval_s;
+    if (t >= duration_s) break;
+    times.push_back(t);
+  }
+  return times;
+}
+
+}  // namespace
+
+struct PingProcessor::Window {
+  int ping = 0;
+  std::size_t transponder = 0;
+  double t_tx_s = 0.0;
+  std::int64_t lag_begin = 0;  // reply-start lags searched: [lag_begin, lag_end)
+  std::int64_t lag_end = 0;
+  bool outside = false;
+  double best_power = -1.0;  // sum over channels of |y|^2 at best_lag
+  std::int64_t best_lag = -1;
+  bool clipped = false;
+  std::vector<std::complex<float>> capture;  // (2K+1) x channels around best_lag
+  std::vector<unsigned char> have;           // (2K+1)
+  std::vector<std::vector<float>> noise;     // per channel, |y|^2 every noise_step lags
+  std::int64_t noise_step = kNoiseInitialStep;
+};
+
+PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, int channel_count,
+                             std::int64_t frame_count, FrontEndOptions options)
+    : config_(config),
+      geometry_(config.geometry()),
+      sample_rate_hz_(sample_rate_hz),
+      channels_(channel_count),
+      frame_count_(frame_count),
+      options_(options) {
+  if (channel_count != geometry_.element_count()) {
+    throw std::invalid_argument("recording has " + std::to_string(channel_count) + " channels but the array has " +
+                                std::to_string(geometry_.element_count()) + " elements");
+  }
+  if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
+    throw std::invalid_argument("sample rate must be positive, got " + std::to_string(sample_rate_hz) + " Hz");
+  }
+  if (frame_count <= 0) throw std::invalid_argument("recording has " + std::to_string(frame_count) + " frames");
+  if (config.transponders.empty()) throw std::invalid_argument("configuration has 0 transponders");
+  if (!(config.sound_speed_mps > 0.0)) {
+    throw std::invalid_argument("sound_speed_mps must be positive, got " + std::to_string(config.sound_speed_mps));
+  }
+  if (!(options.coarse_sigma_factor >= 1.0)) {
+    throw std::invalid_argument("coarse_sigma_factor must be >= 1, got " + std::to_string(options.coarse_sigma_factor));
+  }
+  if (!(options.clip_level > 0.0)) {
+    throw std::invalid_argument("clip_level must be positive, got " + std::to_string(options.clip_level));
+  }
+  std::vector<dsp::ReplySpec> replies;
+  std::size_t longest = 0;
+  for (const auto& t : config.transponders) {
+    replies.push_back(t.reply);
+    t.reply.validate();
+    replica_length_.push_back(dsp::replica_length_samples(t.reply, sample_rate_hz));
+    longest = std::max(longest, replica_length_.back());
+    rms_bandwidth_hz_.push_back(dsp::waveform_moments(t.reply).rms_bandwidth_hz);
+    resolvers_.emplace_back(geometry_, t.reply.centre_frequency_hz(), config.sound_speed_mps, options.cycles);
+  }
+  // Element arrivals spread by at most 2 max|p|/c around the combined peak; +4 samples for
+  // the interpolation neighbours and rounding.
+  double max_radius_m = 0.0;
+  for (int i = 0; i < geometry_.element_count(); ++i) {
+    max_radius_m = std::max(max_radius_m, geometry_.element_array_m(i).norm());
+  }
+  spread_samples_ = static_cast<std::int64_t>(
+                        std::ceil(dsp::seconds_to_samples(2.0 * max_radius_m / config.sound_speed_mps, sample_rate_hz))) +
+                    4;
+  std::size_t fft_size = options.fft_size;
+  if (fft_size == 0) fft_size = dsp::MatchedFilterBank::suggested_fft_size(2 * longest, 8192);
+  bank_ = std::make_unique<dsp::MatchedFilterBank>(replies, sample_rate_hz, fft_size);
+  if (static_cast<std::int64_t>(bank_->hop_samples()) <= spread_samples_) {
+    throw std::invalid_argument("fft_size " + std::to_string(fft_size) + " leaves a hop of " +
+                                std::to_string(bank_->hop_samples()) + " samples, not more than the element spread " +
+                                std::to_string(spread_samples_));
+  }
+
+  const double duration_s = dsp::samples_to_seconds(static_cast<double>(frame_count), sample_rate_hz);
+  pings_ = ping_times(config.pings, duration_s);
+  const std::size_t n_tr = config.transponders.size();
+  for (std::size_t p = 0; p < pings_.size(); ++p) {
+    for (std::size_t k = 0; k < n_tr; ++k) {
+      const auto& tr = config.transponders[k];
+      auto w = std::make_unique<Window>();
+      w->ping = static_cast<int>(p);
+      w->transponder = k;
+      w->t_tx_s = pings_[p];
+      const double start_s = pings_[p] + tr.turnaround_s;
+      double end_s = duration_s;
+      if (const auto next = config.pings.time_of_ping_s(p + 1)) {
+        end_s = *next + tr.turnaround_s;
+      } else if (p > 0) {
+        end_s = start_s + (pings_[p] - pings_[p - 1]);
+      }
+      if (config.processing.max_range_m) {
+        end_s = std::min(end_s, start_s + 2.0 * *config.processing.max_range_m / config.sound_speed_mps);
+      }
+      const std::int64_t last_full_lag = frame_count - static_cast<std::int64_t>(replica_length_[k]);
+      w->lag_begin = std::max<std::int64_t>(0, dsp::first_sample_at_or_after(start_s, sample_rate_hz));
+      w->lag_end = std::min(dsp::first_sample_at_or_after(end_s, sample_rate_hz), last_full_lag + 1);
+      w->outside = w->lag_begin >= w->lag_end;
+      waiting_.push_back(std::move(w));
+    }
+  }
+  std::stable_sort(waiting_.begin(), waiting_.end(),
+                   [](const auto& a, const auto& b) { return a->lag_begin < b->lag_begin; });
+
+  pending_.assign(static_cast<std::size_t>(channels_), {});
+  for (auto& p : pending_) p.reserve(bank_->fft_size() * 2);
+  outputs_.assign(n_tr, std::vector<std::vector<std::complex<float>>>(
+                            static_cast<std::size_t>(channels_), std::vector<std::complex<float>>(bank_->hop_samples())));
+  tails_.assign(n_tr, std::vector<std::vector<std::complex<float>>>(
+                          static_cast<std::size_t>(channels_),
+                          std::vector<std::complex<float>>(static_cast<std::size_t>(spread_samples_))));
+}
+
+PingProcessor::~PingProcessor() = default;
+
+std::size_t PingProcessor::fft_size() const { return bank_->fft_size(); }
+
+std::size_t PingProcessor::memory_bound_bytes() const {
+  const std::size_t n = bank_->fft_size(), hop = bank_->hop_samples(), c = static_cast<std::size_t>(channels_);
+  const std::size_t t = config_.transponders.size(), k = static_cast<std::size_t>(spread_samples_);
+  const std::size_t fft_bytes = n * 4 + (n / 2 + 1) * 8 + 2 * n * 8 + t * n * 8 + t * n * 8;  // buffers, spectra, replicas
+  const std::size_t stream_bytes = 2 * n * c * 4 + t * c * (hop + k) * 8;
+  const std::size_t window_bytes = 2 * t * ((2 * k + 1) * (c * 8 + 1) + 2 * kNoiseSampleCap * c * 4);
+  return fft_bytes + stream_bytes + window_bytes;
+}
+
+void PingProcessor::push(std::span<const float> interleaved) {
+  const auto c = static_cast<std::size_t>(channels_);
+  if (interleaved.size() % c != 0) {
+    throw std::invalid_argument("PingProcessor::push: " + std::to_string(interleaved.size()) +
+                                " samples is not a whole number of " + std::to_string(c) + "-channel frames");
+  }
+  std::size_t frames = interleaved.size() / c;
+  const auto room = static_cast<std::size_t>(std::max<std::int64_t>(0, frame_count_ - frames_seen_));
+  frames = std::min(frames, room);
+  std::size_t offset = 0;
+  while (offset < frames) {
+    const std::size_t take = std::min(frames - offset, bank_->fft_size());
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      auto& p = pending_[ch];
+      for (std::size_t f = offset; f < offset + take; ++f) p.push_back(interleaved[f * c + ch]);
+    }
+    offset += take;
+    frames_seen_ += static_cast<std::int64_t>(take);
+    while (pending_[0].size() >= bank_->fft_size()) run_block();
+  }
+}
+
+void PingProcessor::activate_windows(std::int64_t upto_lag) {
+  while (next_waiting_ < waiting_.size() && waiting_[next_waiting_]->lag_begin - spread_samples_ < upto_lag) {
+    auto& w = waiting_[next_waiting_++];
+    if (w->outside) {
+      fixes_.push_back(finalise(*w));
+      continue;
+    }
+    const auto span = static_cast<std::size_t>(2 * spread_samples_ + 1);
+    w->capture.assign(span * static_cast<std::size_t>(channels_), {});
+    w->have.assign(span, 0);
+    w->noise.assign(static_cast<std::size_t>(channels_), {});
+    active_.push_back(std::move(w));
+  }
+}
+
+void PingProcessor::run_block() {
+  const std::size_t n = bank_->fft_size(), hop = bank_->hop_samples();
+  const std::size_t n_tr = config_.transponders.size();
+  std::vector<std::span<std::complex<float>>> spans(n_tr);
+  for (std::size_t ch = 0; ch < static_cast<std::size_t>(channels_); ++ch) {
+    for (std::size_t k = 0; k < n_tr; ++k) spans[k] = outputs_[k][ch];
+    bank_->process(std::span<const float>(pending_[ch].data(), n), spans);
+  }
+  const std::int64_t s = block_start_;
+  activate_windows(s + static_cast<std::int64_t>(hop));
+  for (auto it = active_.begin(); it != active_.end();) {
+    Window& w = **it;
+    update_window(w, w.transponder, s);
+    const std::int64_t block_end = s + static_cast<std::int64_t>(hop);
+    const bool scanned = block_end >= w.lag_end;
+    const bool captured = w.best_lag < 0 || block_end > w.best_lag + spread_samples_;
+    if (scanned && captured) {
+      fixes_.push_back(finalise(w));
+      it = active_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  const auto k_tail = static_cast<std::size_t>(spread_samples_);
+  for (std::size_t k = 0; k < n_tr; ++k) {
+    for (std::size_t ch = 0; ch < static_cast<std::size_t>(channels_); ++ch) {
+      std::copy(outputs_[k][ch].end() - static_cast<std::ptrdiff_t>(k_tail), outputs_[k][ch].end(), tails_[k][ch].begin());
+    }
+  }
+  for (auto& p : pending_) p.erase(p.begin(), p.begin() + static_cast<std::ptrdiff_t>(hop));
+  block_start_ += static_cast<std::int64_t>(hop);
+}
+
+void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
+  const auto hop = static_cast<std::int64_t>(bank_->hop_samples());
+  const std::int64_t K = spread_samples_;
+  const auto c = static_cast<std::size_t>(channels_);
+  const auto& out = outputs_[k];
+  const auto& tail = tails_[k];
+  // Copies lags [from, to] (clipped to what this block and the previous tail hold) into the capture.
+  auto fill = [&](std::int64_t from, std::int64_t to) {
+    from = std::max({from, w.best_lag - K, s - K, std::int64_t{0}});
+    to = std::min({to, w.best_lag + K, s + hop - 1});
+    for (std::int64_t m = from; m <= to; ++m) {
+      const auto slot = static_cast<std::size_t>(m - (w.best_lag - K));
+      for (std::size_t ch = 0; ch < c; ++ch) {
+        w.capture[slot * c + ch] = m >= s ? out[ch][static_cast<std::size_t>(m - s)]
+                                          : tail[ch][static_cast<std::size_t>(m - (s - K))];
+      }
+      w.have[slot] = 1;
+    }
+  };
+  if (w.best_lag >= 0) fill(s, s + hop - 1);
+
+  const std::int64_t lo = std::max(s, w.lag_begin), hi = std::min(s + hop, w.lag_end);
+  double block_best = -1.0;
+  std::int64_t block_best_lag = -1;
+  for (std::int64_t m = lo; m < hi; ++m) {
+    const auto idx = static_cast<std::size_t>(m - s);
+    double power = 0.0;
+    for (std::size_t ch = 0; ch < c; ++ch) power += std::norm(out[ch][idx]);
+    if (power > block_best) {
+      block_best = power;
+      block_best_lag = m;
+    }
+    if ((m - w.lag_begin) % w.noise_step == 0) {
+      for (std::size_t ch = 0; ch < c; ++ch) w.noise[ch].push_back(std::norm(out[ch][idx]));
+      if (w.noise[0].size() >= kNoiseSampleCap) {
+        // Bounded memory for long windows: keep every other sample, double the step.
+        for (auto& v : w.noise) {
+          for (std::size_t j = 0; 2 * j < v.size(); ++j) v[j] = v[2 * j];
+          v.resize((v.size() + 1) / 2);
+        }
+        w.noise_step *= 2;
+      }
+    }
+  }
+  if (block_best > w.best_power) {
+    w.best_power = block_best;
+    w.best_lag = block_best_lag;
+    std::fill(w.have.begin(), w.have.end(), 0);
+    fill(w.best_lag - K, w.best_lag + K);
+    // The raw samples of a reply starting at best_lag are still in the pending buffer
+    // (best_lag < s + hop, so best_lag + L <= s + fft_size).
+    const auto first = static_cast<std::size_t>(w.best_lag - s);
+    const std::size_t last = std::min(first + replica_length_[k], pending_[0].size());
+    w.clipped = false;
+    for (std::size_t ch = 0; ch < c && !w.clipped; ++ch) {
+      for (std::size_t j = first; j < last; ++j) {
+        if (std::abs(pending_[ch][j]) >= options_.clip_level) {
+          w.clipped = true;
+          break;
+        }
+      }
+    }
+  }
+}
+
+Fix PingProcessor::finalise(Window& w) const {
+  const auto& tr = config_.transponders[w.transponder];
+  Fix f;
+  f.ping = w.ping;
+  f.transponder = tr.id;
+  f.t_tx_s = w.t_tx_s;
+  if (w.outside || w.best_lag < 0) {
+    f.status = FixStatus::outside_recording;
+    return f;
+  }
+  const auto c = static_cast<std::size_t>(channels_);
+  const std::int64_t K = spread_samples_;
+  const double fs = sample_rate_hz_;
+
+  std::vector<double> arrival_s(c), phase_rad(c), snr_ratio(c);
+  double mean_ratio = 0.0;
+  bool peaks_ok = true;
+  for (std::size_t ch = 0; ch < c; ++ch) {
+    const double noise_power = std::max(dsp::noise_power_from_median(w.noise[ch]), 1e-300);
+    auto value = [&](std::int64_t slot) { return w.capture[static_cast<std::size_t>(slot) * c + ch]; };
+    std::int64_t best_slot = -1;
+    float best = -1.0f;
+    for (std::int64_t slot = 1; slot < 2 * K; ++slot) {
+      if (!w.have[static_cast<std::size_t>(slot)]) continue;
+      const float power = std::norm(value(slot));
+      if (power > best) {
+        best = power;
+        best_slot = slot;
+      }
+    }
+    if (best_slot < 0 || !w.have[static_cast<std::size_t>(best_slot - 1)] ||
+        !w.have[static_cast<std::size_t>(best_slot + 1)]) {
+      peaks_ok = false;
+      break;
+    }
+    const auto offset = dsp::parabolic_peak_offset(std::abs(value(best_slot - 1)), std::abs(value(best_slot)),
+                                                   std::abs(value(best_slot + 1)));
+    const std::int64_t lag = w.best_lag - K + best_slot;
+    arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + offset.value_or(0.0), fs);
+    phase_rad[ch] = dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag,
+                                           tr.reply.centre_frequency_hz(), fs);
+    snr_ratio[ch] = static_cast<double>(best) / noise_power;
+    mean_ratio += snr_ratio[ch] / static_cast<double>(c);
+  }
+  if (!peaks_ok) {
+    f.status = FixStatus::no_detection;  // peak at the edge of what the recording holds
+    return f;
+  }
+  const double snr_linear = std::max(mean_ratio - 1.0, 1e-3);
+  f.snr_db = 10.0 * std::log10(snr_linear);
+  if (*f.snr_db < config_.processing.detection_threshold_db) {
+    f.status = FixStatus::no_detection;
+    return f;
+  }
+  const double c_mps = config_.sound_speed_mps;
+  // Arrival at the acoustic centre for a direction u: t0 = mean_i(t_i + p_i . u / c).
+  auto centre_arrival_s = [&](const Eigen::Vector3d& u) {
+    double sum = 0.0;
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      sum += arrival_s[ch] + geometry_.element_array_m(static_cast<int>(ch)).dot(u) / c_mps;
+    }
+    return sum / static_cast<double>(c);
+  };
+  const auto& cross = geometry_.cross_pairs();
+  if (cross) {
+    f.tdoa_13_s = arrival_s[static_cast<std::size_t>(cross->pair_13.i)] - arrival_s[static_cast<std::size_t>(cross->pair_13.j)];
+    f.tdoa_24_s = arrival_s[static_cast<std::size_t>(cross->pair_24.i)] - arrival_s[static_cast<std::size_t>(cross->pair_24.j)];
+  }
+  auto set_range = [&](double t_rx_s) {
+    f.t_rx_s = t_rx_s;
+    f.slant_range_m = slant_range_m(c_mps, f.t_tx_s, t_rx_s, tr.turnaround_s);
+  };
+
+  array::ElementObservations obs;
+  obs.phase_rad = phase_rad;
+  obs.arrival_s = arrival_s;
+  obs.phase_sigma_rad = 1.0 / std::sqrt(2.0 * snr_linear);
+  obs.arrival_sigma_s = options_.coarse_sigma_factor /
+                        (2.0 * std::numbers::pi * rms_bandwidth_hz_[w.transponder] * std::sqrt(2.0 * snr_linear));
+  const array::DirectionSolution sol = resolvers_[w.transponder].solve(obs);
+  const auto coarse_u = array::direction_from_cosines(sol.coarse_cosines_xy.x(), sol.coarse_cosines_xy.y(), 1.0);
+  set_range(centre_arrival_s(coarse_u.value_or(Eigen::Vector3d(0.0, 0.0, -1.0))));
+
+  if (w.clipped) {
+    f.status = FixStatus::clipped;
+    return f;
+  }
+  if (*f.snr_db < config_.processing.min_snr_db) {
+    f.status = FixStatus::low_snr;
+    return f;
+  }
+  if (sol.status != array::CycleStatus::resolved) {
+    f.status = FixStatus::ambiguous;
+    return f;
+  }
+  const auto u = array::direction_from_cosines(sol.cosines_xy.x(), sol.cosines_xy.y());
+  if (!u) {
+    f.status = FixStatus::degenerate_geometry;
+    return f;
+  }
+  set_range(centre_arrival_s(*u));
+  if (cross) {
+    f.phase_13_rad = sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_13.i)] -
+                     sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_13.j)];
+    f.phase_24_rad = sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_24.i)] -
+                     sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_24.j)];
+  }
+  f.cos_x = u->x();
+  f.cos_y = u->y();
+  const auto p = position_array_m(*f.slant_range_m, u->x(), u->y());
+  if (!p) {
+    f.status = FixStatus::degenerate_geometry;
+    return f;
+  }
+  f.p_array_m = *p;
+  f.status = FixStatus::ok;
+  return f;
+}
+
+std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
+  // Silence after the last frame until every lag of the recording has been filtered.
+  while (block_start_ < frame_count_ || next_waiting_ < waiting_.size() || !active_.empty()) {
+    for (auto& p : pending_) p.resize(bank_->fft_size(), 0.0f);
+    run_block();
+    if (block_start_ > frame_count_ + static_cast<std::int64_t>(2 * bank_->fft_size())) {
+      // Everything left is beyond the recording.
+      for (; next_waiting_ < waiting_.size(); ++next_waiting_) {
+        waiting_[next_waiting_]->outside = true;
+        fixes_.push_back(finalise(*waiting_[next_waiting_]));
+      }
+      for (auto& w : active_) fixes_.push_back(finalise(*w));
+      active_.clear();
+    }
+  }
+  std::sort(fixes_.begin(), fixes_.end(), [&](const Fix& a, const Fix& b) {
+    if (a.ping != b.ping) return a.ping < b.ping;
+    return *config_.transponder_index(a.transponder) < *config_.transponder_index(b.transponder);
+  });
+  if (navigation != nullptr) {
+    for (auto& f : fixes_) {
+      if (!f.p_array_m || !f.t_rx_s) continue;
+      const auto pose = navigation->pose_at(*f.t_rx_s, config_.processing.max_nav_gap_s);
+      if (!pose) {
+        if (f.status == FixStatus::ok) f.status = FixStatus::no_navigation;
+        continue;
+      }
+      f.p_local_m = p_local_from_array(*pose, config_.installation, *f.p_array_m);
+    }
+  }
+  return std::move(fixes_);
+}
+
+std::vector<Fix> process_recording(const SystemConfig& config, dsp::WavReader& reader, const Navigation* navigation,
+                                   const std::function<void(double)>& progress, FrontEndOptions options) {
+  const std::string file = reader.path().string();
+  const int elements = static_cast<int>(config.elements_array_m.cols());
+  if (reader.channel_count() != elements) {
+    throw InputError(file + ": recording has " + std::to_string(reader.channel_count()) +
+                     " channels but the configuration's array has " + std::to_string(elements) + " elements");
+  }
+  for (const auto& t : config.transponders) {
+    if (t.reply.band_high_hz() >= 0.5 * reader.sample_rate_hz()) {
+      throw InputError(file + ": sample rate " + std::to_string(reader.sample_rate_hz()) +
+                       " Hz puts transponder " + t.id + "'s band edge " + std::to_string(t.reply.band_high_hz()) +
+                       " Hz at or above Nyquist");
+    }
+  }
+  PingProcessor processor(config, reader.sample_rate_hz(), reader.channel_count(), reader.frame_count(), options);
+  constexpr std::size_t kBlockFrames = 65536;
+  std::vector<float> block(kBlockFrames * static_cast<std::size_t>(reader.channel_count()));
+  std::int64_t done = 0;
+  while (const std::int64_t got = reader.read(block)) {
+    processor.push(std::span<const float>(block.data(), static_cast<std::size_t>(got * reader.channel_count())));
+    done += got;
+    if (progress) progress(static_cast<double>(done) / static_cast<double>(reader.frame_count()));
+  }
+  return processor.finish(navigation);
+}
+
+}  // namespace usbl::positioning

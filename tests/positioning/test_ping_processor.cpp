@@ -1,0 +1,361 @@
+#include "synth_recording.hpp"
+
+#include <usbl/array/cycle_resolution.hpp>
+#include <usbl/dsp/wav_io.hpp>
+#include <usbl/positioning/fix_geometry.hpp>
+#include <usbl/positioning/frames.hpp>
+#include <usbl/positioning/ping_processor.hpp>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+using namespace usbl::positioning;
+using usbl::test::SynthReply;
+
+namespace {
+
+// T1: LFM 20-24 kHz; T2: LFM 26-30 kHz (both resolve the 0.3 m cross's cycles at the
+// test SNRs); T3 in some tests: the spec's 28 kHz tone.
+std::string config_yaml(const std::string& t2_reply = "{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                        const std::string& elements = "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+                        const std::string& pings = "{first_s: 0.05, interval_s: 0.25}",
+                        const std::string& processing = "") {
+  return "sound_speed_mps: 1500.0\n"
+         "array:\n  elements_m: " + elements + "\n"
+         "installation: {heading_deg: 0, pitch_deg: 0, roll_deg: 0, lever_arm_m: [0, 0, 0]}\n"
+         "transponders:\n"
+         "  - id: T1\n    reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}\n    turnaround_s: 0.010\n"
+         "  - id: T2\n    reply: " + t2_reply + "\n    turnaround_s: 0.015\n"
+         "pings: " + pings + "\n" + processing;
+}
+
+SystemConfig make_config(const std::string& yaml) { return parse_system_config(yaml, "test.yaml"); }
+
+std::filesystem::path temp_path(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("usbl_test_pp_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+// Replies for `pings` pings of both transponders, directions spread over the hemisphere
+// (azimuth steps of 67.5 deg, depression 12..88 deg), ranges 20..110 m.
+std::vector<SynthReply> hemisphere_replies(const SystemConfig& config, int pings, double amplitude, bool both = true) {
+  std::vector<SynthReply> replies;
+  for (int p = 0; p < pings; ++p) {
+    for (std::size_t k = 0; k < (both ? 2u : 1u); ++k) {
+      SynthReply r;
+      r.transponder = both ? k : 1;
+      r.t_tx_s = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));
+      const double azimuth = 67.5 * p + 31.0 * static_cast<double>(r.transponder);
+      const double depression = 12.0 + std::fmod(19.0 * p + 40.0 * static_cast<double>(r.transponder), 77.0);
+      const double range_m = 20.0 + std::fmod(37.0 * p + 11.0 * static_cast<double>(r.transponder), 90.0);
+      r.p_array_m = range_m * usbl::test::direction(azimuth, depression);
+      r.amplitude = amplitude;
+      replies.push_back(r);
+    }
+  }
+  return replies;
+}
+
+const SynthReply* find_reply(const std::vector<SynthReply>& replies, const SystemConfig& config, const Fix& f) {
+  for (const auto& r : replies) {
+    if (config.transponders[r.transponder].id == f.transponder && std::abs(r.t_tx_s - f.t_tx_s) < 1e-9) return &r;
+  }
+  return nullptr;
+}
+
+// Tolerances from the physics: per-element SNR s -> direction-cosine CRB sigma; range sigma
+// (c/2) / (2 pi B_rms sqrt(2 n s)); 6 sigma plus floors for modelling (float32, 1e-4) and
+// sub-sample interpolation bias (0.01 sample -> 0.08 mm at 96 kHz).
+struct Tolerances {
+  double cos = 0.0;
+  double range_m = 0.0;
+};
+
+Tolerances tolerances(const SystemConfig& config, std::size_t k, double rate_hz, double amplitude, double sigma) {
+  const auto& spec = config.transponders[k].reply;
+  const double snr = usbl::test::expected_snr(spec, rate_hz, amplitude, sigma);
+  const auto moments = usbl::dsp::waveform_moments(spec);
+  const auto crb = usbl::array::direction_cosine_crb(config.geometry(), snr, moments.rms_frequency_hz, config.sound_speed_mps);
+  Tolerances t;
+  t.cos = 6.0 * std::sqrt(crb.maxCoeff()) + 1e-4;
+  const double n = static_cast<double>(config.elements_array_m.cols());
+  const double sigma_t0 = 1.0 / (2.0 * M_PI * moments.rms_bandwidth_hz * std::sqrt(2.0 * n * snr));
+  t.range_m = 6.0 * 0.5 * config.sound_speed_mps * sigma_t0 * 1.5 + 2e-4;
+  return t;
+}
+
+void expect_fixes_match(const std::vector<Fix>& fixes, const std::vector<SynthReply>& replies,
+                        const SystemConfig& config, double rate_hz, double sigma, const std::string& what) {
+  int ok = 0;
+  for (const auto& f : fixes) {
+    const auto* r = find_reply(replies, config, f);
+    if (r == nullptr) continue;
+    ASSERT_EQ(f.status, FixStatus::ok) << what << ": ping " << f.ping << " " << f.transponder;
+    const auto tol = tolerances(config, r->transponder, rate_hz, r->amplitude, sigma);
+    const Eigen::Vector3d u = r->p_array_m.normalized();
+    EXPECT_NEAR(*f.cos_x, u.x(), tol.cos) << what << ": ping " << f.ping << " " << f.transponder << " (6 sigma CRB)";
+    EXPECT_NEAR(*f.cos_y, u.y(), tol.cos) << what << ": ping " << f.ping << " " << f.transponder << " (6 sigma CRB)";
+    EXPECT_NEAR(*f.slant_range_m, r->p_array_m.norm(), tol.range_m)
+        << what << ": ping " << f.ping << " " << f.transponder << " slant range (6 sigma of envelope timing)";
+    EXPECT_NEAR(*f.t_rx_s, usbl::test::true_centre_arrival_s(config, *r), 2.0 * tol.range_m / config.sound_speed_mps);
+    const double position_tol = r->p_array_m.norm() * 2.0 * tol.cos / std::max(0.2, -u.z()) + tol.range_m;
+    EXPECT_LT((*f.p_array_m - r->p_array_m).norm(), position_tol) << what << ": position in U";
+    ++ok;
+  }
+  EXPECT_EQ(ok, static_cast<int>(replies.size())) << what << ": every reply must give an ok fix";
+}
+
+TEST(PingProcessor, TwoTranspondersAcrossTheHemisphereInMemory) {
+  const auto config = make_config(config_yaml());
+  const double rate_hz = 96000.0, sigma = 0.01, amplitude = 0.05;
+  const int pings = 12;
+  const auto replies = hemisphere_replies(config, pings, amplitude);
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * pings, replies, sigma, 1);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  // Odd chunk sizes: the stream must not depend on how the caller slices it.
+  std::size_t offset = 0, chunk = 4 * 777;
+  while (offset < rec.interleaved.size()) {
+    const std::size_t take = std::min(chunk, rec.interleaved.size() - offset);
+    processor.push(std::span<const float>(rec.interleaved).subspan(offset, take));
+    offset += take;
+    chunk = chunk == 4 * 777 ? 4 * 20011 : 4 * 777;
+  }
+  const auto fixes = processor.finish();
+  ASSERT_EQ(fixes.size(), static_cast<std::size_t>(2 * pings)) << "one row per ping and transponder";
+  for (std::size_t k = 0; k < fixes.size(); ++k) {
+    EXPECT_EQ(fixes[k].ping, static_cast<int>(k / 2));
+    EXPECT_EQ(fixes[k].transponder, k % 2 == 0 ? "T1" : "T2") << "ping-major, configuration order";
+  }
+  expect_fixes_match(fixes, replies, config, rate_hz, sigma, "in memory");
+  // Reported SNR: the definition E/N0 per element (see detection.hpp).
+  const double snr_db = 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, amplitude, sigma));
+  // One peak at ~30 dB fluctuates by 2/sqrt(SNR) ~ 0.3 dB; 4 elements and the median noise
+  // estimate (1 %) bring it to ~0.2 dB; 0.8 dB is 4 sigma.
+  EXPECT_NEAR(*fixes[0].snr_db, snr_db, 0.8) << "post-MF SNR per element";
+  // Cross columns: tdoa_13 = t_1 - t_3 and phase_13 = -2 pi f0 tdoa (plane wave, 13 on x).
+  const auto& f = fixes[0];
+  const double f0 = config.transponders[0].reply.centre_frequency_hz();
+  EXPECT_NEAR(*f.phase_13_rad, -2.0 * M_PI * f0 * (-0.3 * replies[0].p_array_m.normalized().x() / 1500.0), 0.05)
+      << "phase_13 = phi_1 - phi_3 = 2 pi d cos_x / lambda (Eq. 11)";
+  // Envelope timing: sigma_t = 1/(2 pi B_rms sqrt(2 SNR)) per element; the difference of two,
+  // x1.5 for the 3-point interpolation, 6 sigma.
+  const double sigma_t = 1.0 / (2.0 * M_PI * usbl::dsp::waveform_moments(config.transponders[0].reply).rms_bandwidth_hz *
+                                std::sqrt(2.0 * std::pow(10.0, snr_db / 10.0)));
+  EXPECT_NEAR(*f.tdoa_13_s, -0.3 * replies[0].p_array_m.normalized().x() / 1500.0, 6.0 * std::sqrt(2.0) * 1.5 * sigma_t)
+      << "tdoa_13 = t_1 - t_3 = -d cos_x / c (envelope)";
+}
+
+struct FormatCase {
+  double rate_hz;
+  usbl::dsp::SampleFormat format;
+  usbl::dsp::Container container;
+};
+
+class RecordingFormats : public ::testing::TestWithParam<FormatCase> {};
+
+TEST_P(RecordingFormats, FixesSurviveLibsndfileRoundTrip) {
+  const auto [rate_hz, format, container] = GetParam();
+  const auto config = make_config(config_yaml("{type: cw, f_hz: 28000, duration_s: 0.004}"));
+  const double sigma = 0.003, amplitude = 0.3;  // ~55 dB: even the tone resolves its cycles
+  const int pings = 4;
+  const auto replies = hemisphere_replies(config, pings, amplitude);
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * pings, replies, sigma, 2);
+  const auto path = temp_path("rec_" + std::to_string(static_cast<int>(rate_hz)) + "_" +
+                              std::to_string(static_cast<int>(format)) + "_" + std::to_string(static_cast<int>(container)));
+  {
+    usbl::dsp::WavWriter writer(path, rate_hz, 4, format, container);
+    writer.write(std::span<const float>(rec.interleaved));
+    writer.close();
+  }
+  usbl::dsp::WavReader reader(path);
+  double last_progress = 0.0;
+  const auto fixes = process_recording(config, reader, nullptr, [&](double p) { last_progress = p; });
+  EXPECT_DOUBLE_EQ(last_progress, 1.0);
+  ASSERT_EQ(fixes.size(), static_cast<std::size_t>(2 * pings));
+  // PCM16 quantisation (3e-5 / sqrt 12) is negligible next to sigma = 3e-3.
+  expect_fixes_match(fixes, replies, config, rate_hz, sigma, "round trip");
+  std::filesystem::remove(path);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    RatesAndFormats, RecordingFormats,
+    ::testing::Values(FormatCase{64000.0, usbl::dsp::SampleFormat::pcm16, usbl::dsp::Container::wav},
+                      FormatCase{96000.0, usbl::dsp::SampleFormat::pcm24, usbl::dsp::Container::w64},
+                      FormatCase{192000.0, usbl::dsp::SampleFormat::float32, usbl::dsp::Container::rf64},
+                      FormatCase{96000.0, usbl::dsp::SampleFormat::pcm24, usbl::dsp::Container::flac}));
+
+TEST(PingProcessor, SilentTransponderIsNotReportedFromTheOthersReply) {
+  // T2 is the 28 kHz tone of the spec; only T2 replies. T1's filter (20-24 kHz) must find
+  // nothing, in every ping, although T2's strong replies fall inside T1's windows.
+  const auto config = make_config(config_yaml("{type: cw, f_hz: 28000, duration_s: 0.004}"));
+  const double rate_hz = 96000.0, sigma = 0.003;
+  const int pings = 6;
+  const auto replies = hemisphere_replies(config, pings, 0.5, false);
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * pings, replies, sigma, 3);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  const auto fixes = processor.finish();
+  ASSERT_EQ(fixes.size(), static_cast<std::size_t>(2 * pings));
+  for (const auto& f : fixes) {
+    if (f.transponder == "T1") {
+      EXPECT_EQ(f.status, FixStatus::no_detection) << "ping " << f.ping << ": T2's reply leaked into T1";
+    } else {
+      EXPECT_EQ(f.status, FixStatus::ok) << "ping " << f.ping;
+    }
+  }
+}
+
+TEST(PingProcessor, GeneralPlanarArrayUsesAllPairs) {
+  const auto config = make_config(config_yaml(
+      "{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+      "[[0.12, 0.0, 0.0], [-0.06, 0.1039, 0.0], [-0.06, -0.1039, 0.0], [0.0, 0.0, 0.0], [0.05, 0.05, 0.0]]"));
+  ASSERT_FALSE(config.geometry().cross_pairs().has_value());
+  const double rate_hz = 96000.0, sigma = 0.01, amplitude = 0.05;
+  const int pings = 6;
+  const auto replies = hemisphere_replies(config, pings, amplitude);
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * pings, replies, sigma, 4);
+  PingProcessor processor(config, rate_hz, 5, rec.frames);
+  processor.push(rec.interleaved);
+  const auto fixes = processor.finish();
+  expect_fixes_match(fixes, replies, config, rate_hz, sigma, "5-element array");
+  EXPECT_FALSE(fixes[0].tdoa_13_s.has_value()) << "13/24 columns empty for non-cross arrays";
+  EXPECT_FALSE(fixes[0].phase_24_rad.has_value());
+}
+
+TEST(PingProcessor, StatusesForSilenceLowSnrAndPingsBeyondTheRecording) {
+  // Explicit ping list: two pings inside, one whose reply window starts past the end.
+  auto config = make_config(config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                                        "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+                                        "{first_s: 0.05, interval_s: 0.25}"));
+  config.pings.times_s = {0.05, 0.30, 0.995, 5.0};
+  const double rate_hz = 96000.0, sigma = 0.01;
+  std::vector<SynthReply> replies;
+  SynthReply loud{0, 0.05, 60.0 * usbl::test::direction(10.0, 50.0), 0.05};
+  // Amplitude for 14 dB per element: between detection (13 dB) and min_snr (15 dB).
+  const double unit_snr = usbl::test::expected_snr(config.transponders[0].reply, rate_hz, 1.0, sigma);
+  const double weak_amplitude = std::sqrt(std::pow(10.0, 1.4) / unit_snr);
+  SynthReply weak{0, 0.30, 60.0 * usbl::test::direction(200.0, 40.0), weak_amplitude};
+  replies = {loud, weak};
+  const auto rec = usbl::test::synthesise(config, rate_hz, 1.0, replies, sigma, 5);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  const auto fixes = processor.finish();
+  ASSERT_EQ(fixes.size(), 8u);
+  EXPECT_EQ(fixes[0].status, FixStatus::ok);
+  EXPECT_EQ(fixes[1].status, FixStatus::no_detection) << "T2 silent";
+  const double weak_snr_db = 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, weak_amplitude, sigma));
+  ASSERT_LT(weak_snr_db, config.processing.min_snr_db);
+  ASSERT_GT(weak_snr_db, config.processing.detection_threshold_db);
+  EXPECT_EQ(fixes[2].status, FixStatus::low_snr) << "expected SNR " << weak_snr_db << " dB, got " << fixes[2].snr_db.value_or(-99);
+  EXPECT_EQ(fixes[4].status, FixStatus::outside_recording) << "reply of ping 2 cannot fit before the end (1.0 s)";
+  EXPECT_EQ(fixes[6].status, FixStatus::outside_recording) << "ping at 5 s, recording 1 s";
+  EXPECT_EQ(fixes[7].status, FixStatus::outside_recording);
+}
+
+TEST(PingProcessor, WideSpacedToneAtModerateSnrIsAmbiguousNeverWrong) {
+  const auto config = make_config(config_yaml("{type: cw, f_hz: 28000, duration_s: 0.004}"));
+  const double rate_hz = 96000.0, sigma = 0.01;
+  const int pings = 16;
+  auto replies = hemisphere_replies(config, pings, 0.03, false);  // ~28 dB: envelope ~ a half cycle
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * pings, replies, sigma, 6);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  int ambiguous = 0;
+  for (const auto& f : processor.finish()) {
+    if (f.transponder != "T2") continue;
+    const auto* r = find_reply(replies, config, f);
+    ASSERT_NE(r, nullptr);
+    if (f.status == FixStatus::ambiguous) ++ambiguous;
+    if (f.status == FixStatus::ok) {
+      // A wrong cycle moves a cosine by lambda/d = 0.18; ok fixes must be far closer.
+      const Eigen::Vector3d u = r->p_array_m.normalized();
+      EXPECT_NEAR(*f.cos_x, u.x(), 0.02) << "ping " << f.ping << ": wrong cycle reported as ok";
+      EXPECT_NEAR(*f.cos_y, u.y(), 0.02) << "ping " << f.ping << ": wrong cycle reported as ok";
+    }
+  }
+  EXPECT_GT(ambiguous, 0) << "a 4 ms tone cannot resolve 0.3 m spacing at this SNR";
+}
+
+TEST(PingProcessor, NavigationPutsTheFixInTheLocalFrame) {
+  auto config = make_config(config_yaml());
+  config.installation.angles.heading_rad = 2.0 * M_PI / 180.0;
+  config.installation.angles.pitch_rad = -1.0 * M_PI / 180.0;
+  config.installation.angles.roll_rad = 1.5 * M_PI / 180.0;
+  config.installation.lever_arm_vessel_m = Eigen::Vector3d(0.5, 1.0, -2.0);
+  const Navigation nav({NavRecord{0.0, Eigen::Vector3d(100.0, 200.0, 0.0), 30.0, 1.0, -2.0},
+                        NavRecord{2.0, Eigen::Vector3d(104.0, 203.0, 0.0), 32.0, 1.0, -2.0}});
+  const Eigen::Vector3d transponder_local_m(130.0, 240.0, -60.0);
+  const double rate_hz = 96000.0, sigma = 0.01;
+  std::vector<SynthReply> replies;
+  for (int p = 0; p < 4; ++p) {
+    SynthReply r;
+    r.t_tx_s = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));
+    // Position in U at (approximately) the arrival time; the vessel moves ~2 m/s, so the
+    // pose 0.1 s later differs by 0.2 m: iterate once on t_rx.
+    auto pose = nav.pose_at(r.t_tx_s).value();
+    Eigen::Vector3d p_u = p_array_from_local(pose, config.installation, transponder_local_m);
+    const double t_rx = r.t_tx_s + 0.010 + 2.0 * p_u.norm() / 1500.0;
+    pose = nav.pose_at(t_rx).value();
+    r.p_array_m = p_array_from_local(pose, config.installation, transponder_local_m);
+    r.amplitude = 0.05;
+    replies.push_back(r);
+  }
+  const auto rec = usbl::test::synthesise(config, rate_hz, 1.05, replies, sigma, 7);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  const auto fixes = processor.finish(&nav);
+  for (const auto& f : fixes) {
+    if (f.transponder != "T1") continue;
+    ASSERT_EQ(f.status, FixStatus::ok) << "ping " << f.ping;
+    ASSERT_TRUE(f.p_local_m.has_value());
+    // 70 m slant at ~30 dB: direction CRB ~1e-3 -> ~0.1 m; t_rx iteration error < 1 mm.
+    EXPECT_LT((*f.p_local_m - transponder_local_m).norm(), 0.5) << "ping " << f.ping << " in G";
+  }
+}
+
+TEST(PingProcessor, BadConfigurationIsRejected) {
+  const auto config = make_config(config_yaml());
+  EXPECT_THROW(PingProcessor(config, 96000.0, 2, 1000), std::invalid_argument) << "2 channels, 4 elements";
+  EXPECT_THROW(PingProcessor(config, 48000.0, 4, 1000), std::invalid_argument) << "30 kHz band at 48 kHz";
+  FrontEndOptions options;
+  options.fft_size = 512;
+  EXPECT_THROW(PingProcessor(config, 96000.0, 4, 1000, options), std::invalid_argument) << "fft shorter than 2 replicas";
+  options.fft_size = 0;
+  options.coarse_sigma_factor = 0.5;
+  EXPECT_THROW(PingProcessor(config, 96000.0, 4, 1000, options), std::invalid_argument);
+  // Through a file: the error names the file.
+  const auto path = temp_path("two_channels.wav");
+  {
+    usbl::dsp::WavWriter writer(path, 96000.0, 2, usbl::dsp::SampleFormat::pcm16);
+    const std::vector<double> frames(2000, 0.0);
+    writer.write(frames);
+  }
+  usbl::dsp::WavReader reader(path);
+  try {
+    (void)process_recording(config, reader, nullptr);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("two_channels.wav"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("2 channels"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PingProcessor, ClippedReplyIsFlagged) {
+  const auto config = make_config(config_yaml());
+  const double rate_hz = 96000.0;
+  std::vector<SynthReply> replies = {{0, 0.05, 50.0 * usbl::test::direction(0.0, 60.0), 1.5}};
+  auto rec = usbl::test::synthesise(config, rate_hz, 0.3, replies, 0.01, 8);
+  for (auto& v : rec.interleaved) v = std::clamp(v, -1.0f, 1.0f);  // what a recorder does
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  const auto fixes = processor.finish();
+  EXPECT_EQ(fixes[0].status, FixStatus::clipped);
+  EXPECT_GT(processor.memory_bound_bytes(), 0u);
+}
+
+}  // namespace

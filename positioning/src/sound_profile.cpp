@@ -180,6 +180,25 @@ std::optional<RayEnd> trace_ray(const SoundSpeedProfile& profile, double start_d
   return RayEnd{x_m + last.horizontal_m, end_m, std::asin(std::min(1.0, a_s_per_m * profile.speed_at_mps(end_m)))};
 }
 
+std::optional<RefractedFix> refracted_fix(const SoundSpeedProfile& profile, double array_depth_m,
+                                          const Eigen::Ref<const Eigen::Vector3d>& u_arrival_local,
+                                          double one_way_time_s) {
+  const double norm = u_arrival_local.norm();
+  if (!(norm > 0.0) || !(u_arrival_local.z() < 0.0)) return std::nullopt;
+  const Eigen::Vector3d u = u_arrival_local / norm;
+  const double launch_angle_rad = std::acos(std::clamp(-u.z(), -1.0, 1.0));  // from the vertical (down)
+  if (!(launch_angle_rad < std::numbers::pi / 2)) return std::nullopt;
+  const auto end = trace_ray(profile, array_depth_m, launch_angle_rad, one_way_time_s);
+  if (!end) return std::nullopt;
+  const double horizontal_norm = u.head<2>().norm();
+  RefractedFix fix;
+  if (horizontal_norm > 0.0) fix.offset_local_m.head<2>() = end->horizontal_m * u.head<2>() / horizontal_norm;
+  fix.offset_local_m.z() = -(end->depth_m - array_depth_m);
+  fix.harmonic_mean_speed_mps = profile.harmonic_mean_speed_mps(array_depth_m, end->depth_m);
+  fix.straight_line_range_m = fix.offset_local_m.norm();
+  return fix;
+}
+
 SoundSpeedProfile read_sound_speed_profile_csv(const std::filesystem::path& path, SoundSpeedEquation equation,
                                                double latitude_deg) {
   const CsvTable table(path);

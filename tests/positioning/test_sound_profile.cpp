@@ -139,3 +139,25 @@ TEST(SoundProfile, BadProfilesAreRejectedWithTheirLine) {
   EXPECT_NEAR(from_ts.points()[0].speed_mps, mackenzie_1981_mps(25, 35, 0), 1e-9);
   std::filesystem::remove(path);
 }
+
+TEST(SoundProfile, RefractedFixReducesToStraightLineInUniformWater) {
+  const SoundSpeedProfile uniform({{0.0, 1500.0}, {500.0, 1500.0}});
+  const Eigen::Vector3d u = Eigen::Vector3d(0.3, -0.4, -0.866).normalized();
+  const auto fix = refracted_fix(uniform, 5.0, u, 0.1);
+  ASSERT_TRUE(fix);
+  EXPECT_LT((fix->offset_local_m - 150.0 * u).norm(), 1e-6) << "uniform water: offset = c t u";
+  EXPECT_NEAR(fix->harmonic_mean_speed_mps, 1500.0, 1e-9);
+  EXPECT_FALSE(refracted_fix(uniform, 5.0, Eigen::Vector3d(0.5, 0.0, 0.2), 0.1)) << "upward direction";
+}
+
+TEST(SoundProfile, RefractionBendsTheEndPointAwayFromTheChord) {
+  // Through the thermocline the curved ray ends at a different point than the straight line
+  // at the harmonic-mean speed would give; the arc solution must see the difference.
+  const auto profile = thermocline();
+  const Eigen::Vector3d u = Eigen::Vector3d(0.8, 0.0, -0.6).normalized();
+  const auto fix = refracted_fix(profile, 2.0, u, 0.15);
+  ASSERT_TRUE(fix);
+  const Eigen::Vector3d straight = fix->harmonic_mean_speed_mps * 0.15 * u;
+  EXPECT_GT((fix->offset_local_m - straight).norm(), 0.05) << "a 40 m/s thermocline bends a 53 deg ray by decimetres";
+  EXPECT_NEAR(fix->offset_local_m.y(), 0.0, 1e-9) << "the ray stays in its vertical plane";
+}

@@ -9,6 +9,7 @@
 
 #include <usbl/positioning/sound_speed.hpp>
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -69,5 +70,22 @@ struct RayToDepth {
 };
 [[nodiscard]] std::optional<RayToDepth> trace_ray_to_depth(const SoundSpeedProfile& profile, double start_depth_m,
                                                            double launch_angle_rad, double end_depth_m);
+
+/// \brief A fix through a layered water column: where the transponder is relative to the
+/// array, in local-level axes (east, north, up), and the equivalent speeds of the path.
+struct RefractedFix {
+  Eigen::Vector3d offset_local_m = Eigen::Vector3d::Zero();  ///< transponder minus array centre, ENU
+  double harmonic_mean_speed_mps = 0.0;  ///< vertical-path equivalent speed between the two depths
+  double straight_line_range_m = 0.0;    ///< |offset|, the chord of the curved ray
+};
+
+/// \brief Position by ray tracing: the reply arrives at the array (at `array_depth_m` below
+/// the surface) from unit direction `u_arrival_local` (ENU, pointing from the array toward
+/// where the ray came from, so u_z < 0 for a transponder below), after a one-way travel time.
+/// By reciprocity the ray launched from the array along `u_arrival_local` retraces the path.
+/// Empty when the ray turns before the time is used or the direction is not downward.
+[[nodiscard]] std::optional<RefractedFix> refracted_fix(const SoundSpeedProfile& profile, double array_depth_m,
+                                                        const Eigen::Ref<const Eigen::Vector3d>& u_arrival_local,
+                                                        double one_way_time_s);
 
 }  // namespace usbl::positioning

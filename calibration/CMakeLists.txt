@@ -1,9 +1,19 @@
-# Installation-angle calibration (issue 5). Sources are added as the estimators land.
-file(GLOB USBL_CALIBRATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(USBL_CALIBRATION_SOURCES)
-  usbl_add_library(calibration SOURCES ${USBL_CALIBRATION_SOURCES} DEPENDS usbl::positioning Eigen3::Eigen)
-else()
-  add_library(usbl_calibration INTERFACE)
-  add_library(usbl::calibration ALIAS usbl_calibration)
-  target_link_libraries(usbl_calibration INTERFACE usbl::positioning)
+# Installation-angle calibration (issue 5): the paper's incremental method, the closed form
+# (Wahba) and the joint least-squares estimator, plus the synthetic fix generator.
+usbl_add_library(calibration
+  SOURCES
+    src/observations.cpp
+    src/observability.cpp
+    src/noise_model.cpp
+    src/evaluation.cpp
+    src/paper_method.cpp
+    src/wahba.cpp
+    src/least_squares.cpp
+    src/synthetic.cpp
+  DEPENDS usbl::positioning Eigen3::Eigen)
+
+# Validation program of issue 5 (built, not run by ctest): tools/calibration_validation.cpp.
+if(EXISTS ${PROJECT_SOURCE_DIR}/tools/calibration_validation.cpp)
+  add_executable(calibration_validation ${PROJECT_SOURCE_DIR}/tools/calibration_validation.cpp)
+  target_link_libraries(calibration_validation PRIVATE usbl::calibration usbl_warnings)
 endif()

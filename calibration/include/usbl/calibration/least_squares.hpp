@@ -1,0 +1,93 @@
+#pragma once
+/// \file
+/// \brief Joint least-squares calibration (Gauss-Newton, robust, with covariance).
+///
+/// Model of one fix: `P^U = k C_B^U(alpha, beta, gamma) (C_G^B (P_T^G - p_vessel^G) - l^B)`.
+/// Always estimated: the three installation angles. Optionally: the transponder positions
+/// P_T^G (always for transponders without a surveyed position), a slant-range scale k
+/// (sound-speed scale: the range scales with the assumed sound speed; the direction cosines
+/// are taken as right), and the horizontal lever arm (l_x, l_y). Residuals are weighted by the
+/// inverse of each fix's covariance (NoiseModel: acoustic errors in U plus the RTK error of
+/// the vessel position rotated into U).
+///
+/// Robustness: iteratively reweighted with a Huber or Cauchy loss on the whitened residual
+/// norm, in units of a robust scale (median of the norms / 1.538, the median of a chi
+/// distribution with 3 degrees of freedom); fixes beyond `rejection_threshold` robust sigmas
+/// are rejected. The final estimate is plain weighted least squares on the kept fixes, and its
+/// covariance `s0^2 H^-1` (H the Gauss-Newton information, s0^2 the posterior variance factor)
+/// gives every parameter's 1-sigma.
+
+#include <usbl/calibration/noise_model.hpp>
+#include <usbl/calibration/observability.hpp>
+#include <usbl/calibration/observations.hpp>
+#include <usbl/positioning/rotations.hpp>
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace usbl::calibration {
+
+/// \brief Robust loss on the whitened residual norm.
+enum class RobustLoss { none, huber, cauchy };
+
+[[nodiscard]] std::string_view to_string(RobustLoss loss);
+
+/// \brief Settings of the joint estimator.
+struct LeastSquaresConfig {
+  NoiseModel noise;
+  bool estimate_transponder_positions = false;  ///< also for surveyed ones (unsurveyed: always)
+  bool estimate_range_scale = false;            ///< sound-speed (slant-range) scale factor k
+  bool estimate_horizontal_lever_arm = false;   ///< l_x, l_y
+  RobustLoss loss = RobustLoss::huber;
+  double robust_threshold = 3.0;      ///< loss corner, in robust sigmas of the whitened norm
+  double rejection_threshold = 5.0;   ///< fixes beyond this many robust sigmas are rejected
+  int max_iterations = 100;
+  double step_tolerance = 1e-12;      ///< stop when every scaled step is below this
+  std::optional<positioning::InstallationAngles> initial_angles;  ///< default: closed form
+  GeometryCheckOptions geometry;
+};
+
+/// \brief Result of the joint estimator.
+struct LeastSquaresResult {
+  CalibrationStatus status = CalibrationStatus::ok;
+  std::string message;                       ///< problems, or notes on weak parameters
+  positioning::InstallationAngles angles;
+  positioning::InstallationAngles angle_sigmas;  ///< 1-sigma of each angle (rad)
+  std::vector<std::optional<Eigen::Vector3d>> transponder_positions_local_m;  ///< used (surveyed or estimated)
+  std::vector<std::optional<Eigen::Vector3d>> transponder_position_sigmas_m;  ///< only for estimated ones
+  double range_scale = 1.0;
+  double range_scale_sigma = 0.0;
+  Eigen::Vector3d lever_arm_vessel_m = Eigen::Vector3d::Zero();  ///< used (configured or estimated x, y)
+  Eigen::Vector2d lever_arm_sigma_m = Eigen::Vector2d::Zero();
+  std::vector<std::string> parameter_names;  ///< order of `covariance`
+  Eigen::MatrixXd covariance;
+  double posterior_variance_factor = 1.0;    ///< s0^2: chi^2 / degrees of freedom
+  double robust_scale = 1.0;                 ///< final robust sigma of the whitened norm
+  std::vector<bool> inlier;                  ///< per observation
+  std::size_t fixes_used = 0;
+  std::size_t fixes_rejected = 0;
+  int iterations = 0;
+};
+
+/// \brief The joint estimator.
+class LeastSquaresEstimator {
+ public:
+  /// \brief Throws std::invalid_argument naming a bad setting (noise, thresholds, iterations).
+  explicit LeastSquaresEstimator(LeastSquaresConfig config);
+  [[nodiscard]] LeastSquaresResult estimate(const ObservationSet& set) const;
+  [[nodiscard]] const LeastSquaresConfig& config() const { return config_; }
+
+ private:
+  LeastSquaresConfig config_;
+};
+
+/// \brief First-order 1-sigma of the three angles at a given estimate (angles only, the other
+/// parameters held at their configured values), from the same information matrix as the
+/// least-squares estimator and scaled by the posterior variance factor of the residuals. Used
+/// for the sigmas of the paper and closed-form methods; empty without predicted fixes.
+[[nodiscard]] std::optional<positioning::InstallationAngles> angle_sigmas_at(
+    const ObservationSet& set, const positioning::InstallationAngles& angles, const NoiseModel& noise);
+
+}  // namespace usbl::calibration

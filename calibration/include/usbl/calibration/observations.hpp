@@ -1,0 +1,82 @@
+#pragma once
+/// \file
+/// \brief Calibration observations: per fix, the transponder observed in U and predicted in B.
+///
+/// For every usable fix the observation pairs the position measured by the array,
+/// `P^U` (fixes file x_u_m, y_u_m, z_u_m), with the vessel pose at `t_rx` and, when the
+/// transponder is surveyed, the prediction `P^B = C_G^B (P_T^G - p_vessel^G) - l^B`
+/// (conventions.md, last section). With the true installation, `P^U = C_B^U P^B`.
+
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/fixes.hpp>
+#include <usbl/positioning/navigation.hpp>
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace usbl::calibration {
+
+/// \brief One usable fix.
+struct Observation {
+  int ping = 0;
+  std::size_t transponder_index = 0;           ///< index into ObservationSet::transponder_ids
+  double t_rx_s = 0.0;
+  Eigen::Vector3d p_array_m = Eigen::Vector3d::Zero();  ///< observed P^U
+  Eigen::Matrix3d C_local_from_vessel = Eigen::Matrix3d::Identity();  ///< C_B^G at t_rx
+  Eigen::Vector3d origin_local_m = Eigen::Vector3d::Zero();           ///< p_vessel^G at t_rx
+  bool has_prediction = false;                  ///< the transponder is surveyed
+  Eigen::Vector3d p_vessel_m = Eigen::Vector3d::Zero();  ///< predicted P^B (configured lever arm)
+};
+
+/// \brief All observations of one calibration run plus what they were built from.
+struct ObservationSet {
+  std::vector<Observation> observations;
+  std::vector<std::string> transponder_ids;                          ///< config order
+  std::vector<std::optional<Eigen::Vector3d>> transponder_positions_local_m;  ///< surveyed P_T^G
+  positioning::Installation installation;  ///< configured (the starting point)
+  std::size_t fixes_total = 0;             ///< rows in the fixes file
+  std::size_t fixes_not_ok = 0;            ///< rows whose status is not ok
+  std::size_t fixes_outside_navigation = 0;///< ok rows whose t_rx has no navigation
+
+  /// \brief Number of observations that carry a prediction (surveyed transponder).
+  [[nodiscard]] std::size_t predicted_count() const;
+};
+
+/// \brief Predicted P^B of a transponder at P_T^G seen from pose (C_B^G, p^G) with lever arm l^B.
+[[nodiscard]] Eigen::Vector3d predicted_p_vessel_m(const Eigen::Ref<const Eigen::Matrix3d>& C_local_from_vessel,
+                                                   const Eigen::Ref<const Eigen::Vector3d>& origin_local_m,
+                                                   const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m,
+                                                   const Eigen::Ref<const Eigen::Vector3d>& lever_arm_vessel_m);
+
+/// \brief Settings of build_observations().
+struct ObservationOptions {
+  std::size_t min_fixes = 10;          ///< fewer usable fixes than this is too_few_fixes
+  std::optional<double> max_nav_gap_s; ///< navigation gap around t_rx beyond which a fix is skipped
+};
+
+/// \brief Why observations could not be built.
+enum class ObservationStatus {
+  ok,
+  unknown_transponder,  ///< a fix names a transponder the configuration does not have
+  too_few_fixes,        ///< fewer usable fixes than ObservationOptions::min_fixes
+};
+
+/// \brief Result of build_observations(); `message` says what is wrong (or notes skipped fixes).
+struct ObservationBuildResult {
+  ObservationStatus status = ObservationStatus::ok;
+  std::string message;
+  ObservationSet set;
+};
+
+/// \brief Pair the fixes with navigation and the configured transponders. Fixes whose status
+/// is not ok are skipped and counted; ok fixes outside the navigation span are skipped and
+/// counted (named in `message`). Throws std::invalid_argument when min_fixes is 0.
+[[nodiscard]] ObservationBuildResult build_observations(const positioning::SystemConfig& config,
+                                                        const positioning::Navigation& navigation,
+                                                        const std::vector<positioning::Fix>& fixes,
+                                                        const ObservationOptions& options = {});
+
+}  // namespace usbl::calibration

@@ -1,0 +1,475 @@
+#include <usbl/calibration/least_squares.hpp>
+#include <usbl/calibration/wahba.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace usbl::calibration {
+
+using positioning::InstallationAngles;
+
+std::string_view to_string(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::none: return "none";
+    case RobustLoss::huber: return "huber";
+    case RobustLoss::cauchy: return "cauchy";
+  }
+  return "unknown";
+}
+
+LeastSquaresEstimator::LeastSquaresEstimator(LeastSquaresConfig config) : config_(std::move(config)) {
+  config_.noise.validate();
+  if (!(config_.robust_threshold > 0.0)) {
+    throw std::invalid_argument("LeastSquaresConfig.robust_threshold must be > 0, got " +
+                                std::to_string(config_.robust_threshold));
+  }
+  if (!(config_.rejection_threshold > 0.0)) {
+    throw std::invalid_argument("LeastSquaresConfig.rejection_threshold must be > 0, got " +
+                                std::to_string(config_.rejection_threshold));
+  }
+  if (config_.max_iterations < 1) {
+    throw std::invalid_argument("LeastSquaresConfig.max_iterations must be >= 1, got " +
+                                std::to_string(config_.max_iterations));
+  }
+  if (!(config_.step_tolerance > 0.0)) {
+    throw std::invalid_argument("LeastSquaresConfig.step_tolerance must be > 0, got " +
+                                std::to_string(config_.step_tolerance));
+  }
+  (void)assess_geometry(ObservationSet{}, config_.geometry);
+}
+
+namespace {
+
+// Median of the chi distribution with 3 degrees of freedom: the robust scale of a whitened
+// 3-vector norm is median(norm) / 1.5382.
+constexpr double kChi3Median = 1.5381722;
+constexpr int kMaxActive = 9;  // 3 angles + 3 transponder + scale + 2 lever arm
+
+// d/dtheta of rot(theta) = K rot(theta) with K the axis' skew matrix.
+Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d k;
+  k << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return k;
+}
+
+struct Layout {
+  int n_params = 3;
+  std::vector<int> transponder_offset;  // -1: position held
+  int scale_index = -1;
+  int lever_index = -1;
+};
+
+struct State {
+  InstallationAngles angles;
+  std::vector<std::optional<Eigen::Vector3d>> positions;
+  double range_scale = 1.0;
+  Eigen::Vector3d lever_arm_vessel_m = Eigen::Vector3d::Zero();
+};
+
+State apply_step(const State& s, const Layout& layout, const Eigen::VectorXd& step) {
+  State out = s;
+  out.angles.heading_rad += step(0);
+  out.angles.pitch_rad += step(1);
+  out.angles.roll_rad += step(2);
+  for (std::size_t t = 0; t < layout.transponder_offset.size(); ++t) {
+    const int off = layout.transponder_offset[t];
+    if (off >= 0) *out.positions[t] += step.segment<3>(off);
+  }
+  if (layout.scale_index >= 0) out.range_scale += step(layout.scale_index);
+  if (layout.lever_index >= 0) {
+    out.lever_arm_vessel_m.x() += step(layout.lever_index);
+    out.lever_arm_vessel_m.y() += step(layout.lever_index + 1);
+  }
+  return out;
+}
+
+// The information matrices of the fixes: inverse of acoustic (U) plus RTK (G rotated to U).
+std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                                  const State& s, const NoiseModel& noise) {
+  const Eigen::Matrix3d C = positioning::C_array_from_vessel(s.angles);
+  const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
+  std::vector<Eigen::Matrix3d> info(used.size());
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const auto& o = set.observations[used[j]];
+    const Eigen::Matrix3d M = s.range_scale * C * o.C_local_from_vessel.transpose();
+    const Eigen::Matrix3d sigma = acoustic_covariance_array(noise, o.p_array_m) + M * sigma_local * M.transpose();
+    info[j] = sigma.inverse();
+  }
+  return info;
+}
+
+struct Normal {
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  double cost = 0.0;
+};
+
+// Whitened residual norms of the used fixes.
+std::vector<double> whitened_norms(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                   const std::vector<Eigen::Matrix3d>& info, const State& s) {
+  const Eigen::Matrix3d C = positioning::C_array_from_vessel(s.angles);
+  std::vector<double> e(used.size());
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const auto& o = set.observations[used[j]];
+    const Eigen::Vector3d p_vessel_m =
+        o.C_local_from_vessel.transpose() * (*s.positions[o.transponder_index] - o.origin_local_m) - s.lever_arm_vessel_m;
+    const Eigen::Vector3d r = o.p_array_m - s.range_scale * (C * p_vessel_m);
+    e[j] = std::sqrt(std::max(0.0, r.dot(info[j] * r)));
+  }
+  return e;
+}
+
+Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t>& used,
+                        const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight, const State& s,
+                        const Layout& layout) {
+  const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(s.angles.heading_rad);
+  const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(s.angles.pitch_rad);
+  const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(s.angles.roll_rad);
+  const Eigen::Matrix3d C = Cr * Cp * Ch;
+  // C(alpha) = rot_z(-alpha), C(beta) = rot_x(-beta), C(gamma) = rot_y(gamma).
+  const Eigen::Matrix3d dC_heading = Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch);
+  const Eigen::Matrix3d dC_pitch = Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch;
+  const Eigen::Matrix3d dC_roll = (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch;
+  const double k = s.range_scale;
+  Normal out;
+  out.H = Eigen::MatrixXd::Zero(layout.n_params, layout.n_params);
+  out.g = Eigen::VectorXd::Zero(layout.n_params);
+  Eigen::Matrix<double, 3, kMaxActive> J;
+  int index[kMaxActive];
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const double w = weight[j];
+    if (w <= 0.0) continue;
+    const auto& o = set.observations[used[j]];
+    const Eigen::Matrix3d C_vessel_from_local = o.C_local_from_vessel.transpose();
+    const Eigen::Vector3d p_vessel_m =
+        C_vessel_from_local * (*s.positions[o.transponder_index] - o.origin_local_m) - s.lever_arm_vessel_m;
+    const Eigen::Vector3d v = C * p_vessel_m;
+    const Eigen::Vector3d r = o.p_array_m - k * v;
+    // J = d(prediction)/d(parameters); the residual is observed - prediction.
+    int n = 0;
+    J.col(n) = k * (dC_heading * p_vessel_m);
+    index[n++] = 0;
+    J.col(n) = k * (dC_pitch * p_vessel_m);
+    index[n++] = 1;
+    J.col(n) = k * (dC_roll * p_vessel_m);
+    index[n++] = 2;
+    const int off = layout.transponder_offset[o.transponder_index];
+    if (off >= 0) {
+      J.block<3, 3>(0, n) = k * C * C_vessel_from_local;
+      for (int c = 0; c < 3; ++c) index[n++] = off + c;
+    }
+    if (layout.scale_index >= 0) {
+      J.col(n) = v;
+      index[n++] = layout.scale_index;
+    }
+    if (layout.lever_index >= 0) {
+      J.col(n) = -k * C.col(0);
+      index[n++] = layout.lever_index;
+      J.col(n) = -k * C.col(1);
+      index[n++] = layout.lever_index + 1;
+    }
+    const Eigen::Matrix<double, kMaxActive, 3> JtW = J.leftCols(n).transpose() * info[j];
+    const Eigen::Matrix<double, kMaxActive, kMaxActive> JtWJ = JtW.topRows(n) * J.leftCols(n);
+    const Eigen::Matrix<double, kMaxActive, 1> JtWr = JtW.topRows(n) * r;
+    for (int a = 0; a < n; ++a) {
+      out.g(index[a]) += w * JtWr(a);
+      for (int b = 0; b < n; ++b) out.H(index[a], index[b]) += w * JtWJ(a, b);
+    }
+    out.cost += w * r.dot(info[j] * r);
+  }
+  return out;
+}
+
+double median_of(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+double loss_weight(RobustLoss loss, double threshold, double x) {
+  switch (loss) {
+    case RobustLoss::none: return 1.0;
+    case RobustLoss::huber: return x <= threshold ? 1.0 : threshold / x;
+    case RobustLoss::cauchy: return 1.0 / (1.0 + (x / threshold) * (x / threshold));
+  }
+  return 1.0;
+}
+
+// One Gauss-Newton solve with halving when the weighted cost grows; returns the step taken.
+Eigen::VectorXd gauss_newton_step(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                  const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight,
+                                  const Layout& layout, State& s, Normal* normal_out) {
+  const Normal normal = normal_equations(set, used, info, weight, s, layout);
+  if (normal_out) *normal_out = normal;
+  Eigen::VectorXd step = normal.H.ldlt().solve(normal.g);
+  if (!step.allFinite()) return Eigen::VectorXd::Zero(layout.n_params);
+  for (int halving = 0; halving < 20; ++halving) {
+    const State trial = apply_step(s, layout, step);
+    const auto e = whitened_norms(set, used, info, trial);
+    double cost = 0.0;
+    for (std::size_t j = 0; j < used.size(); ++j) cost += weight[j] * e[j] * e[j];
+    if (cost <= normal.cost * (1.0 + 1e-12) + 1e-300) {
+      s = trial;
+      return step;
+    }
+    step *= 0.5;
+  }
+  return Eigen::VectorXd::Zero(layout.n_params);
+}
+
+std::vector<std::string> parameter_names(const ObservationSet& set, const Layout& layout) {
+  std::vector<std::string> names(layout.n_params);
+  names[0] = "heading";
+  names[1] = "pitch";
+  names[2] = "roll";
+  for (std::size_t t = 0; t < layout.transponder_offset.size(); ++t) {
+    const int off = layout.transponder_offset[t];
+    if (off < 0) continue;
+    names[off] = set.transponder_ids[t] + " east";
+    names[off + 1] = set.transponder_ids[t] + " north";
+    names[off + 2] = set.transponder_ids[t] + " up";
+  }
+  if (layout.scale_index >= 0) names[layout.scale_index] = "range scale";
+  if (layout.lever_index >= 0) {
+    names[layout.lever_index] = "lever arm x";
+    names[layout.lever_index + 1] = "lever arm y";
+  }
+  return names;
+}
+
+}  // namespace
+
+LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) const {
+  LeastSquaresResult result;
+  const std::size_t n_transponders = set.transponder_ids.size();
+  Layout layout;
+  layout.transponder_offset.assign(n_transponders, -1);
+  // Which transponders take part: every transponder with fixes; unsurveyed ones estimated.
+  std::vector<std::size_t> fix_count(n_transponders, 0);
+  for (const auto& o : set.observations) {
+    if (o.transponder_index < n_transponders) ++fix_count[o.transponder_index];
+  }
+  bool any_surveyed_used = false;
+  for (std::size_t t = 0; t < n_transponders; ++t) {
+    if (fix_count[t] == 0) continue;
+    const bool surveyed = set.transponder_positions_local_m[t].has_value();
+    any_surveyed_used = any_surveyed_used || surveyed;
+    if (!surveyed || config_.estimate_transponder_positions) {
+      layout.transponder_offset[t] = layout.n_params;
+      layout.n_params += 3;
+    }
+  }
+  if (config_.estimate_range_scale) layout.scale_index = layout.n_params++;
+  if (config_.estimate_horizontal_lever_arm) {
+    layout.lever_index = layout.n_params;
+    layout.n_params += 2;
+  }
+  result.parameter_names = parameter_names(set, layout);
+
+  // Geometry in words first: lines of sight from the predictions when surveyed, else observed.
+  GeometryCheckOptions geometry = config_.geometry;
+  geometry.use_predictions = any_surveyed_used;
+  const auto assessment = assess_geometry(set, geometry);
+  if (assessment.status != CalibrationStatus::ok) {
+    result.status = assessment.status;
+    result.message = assessment.message;
+    return result;
+  }
+  std::vector<std::size_t> used;
+  for (std::size_t i = 0; i < set.observations.size(); ++i) used.push_back(i);
+  if (3 * used.size() < static_cast<std::size_t>(layout.n_params) + 3 || used.size() < geometry.min_fixes) {
+    result.status = CalibrationStatus::too_few_fixes;
+    result.message = "too few fixes: " + std::to_string(used.size()) + " for " + std::to_string(layout.n_params) +
+                     " parameters";
+    return result;
+  }
+
+  // Start: the closed form (or the given angles), then transponders from the observations.
+  State state;
+  state.angles = set.installation.angles;
+  state.lever_arm_vessel_m = set.installation.lever_arm_vessel_m;
+  if (config_.initial_angles) {
+    state.angles = *config_.initial_angles;
+  } else if (any_surveyed_used) {
+    WahbaConfig wahba_config;
+    wahba_config.geometry = config_.geometry;
+    const auto closed = WahbaEstimator(wahba_config).estimate(set);
+    if (closed.status == CalibrationStatus::ok) state.angles = closed.angles;
+  }
+  state.positions = set.transponder_positions_local_m;
+  {
+    const Eigen::Matrix3d C_vessel_from_array = positioning::C_array_from_vessel(state.angles).transpose();
+    for (std::size_t t = 0; t < n_transponders; ++t) {
+      if (layout.transponder_offset[t] < 0 || state.positions[t]) continue;
+      std::vector<double> east, north, up;
+      for (const auto& o : set.observations) {
+        if (o.transponder_index != t) continue;
+        const Eigen::Vector3d p = o.origin_local_m + o.C_local_from_vessel * (C_vessel_from_array * o.p_array_m +
+                                                                              state.lever_arm_vessel_m);
+        east.push_back(p.x());
+        north.push_back(p.y());
+        up.push_back(p.z());
+      }
+      state.positions[t] = Eigen::Vector3d(median_of(east), median_of(north), median_of(up));  // robust start
+    }
+  }
+  used.erase(std::remove_if(used.begin(), used.end(),
+                            [&](std::size_t i) { return !state.positions[set.observations[i].transponder_index]; }),
+             used.end());
+
+  auto info = information_matrices(set, used, state, config_.noise);
+  std::vector<double> weight(used.size(), 1.0);
+  std::vector<bool> inlier(used.size(), true);
+  const bool robust = config_.loss != RobustLoss::none || std::isfinite(config_.rejection_threshold);
+  int iterations = 0;
+  double scale = 1.0;
+  // Robust phase: iteratively reweighted Gauss-Newton with rejection.
+  if (robust) {
+    for (; iterations < config_.max_iterations; ++iterations) {
+      const auto e = whitened_norms(set, used, info, state);
+      std::vector<double> kept;
+      kept.reserve(e.size());
+      for (std::size_t j = 0; j < e.size(); ++j) {
+        if (inlier[j]) kept.push_back(e[j]);
+      }
+      scale = std::max(median_of(kept) / kChi3Median, 1e-12);
+      bool changed = false;
+      for (std::size_t j = 0; j < e.size(); ++j) {
+        const bool keep = e[j] / scale <= config_.rejection_threshold;
+        changed = changed || keep != inlier[j];
+        inlier[j] = keep;
+        weight[j] = keep ? loss_weight(config_.loss, config_.robust_threshold, e[j] / scale) : 0.0;
+      }
+      const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, nullptr);
+      if (iterations == 0) info = information_matrices(set, used, state, config_.noise);  // near the optimum now
+      if (!changed && step.cwiseAbs().maxCoeff() < std::max(config_.step_tolerance, 1e-9)) {
+        ++iterations;
+        break;
+      }
+    }
+  }
+  // Final phase: plain weighted least squares on the kept fixes.
+  info = information_matrices(set, used, state, config_.noise);
+  for (std::size_t j = 0; j < used.size(); ++j) weight[j] = inlier[j] ? 1.0 : 0.0;
+  Normal normal;
+  bool converged = false;
+  for (int final_iteration = 0; final_iteration < config_.max_iterations; ++final_iteration, ++iterations) {
+    const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, &normal);
+    if (step.cwiseAbs().maxCoeff() < config_.step_tolerance) {
+      converged = true;
+      ++iterations;
+      break;
+    }
+  }
+  normal = normal_equations(set, used, info, weight, state, layout);
+  result.iterations = iterations;
+
+  // Fill the result.
+  result.angles = state.angles;
+  result.transponder_positions_local_m = state.positions;
+  result.range_scale = state.range_scale;
+  result.lever_arm_vessel_m = state.lever_arm_vessel_m;
+  result.inlier.assign(set.observations.size(), false);
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    result.inlier[used[j]] = inlier[j];
+    result.fixes_used += inlier[j] ? 1U : 0U;
+  }
+  result.fixes_rejected = set.observations.size() - result.fixes_used;
+  result.robust_scale = scale;
+  const double dof = 3.0 * static_cast<double>(result.fixes_used) - layout.n_params;
+  result.posterior_variance_factor = dof > 0.0 ? normal.cost / dof : 1.0;
+
+  // Observability of the information matrix, normalised to unit diagonal.
+  const Eigen::VectorXd diag = normal.H.diagonal();
+  std::ostringstream notes;
+  if ((diag.array() <= 0.0).any()) {
+    result.status = CalibrationStatus::unobservable;
+    for (int a = 0; a < layout.n_params; ++a) {
+      if (diag(a) <= 0.0) notes << "the fixes carry no information on " << result.parameter_names[a] << "; ";
+    }
+    result.message = notes.str();
+    return result;
+  }
+  const Eigen::VectorXd d = diag.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd Hn = d.asDiagonal() * normal.H * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hn);
+  if (eig.eigenvalues()(0) < 1e-10) {
+    result.status = CalibrationStatus::unobservable;
+    notes << "the track cannot separate";
+    const Eigen::VectorXd v = eig.eigenvectors().col(0);
+    const char* sep = " ";
+    for (int a = 0; a < layout.n_params; ++a) {
+      if (std::abs(v(a)) > 0.3) {
+        notes << sep << result.parameter_names[a];
+        sep = " from ";
+      }
+    }
+    notes << " (they change the fixes the same way); sail other headings and distances, or hold some fixed";
+    result.message = notes.str();
+    return result;
+  }
+  result.covariance = result.posterior_variance_factor * normal.H.inverse();
+  const auto sigma = [&result](int a) { return std::sqrt(std::max(0.0, result.covariance(a, a))); };
+  result.angle_sigmas.heading_rad = sigma(0);
+  result.angle_sigmas.pitch_rad = sigma(1);
+  result.angle_sigmas.roll_rad = sigma(2);
+  result.transponder_position_sigmas_m.assign(n_transponders, std::nullopt);
+  for (std::size_t t = 0; t < n_transponders; ++t) {
+    const int off = layout.transponder_offset[t];
+    if (off >= 0) result.transponder_position_sigmas_m[t] = Eigen::Vector3d(sigma(off), sigma(off + 1), sigma(off + 2));
+  }
+  if (layout.scale_index >= 0) result.range_scale_sigma = sigma(layout.scale_index);
+  if (layout.lever_index >= 0) result.lever_arm_sigma_m = {sigma(layout.lever_index), sigma(layout.lever_index + 1)};
+  // Strongly correlated pairs: said in words, the estimate stands.
+  for (int a = 0; a < layout.n_params; ++a) {
+    for (int b = a + 1; b < layout.n_params; ++b) {
+      const double corr = result.covariance(a, b) / (sigma(a) * sigma(b));
+      if (std::abs(corr) > 0.99) {
+        notes << result.parameter_names[a] << " and " << result.parameter_names[b] << " are " << std::abs(corr) * 100.0
+              << "% correlated: the track barely separates them; ";
+      }
+    }
+  }
+  if (!converged) {
+    result.status = CalibrationStatus::not_converged;
+    notes << "no convergence in " << config_.max_iterations << " iterations";
+  }
+  result.message = notes.str();
+  return result;
+}
+
+std::optional<InstallationAngles> angle_sigmas_at(const ObservationSet& set, const InstallationAngles& angles,
+                                                  const NoiseModel& noise) {
+  Layout layout;
+  layout.transponder_offset.assign(set.transponder_ids.size(), -1);
+  State state;
+  state.angles = angles;
+  state.positions = set.transponder_positions_local_m;
+  state.lever_arm_vessel_m = set.installation.lever_arm_vessel_m;
+  std::vector<std::size_t> used;
+  for (std::size_t i = 0; i < set.observations.size(); ++i) {
+    if (set.observations[i].has_prediction) used.push_back(i);
+  }
+  if (used.size() < 2) return std::nullopt;
+  const auto info = information_matrices(set, used, state, noise);
+  const std::vector<double> weight(used.size(), 1.0);
+  const Normal normal = normal_equations(set, used, info, weight, state, layout);
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(normal.H);
+  if (!lu.isInvertible()) return std::nullopt;
+  const double dof = 3.0 * static_cast<double>(used.size()) - 3.0;
+  const Eigen::MatrixXd cov = (normal.cost / dof) * lu.inverse();
+  InstallationAngles out;
+  out.heading_rad = std::sqrt(std::max(0.0, cov(0, 0)));
+  out.pitch_rad = std::sqrt(std::max(0.0, cov(1, 1)));
+  out.roll_rad = std::sqrt(std::max(0.0, cov(2, 2)));
+  return out;
+}
+
+}  // namespace usbl::calibration

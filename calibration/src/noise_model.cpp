@@ -1,0 +1,48 @@
+#include <usbl/calibration/noise_model.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace usbl::calibration {
+
+void NoiseModel::validate() const {
+  const double values[] = {direction_cosine_sigma, slant_range_sigma_m, horizontal_position_sigma_m,
+                           vertical_position_sigma_m};
+  const char* names[] = {"direction_cosine_sigma", "slant_range_sigma_m", "horizontal_position_sigma_m",
+                         "vertical_position_sigma_m"};
+  bool any_positive = false;
+  for (int i = 0; i < 4; ++i) {
+    if (!(values[i] >= 0.0) || !std::isfinite(values[i])) {
+      throw std::invalid_argument(std::string("NoiseModel.") + names[i] + " must be finite and >= 0, got " +
+                                  std::to_string(values[i]));
+    }
+    any_positive = any_positive || values[i] > 0.0;
+  }
+  if (!any_positive) throw std::invalid_argument("NoiseModel: every sigma is 0; at least one must be > 0");
+}
+
+Eigen::Matrix3d acoustic_covariance_array(const NoiseModel& noise, const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
+  const double range_m = p_array_m.norm();
+  if (!(range_m > 0.0)) return Eigen::Matrix3d::Identity() * (noise.slant_range_sigma_m * noise.slant_range_sigma_m);
+  const Eigen::Vector3d u = p_array_m / range_m;
+  const double cx = u.x();
+  const double cy = u.y();
+  // z = -R sqrt(1 - cx^2 - cy^2): dz/dcx = R cx / s. Near the horizon s -> 0 and z is
+  // unbounded; the floor keeps the matrix finite (such fixes then weigh little in z).
+  const double s = std::max(std::sqrt(std::max(0.0, 1.0 - cx * cx - cy * cy)), 1e-3);
+  const Eigen::Vector3d j_cx(range_m, 0.0, range_m * cx / s);
+  const Eigen::Vector3d j_cy(0.0, range_m, range_m * cy / s);
+  const double sc2 = noise.direction_cosine_sigma * noise.direction_cosine_sigma;
+  const double sr2 = noise.slant_range_sigma_m * noise.slant_range_sigma_m;
+  return sr2 * u * u.transpose() + sc2 * (j_cx * j_cx.transpose() + j_cy * j_cy.transpose());
+}
+
+Eigen::Matrix3d navigation_covariance_local(const NoiseModel& noise) {
+  const double h2 = noise.horizontal_position_sigma_m * noise.horizontal_position_sigma_m;
+  const double v2 = noise.vertical_position_sigma_m * noise.vertical_position_sigma_m;
+  return Eigen::Vector3d(h2, h2, v2).asDiagonal();
+}
+
+}  // namespace usbl::calibration

@@ -1,0 +1,91 @@
+#include <usbl/calibration/observations.hpp>
+
+#include <sstream>
+#include <stdexcept>
+
+namespace usbl::calibration {
+
+std::size_t ObservationSet::predicted_count() const {
+  std::size_t n = 0;
+  for (const auto& o : observations) n += o.has_prediction ? 1U : 0U;
+  return n;
+}
+
+Eigen::Vector3d predicted_p_vessel_m(const Eigen::Ref<const Eigen::Matrix3d>& C_local_from_vessel,
+                                     const Eigen::Ref<const Eigen::Vector3d>& origin_local_m,
+                                     const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m,
+                                     const Eigen::Ref<const Eigen::Vector3d>& lever_arm_vessel_m) {
+  return C_local_from_vessel.transpose() * (transponder_local_m - origin_local_m) - lever_arm_vessel_m;
+}
+
+ObservationBuildResult build_observations(const positioning::SystemConfig& config,
+                                          const positioning::Navigation& navigation,
+                                          const std::vector<positioning::Fix>& fixes,
+                                          const ObservationOptions& options) {
+  if (options.min_fixes == 0) throw std::invalid_argument("ObservationOptions.min_fixes must be >= 1, got 0");
+  ObservationBuildResult result;
+  ObservationSet& set = result.set;
+  set.installation = config.installation;
+  for (const auto& t : config.transponders) {
+    set.transponder_ids.push_back(t.id);
+    set.transponder_positions_local_m.push_back(t.position_local_m);
+  }
+  set.fixes_total = fixes.size();
+  set.observations.reserve(fixes.size());
+  std::optional<double> first_outside_s;
+  for (const auto& fix : fixes) {
+    const auto index = config.transponder_index(fix.transponder);
+    if (!index) {
+      result.status = ObservationStatus::unknown_transponder;
+      result.message = "ping " + std::to_string(fix.ping) + ": transponder '" + fix.transponder +
+                       "' is not in the configuration";
+      result.set.observations.clear();
+      return result;
+    }
+    if (fix.status != positioning::FixStatus::ok || !fix.t_rx_s || !fix.p_array_m) {
+      ++set.fixes_not_ok;
+      continue;
+    }
+    const auto pose = navigation.pose_at(*fix.t_rx_s, options.max_nav_gap_s);
+    if (!pose) {
+      if (!first_outside_s) first_outside_s = *fix.t_rx_s;
+      ++set.fixes_outside_navigation;
+      continue;
+    }
+    Observation o;
+    o.ping = fix.ping;
+    o.transponder_index = *index;
+    o.t_rx_s = *fix.t_rx_s;
+    o.p_array_m = *fix.p_array_m;
+    o.C_local_from_vessel = positioning::C_local_from_vessel(pose->attitude);
+    o.origin_local_m = pose->origin_local_m;
+    const auto& surveyed = set.transponder_positions_local_m[*index];
+    if (surveyed) {
+      o.has_prediction = true;
+      o.p_vessel_m = predicted_p_vessel_m(o.C_local_from_vessel, o.origin_local_m, *surveyed,
+                                          config.installation.lever_arm_vessel_m);
+    }
+    set.observations.push_back(o);
+  }
+  std::ostringstream note;
+  if (set.fixes_outside_navigation > 0) {
+    note << set.fixes_outside_navigation << " ok fixes skipped: t_rx outside the navigation ("
+         << navigation.first_time_s() << " .. " << navigation.last_time_s() << " s";
+    if (options.max_nav_gap_s) note << ", or in a gap over " << *options.max_nav_gap_s << " s";
+    note << "; first at t_rx = " << *first_outside_s << " s)";
+  }
+  if (set.observations.size() < options.min_fixes) {
+    result.status = ObservationStatus::too_few_fixes;
+    std::ostringstream m;
+    m << "too few usable fixes: " << set.observations.size() << " of " << fixes.size() << " rows (at least "
+      << options.min_fixes << " needed; " << set.fixes_not_ok << " not ok";
+    if (set.fixes_outside_navigation > 0) m << "; " << note.str();
+    m << ")";
+    result.message = m.str();
+    return result;
+  }
+  result.message = note.str();
+  return result;
+}
+
+}  // namespace usbl::calibration

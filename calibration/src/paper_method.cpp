@@ -1,0 +1,184 @@
+#include <usbl/calibration/paper_method.hpp>
+
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace usbl::calibration {
+
+using positioning::InstallationAngles;
+
+PaperMethod::PaperMethod(PaperMethodConfig config) : config_(std::move(config)) {
+  const auto check = [](double value, const char* name) {
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(std::string("PaperMethodConfig.") + name + " must be > 0, got " + std::to_string(value));
+    }
+  };
+  check(config_.roll_threshold_deg, "roll_threshold_deg");
+  check(config_.pitch_threshold_deg, "pitch_threshold_deg");
+  check(config_.heading_threshold_deg, "heading_threshold_deg");
+  if (config_.max_iterations < 1) {
+    throw std::invalid_argument("PaperMethodConfig.max_iterations must be >= 1, got " + std::to_string(config_.max_iterations));
+  }
+  if (config_.upper_transponder.has_value() != config_.lower_transponder.has_value()) {
+    throw std::invalid_argument("PaperMethodConfig: name both the upper and the lower roll transponder, or neither");
+  }
+  if (config_.min_fixes < 2) {
+    throw std::invalid_argument("PaperMethodConfig.min_fixes must be >= 2, got " + std::to_string(config_.min_fixes));
+  }
+}
+
+namespace {
+
+struct PairIndex {
+  std::size_t upper = 0;  // observation indices of the same ping
+  std::size_t lower = 0;
+};
+
+std::optional<std::size_t> find_id(const ObservationSet& set, const std::string& id) {
+  for (std::size_t i = 0; i < set.transponder_ids.size(); ++i) {
+    if (set.transponder_ids[i] == id) return i;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+PaperMethodResult PaperMethod::estimate(const ObservationSet& set) const {
+  PaperMethodResult result;
+  // Transponders: the pair for roll, transponder 1 (the upper) for pitch and heading.
+  std::vector<std::size_t> surveyed;
+  for (std::size_t i = 0; i < set.transponder_positions_local_m.size(); ++i) {
+    if (set.transponder_positions_local_m[i]) surveyed.push_back(i);
+  }
+  if (surveyed.empty()) {
+    result.status = CalibrationStatus::no_surveyed_transponder;
+    result.message = "the paper's method needs surveyed transponder positions (position_enu_m) and none is configured";
+    return result;
+  }
+  std::optional<std::size_t> upper;
+  std::optional<std::size_t> lower;
+  if (config_.upper_transponder) {
+    upper = find_id(set, *config_.upper_transponder);
+    lower = find_id(set, *config_.lower_transponder);
+    if (!upper || !lower || !set.transponder_positions_local_m[*upper] || !set.transponder_positions_local_m[*lower]) {
+      result.status = CalibrationStatus::no_dual_transponder;
+      result.message = "roll transponders '" + *config_.upper_transponder + "' and '" + *config_.lower_transponder +
+                       "' must both be configured with a surveyed position";
+      return result;
+    }
+  } else if (surveyed.size() >= 2) {
+    upper = surveyed[0];
+    lower = surveyed[1];
+  }
+  if (!upper || !lower) {
+    result.status = CalibrationStatus::no_dual_transponder;
+    result.message = "the paper's roll step (Eq. 58-59) needs two surveyed, vertically stacked transponders; only '" +
+                     set.transponder_ids[surveyed[0]] + "' is surveyed";
+    return result;
+  }
+  // The upper one is the shallower of the two (paper: transponder 1 at h1 < h2).
+  if (set.transponder_positions_local_m[*upper]->z() < set.transponder_positions_local_m[*lower]->z()) {
+    std::swap(*upper, *lower);
+  }
+  std::map<int, std::pair<std::optional<std::size_t>, std::optional<std::size_t>>> by_ping;
+  std::vector<std::size_t> single;  // fixes for pitch and heading
+  for (std::size_t i = 0; i < set.observations.size(); ++i) {
+    const auto& o = set.observations[i];
+    if (!o.has_prediction) continue;
+    if (o.transponder_index == *upper) by_ping[o.ping].first = i;
+    if (o.transponder_index == *lower) by_ping[o.ping].second = i;
+    if (config_.pitch_heading_from_all_transponders || o.transponder_index == *upper) single.push_back(i);
+  }
+  std::vector<PairIndex> pairs;
+  for (const auto& [ping, p] : by_ping) {
+    if (p.first && p.second) pairs.push_back({*p.first, *p.second});
+  }
+  result.pairs_used = pairs.size();
+  result.fixes_used = single.size();
+  if (pairs.size() < config_.min_fixes) {
+    result.status = CalibrationStatus::no_dual_transponder;
+    result.message = "the paper's roll step needs both transponders '" + set.transponder_ids[*upper] + "' and '" +
+                     set.transponder_ids[*lower] + "' in the same ping: " + std::to_string(pairs.size()) +
+                     " such pings, at least " + std::to_string(config_.min_fixes) + " needed";
+    return result;
+  }
+  if (single.size() < config_.min_fixes) {
+    result.status = CalibrationStatus::too_few_fixes;
+    result.message = "too few fixes of '" + set.transponder_ids[*upper] + "' for pitch and heading: " +
+                     std::to_string(single.size()) + ", at least " + std::to_string(config_.min_fixes) + " needed";
+    return result;
+  }
+
+  InstallationAngles angles;  // accumulated; the paper starts from zero
+  const double roll_threshold_rad = positioning::deg_to_rad(config_.roll_threshold_deg);
+  const double pitch_threshold_rad = positioning::deg_to_rad(config_.pitch_threshold_deg);
+  const double heading_threshold_rad = positioning::deg_to_rad(config_.heading_threshold_deg);
+  // The correction: q = C_U^B(accumulated) P^U.
+  const auto corrected = [&set](const Eigen::Matrix3d& C_vessel_from_array, std::size_t i) -> Eigen::Vector3d {
+    return C_vessel_from_array * set.observations[i].p_array_m;
+  };
+  for (int iteration = 0; iteration < config_.max_iterations; ++iteration) {
+    PaperIteration row;
+    // Roll (Eq. 58-59): x-z plane angle from the predicted to the corrected pair difference.
+    {
+      const Eigen::Matrix3d C_inv = positioning::C_array_from_vessel(angles).transpose();
+      double cross = 0.0;
+      double dot = 0.0;
+      for (const auto& pair : pairs) {
+        const Eigen::Vector3d dq = corrected(C_inv, pair.upper) - corrected(C_inv, pair.lower);
+        const Eigen::Vector3d dp = set.observations[pair.upper].p_vessel_m - set.observations[pair.lower].p_vessel_m;
+        cross += dp.z() * dq.x() - dp.x() * dq.z();
+        dot += dp.x() * dq.x() + dp.z() * dq.z();
+      }
+      row.roll_increment_rad = std::atan2(cross, dot);
+      angles.roll_rad += row.roll_increment_rad;
+    }
+    // Pitch (Eq. 63): y-z plane angle; C_B^U(beta) turns +y toward +z, i.e. rot_x(-beta).
+    {
+      const Eigen::Matrix3d C_inv = positioning::C_array_from_vessel(angles).transpose();
+      double cross = 0.0;
+      double dot = 0.0;
+      for (const std::size_t i : single) {
+        const Eigen::Vector3d q = corrected(C_inv, i);
+        const Eigen::Vector3d& p = set.observations[i].p_vessel_m;
+        cross += p.z() * q.y() - p.y() * q.z();
+        dot += p.y() * q.y() + p.z() * q.z();
+      }
+      row.pitch_increment_rad = std::atan2(cross, dot);
+      angles.pitch_rad += row.pitch_increment_rad;
+    }
+    // Heading (Eq. 67): x-y plane angle; C_B^U(alpha) = rot_z(-alpha).
+    {
+      const Eigen::Matrix3d C_inv = positioning::C_array_from_vessel(angles).transpose();
+      double cross = 0.0;
+      double dot = 0.0;
+      for (const std::size_t i : single) {
+        const Eigen::Vector3d q = corrected(C_inv, i);
+        const Eigen::Vector3d& p = set.observations[i].p_vessel_m;
+        cross += p.y() * q.x() - p.x() * q.y();
+        dot += p.x() * q.x() + p.y() * q.y();
+      }
+      row.heading_increment_rad = std::atan2(cross, dot);
+      angles.heading_rad += row.heading_increment_rad;
+    }
+    result.iterations.push_back(row);
+    if (std::abs(row.roll_increment_rad) < roll_threshold_rad && std::abs(row.pitch_increment_rad) < pitch_threshold_rad &&
+        std::abs(row.heading_increment_rad) < heading_threshold_rad) {
+      result.angles = angles;
+      return result;
+    }
+  }
+  result.angles = angles;
+  result.status = CalibrationStatus::not_converged;
+  std::ostringstream m;
+  const auto& last = result.iterations.back();
+  m << "no convergence in " << config_.max_iterations << " iterations (last increments roll "
+    << positioning::rad_to_deg(last.roll_increment_rad) << ", pitch " << positioning::rad_to_deg(last.pitch_increment_rad)
+    << ", heading " << positioning::rad_to_deg(last.heading_increment_rad) << " deg)";
+  result.message = m.str();
+  return result;
+}
+
+}  // namespace usbl::calibration

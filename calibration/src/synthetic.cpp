@@ -1,0 +1,192 @@
+#include <usbl/calibration/synthetic.hpp>
+#include <usbl/positioning/fix_geometry.hpp>
+#include <usbl/positioning/frames.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace usbl::calibration {
+
+using positioning::deg_to_rad;
+using positioning::rad_to_deg;
+
+SyntheticScenario::SyntheticScenario(SyntheticScenarioConfig config) : config_(std::move(config)) {
+  const auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("SyntheticScenarioConfig.") + name + " must be > 0, got " + std::to_string(v));
+    }
+  };
+  const auto non_negative = [](double v, const char* name) {
+    if (!(v >= 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string("SyntheticScenarioConfig.") + name + " must be >= 0, got " + std::to_string(v));
+    }
+  };
+  if (config_.transponders_local_m.empty()) throw std::invalid_argument("SyntheticScenarioConfig: no transponders");
+  if (config_.pings == 0) throw std::invalid_argument("SyntheticScenarioConfig.pings must be >= 1, got 0");
+  positive(config_.ping_interval_s, "ping_interval_s");
+  positive(config_.sound_speed_mps, "sound_speed_mps");
+  positive(config_.carrier_hz, "carrier_hz");
+  positive(config_.element_spacing_m, "element_spacing_m");
+  positive(config_.range_scale, "range_scale");
+  non_negative(config_.track_min_radius_m, "track_min_radius_m");
+  if (!(config_.track_max_radius_m >= config_.track_min_radius_m)) {
+    throw std::invalid_argument("SyntheticScenarioConfig.track_max_radius_m must be >= track_min_radius_m, got " +
+                                std::to_string(config_.track_max_radius_m));
+  }
+  non_negative(config_.roll_motion_deg, "roll_motion_deg");
+  non_negative(config_.pitch_motion_deg, "pitch_motion_deg");
+  non_negative(config_.direction_cosine_sigma, "direction_cosine_sigma");
+  non_negative(config_.slant_range_sigma_m, "slant_range_sigma_m");
+  non_negative(config_.rtk_horizontal_sigma_m, "rtk_horizontal_sigma_m");
+  non_negative(config_.rtk_vertical_sigma_m, "rtk_vertical_sigma_m");
+  non_negative(config_.rtk_ppm, "rtk_ppm");
+  non_negative(config_.rtk_base_distance_m, "rtk_base_distance_m");
+  if (!(config_.outlier_fraction >= 0.0 && config_.outlier_fraction <= 1.0)) {
+    throw std::invalid_argument("SyntheticScenarioConfig.outlier_fraction must be in [0, 1], got " +
+                                std::to_string(config_.outlier_fraction));
+  }
+  for (const auto& p : config_.transponders_local_m) {
+    if (!(p.z() < 0.0)) throw std::invalid_argument("SyntheticScenarioConfig: transponder up must be < 0, got " + std::to_string(p.z()));
+  }
+}
+
+namespace {
+
+struct TruePose {
+  Eigen::Vector3d origin_local_m;
+  positioning::VesselAttitude attitude;
+};
+
+// A meander over the transponders: the horizontal distance swings between the two radii,
+// the bearing turns round several times and wobbles; heading follows the course (numerical
+// derivative) with yaw; roll and pitch are swell.
+TruePose true_pose(const SyntheticScenarioConfig& c, double t_s) {
+  constexpr double two_pi = 2.0 * std::numbers::pi;
+  const auto position = [&c](double t) {
+    const double r = c.track_min_radius_m +
+                     (c.track_max_radius_m - c.track_min_radius_m) * (0.5 - 0.5 * std::cos(two_pi * t / 611.0));
+    const double bearing = two_pi * t / 1237.0 + 0.9 * std::sin(two_pi * t / 331.0);
+    return Eigen::Vector3d(r * std::sin(bearing), r * std::cos(bearing), 0.0);
+  };
+  TruePose pose;
+  pose.origin_local_m = position(t_s);
+  const Eigen::Vector3d velocity = (position(t_s + 0.5) - position(t_s - 0.5));
+  double heading = std::atan2(velocity.x(), velocity.y()) + deg_to_rad(5.0) * std::sin(two_pi * t_s / 47.0);
+  heading = std::fmod(heading + two_pi, two_pi);
+  pose.attitude.heading_rad = heading;
+  pose.attitude.roll_rad = deg_to_rad(c.roll_motion_deg) * std::sin(two_pi * t_s / 8.3 + 0.4);
+  pose.attitude.pitch_rad = deg_to_rad(c.pitch_motion_deg) * std::sin(two_pi * t_s / 6.1 + 1.1);
+  return pose;
+}
+
+}  // namespace
+
+SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
+  const auto& c = config_;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  SyntheticData data;
+  auto& config = data.config;
+  config.sound_speed_mps = c.sound_speed_mps;
+  const double arm_m = c.element_spacing_m / 2.0;
+  config.elements_array_m.resize(3, 4);
+  config.elements_array_m << arm_m, 0.0, -arm_m, 0.0, 0.0, arm_m, 0.0, -arm_m, 0.0, 0.0, 0.0, 0.0;
+  config.installation.lever_arm_vessel_m = c.lever_arm_vessel_m;  // angles: zero, to be calibrated
+  for (std::size_t t = 0; t < c.transponders_local_m.size(); ++t) {
+    positioning::TransponderConfig tc;
+    tc.id = std::to_string(t + 1);
+    tc.id.insert(tc.id.begin(), 'T');  // (not "T" + ...: GCC 12 -Wrestrict false positive)
+    tc.reply.type = dsp::ReplyType::lfm;
+    tc.reply.f_start_hz = 20000.0 + 5000.0 * static_cast<double>(t);
+    tc.reply.f_end_hz = tc.reply.f_start_hz + 4000.0;
+    tc.reply.duration_s = 0.004;
+    tc.turnaround_s = 0.010;
+    if (c.surveyed) tc.position_local_m = c.transponders_local_m[t];
+    config.transponders.push_back(tc);
+  }
+  config.pings.first_s = 0.05;
+  config.pings.interval_s = c.ping_interval_s;
+  const positioning::Installation truth{c.true_angles, c.lever_arm_vessel_m};
+  const double cycle_slip = c.sound_speed_mps / c.carrier_hz / c.element_spacing_m;  // lambda / d in cos units
+  for (std::size_t ping = 0; ping < c.pings; ++ping) {
+    const double t_tx_s = config.pings.first_s + static_cast<double>(ping) * c.ping_interval_s;
+    for (std::size_t t = 0; t < c.transponders_local_m.size(); ++t) {
+      // Arrival time from the range at t_rx (two passes of the fixed point are plenty at 2 m/s).
+      double t_rx_s = t_tx_s + config.transponders[t].turnaround_s;
+      TruePose pose = true_pose(c, t_rx_s);
+      Eigen::Vector3d p_array_m;
+      for (int pass = 0; pass < 3; ++pass) {
+        const positioning::VesselPose vp{pose.origin_local_m, pose.attitude};
+        p_array_m = positioning::p_array_from_local(vp, truth, c.transponders_local_m[t]);
+        t_rx_s = t_tx_s + config.transponders[t].turnaround_s + 2.0 * p_array_m.norm() / c.sound_speed_mps;
+        pose = true_pose(c, t_rx_s);
+      }
+      const double range_m = p_array_m.norm();
+      const Eigen::Vector3d u = p_array_m / range_m;
+      double range_obs_m = c.range_scale * range_m + c.slant_range_sigma_m * gauss(rng);
+      double cos_x = u.x() + c.direction_cosine_sigma * gauss(rng);
+      double cos_y = u.y() + c.direction_cosine_sigma * gauss(rng);
+      bool outlier = false;
+      if (c.outlier_fraction > 0.0 && uniform(rng) < c.outlier_fraction) {
+        outlier = true;
+        if (uniform(rng) < 0.5) {
+          // Wrong phase cycle on one baseline: the cosine off by lambda / d.
+          const double sign = uniform(rng) < 0.5 ? -1.0 : 1.0;
+          double& target = uniform(rng) < 0.5 ? cos_x : cos_y;
+          target += sign * cycle_slip;
+          if (cos_x * cos_x + cos_y * cos_y >= 1.0) target -= 2.0 * sign * cycle_slip;
+        } else {
+          // Multipath: a longer path from a slightly different direction.
+          range_obs_m += 0.5 + 10.0 * uniform(rng);
+          cos_x += 0.02 * gauss(rng);
+          cos_y += 0.02 * gauss(rng);
+        }
+      }
+      const auto p_obs = positioning::position_array_m(range_obs_m, cos_x, cos_y);
+      positioning::Fix fix;
+      fix.ping = static_cast<int>(ping);
+      fix.transponder = config.transponders[t].id;
+      fix.t_tx_s = t_tx_s;
+      if (!p_obs) {
+        fix.status = positioning::FixStatus::degenerate_geometry;
+      } else {
+        fix.status = positioning::FixStatus::ok;
+        fix.t_rx_s = t_rx_s;
+        fix.snr_db = 25.0;
+        fix.slant_range_m = range_obs_m;
+        fix.cos_x = cos_x;
+        fix.cos_y = cos_y;
+        fix.p_array_m = *p_obs;
+      }
+      data.fixes.push_back(fix);
+      data.outlier.push_back(outlier);
+      // Navigation at exactly t_rx: the RTK error of this record is the error of this fix.
+      const double d_m = c.rtk_base_distance_m + pose.origin_local_m.head<2>().norm();
+      const double sh = c.rtk_horizontal_sigma_m + c.rtk_ppm * d_m;
+      const double sv = c.rtk_vertical_sigma_m + c.rtk_ppm * d_m;
+      positioning::NavRecord rec;
+      rec.time_s = t_rx_s;
+      rec.origin_local_m = pose.origin_local_m + Eigen::Vector3d(sh * gauss(rng), sh * gauss(rng), sv * gauss(rng));
+      rec.heading_deg = rad_to_deg(pose.attitude.heading_rad);
+      rec.pitch_deg = rad_to_deg(pose.attitude.pitch_rad);
+      rec.roll_deg = rad_to_deg(pose.attitude.roll_rad);
+      data.navigation.push_back(rec);
+    }
+  }
+  std::sort(data.navigation.begin(), data.navigation.end(),
+            [](const positioning::NavRecord& a, const positioning::NavRecord& b) { return a.time_s < b.time_s; });
+  // Equal arrival times (equal ranges) would make the navigation non-increasing: keep one.
+  data.navigation.erase(std::unique(data.navigation.begin(), data.navigation.end(),
+                                    [](const positioning::NavRecord& a, const positioning::NavRecord& b) {
+                                      return !(b.time_s > a.time_s);
+                                    }),
+                        data.navigation.end());
+  return data;
+}
+
+}  // namespace usbl::calibration

@@ -43,6 +43,7 @@ add_subdirectory(array)
 add_subdirectory(positioning)
 add_subdirectory(calibration)
 add_subdirectory(apps)
+add_subdirectory(tools)  # validation programs (built, not run by ctest)
 
 if(USBL_BUILD_TESTS)
   enable_testing()

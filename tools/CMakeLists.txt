@@ -1,0 +1,3 @@
+# Validation programs: built with the project, run by hand (not by ctest).
+add_executable(frontend_accuracy frontend_accuracy.cpp)
+target_link_libraries(frontend_accuracy PRIVATE usbl::positioning usbl_warnings)

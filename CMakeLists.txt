@@ -42,6 +42,7 @@ add_subdirectory(dsp)
 add_subdirectory(array)
 add_subdirectory(positioning)
 add_subdirectory(calibration)
+add_subdirectory(simulation)
 add_subdirectory(apps)
 add_subdirectory(tools)  # validation programs (built, not run by ctest)
 

@@ -1,7 +1,57 @@
-// Placeholder until the `usbl simulate` sub-command lands: registers nothing, so the
-// program rejects the sub-command with a one-line error instead of pretending to run it.
+// `usbl simulate`: a scenario with known truth becomes the files a real system records.
 #include "commands.hpp"
 
+#include <usbl/simulation/outputs.hpp>
+#include <usbl/simulation/scenario.hpp>
+#include <usbl/simulation/simulator.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <unistd.h>
+
 namespace usbl::app {
-void register_simulate(CLI::App& /*app*/, Action& /*action*/) {}
+namespace {
+
+struct SimulateOptions {
+  std::string scenario_path;
+  std::string out_dir;
+};
+
+int run_simulate(const SimulateOptions& o) {
+  auto scenario = simulation::load_scenario(o.scenario_path);
+  for (const auto& w : scenario.warnings) std::cerr << "usbl simulate: warning: " << w << "\n";
+  const auto started = std::chrono::steady_clock::now();
+  const simulation::ScenarioSimulator simulator(std::move(scenario));
+  for (const auto& w : simulator.warnings()) std::cerr << "usbl simulate: warning: " << w << "\n";
+  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  std::function<void(double)> progress;
+  if (terminal) {
+    progress = [](double fraction) {
+      std::fprintf(stderr, "\rusbl simulate: recording %5.1f %%", 100.0 * fraction);
+      std::fflush(stderr);
+    };
+  }
+  const auto files = simulation::write_simulation(simulator, o.out_dir, progress);
+  if (terminal) std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::cerr << "usbl simulate: " << simulator.truth().size() << " replies, " << simulator.channel_count()
+            << " channels, " << simulator.duration_s() << " s of recording written to " << o.out_dir << " in "
+            << seconds << " s\n";
+  return 0;
+}
+
+}  // namespace
+
+void register_simulate(CLI::App& app, Action& action) {
+  auto options = std::make_shared<SimulateOptions>();
+  auto* sub = app.add_subcommand("simulate",
+                                 "Simulate a survey from a scenario: recording.wav, nav.csv, system.yaml (installation "
+                                 "angles zero), truth.csv and truth.json (docs/simulator.md)");
+  sub->add_option("--scenario", options->scenario_path, "scenario YAML file")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", options->out_dir, "output folder (created if needed)")->required();
+  sub->callback([options, &action] { action = [options] { return run_simulate(*options); }; });
+}
+
 }  // namespace usbl::app

@@ -1,0 +1,34 @@
+#pragma once
+/// \file
+/// \brief The files `usbl simulate` writes into its output folder.
+
+#include <usbl/simulation/simulator.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace usbl::simulation {
+
+/// \brief Paths of the simulated files.
+struct SimulationFiles {
+  std::filesystem::path recording;   ///< recording.wav (one channel per element)
+  std::filesystem::path navigation;  ///< nav.csv, with the scenario's RTK and attitude errors
+  std::filesystem::path navigation_true;  ///< nav_true.csv, the same without errors
+  std::filesystem::path system;      ///< system.yaml, installation angles zero
+  std::filesystem::path ping_times;  ///< pings.csv, referenced by system.yaml
+  std::filesystem::path truth_csv;   ///< truth.csv, one row per ping and transponder
+  std::filesystem::path truth_json;  ///< truth.json, true angles and the scenario
+};
+
+/// \brief Writes every file into `directory` (created if needed); each file appears under its
+/// name only when complete. `progress(stage, fraction)` reports the recording's progress.
+SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::filesystem::path& directory,
+                                 const std::function<void(double)>& progress = nullptr);
+
+/// \brief A JSON string literal (quotes and escapes included).
+[[nodiscard]] std::string json_string(const std::string& text);
+/// \brief A JSON number (17 significant digits); non-finite values become null.
+[[nodiscard]] std::string json_number(double value);
+
+}  // namespace usbl::simulation

@@ -1,0 +1,141 @@
+#pragma once
+/// \file
+/// \brief The acoustic simulator: interrogation, transponder reply and reception at every
+/// element of the moving, rotating array, solved from geometry; the recording, the
+/// navigation file (with errors) and the truth.
+///
+/// Physics (docs/simulator.md):
+/// - The interrogation leaves the array's acoustic centre at t_tx from where the centre is
+///   then; the (fixed) transponder hears it at `t_tx + |P_T - a(t_tx)|/c`, waits its
+///   turnaround and starts its reply at t_reply.
+/// - The pressure at element e at time t is `A(r) * Re s(t - t_reply - r(t)/c)` with
+///   `r(t) = |x_e(t) - P_T|` and x_e(t) the element's position in G from the true pose at t.
+///   The waveform s is dsp::reply_analytic() evaluated at that exact (fractional) time, so
+///   fractional delays are exact and the motion during the pulse appears as Doppler (time
+///   compression) and as the change of the array's attitude while the pulse passes.
+/// - The arrival time of the reply's first sample at a point (element or centre) solves
+///   `t = t_reply + |x(t) - P_T|/c` by fixed-point iteration (a contraction, factor |v|/c).
+/// - Amplitude: `A(r) = A_1m * (1/r if spherical spreading) * 10^(-alpha r / 20000)`.
+/// - Optional surface reflection: image source mirrored in the sea surface, coefficient R.
+
+#include <usbl/positioning/navigation.hpp>
+#include <usbl/simulation/scenario.hpp>
+#include <usbl/simulation/trajectory.hpp>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace usbl::simulation {
+
+/// \brief The truth of one reply (one ping, one transponder). Times on the recording clock.
+struct TruthRow {
+  int ping = 0;
+  std::string transponder;
+  std::size_t transponder_index = 0;
+  double t_tx_s = 0.0;            ///< interrogation leaves the acoustic centre
+  double t_interrogated_s = 0.0;  ///< transponder hears the interrogation
+  double t_reply_s = 0.0;         ///< transponder starts its reply (after turnaround)
+  double t_rx_s = 0.0;            ///< reply's first sample reaches the acoustic centre
+  double slant_range_m = 0.0;     ///< Eq. 10 from the true times: c (t_rx - t_tx - turnaround) / 2
+  double range_at_tx_m = 0.0;     ///< |P_T - a(t_tx)|
+  double range_at_rx_m = 0.0;     ///< |P_T - a(t_rx)|
+  double cos_x = 0.0;             ///< direction from the centre to the transponder in U at t_rx
+  double cos_y = 0.0;
+  Eigen::Vector3d p_array_m = Eigen::Vector3d::Zero();  ///< transponder in U at t_rx
+  Eigen::Vector3d p_local_m = Eigen::Vector3d::Zero();  ///< transponder in G
+  std::vector<double> t_rx_element_s;  ///< reply's first sample at each element
+  double doppler_factor = 1.0;  ///< d(emission time)/d(reception time) at the centre; > 1 closing
+  double amplitude_fs = 0.0;    ///< direct-path amplitude at the centre at t_rx
+  double expected_snr_db = 0.0; ///< post-matched-filter SNR of one element (E/N0); +inf without noise
+};
+
+/// \brief Simulates one scenario. Construction solves every arrival (cheap); the recording is
+/// rendered block by block, so memory stays constant for hours of recording.
+class ScenarioSimulator {
+ public:
+  /// \brief Frames per rendered block; noise of block k comes from its own seeded stream, so
+  /// the recording does not depend on the order blocks are rendered in.
+  static constexpr std::int64_t kBlockFrames = 65536;
+
+  /// \brief Throws std::invalid_argument when the scenario cannot be simulated (a transponder
+  /// above the sea surface, a reply that ends before the recording starts, ...).
+  explicit ScenarioSimulator(Scenario scenario);
+
+  [[nodiscard]] const Scenario& scenario() const { return scenario_; }
+  [[nodiscard]] const VesselTrajectory& trajectory() const { return trajectory_; }
+  [[nodiscard]] const std::vector<TruthRow>& truth() const { return truth_; }
+  /// \brief Remarks about the simulated data (replies overlapping the next ping, ...).
+  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
+  [[nodiscard]] int channel_count() const { return static_cast<int>(scenario_.elements_array_m.cols()); }
+  [[nodiscard]] double sample_rate_hz() const { return scenario_.recording.sample_rate_hz; }
+  [[nodiscard]] std::int64_t frame_count() const { return frame_count_; }
+  [[nodiscard]] std::int64_t block_count() const { return (frame_count_ + kBlockFrames - 1) / kBlockFrames; }
+  [[nodiscard]] double duration_s() const;
+  /// \brief Amplitude one metre from each transponder (full scale), after the SNR setting.
+  [[nodiscard]] const std::vector<double>& amplitude_at_1m_fs() const { return amplitude_at_1m_fs_; }
+  /// \brief Absorption used for each transponder in dB/km.
+  [[nodiscard]] const std::vector<double>& absorption_db_per_km() const { return absorption_db_per_km_; }
+
+  /// \brief Position in G of element `element` (0-based) or, for -1, of the acoustic centre.
+  [[nodiscard]] Eigen::Vector3d point_local_m(int element, double time_s) const;
+  /// \brief Time at which a wavefront leaving the fixed `source_local_m` at `t_emit_s` reaches
+  /// the moving element (or centre, -1): solves `t = t_emit + |x(t) - source|/c`.
+  [[nodiscard]] double solve_arrival_s(int element, const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
+                                       double t_emit_s) const;
+  /// \brief Noise-free pressure at an element at any time (sum over all replies and paths).
+  [[nodiscard]] double signal_fs(int element, double time_s) const;
+  /// \brief Frames of block `block_index`, interleaved (frame-major), signal plus noise when
+  /// `with_noise`. The last block is shorter.
+  void render_block(std::int64_t block_index, std::vector<double>& interleaved, bool with_noise = true) const;
+
+  /// \brief Navigation records at navigation.rate_hz over the whole recording: the true pose
+  /// plus the configured RTK and attitude errors (deterministic from the seed).
+  [[nodiscard]] std::vector<positioning::NavRecord> navigation_records() const;
+  /// \brief The same without errors.
+  [[nodiscard]] std::vector<positioning::NavRecord> true_navigation_records() const;
+
+  /// \brief Writes the recording (format of the scenario) atomically; `progress(fraction)` is
+  /// called after every block when given.
+  void write_recording(const std::filesystem::path& path,
+                       const std::function<void(double)>& progress = nullptr) const;
+
+ private:
+  struct Path {
+    std::size_t truth_index = 0;
+    Eigen::Vector3d source_local_m;  // transponder or its surface image
+    double coefficient = 1.0;        // 1 direct, R reflected
+    double t_first_s = 0.0;          // earliest arrival at any element (reply start)
+    double t_last_s = 0.0;           // latest end of the reply at any element
+  };
+
+  [[nodiscard]] double amplitude_fs(std::size_t transponder, double range_m) const;
+  [[nodiscard]] double path_contribution(const Path& path, const Eigen::Vector3d& x_local_m, double time_s) const;
+  [[nodiscard]] std::vector<positioning::NavRecord> navigation(bool with_errors) const;
+
+  Scenario scenario_;
+  VesselTrajectory trajectory_;
+  Eigen::Matrix3Xd points_vessel_m_;  // column 0: acoustic centre (lever arm); k+1: element k, in B
+  std::vector<double> amplitude_at_1m_fs_;
+  std::vector<double> absorption_db_per_km_;
+  std::vector<TruthRow> truth_;
+  std::vector<Path> paths_;  // sorted by t_first_s
+  std::vector<std::string> warnings_;
+  std::int64_t frame_count_ = 0;
+};
+
+/// \brief Thorp's absorption formula (dB/km) at a frequency: with f in kHz,
+/// `0.11 f^2/(1+f^2) + 44 f^2/(4100+f^2) + 2.75e-4 f^2 + 0.003`.
+[[nodiscard]] double thorp_absorption_db_per_km(double frequency_hz);
+
+/// \brief truth.csv columns (see docs/simulator.md); `element_count` columns t_rx_e<k>_s.
+[[nodiscard]] std::vector<std::string> truth_csv_columns(int element_count);
+/// \brief Writes truth.csv atomically.
+void write_truth_csv(const std::filesystem::path& path, const std::vector<TruthRow>& rows, int element_count);
+/// \brief Reads truth.csv back (the element count follows from the columns present).
+[[nodiscard]] std::vector<TruthRow> read_truth_csv(const std::filesystem::path& path);
+
+}  // namespace usbl::simulation

@@ -1,0 +1,127 @@
+#include <usbl/simulation/outputs.hpp>
+
+#include <usbl/positioning/atomic_file.hpp>
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/navigation.hpp>
+#include <usbl/positioning/rotations.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace usbl::simulation {
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buffer[8];
+          std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+          out += buffer;
+        } else {
+          out += c;
+        }
+    }
+  }
+  out.push_back('"');
+  return out;
+}
+
+std::string json_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  std::ostringstream out;
+  out.precision(17);
+  out << value;
+  return out.str();
+}
+
+namespace {
+
+std::string json_vector(const Eigen::Vector3d& v) {
+  std::string out("[");
+  out.append(json_number(v.x())).append(", ").append(json_number(v.y())).append(", ").append(json_number(v.z()));
+  return out.append("]");
+}
+
+void write_truth_json(const std::filesystem::path& path, const ScenarioSimulator& simulator,
+                      const SimulationFiles& files) {
+  const auto& s = simulator.scenario();
+  positioning::AtomicOutputFile file(path);
+  auto& out = file.stream();
+  out << "{\n";
+  out << "  \"scenario\": {\"name\": " << json_string(s.name) << ", \"description\": " << json_string(s.description)
+      << ", \"source\": " << json_string(s.source) << ", \"seed\": " << s.seed << "},\n";
+  out << "  \"installation\": {\"heading_deg\": " << json_number(positioning::rad_to_deg(s.installation.angles.heading_rad))
+      << ", \"pitch_deg\": " << json_number(positioning::rad_to_deg(s.installation.angles.pitch_rad))
+      << ", \"roll_deg\": " << json_number(positioning::rad_to_deg(s.installation.angles.roll_rad))
+      << ", \"lever_arm_m\": " << json_vector(s.installation.lever_arm_vessel_m) << "},\n";
+  out << "  \"sound_speed_mps\": " << json_number(s.sound_speed_mps) << ",\n";
+  out << "  \"recording\": {\"sample_rate_hz\": " << json_number(simulator.sample_rate_hz())
+      << ", \"sample_format\": " << json_string(std::string(to_string(s.recording.sample_format)))
+      << ", \"channels\": " << simulator.channel_count() << ", \"frames\": " << simulator.frame_count()
+      << ", \"duration_s\": " << json_number(simulator.duration_s()) << ", \"noise_rms_fs\": "
+      << json_number(s.noise.rms_fs) << "},\n";
+  out << "  \"transponders\": [";
+  for (std::size_t j = 0; j < s.transponders.size(); ++j) {
+    const auto& t = s.transponders[j];
+    out << (j ? ", " : "") << "\n    {\"id\": " << json_string(t.id) << ", \"position_enu_m\": "
+        << json_vector(*t.position_local_m) << ", \"turnaround_s\": " << json_number(t.turnaround_s)
+        << ", \"centre_frequency_hz\": " << json_number(t.reply.centre_frequency_hz())
+        << ", \"amplitude_at_1m_fs\": " << json_number(simulator.amplitude_at_1m_fs()[j])
+        << ", \"absorption_db_per_km\": " << json_number(simulator.absorption_db_per_km()[j]) << "}";
+  }
+  out << "\n  ],\n";
+  out << "  \"track\": {\"type\": " << json_string(std::string(to_string(s.track.type)))
+      << ", \"loop_length_m\": " << json_number(simulator.trajectory().loop_length_m())
+      << ", \"speed_mps\": " << json_number(s.track.speed_mps) << "},\n";
+  out << "  \"pings\": " << s.pings.transmit_times_s().size() << ",\n";
+  out << "  \"replies\": " << simulator.truth().size() << ",\n";
+  out << "  \"files\": {\"recording\": " << json_string(files.recording.filename().string())
+      << ", \"navigation\": " << json_string(files.navigation.filename().string())
+      << ", \"navigation_true\": " << json_string(files.navigation_true.filename().string())
+      << ", \"system\": " << json_string(files.system.filename().string())
+      << ", \"ping_times\": " << json_string(files.ping_times.filename().string())
+      << ", \"truth\": " << json_string(files.truth_csv.filename().string()) << "},\n";
+  out << "  \"warnings\": [";
+  for (std::size_t k = 0; k < simulator.warnings().size(); ++k) {
+    out << (k ? ", " : "") << json_string(simulator.warnings()[k]);
+  }
+  out << "],\n";
+  out << "  \"scenario_yaml\": " << json_string(s.yaml_text) << "\n";
+  out << "}\n";
+  file.commit();
+}
+
+}  // namespace
+
+SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::filesystem::path& directory,
+                                 const std::function<void(double)>& progress) {
+  std::filesystem::create_directories(directory);
+  SimulationFiles files;
+  files.recording = directory / "recording.wav";
+  files.navigation = directory / "nav.csv";
+  files.navigation_true = directory / "nav_true.csv";
+  files.system = directory / "system.yaml";
+  files.ping_times = directory / "pings.csv";
+  files.truth_csv = directory / "truth.csv";
+  files.truth_json = directory / "truth.json";
+
+  const auto& s = simulator.scenario();
+  write_ping_times_csv(files.ping_times, s.pings.transmit_times_s());
+  positioning::write_system_config(files.system, system_config_for(s, files.ping_times.filename().string()));
+  positioning::write_navigation_csv(files.navigation, simulator.navigation_records());
+  positioning::write_navigation_csv(files.navigation_true, simulator.true_navigation_records());
+  write_truth_csv(files.truth_csv, simulator.truth(), simulator.channel_count());
+  simulator.write_recording(files.recording, progress);
+  write_truth_json(files.truth_json, simulator, files);
+  return files;
+}
+
+}  // namespace usbl::simulation

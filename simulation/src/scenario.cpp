@@ -1,0 +1,545 @@
+#include <usbl/simulation/scenario.hpp>
+
+#include <usbl/array/geometry.hpp>
+#include <usbl/positioning/atomic_file.hpp>
+#include <usbl/positioning/navigation.hpp>
+#include <usbl/positioning/rotations.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace usbl::simulation {
+namespace {
+
+using positioning::InputError;
+
+// Turns every problem into "file:line: key: reason" (same style as positioning/src/config.cpp).
+class Reader {
+ public:
+  Reader(std::string source, std::vector<std::string>& warnings) : source_(std::move(source)), warnings_(warnings) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& reason) const {
+    std::string where = source_;
+    if (node.IsDefined() && node.Mark().line >= 0) where += ":" + std::to_string(node.Mark().line + 1);
+    throw InputError(where + ": " + key + ": " + reason);
+  }
+
+  void check_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
+    if (!map.IsMap()) fail(map, key, "expected a mapping");
+    for (const auto& item : map) {
+      const auto name = item.first.as<std::string>();
+      if (!known.count(name)) {
+        warnings_.push_back(source_ + ":" + std::to_string(item.first.Mark().line + 1) + ": unknown key '" +
+                            (key.empty() ? name : key + "." + name) + "' ignored");
+      }
+    }
+  }
+
+  static bool present(const YAML::Node& map, const std::string& name) {
+    const YAML::Node child = map[name];
+    return child.IsDefined() && !child.IsNull();
+  }
+
+  YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) const {
+    const YAML::Node child = map[name];
+    if (!child.IsDefined() || child.IsNull()) fail(map, join(parent, name), "missing required key");
+    return child;
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "expected a number");
+    double value = 0.0;
+    try {
+      value = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(node, key, "'" + node.Scalar() + "' is not a number");
+    }
+    if (!std::isfinite(value)) fail(node, key, "must be finite, got " + node.Scalar());
+    return value;
+  }
+
+  double number_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback) const {
+    if (!present(map, name)) return fallback;
+    return number(map[name], join(parent, name));
+  }
+
+  // A number checked against a lower bound (strict or not); the message prints the value.
+  double bounded_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback,
+                    double lower, bool strict) const {
+    const double value = number_or(map, parent, name, fallback);
+    if (strict ? !(value > lower) : !(value >= lower)) {
+      std::ostringstream msg;
+      msg << "must be " << (strict ? "> " : ">= ") << lower << ", got " << value;
+      fail(present(map, name) ? map[name] : map, join(parent, name), msg.str());
+    }
+    return value;
+  }
+
+  bool boolean_or(const YAML::Node& map, const std::string& parent, const std::string& name, bool fallback) const {
+    if (!present(map, name)) return fallback;
+    const YAML::Node node = map[name];
+    bool value = false;
+    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
+      fail(node, join(parent, name), "expected true or false, got '" + (node.IsScalar() ? node.Scalar() : "?") + "'");
+    }
+    return value;
+  }
+
+  std::string text(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "expected a string");
+    return node.Scalar();
+  }
+
+  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 3) fail(node, key, "expected a list of 3 numbers");
+    return {number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]")};
+  }
+
+  Eigen::Vector2d vector2(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 2) fail(node, key, "expected a list of 2 numbers [east, north]");
+    return {number(node[0], key + "[0]"), number(node[1], key + "[1]")};
+  }
+
+  static std::string join(const std::string& parent, const std::string& name) {
+    return parent.empty() ? name : parent + "." + name;
+  }
+
+ private:
+  std::string source_;
+  std::vector<std::string>& warnings_;
+};
+
+dsp::ReplySpec parse_reply(const Reader& r, const YAML::Node& node, const std::string& key) {
+  dsp::ReplySpec reply;
+  const std::string type = r.text(r.required(node, key, "type"), key + ".type");
+  if (type == "lfm") {
+    reply.type = dsp::ReplyType::lfm;
+    r.check_keys(node, key, {"type", "f_start_hz", "f_end_hz", "duration_s", "taper_fraction"});
+    reply.f_start_hz = r.number(r.required(node, key, "f_start_hz"), key + ".f_start_hz");
+    reply.f_end_hz = r.number(r.required(node, key, "f_end_hz"), key + ".f_end_hz");
+  } else if (type == "cw") {
+    reply.type = dsp::ReplyType::cw;
+    r.check_keys(node, key, {"type", "f_hz", "duration_s", "taper_fraction"});
+    reply.f_hz = r.number(r.required(node, key, "f_hz"), key + ".f_hz");
+  } else {
+    r.fail(node["type"], key + ".type", "'" + type + "' is not a reply type (lfm or cw)");
+  }
+  reply.duration_s = r.number(r.required(node, key, "duration_s"), key + ".duration_s");
+  reply.taper_fraction = r.number_or(node, key, "taper_fraction", reply.taper_fraction);
+  try {
+    reply.validate();
+  } catch (const std::invalid_argument& e) {
+    r.fail(node, key, e.what());
+  }
+  return reply;
+}
+
+void parse_array(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "array", {"elements_m", "cross_spacing_m"});
+  const bool has_elements = Reader::present(node, "elements_m");
+  const bool has_cross = Reader::present(node, "cross_spacing_m");
+  if (has_elements == has_cross) r.fail(node, "array", "give exactly one of elements_m or cross_spacing_m");
+  if (has_cross) {
+    const double d_m = r.bounded_or(node, "array", "cross_spacing_m", 0.0, 0.0, true);
+    s.elements_array_m = array::ArrayGeometry::cross(d_m).elements_array_m();
+    return;
+  }
+  const YAML::Node elements = node["elements_m"];
+  if (!elements.IsSequence() || elements.size() < 3) {
+    r.fail(elements, "array.elements_m", "expected a list of at least 3 element positions [x, y, z]");
+  }
+  s.elements_array_m.resize(3, static_cast<Eigen::Index>(elements.size()));
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    s.elements_array_m.col(static_cast<Eigen::Index>(k)) =
+        r.vector3(elements[k], "array.elements_m[" + std::to_string(k) + "]");
+  }
+  try {
+    (void)array::ArrayGeometry(s.elements_array_m);
+  } catch (const std::invalid_argument& e) {
+    r.fail(elements, "array.elements_m", e.what());
+  }
+}
+
+void parse_transponders(const Reader& r, const YAML::Node& node, Scenario& s) {
+  if (!node.IsSequence() || node.size() == 0) r.fail(node, "transponders", "expected a non-empty list of transponders");
+  for (std::size_t k = 0; k < node.size(); ++k) {
+    const std::string key = "transponders[" + std::to_string(k) + "]";
+    const YAML::Node t = node[k];
+    r.check_keys(t, key, {"id", "reply", "turnaround_s", "position_enu_m"});
+    positioning::TransponderConfig tc;
+    tc.id = r.text(r.required(t, key, "id"), key + ".id");
+    if (tc.id.empty() || tc.id.find_first_of(", \t") != std::string::npos) {
+      r.fail(t["id"], key + ".id", "'" + tc.id + "' must be non-empty, without commas or spaces");
+    }
+    for (const auto& other : s.transponders) {
+      if (other.id == tc.id) r.fail(t["id"], key + ".id", "duplicate transponder id '" + tc.id + "'");
+    }
+    tc.reply = parse_reply(r, r.required(t, key, "reply"), key + ".reply");
+    tc.turnaround_s = r.bounded_or(t, key, "turnaround_s", 0.0, 0.0, false);
+    if (!Reader::present(t, "turnaround_s")) r.fail(t, key + ".turnaround_s", "missing required key");
+    tc.position_local_m = r.vector3(r.required(t, key, "position_enu_m"), key + ".position_enu_m");
+    for (const auto& other : s.transponders) {
+      if (tc.reply.band_low_hz() < other.reply.band_high_hz() && other.reply.band_low_hz() < tc.reply.band_high_hz()) {
+        r.fail(t["reply"], key + ".reply", "reply band overlaps transponder '" + other.id +
+                                               "'; each transponder needs its own band");
+      }
+    }
+    s.transponders.push_back(std::move(tc));
+  }
+}
+
+void parse_pings(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "pings", {"first_s", "interval_s", "count", "times_s"});
+  if (Reader::present(node, "times_s")) {
+    const YAML::Node list = node["times_s"];
+    if (!list.IsSequence() || list.size() == 0) r.fail(list, "pings.times_s", "expected a non-empty list of times");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const double t_s = r.number(list[k], "pings.times_s[" + std::to_string(k) + "]");
+      if (t_s < 0.0 || (!s.pings.times_s.empty() && !(t_s > s.pings.times_s.back()))) {
+        r.fail(list[k], "pings.times_s[" + std::to_string(k) + "]", "times must be >= 0 and increase");
+      }
+      s.pings.times_s.push_back(t_s);
+    }
+    return;
+  }
+  s.pings.first_s = r.bounded_or(node, "pings", "first_s", s.pings.first_s, 0.0, false);
+  s.pings.interval_s = r.bounded_or(node, "pings", "interval_s", s.pings.interval_s, 0.0, true);
+  const double count = r.bounded_or(node, "pings", "count", s.pings.count, 1.0, false);
+  if (count != std::floor(count) || count > 1e7) r.fail(node["count"], "pings.count", "must be a whole number <= 1e7");
+  s.pings.count = static_cast<int>(count);
+}
+
+void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "track",
+               {"type", "centre_enu_m", "radius_m", "clockwise", "width_m", "height_m", "rotation_deg", "start_enu_m",
+                "direction_deg", "length_m", "spacing_m", "count", "points_enu_m", "harmonics", "speed_mps",
+                "start_fraction", "heading", "heading_deg", "crab_deg", "position_enu_m"});
+  auto& t = s.track;
+  const std::string type = r.text(r.required(node, "track", "type"), "track.type");
+  const std::vector<std::pair<std::string, TrackType>> types{
+      {"stationary", TrackType::stationary}, {"circle", TrackType::circle},    {"lines", TrackType::lines},
+      {"box", TrackType::box},               {"figure_eight", TrackType::figure_eight},
+      {"waypoints", TrackType::waypoints},   {"wander", TrackType::wander}};
+  bool known = false;
+  for (const auto& [name, value] : types) {
+    if (name == type) {
+      t.type = value;
+      known = true;
+    }
+  }
+  if (!known) {
+    r.fail(node["type"], "track.type",
+           "'" + type + "' is not a track type (stationary, circle, lines, box, figure_eight, waypoints, wander)");
+  }
+  if (Reader::present(node, "centre_enu_m")) t.centre_local_m = r.vector2(node["centre_enu_m"], "track.centre_enu_m");
+  if (Reader::present(node, "position_enu_m")) {
+    t.centre_local_m = r.vector2(node["position_enu_m"], "track.position_enu_m");
+  }
+  t.radius_m = r.bounded_or(node, "track", "radius_m", t.radius_m, 0.0, true);
+  t.clockwise = r.boolean_or(node, "track", "clockwise", t.clockwise);
+  t.width_m = r.bounded_or(node, "track", "width_m", t.width_m, 0.0, true);
+  t.height_m = r.bounded_or(node, "track", "height_m", t.height_m, 0.0, true);
+  t.rotation_deg = r.number_or(node, "track", "rotation_deg", t.rotation_deg);
+  if (Reader::present(node, "start_enu_m")) t.start_local_m = r.vector2(node["start_enu_m"], "track.start_enu_m");
+  t.line_direction_deg = r.number_or(node, "track", "direction_deg", t.line_direction_deg);
+  t.line_length_m = r.bounded_or(node, "track", "length_m", t.line_length_m, 0.0, true);
+  t.line_spacing_m = r.number_or(node, "track", "spacing_m", t.line_spacing_m);
+  const double lines = r.bounded_or(node, "track", "count", t.line_count, 1.0, false);
+  if (lines != std::floor(lines) || lines > 1000) r.fail(node["count"], "track.count", "must be a whole number <= 1000");
+  t.line_count = static_cast<int>(lines);
+  if (t.type == TrackType::lines && t.line_count < 2 && t.line_spacing_m == 0.0) {
+    r.fail(node, "track", "lines needs count >= 2 with a non-zero spacing_m");
+  }
+  if (t.type == TrackType::waypoints) {
+    const YAML::Node points = r.required(node, "track", "points_enu_m");
+    if (!points.IsSequence() || points.size() < 2) {
+      r.fail(points, "track.points_enu_m", "expected a list of at least 2 points [east, north]");
+    }
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      t.waypoints_local_m.push_back(r.vector2(points[k], "track.points_enu_m[" + std::to_string(k) + "]"));
+      if (k > 0 && (t.waypoints_local_m[k] - t.waypoints_local_m[k - 1]).norm() < 1e-3) {
+        r.fail(points[k], "track.points_enu_m[" + std::to_string(k) + "]", "repeats the previous point");
+      }
+    }
+  }
+  const double harmonics = r.bounded_or(node, "track", "harmonics", t.wander_harmonics, 1.0, false);
+  if (harmonics != std::floor(harmonics) || harmonics > 20) {
+    r.fail(node["harmonics"], "track.harmonics", "must be a whole number from 1 to 20");
+  }
+  t.wander_harmonics = static_cast<int>(harmonics);
+  t.speed_mps = r.bounded_or(node, "track", "speed_mps", t.type == TrackType::stationary ? 0.0 : t.speed_mps, 0.0,
+                             false);
+  if (t.speed_mps > 20.0) r.fail(node["speed_mps"], "track.speed_mps", "must be <= 20 m/s");
+  if (t.type != TrackType::stationary && t.speed_mps == 0.0) {
+    r.fail(node["speed_mps"], "track.speed_mps", "must be positive for a moving track (use type: stationary)");
+  }
+  t.start_fraction = r.number_or(node, "track", "start_fraction", t.start_fraction);
+  if (t.start_fraction < 0.0 || t.start_fraction > 1.0) {
+    r.fail(node["start_fraction"], "track.start_fraction", "must be within 0..1");
+  }
+  if (Reader::present(node, "heading")) {
+    const std::string mode = r.text(node["heading"], "track.heading");
+    if (mode == "along_track") {
+      t.heading_mode = HeadingMode::along_track;
+    } else if (mode == "fixed") {
+      t.heading_mode = HeadingMode::fixed;
+    } else {
+      r.fail(node["heading"], "track.heading", "'" + mode + "' is not along_track or fixed");
+    }
+  } else if (t.type == TrackType::stationary) {
+    t.heading_mode = HeadingMode::fixed;
+  }
+  t.heading_deg = r.number_or(node, "track", "heading_deg", t.heading_deg);
+  t.crab_deg = r.number_or(node, "track", "crab_deg", t.crab_deg);
+}
+
+void parse_motion(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "motion",
+               {"roll_amplitude_deg", "roll_period_s", "pitch_amplitude_deg", "pitch_period_s", "yaw_amplitude_deg",
+                "yaw_period_s", "heave_amplitude_m", "heave_period_s", "roll_mean_deg", "pitch_mean_deg"});
+  auto& m = s.motion;
+  m.roll_amplitude_deg = r.bounded_or(node, "motion", "roll_amplitude_deg", m.roll_amplitude_deg, 0.0, false);
+  m.roll_period_s = r.bounded_or(node, "motion", "roll_period_s", m.roll_period_s, 0.0, true);
+  m.pitch_amplitude_deg = r.bounded_or(node, "motion", "pitch_amplitude_deg", m.pitch_amplitude_deg, 0.0, false);
+  m.pitch_period_s = r.bounded_or(node, "motion", "pitch_period_s", m.pitch_period_s, 0.0, true);
+  m.yaw_amplitude_deg = r.bounded_or(node, "motion", "yaw_amplitude_deg", m.yaw_amplitude_deg, 0.0, false);
+  m.yaw_period_s = r.bounded_or(node, "motion", "yaw_period_s", m.yaw_period_s, 0.0, true);
+  m.heave_amplitude_m = r.bounded_or(node, "motion", "heave_amplitude_m", m.heave_amplitude_m, 0.0, false);
+  m.heave_period_s = r.bounded_or(node, "motion", "heave_period_s", m.heave_period_s, 0.0, true);
+  m.roll_mean_deg = r.number_or(node, "motion", "roll_mean_deg", m.roll_mean_deg);
+  m.pitch_mean_deg = r.number_or(node, "motion", "pitch_mean_deg", m.pitch_mean_deg);
+  if (std::abs(m.roll_mean_deg) + m.roll_amplitude_deg > 45.0 || std::abs(m.pitch_mean_deg) + m.pitch_amplitude_deg > 45.0) {
+    r.fail(node, "motion", "roll and pitch must stay within +-45 deg");
+  }
+}
+
+void parse_recording(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "recording", {"sample_rate_hz", "sample_format", "tail_s"});
+  auto& rec = s.recording;
+  rec.sample_rate_hz = r.bounded_or(node, "recording", "sample_rate_hz", rec.sample_rate_hz, 1000.0, false);
+  if (rec.sample_rate_hz != std::floor(rec.sample_rate_hz) || rec.sample_rate_hz > 2e6) {
+    r.fail(node["sample_rate_hz"], "recording.sample_rate_hz", "must be a whole number of Hz up to 2 MHz");
+  }
+  if (Reader::present(node, "sample_format")) {
+    const std::string f = r.text(node["sample_format"], "recording.sample_format");
+    const std::vector<std::pair<std::string, dsp::SampleFormat>> formats{
+        {"pcm16", dsp::SampleFormat::pcm16},     {"pcm24", dsp::SampleFormat::pcm24},
+        {"pcm32", dsp::SampleFormat::pcm32},     {"float32", dsp::SampleFormat::float32},
+        {"float64", dsp::SampleFormat::float64}};
+    bool known = false;
+    for (const auto& [name, value] : formats) {
+      if (name == f) {
+        rec.sample_format = value;
+        known = true;
+      }
+    }
+    if (!known) {
+      r.fail(node["sample_format"], "recording.sample_format",
+             "'" + f + "' is not a sample format (pcm16, pcm24, pcm32, float32, float64)");
+    }
+  }
+  rec.tail_s = r.bounded_or(node, "recording", "tail_s", rec.tail_s, 0.0, false);
+}
+
+void parse_noise(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "noise", {"rms_fs", "snr_db", "reference_range_m", "amplitude_at_1m_fs"});
+  auto& n = s.noise;
+  n.rms_fs = r.bounded_or(node, "noise", "rms_fs", n.rms_fs, 0.0, false);
+  if (n.rms_fs >= 0.5) r.fail(node["rms_fs"], "noise.rms_fs", "must be below 0.5 of full scale");
+  n.reference_range_m = r.bounded_or(node, "noise", "reference_range_m", n.reference_range_m, 0.0, true);
+  if (Reader::present(node, "snr_db")) n.snr_db = r.number(node["snr_db"], "noise.snr_db");
+  if (Reader::present(node, "amplitude_at_1m_fs")) {
+    n.amplitude_at_1m_fs = r.bounded_or(node, "noise", "amplitude_at_1m_fs", 0.0, 0.0, true);
+  }
+  if (n.snr_db.has_value() == n.amplitude_at_1m_fs.has_value()) {
+    r.fail(node, "noise", "give exactly one of snr_db (with reference_range_m) or amplitude_at_1m_fs");
+  }
+  if (n.snr_db && n.rms_fs == 0.0) r.fail(node, "noise.snr_db", "needs rms_fs > 0 (use amplitude_at_1m_fs for no noise)");
+}
+
+void parse_propagation(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "propagation",
+               {"spherical_spreading", "absorption", "absorption_db_per_km", "surface_reflection",
+                "surface_reflection_coefficient", "surface_up_m"});
+  auto& p = s.propagation;
+  p.spherical_spreading = r.boolean_or(node, "propagation", "spherical_spreading", p.spherical_spreading);
+  p.absorption = r.boolean_or(node, "propagation", "absorption", p.absorption);
+  if (Reader::present(node, "absorption_db_per_km")) {
+    p.absorption_db_per_km = r.bounded_or(node, "propagation", "absorption_db_per_km", 0.0, 0.0, false);
+  }
+  p.surface_reflection = r.boolean_or(node, "propagation", "surface_reflection", p.surface_reflection);
+  p.surface_reflection_coefficient =
+      r.number_or(node, "propagation", "surface_reflection_coefficient", p.surface_reflection_coefficient);
+  if (std::abs(p.surface_reflection_coefficient) > 1.0) {
+    r.fail(node["surface_reflection_coefficient"], "propagation.surface_reflection_coefficient",
+           "must be within -1..1");
+  }
+  p.surface_up_m = r.number_or(node, "propagation", "surface_up_m", p.surface_up_m);
+}
+
+void parse_navigation(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "navigation", {"rate_hz", "rtk", "attitude_sigma_deg", "correlation_time_s"});
+  auto& n = s.navigation;
+  n.rate_hz = r.bounded_or(node, "navigation", "rate_hz", n.rate_hz, 0.0, true);
+  if (n.rate_hz > 1000.0) r.fail(node["rate_hz"], "navigation.rate_hz", "must be <= 1000 Hz");
+  n.correlation_time_s = r.bounded_or(node, "navigation", "correlation_time_s", n.correlation_time_s, 0.0, false);
+  if (Reader::present(node, "rtk")) {
+    const YAML::Node rtk = node["rtk"];
+    r.check_keys(rtk, "navigation.rtk", {"horizontal_m", "horizontal_ppm", "vertical_m", "vertical_ppm", "base_enu_m"});
+    n.horizontal_sigma_m = r.bounded_or(rtk, "navigation.rtk", "horizontal_m", n.horizontal_sigma_m, 0.0, false);
+    n.horizontal_ppm = r.bounded_or(rtk, "navigation.rtk", "horizontal_ppm", n.horizontal_ppm, 0.0, false);
+    n.vertical_sigma_m = r.bounded_or(rtk, "navigation.rtk", "vertical_m", n.vertical_sigma_m, 0.0, false);
+    n.vertical_ppm = r.bounded_or(rtk, "navigation.rtk", "vertical_ppm", n.vertical_ppm, 0.0, false);
+    if (Reader::present(rtk, "base_enu_m")) n.rtk_base_local_m = r.vector3(rtk["base_enu_m"], "navigation.rtk.base_enu_m");
+  }
+  if (Reader::present(node, "attitude_sigma_deg")) {
+    const YAML::Node a = node["attitude_sigma_deg"];
+    r.check_keys(a, "navigation.attitude_sigma_deg", {"heading", "pitch", "roll"});
+    n.heading_sigma_deg = r.bounded_or(a, "navigation.attitude_sigma_deg", "heading", 0.0, 0.0, false);
+    n.pitch_sigma_deg = r.bounded_or(a, "navigation.attitude_sigma_deg", "pitch", 0.0, 0.0, false);
+    n.roll_sigma_deg = r.bounded_or(a, "navigation.attitude_sigma_deg", "roll", 0.0, 0.0, false);
+  }
+}
+
+void parse_processing(const Reader& r, const YAML::Node& node, Scenario& s) {
+  r.check_keys(node, "processing", {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s"});
+  auto& p = s.processing;
+  p.detection_threshold_db = r.number_or(node, "processing", "detection_threshold_db", p.detection_threshold_db);
+  p.min_snr_db = r.number_or(node, "processing", "min_snr_db", p.min_snr_db);
+  if (Reader::present(node, "max_range_m")) p.max_range_m = r.bounded_or(node, "processing", "max_range_m", 0, 0, true);
+  if (Reader::present(node, "max_nav_gap_s")) {
+    p.max_nav_gap_s = r.bounded_or(node, "processing", "max_nav_gap_s", 0, 0, true);
+  }
+}
+
+}  // namespace
+
+std::vector<double> PingSpec::transmit_times_s() const {
+  if (!times_s.empty()) return times_s;
+  std::vector<double> out(static_cast<std::size_t>(count));
+  for (int k = 0; k < count; ++k) out[static_cast<std::size_t>(k)] = first_s + k * interval_s;
+  return out;
+}
+
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source_name) {
+  Scenario s;
+  s.source = source_name;
+  s.yaml_text = yaml_text;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  const Reader r(source_name, s.warnings);
+  if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
+  r.check_keys(root, "",
+               {"name", "description", "seed", "sound_speed_mps", "array", "installation", "transponders", "pings",
+                "track", "motion", "recording", "noise", "propagation", "navigation", "processing"});
+  if (Reader::present(root, "name")) s.name = r.text(root["name"], "name");
+  if (Reader::present(root, "description")) s.description = r.text(root["description"], "description");
+  const double seed = r.bounded_or(root, "", "seed", 1.0, 0.0, false);
+  if (seed != std::floor(seed) || seed > 9.0e15) r.fail(root["seed"], "seed", "must be a whole number");
+  s.seed = static_cast<std::uint64_t>(seed);
+
+  const YAML::Node c_node = r.required(root, "", "sound_speed_mps");
+  s.sound_speed_mps = r.number(c_node, "sound_speed_mps");
+  if (s.sound_speed_mps < 1400.0 || s.sound_speed_mps > 1600.0) {
+    r.fail(c_node, "sound_speed_mps", "must be within 1400-1600 m/s for sea water, got " + c_node.Scalar());
+  }
+  parse_array(r, r.required(root, "", "array"), s);
+  if (Reader::present(root, "installation")) {
+    const YAML::Node inst = root["installation"];
+    r.check_keys(inst, "installation", {"heading_deg", "pitch_deg", "roll_deg", "lever_arm_m"});
+    s.installation.angles.heading_rad = positioning::deg_to_rad(r.number_or(inst, "installation", "heading_deg", 0.0));
+    s.installation.angles.pitch_rad = positioning::deg_to_rad(r.number_or(inst, "installation", "pitch_deg", 0.0));
+    s.installation.angles.roll_rad = positioning::deg_to_rad(r.number_or(inst, "installation", "roll_deg", 0.0));
+    for (const char* name : {"heading_deg", "pitch_deg", "roll_deg"}) {
+      if (std::abs(r.number_or(inst, "installation", name, 0.0)) > 30.0) {
+        r.fail(inst[name], std::string("installation.") + name, "must be within +-30 deg");
+      }
+    }
+    if (Reader::present(inst, "lever_arm_m")) {
+      s.installation.lever_arm_vessel_m = r.vector3(inst["lever_arm_m"], "installation.lever_arm_m");
+    }
+  }
+  parse_transponders(r, r.required(root, "", "transponders"), s);
+  parse_pings(r, r.required(root, "", "pings"), s);
+  parse_track(r, r.required(root, "", "track"), s);
+  if (Reader::present(root, "motion")) parse_motion(r, root["motion"], s);
+  if (Reader::present(root, "recording")) parse_recording(r, root["recording"], s);
+  parse_noise(r, r.required(root, "", "noise"), s);
+  if (Reader::present(root, "propagation")) parse_propagation(r, root["propagation"], s);
+  if (Reader::present(root, "navigation")) parse_navigation(r, root["navigation"], s);
+  if (Reader::present(root, "processing")) parse_processing(r, root["processing"], s);
+
+  // Every reply band must lie below Nyquist, otherwise the recording cannot hold it.
+  for (std::size_t k = 0; k < s.transponders.size(); ++k) {
+    const double nyquist_hz = 0.5 * s.recording.sample_rate_hz;
+    if (s.transponders[k].reply.band_high_hz() >= nyquist_hz) {
+      const YAML::Node rec = root["recording"];
+      r.fail(rec.IsDefined() ? rec["sample_rate_hz"] : root, "recording.sample_rate_hz",
+             "Nyquist " + std::to_string(nyquist_hz) + " Hz is below transponder '" + s.transponders[k].id +
+                 "' band top " + std::to_string(s.transponders[k].reply.band_high_hz()) + " Hz");
+    }
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot open scenario file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_scenario(buffer.str(), path.string());
+}
+
+positioning::SystemConfig system_config_for(const Scenario& scenario, const std::string& times_csv) {
+  positioning::SystemConfig config;
+  config.sound_speed_mps = scenario.sound_speed_mps;
+  config.elements_array_m = scenario.elements_array_m;
+  config.installation.angles = positioning::InstallationAngles{};  // before calibration: zero
+  config.installation.lever_arm_vessel_m = scenario.installation.lever_arm_vessel_m;
+  config.transponders = scenario.transponders;
+  config.pings.times_csv = times_csv;
+  config.pings.times_s = scenario.pings.transmit_times_s();
+  config.processing = scenario.processing;
+  return config;
+}
+
+void write_ping_times_csv(const std::filesystem::path& path, const std::vector<double>& times_s) {
+  positioning::AtomicOutputFile file(path);
+  file.stream() << "t_tx_s\n";
+  for (const double t_s : times_s) file.stream() << t_s << '\n';
+  file.commit();
+}
+
+std::string_view to_string(TrackType type) {
+  switch (type) {
+    case TrackType::stationary: return "stationary";
+    case TrackType::circle: return "circle";
+    case TrackType::lines: return "lines";
+    case TrackType::box: return "box";
+    case TrackType::figure_eight: return "figure_eight";
+    case TrackType::waypoints: return "waypoints";
+    case TrackType::wander: return "wander";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(dsp::SampleFormat format) {
+  switch (format) {
+    case dsp::SampleFormat::pcm16: return "pcm16";
+    case dsp::SampleFormat::pcm24: return "pcm24";
+    case dsp::SampleFormat::pcm32: return "pcm32";
+    case dsp::SampleFormat::float32: return "float32";
+    case dsp::SampleFormat::float64: return "float64";
+  }
+  return "unknown";
+}
+
+}  // namespace usbl::simulation

@@ -1,0 +1,388 @@
+#include <usbl/simulation/simulator.hpp>
+
+#include <usbl/dsp/replica.hpp>
+#include <usbl/dsp/units.hpp>
+#include <usbl/dsp/wav_io.hpp>
+#include <usbl/positioning/atomic_file.hpp>
+#include <usbl/positioning/csv.hpp>
+#include <usbl/positioning/rotations.hpp>
+
+#include <algorithm>
+#include <array>
+#include <span>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace usbl::simulation {
+namespace {
+
+// Independent, reproducible random streams for the different uses of the seed.
+constexpr std::uint64_t kNoiseStream = 0x9e3779b97f4a7c15ULL;
+constexpr std::uint64_t kNavigationStream = 0xc2b2ae3d27d4eb4fULL;
+
+std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Sum over the replica samples of the squared window: the matched filter's |r|^2 energy.
+double replica_window_energy(const dsp::ReplySpec& spec, double sample_rate_hz) {
+  const std::size_t n = dsp::replica_length_samples(spec, sample_rate_hz);
+  double energy = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double w = dsp::tukey_weight(dsp::samples_to_seconds(static_cast<double>(k), sample_rate_hz),
+                                       spec.duration_s, spec.taper_fraction);
+    energy += w * w;
+  }
+  return energy;
+}
+
+}  // namespace
+
+double thorp_absorption_db_per_km(double frequency_hz) {
+  const double f2 = (frequency_hz / 1000.0) * (frequency_hz / 1000.0);
+  return 0.11 * f2 / (1.0 + f2) + 44.0 * f2 / (4100.0 + f2) + 2.75e-4 * f2 + 0.003;
+}
+
+ScenarioSimulator::ScenarioSimulator(Scenario scenario)
+    : scenario_(std::move(scenario)), trajectory_(scenario_.track, scenario_.motion, scenario_.seed) {
+  const auto& s = scenario_;
+  const double c_mps = s.sound_speed_mps;
+  const double fs_hz = s.recording.sample_rate_hz;
+  const int elements = channel_count();
+  if (elements < 1) throw std::invalid_argument("scenario has no array elements");
+
+  // Points of the array in B: the acoustic centre is the lever arm, elements via C_U^B.
+  const Eigen::Matrix3d C_vessel_from_array = positioning::C_array_from_vessel(s.installation.angles).transpose();
+  points_vessel_m_.resize(3, elements + 1);
+  points_vessel_m_.col(0) = s.installation.lever_arm_vessel_m;
+  for (int k = 0; k < elements; ++k) {
+    points_vessel_m_.col(k + 1) = C_vessel_from_array * s.elements_array_m.col(k) + s.installation.lever_arm_vessel_m;
+  }
+
+  // Source level and absorption per transponder.
+  for (const auto& t : s.transponders) {
+    if (!t.position_local_m) throw std::invalid_argument("transponder '" + t.id + "' has no position");
+    if (!(t.position_local_m->z() < s.propagation.surface_up_m)) {
+      std::ostringstream msg;
+      msg << "transponder '" << t.id << "' at up = " << t.position_local_m->z() << " m is not below the sea surface ("
+          << s.propagation.surface_up_m << " m)";
+      throw std::invalid_argument(msg.str());
+    }
+    double alpha_db_per_km = 0.0;
+    if (s.propagation.absorption) {
+      alpha_db_per_km = s.propagation.absorption_db_per_km.value_or(thorp_absorption_db_per_km(t.reply.centre_frequency_hz()));
+    }
+    absorption_db_per_km_.push_back(alpha_db_per_km);
+  }
+  for (std::size_t j = 0; j < s.transponders.size(); ++j) {
+    if (s.noise.amplitude_at_1m_fs) {
+      amplitude_at_1m_fs_.push_back(*s.noise.amplitude_at_1m_fs);
+      continue;
+    }
+    // SNR = A^2 E_w / (4 sigma^2) for a real reply of peak amplitude A (dsp/detection.hpp).
+    const double energy = replica_window_energy(s.transponders[j].reply, fs_hz);
+    const double a_ref_fs = 2.0 * s.noise.rms_fs * std::sqrt(std::pow(10.0, *s.noise.snr_db / 10.0) / energy);
+    amplitude_at_1m_fs_.push_back(1.0);
+    const double loss_at_reference = amplitude_fs(j, s.noise.reference_range_m);
+    amplitude_at_1m_fs_[j] = a_ref_fs / loss_at_reference;
+  }
+
+  // Every reply: interrogation, turnaround, arrival at the centre and at each element.
+  const auto t_tx_list = s.pings.transmit_times_s();
+  for (std::size_t k = 0; k < t_tx_list.size(); ++k) {
+    for (std::size_t j = 0; j < s.transponders.size(); ++j) {
+      const auto& tc = s.transponders[j];
+      const Eigen::Vector3d P_local_m = *tc.position_local_m;
+      TruthRow row;
+      row.ping = static_cast<int>(k);
+      row.transponder = tc.id;
+      row.transponder_index = j;
+      row.t_tx_s = t_tx_list[k];
+      row.range_at_tx_m = (P_local_m - point_local_m(-1, row.t_tx_s)).norm();
+      row.t_interrogated_s = row.t_tx_s + row.range_at_tx_m / c_mps;
+      row.t_reply_s = row.t_interrogated_s + tc.turnaround_s;
+      row.t_rx_s = solve_arrival_s(-1, P_local_m, row.t_reply_s);
+      row.slant_range_m = c_mps * (row.t_rx_s - row.t_tx_s - tc.turnaround_s) / 2.0;
+      const auto pose = trajectory_.pose_at(row.t_rx_s);
+      row.p_array_m = positioning::p_array_from_local(pose, s.installation, P_local_m);
+      row.range_at_rx_m = row.p_array_m.norm();
+      row.cos_x = row.p_array_m.x() / row.range_at_rx_m;
+      row.cos_y = row.p_array_m.y() / row.range_at_rx_m;
+      row.p_local_m = P_local_m;
+      for (int e = 0; e < elements; ++e) row.t_rx_element_s.push_back(solve_arrival_s(e, P_local_m, row.t_reply_s));
+      // d tau / d t with tau = t - r(t)/c, by a central difference over +-1 ms.
+      const double h_s = 1e-3;
+      const double r_plus_m = (P_local_m - point_local_m(-1, row.t_rx_s + h_s)).norm();
+      const double r_minus_m = (P_local_m - point_local_m(-1, row.t_rx_s - h_s)).norm();
+      row.doppler_factor = 1.0 - (r_plus_m - r_minus_m) / (2.0 * h_s) / c_mps;
+      row.amplitude_fs = amplitude_fs(j, row.range_at_rx_m);
+      const double energy = replica_window_energy(tc.reply, fs_hz);
+      row.expected_snr_db = s.noise.rms_fs > 0.0
+                                ? 10.0 * std::log10(row.amplitude_fs * row.amplitude_fs * energy /
+                                                    (4.0 * s.noise.rms_fs * s.noise.rms_fs))
+                                : std::numeric_limits<double>::infinity();
+
+      std::vector<std::pair<Eigen::Vector3d, double>> sources{{P_local_m, 1.0}};
+      if (s.propagation.surface_reflection) {
+        Eigen::Vector3d image_local_m = P_local_m;
+        image_local_m.z() = 2.0 * s.propagation.surface_up_m - P_local_m.z();
+        sources.emplace_back(image_local_m, s.propagation.surface_reflection_coefficient);
+      }
+      for (const auto& [source_local_m, coefficient] : sources) {
+        Path path;
+        path.truth_index = truth_.size();
+        path.source_local_m = source_local_m;
+        path.coefficient = coefficient;
+        path.t_first_s = std::numeric_limits<double>::infinity();
+        path.t_last_s = -std::numeric_limits<double>::infinity();
+        for (int e = 0; e < elements; ++e) {
+          path.t_first_s = std::min(path.t_first_s, solve_arrival_s(e, source_local_m, row.t_reply_s));
+          path.t_last_s =
+              std::max(path.t_last_s, solve_arrival_s(e, source_local_m, row.t_reply_s + tc.reply.duration_s));
+        }
+        paths_.push_back(path);
+      }
+      truth_.push_back(std::move(row));
+    }
+  }
+  std::sort(paths_.begin(), paths_.end(), [](const Path& a, const Path& b) { return a.t_first_s < b.t_first_s; });
+
+  // Replies that arrive after the next interrogation confuse a processor that searches each
+  // ping's window up to the next ping: say so.
+  double last_arrival_s = 0.0;
+  for (const auto& p : paths_) last_arrival_s = std::max(last_arrival_s, p.t_last_s);
+  for (const auto& row : truth_) {
+    const auto next = static_cast<std::size_t>(row.ping) + 1;
+    if (next < t_tx_list.size() && row.t_rx_s + s.transponders[row.transponder_index].reply.duration_s >
+                                       t_tx_list[next] + s.transponders[row.transponder_index].turnaround_s) {
+      std::ostringstream msg;
+      msg << "ping " << row.ping << " transponder " << row.transponder << ": the reply (t_rx = " << row.t_rx_s
+          << " s) ends after the next ping's earliest reply could begin; lengthen pings.interval_s";
+      warnings_.push_back(msg.str());
+      if (warnings_.size() > 20) break;
+    }
+  }
+  double interval_s = s.pings.interval_s;
+  if (t_tx_list.size() > 1) interval_s = t_tx_list.back() - t_tx_list[t_tx_list.size() - 2];
+  const double end_s = std::max(t_tx_list.back() + interval_s, last_arrival_s + s.recording.tail_s);
+  frame_count_ = static_cast<std::int64_t>(std::ceil(dsp::seconds_to_samples(end_s, fs_hz))) + 1;
+}
+
+double ScenarioSimulator::duration_s() const {
+  return dsp::samples_to_seconds(static_cast<double>(frame_count_), sample_rate_hz());
+}
+
+double ScenarioSimulator::amplitude_fs(std::size_t transponder, double range_m) const {
+  double a = amplitude_at_1m_fs_[transponder];
+  if (scenario_.propagation.spherical_spreading) a /= std::max(range_m, 1.0);
+  return a * std::pow(10.0, -absorption_db_per_km_[transponder] * range_m / 20000.0);
+}
+
+Eigen::Vector3d ScenarioSimulator::point_local_m(int element, double time_s) const {
+  const auto pose = trajectory_.pose_at(time_s);
+  return positioning::C_local_from_vessel(pose.attitude) * points_vessel_m_.col(element + 1) + pose.origin_local_m;
+}
+
+double ScenarioSimulator::solve_arrival_s(int element, const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
+                                          double t_emit_s) const {
+  const double c_mps = scenario_.sound_speed_mps;
+  double t_s = t_emit_s + (point_local_m(element, t_emit_s) - source_local_m).norm() / c_mps;
+  // Fixed point t = t_emit + r(t)/c: the error shrinks by |dr/dt|/c (< 1e-2) per step.
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    const double next_s = t_emit_s + (point_local_m(element, t_s) - source_local_m).norm() / c_mps;
+    const double change_s = std::abs(next_s - t_s);
+    t_s = next_s;
+    if (change_s < 1e-14 * std::max(1.0, std::abs(t_s))) break;
+  }
+  return t_s;
+}
+
+double ScenarioSimulator::path_contribution(const Path& path, const Eigen::Vector3d& x_local_m, double time_s) const {
+  const TruthRow& row = truth_[path.truth_index];
+  const auto& spec = scenario_.transponders[row.transponder_index].reply;
+  const double range_m = (x_local_m - path.source_local_m).norm();
+  const double tau_s = time_s - row.t_reply_s - range_m / scenario_.sound_speed_mps;
+  if (!(tau_s >= 0.0 && tau_s < spec.duration_s)) return 0.0;
+  return path.coefficient * amplitude_fs(row.transponder_index, range_m) * dsp::reply_real(spec, tau_s);
+}
+
+double ScenarioSimulator::signal_fs(int element, double time_s) const {
+  const Eigen::Vector3d x_local_m = point_local_m(element, time_s);
+  double value = 0.0;
+  for (const auto& path : paths_) {
+    if (time_s < path.t_first_s - 1e-6 || time_s > path.t_last_s + 1e-6) continue;
+    value += path_contribution(path, x_local_m, time_s);
+  }
+  return value;
+}
+
+void ScenarioSimulator::render_block(std::int64_t block_index, std::vector<double>& interleaved, bool with_noise) const {
+  const double fs_hz = sample_rate_hz();
+  const int channels = channel_count();
+  const std::int64_t n0 = block_index * kBlockFrames;
+  const std::int64_t n1 = std::min(n0 + kBlockFrames, frame_count_);
+  if (block_index < 0 || n0 >= frame_count_) throw std::invalid_argument("render_block: no block " + std::to_string(block_index));
+  interleaved.assign(static_cast<std::size_t>(n1 - n0) * static_cast<std::size_t>(channels), 0.0);
+  if (with_noise && scenario_.noise.rms_fs > 0.0) {
+    std::mt19937_64 rng(mix(scenario_.seed ^ kNoiseStream) ^ mix(static_cast<std::uint64_t>(block_index)));
+    std::normal_distribution<double> gauss(0.0, scenario_.noise.rms_fs);
+    for (double& v : interleaved) v = gauss(rng);
+  }
+  const double t_block_first_s = dsp::samples_to_seconds(static_cast<double>(n0), fs_hz);
+  const double t_block_last_s = dsp::samples_to_seconds(static_cast<double>(n1 - 1), fs_hz);
+  for (const auto& path : paths_) {
+    if (path.t_first_s > t_block_last_s + 1e-3) break;  // sorted by t_first_s
+    if (path.t_last_s < t_block_first_s - 1e-3) continue;
+    const auto first = std::max<std::int64_t>(
+        n0, static_cast<std::int64_t>(std::floor(dsp::seconds_to_samples(path.t_first_s, fs_hz))) - 2);
+    const auto last = std::min<std::int64_t>(
+        n1 - 1, static_cast<std::int64_t>(std::ceil(dsp::seconds_to_samples(path.t_last_s, fs_hz))) + 2);
+    for (std::int64_t n = first; n <= last; ++n) {
+      const double t_s = dsp::samples_to_seconds(static_cast<double>(n), fs_hz);
+      const auto pose = trajectory_.pose_at(t_s);
+      const Eigen::Matrix3d C_local_from_vessel = positioning::C_local_from_vessel(pose.attitude);
+      double* frame = interleaved.data() + static_cast<std::size_t>(n - n0) * static_cast<std::size_t>(channels);
+      for (int e = 0; e < channels; ++e) {
+        const Eigen::Vector3d x_local_m = C_local_from_vessel * points_vessel_m_.col(e + 1) + pose.origin_local_m;
+        frame[e] += path_contribution(path, x_local_m, t_s);
+      }
+    }
+  }
+}
+
+std::vector<positioning::NavRecord> ScenarioSimulator::navigation(bool with_errors) const {
+  const auto& nav = scenario_.navigation;
+  const double end_s = duration_s();
+  const auto count = static_cast<std::size_t>(std::floor(end_s * nav.rate_hz)) + 1;
+  std::vector<double> times_s(count);
+  for (std::size_t k = 0; k < count; ++k) times_s[k] = static_cast<double>(k) / nav.rate_hz;
+  if (times_s.back() < end_s - 1e-9) times_s.push_back(end_s);
+
+  std::mt19937_64 rng(mix(scenario_.seed ^ kNavigationStream));
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::array<double, 6> z{};  // unit-variance Gauss-Markov states: east, north, up, heading, pitch, roll
+  std::vector<positioning::NavRecord> records;
+  records.reserve(times_s.size());
+  for (std::size_t k = 0; k < times_s.size(); ++k) {
+    const double dt_s = k == 0 ? 0.0 : times_s[k] - times_s[k - 1];
+    const double a = (k == 0 || nav.correlation_time_s <= 0.0) ? 0.0 : std::exp(-dt_s / nav.correlation_time_s);
+    const double b = std::sqrt(1.0 - a * a);
+    for (double& state : z) state = a * state + b * gauss(rng);
+    const auto pose = trajectory_.pose_at(times_s[k]);
+    positioning::NavRecord r;
+    r.time_s = times_s[k];
+    r.origin_local_m = pose.origin_local_m;
+    r.heading_deg = positioning::rad_to_deg(pose.attitude.heading_rad);
+    r.pitch_deg = positioning::rad_to_deg(pose.attitude.pitch_rad);
+    r.roll_deg = positioning::rad_to_deg(pose.attitude.roll_rad);
+    if (with_errors) {
+      const double baseline_m = (pose.origin_local_m - nav.rtk_base_local_m).norm();
+      const double sigma_h_m = nav.horizontal_sigma_m + 1e-6 * nav.horizontal_ppm * baseline_m;
+      const double sigma_v_m = nav.vertical_sigma_m + 1e-6 * nav.vertical_ppm * baseline_m;
+      r.origin_local_m += Eigen::Vector3d(sigma_h_m * z[0], sigma_h_m * z[1], sigma_v_m * z[2]);
+      r.heading_deg += nav.heading_sigma_deg * z[3];
+      r.pitch_deg += nav.pitch_sigma_deg * z[4];
+      r.roll_deg += nav.roll_sigma_deg * z[5];
+    }
+    r.heading_deg = std::fmod(r.heading_deg, 360.0);
+    if (r.heading_deg < 0.0) r.heading_deg += 360.0;
+    records.push_back(r);
+  }
+  return records;
+}
+
+std::vector<positioning::NavRecord> ScenarioSimulator::navigation_records() const { return navigation(true); }
+std::vector<positioning::NavRecord> ScenarioSimulator::true_navigation_records() const { return navigation(false); }
+
+void ScenarioSimulator::write_recording(const std::filesystem::path& path,
+                                        const std::function<void(double)>& progress) const {
+  auto temporary = path;
+  temporary += ".tmp." + std::to_string(::getpid());
+  try {
+    dsp::WavWriter writer(temporary, sample_rate_hz(), channel_count(), scenario_.recording.sample_format,
+                          frame_count_ * channel_count() * 8 > (std::int64_t{1} << 32) ? dsp::Container::rf64
+                                                                                      : dsp::Container::wav);
+    std::vector<double> block;
+    const std::int64_t blocks = block_count();
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      render_block(b, block);
+      writer.write(std::span<const double>(block));
+      if (progress) progress(static_cast<double>(b + 1) / static_cast<double>(blocks));
+    }
+    writer.close();
+    std::filesystem::rename(temporary, path);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+}
+
+std::vector<std::string> truth_csv_columns(int element_count) {
+  std::vector<std::string> columns{"ping",          "transponder",   "t_tx_s",          "t_interrogated_s",
+                                   "t_reply_s",     "t_rx_s",        "slant_range_m",   "range_at_tx_m",
+                                   "range_at_rx_m", "cos_x",         "cos_y",           "x_u_m",
+                                   "y_u_m",         "z_u_m",         "east_m",          "north_m",
+                                   "up_m",          "doppler_factor", "amplitude_fs",   "expected_snr_db"};
+  for (int e = 0; e < element_count; ++e) columns.push_back("t_rx_e" + std::to_string(e + 1) + "_s");
+  return columns;
+}
+
+void write_truth_csv(const std::filesystem::path& path, const std::vector<TruthRow>& rows, int element_count) {
+  positioning::AtomicOutputFile file(path);
+  auto& out = file.stream();
+  const auto columns = truth_csv_columns(element_count);
+  for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << columns[k];
+  out << '\n';
+  for (const auto& r : rows) {
+    out << r.ping << ',' << r.transponder << ',' << r.t_tx_s << ',' << r.t_interrogated_s << ',' << r.t_reply_s << ','
+        << r.t_rx_s << ',' << r.slant_range_m << ',' << r.range_at_tx_m << ',' << r.range_at_rx_m << ',' << r.cos_x
+        << ',' << r.cos_y << ',' << r.p_array_m.x() << ',' << r.p_array_m.y() << ',' << r.p_array_m.z() << ','
+        << r.p_local_m.x() << ',' << r.p_local_m.y() << ',' << r.p_local_m.z() << ',' << r.doppler_factor << ','
+        << r.amplitude_fs << ',';
+    if (std::isfinite(r.expected_snr_db)) out << r.expected_snr_db;
+    for (int e = 0; e < element_count; ++e) out << ',' << r.t_rx_element_s[static_cast<std::size_t>(e)];
+    out << '\n';
+  }
+  file.commit();
+}
+
+std::vector<TruthRow> read_truth_csv(const std::filesystem::path& path) {
+  const positioning::CsvTable table(path);
+  table.require_columns(truth_csv_columns(0));
+  int elements = 0;
+  while (table.has_column("t_rx_e" + std::to_string(elements + 1) + "_s")) ++elements;
+  std::vector<TruthRow> rows;
+  for (std::size_t k = 0; k < table.row_count(); ++k) {
+    TruthRow r;
+    r.ping = static_cast<int>(table.number(k, "ping"));
+    r.transponder = table.text(k, "transponder");
+    r.t_tx_s = table.number(k, "t_tx_s");
+    r.t_interrogated_s = table.number(k, "t_interrogated_s");
+    r.t_reply_s = table.number(k, "t_reply_s");
+    r.t_rx_s = table.number(k, "t_rx_s");
+    r.slant_range_m = table.number(k, "slant_range_m");
+    r.range_at_tx_m = table.number(k, "range_at_tx_m");
+    r.range_at_rx_m = table.number(k, "range_at_rx_m");
+    r.cos_x = table.number(k, "cos_x");
+    r.cos_y = table.number(k, "cos_y");
+    r.p_array_m = {table.number(k, "x_u_m"), table.number(k, "y_u_m"), table.number(k, "z_u_m")};
+    r.p_local_m = {table.number(k, "east_m"), table.number(k, "north_m"), table.number(k, "up_m")};
+    r.doppler_factor = table.number(k, "doppler_factor");
+    r.amplitude_fs = table.number(k, "amplitude_fs");
+    r.expected_snr_db =
+        table.optional_number(k, "expected_snr_db").value_or(std::numeric_limits<double>::infinity());
+    for (int e = 0; e < elements; ++e) r.t_rx_element_s.push_back(table.number(k, "t_rx_e" + std::to_string(e + 1) + "_s"));
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+}  // namespace usbl::simulation

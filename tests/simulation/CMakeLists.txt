@@ -1,0 +1,3 @@
+usbl_add_gtest(test_simulation
+  SOURCES test_scenario.cpp test_trajectory.cpp test_simulator.cpp
+  DEPENDS usbl::simulation)

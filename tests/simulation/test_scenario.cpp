@@ -1,0 +1,90 @@
+#include "scenario_text.hpp"
+
+#include <usbl/positioning/navigation.hpp>
+#include <usbl/positioning/rotations.hpp>
+#include <usbl/simulation/scenario.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+using namespace usbl::simulation;
+using usbl::simulation::test::kScenario;
+using usbl::simulation::test::replace;
+
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    (void)parse_scenario(yaml, "s.yaml");
+  } catch (const usbl::positioning::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Scenario, ReadsTheTestScenario) {
+  const auto s = parse_scenario(kScenario, "s.yaml");
+  EXPECT_EQ(s.elements_array_m.cols(), 4);
+  EXPECT_NEAR(s.elements_array_m(0, 0), 0.15, 1e-15) << "cross_spacing_m 0.3 puts element 1 at +d/2 on x";
+  EXPECT_NEAR(usbl::positioning::rad_to_deg(s.installation.angles.roll_rad), 1.5, 1e-12);
+  ASSERT_EQ(s.transponders.size(), 2u);
+  EXPECT_EQ(s.track.type, TrackType::stationary);
+  EXPECT_EQ(s.track.heading_mode, HeadingMode::fixed) << "a stationary vessel keeps its given heading";
+  EXPECT_EQ(s.pings.transmit_times_s().size(), 3u);
+  EXPECT_NEAR(s.pings.transmit_times_s()[2], 0.42, 1e-12);
+  EXPECT_TRUE(s.warnings.empty());
+}
+
+TEST(Scenario, SystemConfigHasZeroAnglesAndTheTrueRest) {
+  const auto s = parse_scenario(kScenario, "s.yaml");
+  const auto c = system_config_for(s, "pings.csv");
+  EXPECT_EQ(c.installation.angles.heading_rad, 0.0);
+  EXPECT_EQ(c.installation.angles.pitch_rad, 0.0);
+  EXPECT_EQ(c.installation.angles.roll_rad, 0.0);
+  EXPECT_TRUE(c.installation.lever_arm_vessel_m.isApprox(s.installation.lever_arm_vessel_m));
+  ASSERT_TRUE(c.transponders[0].position_local_m);
+  EXPECT_EQ(c.pings.times_csv, "pings.csv");
+  EXPECT_EQ(c.pings.times_s.size(), 3u);
+}
+
+TEST(Scenario, ErrorsNameFileLineAndKey) {
+  EXPECT_EQ(error_of(replace(kScenario, "sound_speed_mps: 1500.0", "sound_speed_mps: 900")),
+            "s.yaml:3: sound_speed_mps: must be within 1400-1600 m/s for sea water, got 900");
+  EXPECT_EQ(error_of(replace(kScenario, "type: stationary", "type: spiral")).rfind("s.yaml:25: track.type: 'spiral'", 0),
+            0u);
+  EXPECT_EQ(error_of(replace(kScenario, "sample_format: pcm16", "sample_format: pcm12")).rfind(
+                "s.yaml:30: recording.sample_format: 'pcm12' is not a sample format", 0),
+            0u);
+  EXPECT_EQ(error_of(replace(kScenario, "interval_s: 0.2", "interval_s: -1")),
+            "s.yaml:22: pings.interval_s: must be > 0, got -1");
+  // The 18 kHz tone cannot be recorded at 32 kHz (Nyquist 16 kHz).
+  EXPECT_NE(error_of(replace(kScenario, "sample_rate_hz: 48000", "sample_rate_hz: 32000"))
+                .find("recording.sample_rate_hz: Nyquist"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kScenario, "    position_enu_m: [40.0, 25.0, -50.0]\n", "")).find(
+                "transponders[0].position_enu_m: missing required key"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kScenario, "  snr_db: 30\n", "")).find("noise: give exactly one of snr_db"),
+            std::string::npos);
+  EXPECT_NE(error_of(replace(kScenario, "f_hz: 18000", "f_hz: 12000")).find("overlaps transponder 'T1'"),
+            std::string::npos);
+  EXPECT_NE(error_of("a: [1, 2").find("s.yaml:"), std::string::npos) << "YAML syntax errors name the file";
+}
+
+TEST(Scenario, UnknownKeysAreWarnedWithTheirLine) {
+  const auto s = parse_scenario(replace(kScenario, "seed: 5", "seed: 5\nsead: 6"), "s.yaml");
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_EQ(s.warnings[0], "s.yaml:3: unknown key 'sead' ignored");
+}
+
+TEST(Scenario, CommittedScenariosLoad) {
+  const std::filesystem::path root = USBL_SOURCE_DIR;
+  for (const auto& path : {root / "samples" / "sample_scenario.yaml", root / "scenarios" / "paper_section_v.yaml"}) {
+    if (!std::filesystem::exists(path)) continue;
+    const auto s = load_scenario(path);
+    EXPECT_TRUE(s.warnings.empty()) << path << ": " << (s.warnings.empty() ? "" : s.warnings.front());
+  }
+}

@@ -27,7 +27,8 @@ class Reader {
   void check_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
     if (!map.IsMap()) fail(map, key, "expected a mapping");
     for (const auto& item : map) {
-      const auto name = item.first.as<std::string>();
+      if (!item.first.IsScalar()) fail(item.first, key, "keys must be plain names");
+      const auto name = item.first.Scalar();
       if (!known.count(name)) {
         warnings_.push_back(source_ + ":" + std::to_string(item.first.Mark().line + 1) + ": unknown key '" +
                             (key.empty() ? name : key + "." + name) + "' ignored");
@@ -36,6 +37,7 @@ class Reader {
   }
 
   YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) const {
+    if (!map.IsMap()) fail(map, parent.empty() ? name : parent, "expected a mapping");
     const YAML::Node child = map[name];
     if (!child.IsDefined() || child.IsNull()) fail(map, join(parent, name), "missing required key");
     return child;
@@ -54,6 +56,7 @@ class Reader {
   }
 
   double number_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback) const {
+    if (!map.IsMap()) fail(map, parent, "expected a mapping");
     const YAML::Node child = map[name];
     if (!child.IsDefined() || child.IsNull()) return fallback;
     return number(child, join(parent, name));
@@ -137,8 +140,24 @@ std::optional<std::size_t> SystemConfig::transponder_index(const std::string& id
   return std::nullopt;
 }
 
+namespace {
+SystemConfig parse_checked(const std::string& yaml_text, const std::string& source_name,
+                           const std::filesystem::path& base_dir);
+}  // namespace
+
 SystemConfig parse_system_config(const std::string& yaml_text, const std::string& source_name,
                                  const std::filesystem::path& base_dir) {
+  try {
+    return parse_checked(yaml_text, source_name, base_dir);
+  } catch (const YAML::Exception& e) {
+    // The reader checks node types before using them; this net catches what it missed.
+    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+}
+
+namespace {
+SystemConfig parse_checked(const std::string& yaml_text, const std::string& source_name,
+                           const std::filesystem::path& base_dir) {
   SystemConfig config;
   config.source = source_name;
   YAML::Node root;
@@ -251,6 +270,7 @@ SystemConfig parse_system_config(const std::string& yaml_text, const std::string
   }
   return config;
 }
+}  // namespace
 
 SystemConfig load_system_config(const std::filesystem::path& path) {
   std::ifstream in(path);

@@ -30,6 +30,12 @@ std::vector<std::string> split_csv_line(const std::string& line) {
 CsvTable::CsvTable(const std::filesystem::path& path) : source_(path.string()) {
   std::ifstream in(path);
   if (!in) throw InputError(source_ + ": cannot open file");
+  parse(in);
+}
+
+CsvTable::CsvTable(std::istream& in, std::string source) : source_(std::move(source)) { parse(in); }
+
+void CsvTable::parse(std::istream& in) {
   std::string line;
   std::size_t line_number = 0;
   std::vector<std::string> header;

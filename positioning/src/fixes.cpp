@@ -75,12 +75,12 @@ void write_fixes_csv(const std::filesystem::path& path, const std::vector<Fix>& 
   file.commit();
 }
 
-std::vector<Fix> read_fixes_csv(const std::filesystem::path& path) {
-  const CsvTable table(path);
+namespace {
+std::vector<Fix> fixes_from_table(const CsvTable& table) {
   table.require_columns(fixes_csv_columns());
   std::vector<Fix> fixes;
   fixes.reserve(table.row_count());
-  const std::string source = path.string();
+  const std::string& source = table.source();
   for (std::size_t row = 0; row < table.row_count(); ++row) {
     const std::string where = source + ":" + std::to_string(table.line_of(row)) + ": ";
     Fix f;
@@ -114,6 +114,13 @@ std::vector<Fix> read_fixes_csv(const std::filesystem::path& path) {
     fixes.push_back(std::move(f));
   }
   return fixes;
+}
+}  // namespace
+
+std::vector<Fix> read_fixes_csv(const std::filesystem::path& path) { return fixes_from_table(CsvTable(path)); }
+
+std::vector<Fix> read_fixes_csv(std::istream& in, const std::string& source) {
+  return fixes_from_table(CsvTable(in, source));
 }
 
 }  // namespace usbl::positioning

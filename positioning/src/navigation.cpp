@@ -56,8 +56,9 @@ std::optional<VesselPose> Navigation::pose_at(double time_s, std::optional<doubl
   return pose;
 }
 
-Navigation read_navigation_csv(const std::filesystem::path& path) {
-  const CsvTable table(path);
+namespace {
+Navigation navigation_from_table(const CsvTable& table) {
+  const std::string& source = table.source();
   table.require_columns({"time_s", "east_m", "north_m", "up_m", "heading_deg", "pitch_deg", "roll_deg"});
   std::vector<NavRecord> records;
   records.reserve(table.row_count());
@@ -69,14 +70,21 @@ Navigation read_navigation_csv(const std::filesystem::path& path) {
     r.pitch_deg = table.number(row, "pitch_deg");
     r.roll_deg = table.number(row, "roll_deg");
     if (!records.empty() && !(r.time_s > records.back().time_s)) {
-      throw InputError(path.string() + ":" + std::to_string(table.line_of(row)) + ": time_s " +
+      throw InputError(source + ":" + std::to_string(table.line_of(row)) + ": time_s " +
                        table.text(row, "time_s") + " does not increase (previous " +
                        std::to_string(records.back().time_s) + ")");
     }
     records.push_back(r);
   }
-  if (records.size() < 2) throw InputError(path.string() + ": navigation needs at least 2 records");
+  if (records.size() < 2) throw InputError(source + ": navigation needs at least 2 records");
   return Navigation(std::move(records));
+}
+}  // namespace
+
+Navigation read_navigation_csv(const std::filesystem::path& path) { return navigation_from_table(CsvTable(path)); }
+
+Navigation read_navigation_csv(std::istream& in, const std::string& source) {
+  return navigation_from_table(CsvTable(in, source));
 }
 
 void write_navigation_csv(const std::filesystem::path& path, const std::vector<NavRecord>& records) {

@@ -123,3 +123,26 @@ TEST(Config, PingTimesFromCsvRelativeToConfigFolder) {
   EXPECT_FALSE(c.pings.time_of_ping_s(3));
   std::filesystem::remove_all(dir);
 }
+
+TEST(Config, FuzzFindingsGiveInputErrors) {
+  // Inputs the fuzzer (fuzz/fuzz_config.cpp) once crashed on: each must now be an InputError
+  // naming the file, never another exception type.
+  const auto dir = std::filesystem::path(USBL_SOURCE_DIR) / "tests/positioning/regressions";
+  int checked = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++checked;
+    try {
+      (void)load_system_config(entry.path());
+      ADD_FAILURE() << entry.path() << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(entry.path().filename().string()), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GE(checked, 1) << "the regression inputs are missing from " << dir;
+}
+
+TEST(Config, ScalarWhereAMappingBelongsIsAnError) {
+  const std::string message = error_of(replace(kGood, "reply: {type: cw, f_hz: 28000, duration_s: 0.004}", "reply: 1.0"));
+  EXPECT_NE(message.find("transponders[1].reply: expected a mapping"), std::string::npos) << message;
+}

@@ -3,6 +3,7 @@
 /// \brief Minimal CSV reading with file:line error messages (shared by the file readers).
 
 #include <filesystem>
+#include <istream>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -15,6 +16,8 @@ class CsvTable {
  public:
   /// \brief Throws InputError ("file: cannot open", "file:1: empty header", "file:N: expected K fields").
   explicit CsvTable(const std::filesystem::path& path);
+  /// \brief The same from a stream; `source` names it in messages.
+  CsvTable(std::istream& in, std::string source);
 
   [[nodiscard]] std::size_t row_count() const { return rows_.size(); }
   [[nodiscard]] bool has_column(const std::string& name) const { return columns_.count(name) != 0; }
@@ -31,6 +34,7 @@ class CsvTable {
   [[nodiscard]] const std::string& source() const { return source_; }
 
  private:
+  void parse(std::istream& in);
   std::string source_;
   std::unordered_map<std::string, std::size_t> columns_;
   std::vector<std::vector<std::string>> rows_;

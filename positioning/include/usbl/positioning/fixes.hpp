@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <istream>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -53,5 +54,7 @@ struct Fix {
 void write_fixes_csv(const std::filesystem::path& path, const std::vector<Fix>& fixes);
 /// \brief Read a fixes CSV; throws InputError naming the file and line.
 [[nodiscard]] std::vector<Fix> read_fixes_csv(const std::filesystem::path& path);
+/// \brief The same from a stream; `source` names it in messages.
+[[nodiscard]] std::vector<Fix> read_fixes_csv(std::istream& in, const std::string& source);
 
 }  // namespace usbl::positioning

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <istream>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -53,6 +54,8 @@ class Navigation {
 /// \brief Reads the navigation CSV of formats.md (header row required, columns by name, so
 /// extra columns are allowed). Throws InputError naming the file and the line.
 [[nodiscard]] Navigation read_navigation_csv(const std::filesystem::path& path);
+/// \brief The same from a stream; `source` names it in messages.
+[[nodiscard]] Navigation read_navigation_csv(std::istream& in, const std::string& source);
 /// \brief Writes the navigation CSV atomically.
 void write_navigation_csv(const std::filesystem::path& path, const std::vector<NavRecord>& records);
 

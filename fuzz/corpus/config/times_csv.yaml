@@ -1,0 +1,23 @@
+sound_speed_mps: 1500.0
+array:
+  elements_m:
+    - [ 0.15,  0.00, 0.0]
+    - [ 0.00,  0.15, 0.0]
+    - [-0.15,  0.00, 0.0]
+    - [ 0.00, -0.15, 0.0]
+installation:
+  heading_deg: 2.0
+  pitch_deg: -1.0
+  roll_deg: 0.5
+  lever_arm_m: [0.1, 0.2, -1.5]
+transponders:
+  - id: T1
+    reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}
+    turnaround_s: 0.010
+    position_enu_m: [0.0, 0.0, -10.0]
+  - id: T2
+    reply: {type: cw, f_hz: 28000, duration_s: 0.004}
+    turnaround_s: 0.010
+pings:
+  times_csv: pings.csv
+processing: {detection_threshold_db: 12, max_range_m: 400}

@@ -339,7 +339,9 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
       for (std::size_t j = 0; j < e.size(); ++j) {
         if (inlier[j]) kept.push_back(e[j]);
       }
-      scale = std::max(median_of(kept) / kChi3Median, 1e-12);
+      // Floor: residuals far below the noise model (noise-free data) must not make ordinary
+      // fixes look like outliers; the model may overstate the noise up to 100 times.
+      scale = std::max(median_of(kept) / kChi3Median, 0.01);
       bool changed = false;
       for (std::size_t j = 0; j < e.size(); ++j) {
         const bool keep = e[j] / scale <= config_.rejection_threshold;

@@ -186,6 +186,14 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
                                       return !(b.time_s > a.time_s);
                                     }),
                         data.navigation.end());
+  // One record a second before the first and after the last arrival, so every fix lies
+  // inside the navigation even after the times are printed and read back.
+  auto before = data.navigation.front();
+  before.time_s -= 1.0;
+  auto after = data.navigation.back();
+  after.time_s += 1.0;
+  data.navigation.insert(data.navigation.begin(), before);
+  data.navigation.push_back(after);
   return data;
 }
 

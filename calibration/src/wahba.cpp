@@ -1,5 +1,6 @@
 #include <usbl/calibration/wahba.hpp>
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <stdexcept>
 

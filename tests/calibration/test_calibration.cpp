@@ -1,0 +1,342 @@
+// Installation-angle calibration: every method on noise-free data, degenerate geometries in
+// words, bad configurations, and the file round trip.
+#include <usbl/calibration/evaluation.hpp>
+#include <usbl/calibration/least_squares.hpp>
+#include <usbl/calibration/observations.hpp>
+#include <usbl/calibration/paper_method.hpp>
+#include <usbl/calibration/synthetic.hpp>
+#include <usbl/calibration/wahba.hpp>
+#include <usbl/positioning/frames.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <unistd.h>
+
+namespace usbl::calibration {
+namespace {
+
+using positioning::deg_to_rad;
+using positioning::InstallationAngles;
+
+// Noise-free data: the estimators see exactly P^U = C_B^U P^B, so the only error left is
+// floating point (1e-16 relative, times the conditioning) and the stopping rule; 1e-9 rad is
+// the bar and leaves room for both.
+constexpr double kNoiseFreeToleranceRad = 1e-9;
+
+SyntheticScenarioConfig noise_free_scenario(std::size_t pings = 400) {
+  SyntheticScenarioConfig c;
+  c.pings = pings;
+  c.true_angles = {deg_to_rad(2.0), deg_to_rad(-1.3), deg_to_rad(0.7)};
+  c.direction_cosine_sigma = 0.0;
+  c.slant_range_sigma_m = 0.0;
+  c.rtk_horizontal_sigma_m = 0.0;
+  c.rtk_vertical_sigma_m = 0.0;
+  c.rtk_ppm = 0.0;
+  return c;
+}
+
+ObservationSet observations_of(const SyntheticData& data) {
+  const positioning::Navigation navigation(data.navigation);
+  auto built = build_observations(data.config, navigation, data.fixes);
+  EXPECT_EQ(built.status, ObservationStatus::ok) << built.message;
+  return built.set;
+}
+
+void expect_angles_near(const InstallationAngles& estimate, const InstallationAngles& truth, double tolerance_rad,
+                        const std::string& what) {
+  EXPECT_NEAR(estimate.heading_rad, truth.heading_rad, tolerance_rad) << what << ": heading";
+  EXPECT_NEAR(estimate.pitch_rad, truth.pitch_rad, tolerance_rad) << what << ": pitch";
+  EXPECT_NEAR(estimate.roll_rad, truth.roll_rad, tolerance_rad) << what << ": roll";
+}
+
+TEST(CalibrationNoiseFree, EveryMethodRecoversTheTruth) {
+  const auto scenario = noise_free_scenario();
+  const auto set = observations_of(SyntheticScenario(scenario).generate(1));
+  ASSERT_EQ(set.observations.size(), 2 * scenario.pings);
+
+  const auto wahba = WahbaEstimator(WahbaConfig{}).estimate(set);
+  ASSERT_EQ(wahba.status, CalibrationStatus::ok) << wahba.message;
+  expect_angles_near(wahba.angles, scenario.true_angles, kNoiseFreeToleranceRad,
+                     "closed form on exact directions is exact up to rounding");
+
+  LeastSquaresConfig lsq_config;
+  const auto lsq = LeastSquaresEstimator(lsq_config).estimate(set);
+  ASSERT_EQ(lsq.status, CalibrationStatus::ok) << lsq.message;
+  expect_angles_near(lsq.angles, scenario.true_angles, kNoiseFreeToleranceRad, "least squares, zero residuals");
+  EXPECT_EQ(lsq.fixes_rejected, 0U) << "noise-free data has no outliers";
+
+  // The paper's stopping thresholds (1e-5 deg) stop about 1e-7 rad from the fixed point; to
+  // show the fixed point itself is the truth the thresholds are set far below 1e-9 rad.
+  PaperMethodConfig paper_config;
+  paper_config.roll_threshold_deg = 1e-12;
+  paper_config.pitch_threshold_deg = 1e-12;
+  paper_config.heading_threshold_deg = 1e-12;
+  paper_config.max_iterations = 500;
+  const auto paper = PaperMethod(paper_config).estimate(set);
+  ASSERT_EQ(paper.status, CalibrationStatus::ok) << paper.message;
+  expect_angles_near(paper.angles, scenario.true_angles, kNoiseFreeToleranceRad,
+                     "paper iteration converged to its fixed point");
+  EXPECT_EQ(paper.pairs_used, scenario.pings);
+}
+
+TEST(CalibrationNoiseFree, PaperMethodFirstIterationsCarryAlmostAllOfTheAngle) {
+  auto scenario = noise_free_scenario();
+  scenario.true_angles = {deg_to_rad(2.0), deg_to_rad(2.0), deg_to_rad(2.0)};
+  const auto set = observations_of(SyntheticScenario(scenario).generate(2));
+  const auto paper = PaperMethod(PaperMethodConfig{}).estimate(set);
+  ASSERT_EQ(paper.status, CalibrationStatus::ok) << paper.message;
+  ASSERT_GE(paper.iterations.size(), 3U);
+  double roll = 0.0, pitch = 0.0, heading = 0.0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    roll += paper.iterations[k].roll_increment_rad;
+    pitch += paper.iterations[k].pitch_increment_rad;
+    heading += paper.iterations[k].heading_increment_rad;
+  }
+  // Paper Section V: over 99.9 % of each angle in the first three iterations.
+  EXPECT_GT(roll / scenario.true_angles.roll_rad, 0.999);
+  EXPECT_GT(pitch / scenario.true_angles.pitch_rad, 0.999);
+  EXPECT_GT(heading / scenario.true_angles.heading_rad, 0.999);
+  // The stopping rule: the last increments are below the thresholds (deg).
+  const auto& last = paper.iterations.back();
+  EXPECT_LT(std::abs(positioning::rad_to_deg(last.roll_increment_rad)), 1e-5);
+  EXPECT_LT(std::abs(positioning::rad_to_deg(last.pitch_increment_rad)), 1e-6);
+  EXPECT_LT(std::abs(positioning::rad_to_deg(last.heading_increment_rad)), 1e-5);
+}
+
+TEST(CalibrationNoiseFree, LeastSquaresRecoversUnknownTransponderScaleAndLeverArm) {
+  auto scenario = noise_free_scenario();
+  scenario.surveyed = false;
+  scenario.range_scale = 1.002;
+  const auto data = SyntheticScenario(scenario).generate(3);
+  auto set = observations_of(data);
+  // The configured lever arm is off by 0.3 m / -0.2 m horizontally; the estimator must find it.
+  const Eigen::Vector3d configured_lever_arm_m = scenario.lever_arm_vessel_m + Eigen::Vector3d(0.3, -0.2, 0.0);
+  set.installation.lever_arm_vessel_m = configured_lever_arm_m;
+  LeastSquaresConfig config;
+  config.estimate_range_scale = true;
+  config.estimate_horizontal_lever_arm = true;
+  const auto lsq = LeastSquaresEstimator(config).estimate(set);
+  ASSERT_TRUE(lsq.status == CalibrationStatus::ok) << to_string(lsq.status) << ": " << lsq.message;
+  expect_angles_near(lsq.angles, scenario.true_angles, kNoiseFreeToleranceRad, "all parameters free, zero residuals");
+  for (std::size_t t = 0; t < 2; ++t) {
+    ASSERT_TRUE(lsq.transponder_positions_local_m[t].has_value());
+    // 1e-9 rad at ~100 m is 1e-7 m: 1e-6 m bounds the position error.
+    EXPECT_LT((*lsq.transponder_positions_local_m[t] - scenario.transponders_local_m[t]).norm(), 1e-6)
+        << "transponder " << t + 1;
+  }
+  EXPECT_NEAR(lsq.range_scale, scenario.range_scale, 1e-9) << "range scale is a pure multiplier";
+  EXPECT_NEAR(lsq.lever_arm_vessel_m.x(), scenario.lever_arm_vessel_m.x(), 1e-6);
+  EXPECT_NEAR(lsq.lever_arm_vessel_m.y(), scenario.lever_arm_vessel_m.y(), 1e-6);
+}
+
+// ---- Degenerate geometries: each gives its words ----
+
+struct Pose {
+  Eigen::Vector3d origin_local_m;
+  positioning::VesselAttitude attitude;
+};
+
+ObservationSet exact_set(const std::vector<Pose>& poses, const std::vector<Eigen::Vector3d>& transponders_local_m,
+                         const InstallationAngles& truth) {
+  ObservationSet set;
+  for (std::size_t t = 0; t < transponders_local_m.size(); ++t) {
+    std::string id = std::to_string(t + 1);
+    id.insert(id.begin(), 'T');  // (not "T" + ...: GCC 12 -Wrestrict false positive)
+    set.transponder_ids.push_back(id);
+    set.transponder_positions_local_m.emplace_back(transponders_local_m[t]);
+  }
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    for (std::size_t t = 0; t < transponders_local_m.size(); ++t) {
+      Observation o;
+      o.ping = static_cast<int>(k);
+      o.transponder_index = t;
+      o.C_local_from_vessel = positioning::C_local_from_vessel(poses[k].attitude);
+      o.origin_local_m = poses[k].origin_local_m;
+      o.has_prediction = true;
+      o.p_vessel_m = predicted_p_vessel_m(o.C_local_from_vessel, o.origin_local_m, transponders_local_m[t],
+                                          Eigen::Vector3d::Zero());
+      o.p_array_m = positioning::C_array_from_vessel(truth) * o.p_vessel_m;
+      set.observations.push_back(o);
+    }
+  }
+  return set;
+}
+
+const InstallationAngles kTruth{deg_to_rad(2.0), deg_to_rad(2.0), deg_to_rad(2.0)};
+
+TEST(CalibrationGeometry, StationaryVesselIsOneBearing) {
+  std::vector<Pose> poses(50, Pose{{30.0, 40.0, 0.0}, {deg_to_rad(10.0), 0.0, 0.0}});
+  const auto set = exact_set(poses, {{0.0, 0.0, -10.0}}, kTruth);
+  const auto wahba = WahbaEstimator(WahbaConfig{}).estimate(set);
+  EXPECT_EQ(wahba.status, CalibrationStatus::single_bearing);
+  EXPECT_NE(wahba.message.find("one bearing"), std::string::npos) << wahba.message;
+  const auto lsq = LeastSquaresEstimator(LeastSquaresConfig{}).estimate(set);
+  EXPECT_EQ(lsq.status, CalibrationStatus::single_bearing) << lsq.message;
+}
+
+TEST(CalibrationGeometry, TransponderStraightBelowLeavesHeadingOpen) {
+  std::vector<Pose> poses;
+  for (int k = 0; k < 60; ++k) poses.push_back({{0.0, 0.0, 0.0}, {deg_to_rad(6.0 * k), 0.0, 0.0}});
+  const auto set = exact_set(poses, {{0.0, 0.0, -10.0}, {0.0, 0.0, -11.0}}, kTruth);
+  const auto lsq = LeastSquaresEstimator(LeastSquaresConfig{}).estimate(set);
+  EXPECT_EQ(lsq.status, CalibrationStatus::straight_below) << lsq.message;
+  EXPECT_NE(lsq.message.find("heading"), std::string::npos) << "the message names the heading: " << lsq.message;
+  const auto paper = PaperMethod(PaperMethodConfig{}).estimate(set);
+  // The paper's own steps do not check geometry; the caller runs assess_geometry() first.
+  const auto geometry = assess_geometry(set);
+  EXPECT_EQ(geometry.status, CalibrationStatus::straight_below) << geometry.message;
+  (void)paper;
+}
+
+TEST(CalibrationGeometry, TooFewFixes) {
+  std::vector<Pose> poses;
+  for (int k = 0; k < 4; ++k) poses.push_back({{20.0 * std::cos(k), 20.0 * std::sin(k), 0.0}, {0.0, 0.0, 0.0}});
+  const auto set = exact_set(poses, {{0.0, 0.0, -10.0}}, kTruth);
+  const auto wahba = WahbaEstimator(WahbaConfig{}).estimate(set);
+  EXPECT_EQ(wahba.status, CalibrationStatus::too_few_fixes);
+  EXPECT_NE(wahba.message.find("too few fixes: 4"), std::string::npos) << wahba.message;
+  const auto lsq = LeastSquaresEstimator(LeastSquaresConfig{}).estimate(set);
+  EXPECT_EQ(lsq.status, CalibrationStatus::too_few_fixes) << lsq.message;
+}
+
+TEST(CalibrationGeometry, PaperMethodNeedsTwoSurveyedTransponders) {
+  std::vector<Pose> poses;
+  for (int k = 0; k < 40; ++k) poses.push_back({{20.0 * std::cos(0.3 * k), 20.0 * std::sin(0.3 * k), 0.0}, {}});
+  auto set = exact_set(poses, {{0.0, 0.0, -10.0}}, kTruth);
+  auto paper = PaperMethod(PaperMethodConfig{}).estimate(set);
+  EXPECT_EQ(paper.status, CalibrationStatus::no_dual_transponder);
+  EXPECT_NE(paper.message.find("two surveyed"), std::string::npos) << paper.message;
+  set.transponder_positions_local_m[0].reset();
+  for (auto& o : set.observations) o.has_prediction = false;
+  paper = PaperMethod(PaperMethodConfig{}).estimate(set);
+  EXPECT_EQ(paper.status, CalibrationStatus::no_surveyed_transponder) << paper.message;
+  const auto wahba = WahbaEstimator(WahbaConfig{}).estimate(set);
+  EXPECT_EQ(wahba.status, CalibrationStatus::too_few_fixes) << "no predictions, no closed form: " << wahba.message;
+}
+
+TEST(CalibrationGeometry, UnknownTransponderOnAStraightRunIsNotSeparable) {
+  // Constant heading, straight line, transponder position free: a heading error and a
+  // transponder offset along the track look the same. The estimator says so in words.
+  std::vector<Pose> poses;
+  for (int k = 0; k < 60; ++k) poses.push_back({{-60.0 + 2.0 * k, 25.0, 0.0}, {deg_to_rad(90.0), 0.0, 0.0}});
+  auto set = exact_set(poses, {{0.0, 0.0, -10.0}}, kTruth);
+  set.transponder_positions_local_m[0].reset();
+  for (auto& o : set.observations) o.has_prediction = false;
+  const auto lsq = LeastSquaresEstimator(LeastSquaresConfig{}).estimate(set);
+  EXPECT_TRUE(lsq.status == CalibrationStatus::unobservable || lsq.message.find("correlated") != std::string::npos)
+      << to_string(lsq.status) << ": " << lsq.message;
+}
+
+// ---- Observations from files' contents ----
+
+TEST(CalibrationObservations, UnknownTransponderOutsideNavigationAndTooFew) {
+  const auto data = SyntheticScenario(noise_free_scenario(30)).generate(4);
+  const positioning::Navigation navigation(data.navigation);
+  auto fixes = data.fixes;
+  fixes[5].transponder = "T9";
+  auto built = build_observations(data.config, navigation, fixes);
+  EXPECT_EQ(built.status, ObservationStatus::unknown_transponder);
+  EXPECT_NE(built.message.find("'T9'"), std::string::npos) << built.message;
+
+  fixes = data.fixes;
+  for (std::size_t i = 0; i < 10; ++i) *fixes[i].t_rx_s += 1e4;  // beyond the navigation's end
+  built = build_observations(data.config, navigation, fixes);
+  EXPECT_EQ(built.status, ObservationStatus::ok);
+  EXPECT_EQ(built.set.fixes_outside_navigation, 10U);
+  EXPECT_NE(built.message.find("outside the navigation"), std::string::npos) << built.message;
+
+  ObservationOptions strict;
+  strict.min_fixes = 1000;
+  built = build_observations(data.config, navigation, data.fixes, strict);
+  EXPECT_EQ(built.status, ObservationStatus::too_few_fixes);
+  EXPECT_NE(built.message.find("too few usable fixes: 60"), std::string::npos) << built.message;
+}
+
+TEST(CalibrationObservations, FilesRoundTripGiveTheSameObservations) {
+  const auto data = SyntheticScenario(noise_free_scenario(50)).generate(5);
+  std::string tag = std::to_string(::getpid());
+  tag.insert(0, "usbl_cal_rt_");
+  const auto dir = std::filesystem::temp_directory_path() / tag;
+  std::filesystem::create_directories(dir);
+  positioning::write_system_config(dir / "system.yaml", data.config);
+  positioning::write_navigation_csv(dir / "nav.csv", data.navigation);
+  positioning::write_fixes_csv(dir / "fixes.csv", data.fixes);
+  const auto config = positioning::load_system_config(dir / "system.yaml");
+  const auto navigation = positioning::read_navigation_csv(dir / "nav.csv");
+  const auto fixes = positioning::read_fixes_csv(dir / "fixes.csv");
+  const auto from_files = build_observations(config, navigation, fixes);
+  const auto in_memory = build_observations(data.config, positioning::Navigation(data.navigation), data.fixes);
+  ASSERT_EQ(from_files.status, ObservationStatus::ok) << from_files.message;
+  ASSERT_EQ(from_files.set.observations.size(), in_memory.set.observations.size());
+  const auto a = WahbaEstimator(WahbaConfig{}).estimate(from_files.set);
+  const auto b = WahbaEstimator(WahbaConfig{}).estimate(in_memory.set);
+  // The files print enough digits that the angles agree far below any physical effect.
+  expect_angles_near(a.angles, b.angles, 1e-9, "closed form from files vs memory");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CalibrationEvaluation, TrueAnglesRemoveTheHorizontalError) {
+  const auto scenario = noise_free_scenario(100);
+  const auto set = observations_of(SyntheticScenario(scenario).generate(6));
+  const positioning::Installation truth{scenario.true_angles, scenario.lever_arm_vessel_m};
+  const double before = rms(horizontal_errors_m(set, set.installation));
+  const double after = rms(horizontal_errors_m(set, truth));
+  EXPECT_GT(before, 0.1) << "2 deg at 10..100 m is decimetres to metres";
+  EXPECT_LT(after, 1e-7) << "noise-free fixes with the true installation land on the survey (rounding: "
+                            "z = -sqrt(R^2 - x^2 - y^2) loses digits, ~1e-10 relative at 100 m)";
+  const auto residual = residual_array_m(set.observations[0], set.installation, truth);
+  ASSERT_TRUE(residual.has_value());
+  EXPECT_LT(residual->norm(), 1e-7) << "same rounding as above";
+}
+
+// ---- Bad configurations ----
+
+TEST(CalibrationConfig, BadSettingsAreRejectedWithTheValue) {
+  PaperMethodConfig paper;
+  paper.pitch_threshold_deg = 0.0;
+  EXPECT_THROW({ PaperMethod p(paper); }, std::invalid_argument);
+  paper = {};
+  paper.max_iterations = 0;
+  EXPECT_THROW({ PaperMethod p(paper); }, std::invalid_argument);
+  paper = {};
+  paper.upper_transponder = "T1";
+  EXPECT_THROW({ PaperMethod p(paper); }, std::invalid_argument);
+
+  LeastSquaresConfig lsq;
+  lsq.noise.direction_cosine_sigma = -1.0;
+  try {
+    LeastSquaresEstimator e(lsq);
+    FAIL() << "negative sigma accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("-1"), std::string::npos) << "message prints the value: " << e.what();
+  }
+  lsq = {};
+  lsq.rejection_threshold = 0.0;
+  EXPECT_THROW({ LeastSquaresEstimator e(lsq); }, std::invalid_argument);
+  lsq = {};
+  lsq.noise = {0.0, 0.0, 0.0, 0.0};
+  EXPECT_THROW({ LeastSquaresEstimator e(lsq); }, std::invalid_argument);
+
+  WahbaConfig wahba;
+  wahba.geometry.min_fixes = 1;
+  EXPECT_THROW({ WahbaEstimator e(wahba); }, std::invalid_argument);
+
+  SyntheticScenarioConfig scenario;
+  scenario.outlier_fraction = 1.5;
+  EXPECT_THROW({ SyntheticScenario s(scenario); }, std::invalid_argument);
+  scenario = {};
+  scenario.transponders_local_m = {{0.0, 0.0, 5.0}};
+  EXPECT_THROW({ SyntheticScenario s(scenario); }, std::invalid_argument);
+
+  ObservationOptions options;
+  options.min_fixes = 0;
+  const auto data = SyntheticScenario(noise_free_scenario(10)).generate(7);
+  EXPECT_THROW((void)build_observations(data.config, positioning::Navigation(data.navigation), data.fixes, options),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace usbl::calibration

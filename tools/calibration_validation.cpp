@@ -1,0 +1,429 @@
+// Validation of the installation-angle calibration (issue 5, "Done means"): the paper's
+// Section V scenario, Monte Carlo sigma honesty, horizontal error after calibration, the
+// paper's convergence (Table 5), the Table 4 depth study, unknown transponder position and
+// 30 % outliers. Prints Markdown tables; not run by ctest (it takes tens of seconds).
+//
+//   calibration_validation [--runs N] [--write-sample DIR]
+//
+// --write-sample writes system.yaml, nav.csv and fixes.csv of run 1 so that
+// `usbl calibrate` can be run on the same data.
+#include <usbl/calibration/evaluation.hpp>
+#include <usbl/calibration/least_squares.hpp>
+#include <usbl/calibration/observations.hpp>
+#include <usbl/calibration/paper_method.hpp>
+#include <usbl/calibration/synthetic.hpp>
+#include <usbl/calibration/wahba.hpp>
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/fix_geometry.hpp>
+#include <usbl/positioning/frames.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace usbl;
+using calibration::CalibrationStatus;
+using positioning::deg_to_rad;
+using positioning::InstallationAngles;
+using positioning::rad_to_deg;
+
+namespace {
+
+// Direction noise: the Cramer-Rao level of the front end for the paper's 0.3 m cross at
+// 25 kHz. Phase of one element: sigma_phi = 1/sqrt(2 E/N0); E/N0 = per-sample SNR 25 dB in a
+// 20 kHz band times the 4 ms reply (BT = 80, +19 dB) = 44 dB -> sigma_phi = 4.5e-3 rad; the
+// pair difference sqrt(2) larger, 6.3e-3 rad; cos = lambda phi_13 / (2 pi d) with lambda = 0.06 m
+// and d = 0.3 m gives sigma(cos) = 2.0e-4.
+constexpr double kDirectionCosineSigma = 2e-4;
+constexpr double kSlantRangeSigmaM = 0.005;
+
+calibration::SyntheticScenarioConfig section_v_scenario() {
+  calibration::SyntheticScenarioConfig c;  // defaults are Section V (synthetic.hpp)
+  c.direction_cosine_sigma = kDirectionCosineSigma;
+  c.slant_range_sigma_m = kSlantRangeSigmaM;
+  return c;
+}
+
+calibration::NoiseModel matching_noise(const calibration::SyntheticScenarioConfig& c) {
+  calibration::NoiseModel n;
+  n.direction_cosine_sigma = c.direction_cosine_sigma;
+  n.slant_range_sigma_m = c.slant_range_sigma_m;
+  // The RTK sigma at the typical baseline: 10 mm + 1 ppm of ~1.05 km.
+  const double ppm_m = c.rtk_ppm * (c.rtk_base_distance_m + 0.5 * (c.track_min_radius_m + c.track_max_radius_m));
+  n.horizontal_position_sigma_m = c.rtk_horizontal_sigma_m + ppm_m;
+  n.vertical_position_sigma_m = c.rtk_vertical_sigma_m + ppm_m;
+  return n;
+}
+
+calibration::ObservationSet observe(const calibration::SyntheticData& data) {
+  const positioning::Navigation navigation(data.navigation);
+  auto built = calibration::build_observations(data.config, navigation, data.fixes);
+  if (built.status != calibration::ObservationStatus::ok) {
+    std::fprintf(stderr, "observations: %s\n", built.message.c_str());
+    std::exit(1);
+  }
+  return built.set;
+}
+
+std::array<double, 3> errors_deg(const InstallationAngles& estimate, const InstallationAngles& truth) {
+  return {rad_to_deg(estimate.heading_rad - truth.heading_rad), rad_to_deg(estimate.pitch_rad - truth.pitch_rad),
+          rad_to_deg(estimate.roll_rad - truth.roll_rad)};
+}
+
+std::array<double, 3> as_deg(const InstallationAngles& a) {
+  return {rad_to_deg(a.heading_rad), rad_to_deg(a.pitch_rad), rad_to_deg(a.roll_rad)};
+}
+
+struct Stats {
+  std::vector<double> values;
+  void add(double v) { values.push_back(v); }
+  [[nodiscard]] double rms() const {
+    double s = 0.0;
+    for (const double v : values) s += v * v;
+    return values.empty() ? 0.0 : std::sqrt(s / static_cast<double>(values.size()));
+  }
+  [[nodiscard]] double max_abs() const {
+    double m = 0.0;
+    for (const double v : values) m = std::max(m, std::abs(v));
+    return m;
+  }
+  [[nodiscard]] double mean() const {
+    double s = 0.0;
+    for (const double v : values) s += v;
+    return values.empty() ? 0.0 : s / static_cast<double>(values.size());
+  }
+};
+
+calibration::PaperMethodResult run_paper(const calibration::ObservationSet& set) {
+  return calibration::PaperMethod(calibration::PaperMethodConfig{}).estimate(set);
+}
+calibration::WahbaResult run_wahba(const calibration::ObservationSet& set) {
+  return calibration::WahbaEstimator(calibration::WahbaConfig{}).estimate(set);
+}
+calibration::LeastSquaresResult run_lsq(const calibration::ObservationSet& set, const calibration::NoiseModel& noise,
+                                        bool estimate_positions = false) {
+  calibration::LeastSquaresConfig config;
+  config.noise = noise;
+  config.estimate_transponder_positions = estimate_positions;
+  return calibration::LeastSquaresEstimator(config).estimate(set);
+}
+
+const char* axis_name(int a) { return a == 0 ? "heading" : (a == 1 ? "pitch" : "roll"); }
+
+// ---- 1. One Section V run, all methods side by side, Table 5 ----
+void single_run(const calibration::SyntheticScenarioConfig& scenario) {
+  const auto data = calibration::SyntheticScenario(scenario).generate(1);
+  const auto set = observe(data);
+  const auto noise = matching_noise(scenario);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto paper = run_paper(set);
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto wahba = run_wahba(set);
+  const auto t2 = std::chrono::steady_clock::now();
+  const auto lsq = run_lsq(set, noise);
+  const auto t3 = std::chrono::steady_clock::now();
+  const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const positioning::Installation truth{scenario.true_angles, scenario.lever_arm_vessel_m};
+  const double before = calibration::rms(calibration::horizontal_errors_m(set, set.installation));
+  const double with_truth = calibration::rms(calibration::horizontal_errors_m(set, truth));
+
+  std::printf("## 1. Section V scenario, run 1 (%zu observations, %zu pings x 2 transponders)\n\n",
+              set.observations.size(), scenario.pings);
+  std::printf("| method | heading (deg) | pitch (deg) | roll (deg) | error h / p / r (deg) | 1-sigma h / p / r (deg) | "
+              "horizontal rms after (m) | time (ms) |\n|---|---|---|---|---|---|---|---|\n");
+  const auto row = [&](const char* name, const InstallationAngles& a, const std::optional<InstallationAngles>& sigma,
+                       double time_ms) {
+    const auto v = as_deg(a);
+    const auto e = errors_deg(a, scenario.true_angles);
+    const positioning::Installation est{a, scenario.lever_arm_vessel_m};
+    const double after = calibration::rms(calibration::horizontal_errors_m(set, est));
+    std::printf("| %s | %.6f | %.6f | %.6f | %+.5f / %+.5f / %+.5f | ", name, v[0], v[1], v[2], e[0], e[1], e[2]);
+    if (sigma) {
+      std::printf("%.5f / %.5f / %.5f", rad_to_deg(sigma->heading_rad), rad_to_deg(sigma->pitch_rad),
+                  rad_to_deg(sigma->roll_rad));
+    }
+    std::printf(" | %.4f | %.1f |\n", after, time_ms);
+  };
+  row("paper (Fig. 20)", paper.angles, calibration::angle_sigmas_at(set, paper.angles, noise), ms(t0, t1));
+  row("closed form (Wahba)", wahba.angles, calibration::angle_sigmas_at(set, wahba.angles, noise), ms(t1, t2));
+  row("least squares", lsq.angles, lsq.angle_sigmas, ms(t2, t3));
+  std::printf("| paper's printed result | 1.993848 | 1.983672 | 2.009211 | -0.00615 / -0.01633 / +0.00921 | | | |\n\n");
+  std::printf("Horizontal error of T1/T2 against the survey: before %.3f m rms (configured angles 0), with the true "
+              "angles %.4f m rms (the noise floor).\n\n",
+              before, with_truth);
+  std::printf("Paper method status: %s %s; least squares: %s, %d iterations, s0^2 = %.3f, %zu used, %zu rejected.\n\n",
+              std::string(calibration::to_string(paper.status)).c_str(), paper.message.c_str(),
+              std::string(calibration::to_string(lsq.status)).c_str(), lsq.iterations, lsq.posterior_variance_factor,
+              lsq.fixes_used, lsq.fixes_rejected);
+
+  std::printf("### Table 5 redone: increments per iteration (deg)\n\n| iteration | d roll | d pitch | d heading |\n"
+              "|---|---|---|---|\n");
+  for (std::size_t k = 0; k < paper.iterations.size(); ++k) {
+    const auto& it = paper.iterations[k];
+    std::printf("| %zu | %.10f | %.10f | %.10f |\n", k + 1, rad_to_deg(it.roll_increment_rad),
+                rad_to_deg(it.pitch_increment_rad), rad_to_deg(it.heading_increment_rad));
+  }
+  double sums[3] = {0.0, 0.0, 0.0};
+  for (std::size_t k = 0; k < std::min<std::size_t>(3, paper.iterations.size()); ++k) {
+    sums[0] += paper.iterations[k].heading_increment_rad;
+    sums[1] += paper.iterations[k].pitch_increment_rad;
+    sums[2] += paper.iterations[k].roll_increment_rad;
+  }
+  std::printf("\nFirst 3 iterations carry %.5f %% (heading), %.5f %% (pitch), %.5f %% (roll) of the final angle.\n\n",
+              100.0 * sums[0] / paper.angles.heading_rad, 100.0 * sums[1] / paper.angles.pitch_rad,
+              100.0 * sums[2] / paper.angles.roll_rad);
+}
+
+// ---- 2. Monte Carlo: accuracy, sigma honesty, horizontal error, all methods ----
+struct MonteCarloOutcome {
+  Stats lsq_error[3], paper_error[3], wahba_error[3], lsq_sigma[3];
+  int within_2_sigma[3] = {0, 0, 0};
+  int runs_all_below_3mdeg = 0;
+  Stats after_ratio;  // lsq horizontal rms after / with true angles
+  Stats paper_converged_3_iter;  // min over axes of the fraction in 3 iterations
+};
+
+MonteCarloOutcome monte_carlo(const calibration::SyntheticScenarioConfig& scenario, int runs, std::uint64_t seed0,
+                              bool estimate_positions) {
+  MonteCarloOutcome out;
+  const auto noise = matching_noise(scenario);
+  const positioning::Installation truth{scenario.true_angles, scenario.lever_arm_vessel_m};
+  for (int r = 0; r < runs; ++r) {
+    const auto data = calibration::SyntheticScenario(scenario).generate(seed0 + static_cast<std::uint64_t>(r));
+    const auto set = observe(data);
+    const auto lsq = run_lsq(set, noise, estimate_positions);
+    if (lsq.status != CalibrationStatus::ok) {
+      std::fprintf(stderr, "run %d: lsq %s: %s\n", r, std::string(calibration::to_string(lsq.status)).c_str(),
+                   lsq.message.c_str());
+    }
+    const auto e = errors_deg(lsq.angles, scenario.true_angles);
+    const auto s = as_deg(lsq.angle_sigmas);
+    bool all_below = true;
+    for (int a = 0; a < 3; ++a) {
+      out.lsq_error[a].add(e[a]);
+      out.lsq_sigma[a].add(s[a]);
+      out.within_2_sigma[a] += std::abs(e[a]) <= 2.0 * s[a] ? 1 : 0;
+      all_below = all_below && std::abs(e[a]) < 0.003;
+    }
+    out.runs_all_below_3mdeg += all_below ? 1 : 0;
+    if (scenario.surveyed) {
+      const positioning::Installation est{lsq.angles, lsq.lever_arm_vessel_m};
+      out.after_ratio.add(calibration::rms(calibration::horizontal_errors_m(set, est)) /
+                          calibration::rms(calibration::horizontal_errors_m(set, truth)));
+      const auto paper = run_paper(set);
+      const auto wahba = run_wahba(set);
+      const auto ep = errors_deg(paper.angles, scenario.true_angles);
+      const auto ew = errors_deg(wahba.angles, scenario.true_angles);
+      double sums[3] = {0.0, 0.0, 0.0};
+      for (std::size_t k = 0; k < std::min<std::size_t>(3, paper.iterations.size()); ++k) {
+        sums[0] += paper.iterations[k].heading_increment_rad;
+        sums[1] += paper.iterations[k].pitch_increment_rad;
+        sums[2] += paper.iterations[k].roll_increment_rad;
+      }
+      out.paper_converged_3_iter.add(std::min({sums[0] / paper.angles.heading_rad, sums[1] / paper.angles.pitch_rad,
+                                               sums[2] / paper.angles.roll_rad}));
+      for (int a = 0; a < 3; ++a) {
+        out.paper_error[a].add(ep[a]);
+        out.wahba_error[a].add(ew[a]);
+      }
+    }
+  }
+  return out;
+}
+
+void print_monte_carlo(const MonteCarloOutcome& mc, int runs, bool with_methods) {
+  std::printf("| axis | lsq rms error (deg) | lsq max abs error (deg) | mean lsq 1-sigma (deg) | |error| <= 2 sigma |");
+  if (with_methods) std::printf(" paper rms / max (deg) | Wahba rms / max (deg) |");
+  std::printf("\n|---|---|---|---|---|%s\n", with_methods ? "---|---|" : "");
+  for (int a = 0; a < 3; ++a) {
+    std::printf("| %s | %.5f | %.5f | %.5f | %d / %d (%.0f %%) |", axis_name(a), mc.lsq_error[a].rms(),
+                mc.lsq_error[a].max_abs(), mc.lsq_sigma[a].mean(), mc.within_2_sigma[a], runs,
+                100.0 * mc.within_2_sigma[a] / runs);
+    if (with_methods) {
+      std::printf(" %.5f / %.5f | %.5f / %.5f |", mc.paper_error[a].rms(), mc.paper_error[a].max_abs(),
+                  mc.wahba_error[a].rms(), mc.wahba_error[a].max_abs());
+    }
+    std::printf("\n");
+  }
+  const int pooled = mc.within_2_sigma[0] + mc.within_2_sigma[1] + mc.within_2_sigma[2];
+  std::printf("\nPooled over the three axes: %d / %d (%.1f %%) of the errors within 2 sigma. Runs with every lsq "
+              "angle within 0.003 deg: %d / %d.\n",
+              pooled, 3 * runs, 100.0 * pooled / (3.0 * runs), mc.runs_all_below_3mdeg, runs);
+  if (with_methods) {
+    std::printf("Horizontal rms after lsq calibration / with the true angles: mean %.4f, max %.4f. Paper method, "
+                "smallest fraction of an angle reached in 3 iterations over all runs and axes: %.6f %%.\n",
+                mc.after_ratio.mean(), *std::max_element(mc.after_ratio.values.begin(), mc.after_ratio.values.end()),
+                100.0 * *std::min_element(mc.paper_converged_3_iter.values.begin(),
+                                          mc.paper_converged_3_iter.values.end()));
+  }
+  std::printf("\n");
+}
+
+// ---- 3. Table 4: pitch from the measured depth against Eq. 63 ----
+void table_4_study() {
+  // The paper: vessel stationary on the surface, transponder at 100 m, pitch installation
+  // error 2.5 deg (conventions.md), depth measured with an error of 0.01..5 m. We put the
+  // vessel straight above (Eq. 60-61 have no L), 1000 pings, the same direction noise.
+  const double h_m = 100.0;
+  const double beta_rad = deg_to_rad(2.5);
+  const int pings = 1000;
+  std::mt19937_64 rng(44);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  double sum_y = 0.0, sum_z = 0.0;
+  for (int k = 0; k < pings; ++k) {
+    // P^U = C_B^U(beta) (0, 0, -h) = (0, -h sin b, -h cos b) (Eq. 42 with L = 0).
+    const Eigen::Vector3d p_true(0.0, -h_m * std::sin(beta_rad), -h_m * std::cos(beta_rad));
+    const double range_m = p_true.norm() + kSlantRangeSigmaM * gauss(rng);
+    const Eigen::Vector3d u = p_true / p_true.norm();
+    const auto p = positioning::position_array_m(range_m, u.x() + kDirectionCosineSigma * gauss(rng),
+                                                 u.y() + kDirectionCosineSigma * gauss(rng));
+    sum_y += p->y();
+    sum_z += p->z();
+  }
+  const double y = sum_y / pings, z = sum_z / pings;
+  const double depth_error_m[] = {0.01, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0};
+  const double printed_deg[] = {0.8103, 1.8115, 2.5613, 3.6207, 5.7177, 8.0693, 9.8625, 11.3649};
+  std::printf("## 3. Table 4 redone: pitch 2.5 deg, depth 100 m, %d pings from straight above\n\n", pings);
+  std::printf("| depth error (m) | Eq. 61 acos(-z/h_meas) (deg) | error | Eq. 60 asin(-y/h_meas) (deg) | error | "
+              "Eq. 63 atan(y/z) (deg) | error | paper printed (deg) | acos(h/(h+dh)) (deg) |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
+  for (int k = 0; k < 8; ++k) {
+    const double h_meas = h_m + depth_error_m[k];
+    const double from_z = rad_to_deg(std::acos(std::clamp(-z / h_meas, -1.0, 1.0)));
+    const double from_y = rad_to_deg(std::asin(std::clamp(-y / h_meas, -1.0, 1.0)));
+    const double eq63 = rad_to_deg(std::atan(y / z));
+    const double zero_truth = rad_to_deg(std::acos(h_m / h_meas));
+    std::printf("| %.2f | %.4f | %+.4f | %.4f | %+.4f | %.4f | %+.4f | %.4f | %.4f |\n", depth_error_m[k], from_z,
+                from_z - 2.5, from_y, from_y - 2.5, eq63, eq63 - 2.5, printed_deg[k], zero_truth);
+  }
+  std::printf("\n");
+}
+
+// ---- 5. Outliers ----
+void outlier_study(const calibration::SyntheticScenarioConfig& clean, int runs) {
+  auto dirty = clean;
+  dirty.outlier_fraction = 0.3;
+  const auto noise = matching_noise(clean);
+  Stats clean_err[3], dirty_err[3], paper_dirty[3];
+  Stats detected, false_rejections;
+  for (int r = 0; r < runs; ++r) {
+    const auto seed = 5000 + static_cast<std::uint64_t>(r);
+    const auto set_clean = observe(calibration::SyntheticScenario(clean).generate(seed));
+    const auto data_dirty = calibration::SyntheticScenario(dirty).generate(seed);
+    const auto set_dirty = observe(data_dirty);
+    const auto a = run_lsq(set_clean, noise);
+    const auto b = run_lsq(set_dirty, noise);
+    const auto p = run_paper(set_dirty);
+    const auto ea = errors_deg(a.angles, clean.true_angles);
+    const auto eb = errors_deg(b.angles, clean.true_angles);
+    const auto ep = errors_deg(p.angles, clean.true_angles);
+    for (int k = 0; k < 3; ++k) {
+      clean_err[k].add(ea[k]);
+      dirty_err[k].add(eb[k]);
+      paper_dirty[k].add(ep[k]);
+    }
+    // Observations follow the ok fixes in order; map back to the outlier flags.
+    std::vector<bool> outlier;
+    for (std::size_t i = 0; i < data_dirty.fixes.size(); ++i) {
+      if (data_dirty.fixes[i].status == positioning::FixStatus::ok) outlier.push_back(data_dirty.outlier[i]);
+    }
+    std::size_t n_out = 0, caught = 0, good = 0, dropped = 0;
+    for (std::size_t i = 0; i < outlier.size(); ++i) {
+      if (outlier[i]) {
+        ++n_out;
+        caught += b.inlier[i] ? 0U : 1U;
+      } else {
+        ++good;
+        dropped += b.inlier[i] ? 0U : 1U;
+      }
+    }
+    detected.add(static_cast<double>(caught) / static_cast<double>(n_out));
+    false_rejections.add(static_cast<double>(dropped) / static_cast<double>(good));
+  }
+  std::printf("## 5. 30 %% outliers (half wrong phase cycle: one cosine off by lambda/d = 0.2; half multipath: "
+              "range +0.5..10.5 m, cosines +-0.02), %d runs, same seeds clean and dirty\n\n",
+              runs);
+  std::printf("| axis | clean lsq rms (deg) | 30 %% outliers robust lsq rms (deg) | ratio | paper method on the "
+              "dirty data, rms (deg) |\n|---|---|---|---|---|\n");
+  for (int k = 0; k < 3; ++k) {
+    std::printf("| %s | %.5f | %.5f | %.2f | %.4f |\n", axis_name(k), clean_err[k].rms(), dirty_err[k].rms(),
+                dirty_err[k].rms() / clean_err[k].rms(), paper_dirty[k].rms());
+  }
+  std::printf("\nOutliers rejected: %.2f %% on average; good fixes rejected: %.3f %%.\n\n", 100.0 * detected.mean(),
+              100.0 * false_rejections.mean());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 100;
+  std::string sample_dir;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--runs" && i + 1 < argc) {
+      runs = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--write-sample" && i + 1 < argc) {
+      sample_dir = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: calibration_validation [--runs N] [--write-sample DIR]\n");
+      return 2;
+    }
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  const auto scenario = section_v_scenario();
+  std::printf("# Calibration validation\n\nScenario: true angles 2/2/2 deg, lever arm (0.4, 1.2, -1.5) m, transponders "
+              "at (0.02, 0.08, -10) and (0.02, 0.08, -11) m ENU, %zu pings at 1 s, meander %.0f..%.0f m from the "
+              "transponders, vessel roll +-%.1f deg, pitch +-%.1f deg; sigma(cos) = %.1e, sigma(range) = %.3f m, RTK "
+              "%.0f mm + 1 ppm D horizontal, %.0f mm + 1 ppm D vertical (D = %.0f m + distance from the origin).\n\n",
+              scenario.pings, scenario.track_min_radius_m, scenario.track_max_radius_m, scenario.roll_motion_deg,
+              scenario.pitch_motion_deg, scenario.direction_cosine_sigma, scenario.slant_range_sigma_m,
+              1000.0 * scenario.rtk_horizontal_sigma_m, 1000.0 * scenario.rtk_vertical_sigma_m,
+              scenario.rtk_base_distance_m);
+  if (!sample_dir.empty()) {
+    const auto data = calibration::SyntheticScenario(scenario).generate(1);
+    std::filesystem::create_directories(sample_dir);
+    positioning::write_system_config(std::filesystem::path(sample_dir) / "system.yaml", data.config);
+    positioning::write_navigation_csv(std::filesystem::path(sample_dir) / "nav.csv", data.navigation);
+    positioning::write_fixes_csv(std::filesystem::path(sample_dir) / "fixes.csv", data.fixes);
+    std::printf("Wrote %s/{system.yaml,nav.csv,fixes.csv} (run 1).\n\n", sample_dir.c_str());
+  }
+  single_run(scenario);
+
+  std::printf("## 2. Monte Carlo, %d runs of the Section V scenario (surveyed transponders)\n\n", runs);
+  print_monte_carlo(monte_carlo(scenario, runs, 1000, false), runs, true);
+
+  table_4_study();
+
+  auto unsurveyed = scenario;
+  unsurveyed.surveyed = false;
+  const int unsurveyed_runs = std::max(50, runs / 2);
+  std::printf("## 4. Transponder positions unknown (estimated with the angles), %d runs\n\n", unsurveyed_runs);
+  const auto mc_unknown = monte_carlo(unsurveyed, unsurveyed_runs, 3000, true);
+  print_monte_carlo(mc_unknown, unsurveyed_runs, false);
+  {
+    const auto data = calibration::SyntheticScenario(unsurveyed).generate(3000);
+    const auto set = observe(data);
+    const auto lsq = run_lsq(set, matching_noise(unsurveyed), true);
+    std::printf("Run 1: status %s; ", std::string(calibration::to_string(lsq.status)).c_str());
+    for (std::size_t t = 0; t < set.transponder_ids.size(); ++t) {
+      const auto& p = *lsq.transponder_positions_local_m[t];
+      const auto& s = *lsq.transponder_position_sigmas_m[t];
+      const Eigen::Vector3d e = p - unsurveyed.transponders_local_m[t];
+      std::printf("%s at (%.4f, %.4f, %.4f) m, error (%+.4f, %+.4f, %+.4f) m, 1-sigma (%.4f, %.4f, %.4f) m; ",
+                  set.transponder_ids[t].c_str(), p.x(), p.y(), p.z(), e.x(), e.y(), e.z(), s.x(), s.y(), s.z());
+    }
+    std::printf("notes: %s\n\n", lsq.message.empty() ? "none" : lsq.message.c_str());
+  }
+
+  outlier_study(scenario, std::max(20, runs / 5));
+  std::printf("Total time %.1f s.\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+  return 0;
+}

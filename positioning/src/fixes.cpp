@@ -85,7 +85,9 @@ std::vector<Fix> fixes_from_table(const CsvTable& table) {
     const std::string where = source + ":" + std::to_string(table.line_of(row)) + ": ";
     Fix f;
     const double ping = table.number(row, "ping");
-    if (ping < 0 || ping != std::floor(ping)) throw InputError(where + "ping must be a whole number >= 0");
+    if (ping < 0 || ping > 2.0e9 || ping != std::floor(ping)) {
+      throw InputError(where + "ping must be a whole number from 0 to 2e9, got " + table.text(row, "ping"));
+    }
     f.ping = static_cast<int>(ping);
     f.transponder = table.text(row, "transponder");
     if (f.transponder.empty()) throw InputError(where + "transponder is empty");

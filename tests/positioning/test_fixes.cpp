@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 using namespace usbl::positioning;
 
@@ -60,4 +61,19 @@ TEST(Fixes, UnknownStatusNamesLine) {
     EXPECT_NE(std::string(e.what()).find(":2: unknown status 'wobbly'"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
+}
+
+TEST(Fixes, HugePingNumberIsAnInputErrorNotAnOverflow) {
+  // Fuzz finding (fuzz/fuzz_fixes.cpp): a 90-digit ping number was cast to int (undefined behaviour).
+  std::string text;
+  const auto& columns = fixes_csv_columns();
+  for (std::size_t k = 0; k < columns.size(); ++k) text += (k ? "," : "") + columns[k];
+  text += "\n5555555555555555555555555555555555555555,T1,no_detection,0.05" + std::string(15, ',') + "\n";
+  std::istringstream in(text);
+  try {
+    (void)read_fixes_csv(in, "huge.csv");
+    FAIL() << "a ping number beyond int accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.csv:2: ping must be a whole number"), std::string::npos) << e.what();
+  }
 }

@@ -139,6 +139,10 @@ int main(int argc, char** argv) {
     for (std::size_t j = 0; j < acc.size(); ++j) samples[j] = static_cast<float>(acc[j] + normal(rng));
     positioning::PingProcessor processor(config, rate_hz, 4, frames, options);
     processor.push(samples);
+    if (snr_db == 0.0) {
+      std::printf("(front-end working memory bound: %.2f MB for fft_size %zu; the recording here is held by the tool)\n\n",
+                  static_cast<double>(processor.memory_bound_bytes()) / 1e6, processor.fft_size());
+    }
     const auto fixes = processor.finish();
 
     std::vector<Tally> tally(n_tr);

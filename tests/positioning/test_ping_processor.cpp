@@ -359,3 +359,47 @@ TEST(PingProcessor, ClippedReplyIsFlagged) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PingProcessor, LongWindowStreamsWithBoundedState) {
+  // One ping, no next ping and no max range: the window runs to the end of a 40 s recording,
+  // so the noise-sample store must decimate (cap) instead of growing. The recording is
+  // generated chunk by chunk and never held whole.
+  auto config = make_config(config_yaml());
+  config.pings.times_s = {0.05};
+  const double rate_hz = 96000.0, sigma = 0.01;
+  const std::int64_t frames = static_cast<std::int64_t>(40.0 * rate_hz);
+  PingProcessor processor(config, rate_hz, 4, frames);
+  const std::size_t bound = processor.memory_bound_bytes();
+  // A reply 30 s after the ping (22.5 km: only possible because the window is open-ended).
+  const SynthReply reply{0, 0.05, 22500.0 * usbl::test::direction(70.0, 30.0), 0.05};
+  const double t_rx = usbl::test::true_centre_arrival_s(config, reply);
+  const std::size_t chunk_frames = 48000;
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> normal(0.0, sigma);
+  std::vector<float> chunk(chunk_frames * 4);
+  const Eigen::Vector3d u = reply.p_array_m.normalized();
+  for (std::int64_t start = 0; start < frames; start += static_cast<std::int64_t>(chunk_frames)) {
+    for (std::size_t n = 0; n < chunk_frames; ++n) {
+      const double t_s = usbl::dsp::samples_to_seconds(static_cast<double>(start + static_cast<std::int64_t>(n)), rate_hz);
+      for (int ch = 0; ch < 4; ++ch) {
+        const double t_i = t_rx - config.elements_array_m.col(ch).dot(u) / 1500.0;
+        chunk[n * 4 + static_cast<std::size_t>(ch)] =
+            static_cast<float>(0.05 * usbl::dsp::reply_real(config.transponders[0].reply, t_s - t_i) + normal(rng));
+      }
+    }
+    processor.push(chunk);
+  }
+  EXPECT_EQ(processor.memory_bound_bytes(), bound);
+  EXPECT_LT(bound, 8u << 20) << "front-end state for 4 channels, 2 transponders at 96 kHz";
+  const auto fixes = processor.finish();
+  ASSERT_EQ(fixes.size(), 2u);
+  ASSERT_EQ(fixes[0].status, FixStatus::ok);
+  EXPECT_NEAR(*fixes[0].slant_range_m, 22500.0, 0.01) << "plane-wave synthesis: range from envelope timing";
+  EXPECT_NEAR(*fixes[0].cos_x, u.x(), 7e-3);
+  EXPECT_NEAR(*fixes[0].snr_db, 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, 0.05, sigma)), 1.0)
+      << "noise floor from the decimated median over 40 s";
+}
+
+}  // namespace

@@ -42,8 +42,9 @@ struct FrontEndOptions {
   std::size_t fft_size = 0;
   /// Envelope-timing std used by the cycle search = this factor x the Cramer-Rao value
   /// 1/(2 pi B_rms sqrt(2 SNR)); covers the inefficiency of 3-point interpolation
-  /// (measured ratio in docs/front-end.md).
-  double coarse_sigma_factor = 1.5;
+  /// (measured ratio 0.97-1.04 at >= 30 dB, docs/front-end.md; 1.2 leaves room for the
+  /// low-SNR threshold region).
+  double coarse_sigma_factor = 1.2;
   array::CycleResolverSettings cycles;
   /// |sample| at or above this inside a reply marks the fix `clipped`.
   double clip_level = 0.9999;

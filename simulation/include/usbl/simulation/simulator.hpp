@@ -35,7 +35,7 @@ namespace usbl::simulation {
 struct TruthRow {
   int ping = 0;
   std::string transponder;
-  std::size_t transponder_index = 0;
+  std::size_t transponder_index = 0;  ///< index in the scenario (not stored in truth.csv: 0 when read back)
   double t_tx_s = 0.0;            ///< interrogation leaves the acoustic centre
   double t_interrogated_s = 0.0;  ///< transponder hears the interrogation
   double t_reply_s = 0.0;         ///< transponder starts its reply (after turnaround)

@@ -255,7 +255,8 @@ SystemConfig parse_checked(const std::string& yaml_text, const std::string& sour
   }
 
   if (const YAML::Node proc = root["processing"]; proc.IsDefined() && !proc.IsNull()) {
-    r.check_keys(proc, "processing", {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s"});
+    r.check_keys(proc, "processing", {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s",
+                                      "fft_size", "coarse_sigma_factor", "cycle_decision_margin"});
     auto& p = config.processing;
     p.detection_threshold_db = r.number_or(proc, "processing", "detection_threshold_db", p.detection_threshold_db);
     p.min_snr_db = r.number_or(proc, "processing", "min_snr_db", p.min_snr_db);
@@ -266,6 +267,24 @@ SystemConfig parse_checked(const std::string& yaml_text, const std::string& sour
     if (const YAML::Node n = proc["max_nav_gap_s"]; n.IsDefined() && !n.IsNull()) {
       p.max_nav_gap_s = r.number(n, "processing.max_nav_gap_s");
       if (!(*p.max_nav_gap_s > 0.0)) r.fail(n, "processing.max_nav_gap_s", "must be positive, got " + n.Scalar());
+    }
+    if (const YAML::Node n = proc["fft_size"]; n.IsDefined() && !n.IsNull()) {
+      p.fft_size = r.number(n, "processing.fft_size");
+      const double v = *p.fft_size;
+      if (!(v >= 2.0 && v <= 1073741824.0 && v == std::floor(v) && std::fmod(v, 2.0) == 0.0 &&
+            std::exp2(std::round(std::log2(v))) == v)) {
+        r.fail(n, "processing.fft_size", "must be a power of two, got " + n.Scalar());
+      }
+    }
+    if (const YAML::Node n = proc["coarse_sigma_factor"]; n.IsDefined() && !n.IsNull()) {
+      p.coarse_sigma_factor = r.number(n, "processing.coarse_sigma_factor");
+      if (!(*p.coarse_sigma_factor >= 1.0)) r.fail(n, "processing.coarse_sigma_factor", "must be >= 1, got " + n.Scalar());
+    }
+    if (const YAML::Node n = proc["cycle_decision_margin"]; n.IsDefined() && !n.IsNull()) {
+      p.cycle_decision_margin = r.number(n, "processing.cycle_decision_margin");
+      if (!(*p.cycle_decision_margin >= 0.0)) {
+        r.fail(n, "processing.cycle_decision_margin", "must be >= 0, got " + n.Scalar());
+      }
     }
   }
   return config;
@@ -334,6 +353,9 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   out << YAML::Key << "min_snr_db" << YAML::Value << p.min_snr_db;
   if (p.max_range_m) out << YAML::Key << "max_range_m" << YAML::Value << *p.max_range_m;
   if (p.max_nav_gap_s) out << YAML::Key << "max_nav_gap_s" << YAML::Value << *p.max_nav_gap_s;
+  if (p.fft_size) out << YAML::Key << "fft_size" << YAML::Value << *p.fft_size;
+  if (p.coarse_sigma_factor) out << YAML::Key << "coarse_sigma_factor" << YAML::Value << *p.coarse_sigma_factor;
+  if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;
   out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

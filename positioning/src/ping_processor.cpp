@@ -445,8 +445,17 @@ std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
   return std::move(fixes_);
 }
 
+FrontEndOptions front_end_options(const ProcessingConfig& processing) {
+  FrontEndOptions options;
+  if (processing.fft_size) options.fft_size = static_cast<std::size_t>(*processing.fft_size);
+  if (processing.coarse_sigma_factor) options.coarse_sigma_factor = *processing.coarse_sigma_factor;
+  if (processing.cycle_decision_margin) options.cycles.decision_margin = *processing.cycle_decision_margin;
+  return options;
+}
+
 std::vector<Fix> process_recording(const SystemConfig& config, dsp::WavReader& reader, const Navigation* navigation,
-                                   const std::function<void(double)>& progress, FrontEndOptions options) {
+                                   const std::function<void(double)>& progress) {
+  const FrontEndOptions options = front_end_options(config.processing);
   const std::string file = reader.path().string();
   const int elements = static_cast<int>(config.elements_array_m.cols());
   if (reader.channel_count() != elements) {

@@ -403,3 +403,31 @@ TEST(PingProcessor, LongWindowStreamsWithBoundedState) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PingProcessor, ProcessingKeysReachTheFrontEnd) {
+  const auto config = make_config(config_yaml(
+      "{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+      "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]", "{first_s: 0.05, interval_s: 0.25}",
+      "processing: {fft_size: 16384, coarse_sigma_factor: 2.0, cycle_decision_margin: 20.0}\n"));
+  const auto options = front_end_options(config.processing);
+  EXPECT_EQ(options.fft_size, 16384u);
+  EXPECT_DOUBLE_EQ(options.coarse_sigma_factor, 2.0);
+  EXPECT_DOUBLE_EQ(options.cycles.decision_margin, 20.0);
+  EXPECT_EQ(PingProcessor(config, 96000.0, 4, 100000, options).fft_size(), 16384u);
+  const auto defaults = front_end_options(make_config(config_yaml()).processing);
+  EXPECT_EQ(defaults.fft_size, 0u) << "0 = automatic";
+  EXPECT_THROW((void)make_config(config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                                             "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+                                             "{first_s: 0.05, interval_s: 0.25}", "processing: {fft_size: 1000}\n")),
+               InputError)
+      << "fft_size must be a power of two";
+  EXPECT_THROW((void)make_config(config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                                             "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+                                             "{first_s: 0.05, interval_s: 0.25}",
+                                             "processing: {coarse_sigma_factor: 0.5}\n")),
+               InputError);
+}
+
+}  // namespace

@@ -41,6 +41,10 @@ struct ProcessingConfig {
   double min_snr_db = 15.0;              ///< below this a detection is reported low_snr
   std::optional<double> max_range_m;     ///< narrows the search window
   std::optional<double> max_nav_gap_s;   ///< navigation gap around t_rx beyond which no_navigation
+  // Front-end tuning (docs/front-end.md); unset keeps the PingProcessor's defaults.
+  std::optional<double> fft_size;             ///< matched-filter FFT size (power of two)
+  std::optional<double> coarse_sigma_factor;  ///< safety factor on the envelope-timing sigma (>= 1)
+  std::optional<double> cycle_decision_margin;  ///< chi-square gap best vs second-best cycle (>= 0)
 };
 
 /// \brief Everything `usbl process` and `usbl calibrate` need to know about the system.

@@ -108,12 +108,16 @@ class PingProcessor {
   std::vector<Fix> fixes_;
 };
 
-/// \brief Reads a whole recording block by block through a PingProcessor. Throws
-/// dsp::WavError, or InputError naming the file when its channel count or sample rate does
-/// not suit the configuration. `progress` (optional) receives the fraction done.
+/// \brief The defaults, overridden by the configuration's optional `processing:` keys
+/// (fft_size, coarse_sigma_factor, cycle_decision_margin).
+[[nodiscard]] FrontEndOptions front_end_options(const ProcessingConfig& processing);
+
+/// \brief Reads a whole recording block by block through a PingProcessor configured with
+/// front_end_options(config.processing). Throws dsp::WavError, or InputError naming the file
+/// when its channel count or sample rate does not suit the configuration. `progress`
+/// (optional) receives the fraction done.
 [[nodiscard]] std::vector<Fix> process_recording(const SystemConfig& config, dsp::WavReader& reader,
                                                  const Navigation* navigation,
-                                                 const std::function<void(double)>& progress = {},
-                                                 FrontEndOptions options = {});
+                                                 const std::function<void(double)>& progress = {});
 
 }  // namespace usbl::positioning

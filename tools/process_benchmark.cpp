@@ -1,0 +1,127 @@
+// Whole-run throughput of `usbl process` against an FFT-only bound measured in the same run.
+//
+//   process_benchmark --config system.yaml --wav recording.wav [--repeat N]
+//
+// Prints one JSON object: recording length, wall time of the full front end
+// (process_recording: read + matched filter + detection + estimation), wall time of an
+// FFT-only pass over the same file (read + the same-size r2c forward transform per channel
+// and hop, with the same FFTW flags), their ratio, the real-time factor, samples per second
+// and the peak resident memory of the process. Single-threaded.
+#include <usbl/dsp/replica.hpp>
+#include <usbl/dsp/wav_io.hpp>
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/ping_processor.hpp>
+
+#include <fftw3.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux reports kB
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The unavoidable work: read every sample and forward-transform it once per hop.
+double fft_only_pass_s(const std::string& wav_path, std::size_t fft_size, std::size_t hop_samples) {
+  usbl::dsp::WavReader reader(wav_path);
+  const auto channels = static_cast<std::size_t>(reader.channel_count());
+  std::vector<float> interleaved(channels * hop_samples);
+  float* in = fftwf_alloc_real(fft_size);
+  fftwf_complex* out = fftwf_alloc_complex(fft_size / 2 + 1);
+  fftwf_plan plan = fftwf_plan_dft_r2c_1d(static_cast<int>(fft_size), in, out, FFTW_ESTIMATE);
+  std::vector<std::vector<float>> history(channels, std::vector<float>(fft_size, 0.0f));
+  const auto start = std::chrono::steady_clock::now();
+  double checksum = 0.0;
+  while (true) {
+    const auto frames = static_cast<std::size_t>(reader.read(interleaved));
+    if (frames == 0) break;
+    for (std::size_t c = 0; c < channels; ++c) {
+      auto& h = history[c];
+      std::move(h.begin() + static_cast<std::ptrdiff_t>(frames), h.end(), h.begin());
+      for (std::size_t k = 0; k < frames; ++k) h[fft_size - frames + k] = interleaved[k * channels + c];
+      std::copy(h.begin(), h.end(), in);
+      fftwf_execute(plan);
+      checksum += out[1][0];
+    }
+  }
+  const double elapsed_s = seconds_since(start);
+  fftwf_destroy_plan(plan);
+  fftwf_free(in);
+  fftwf_free(out);
+  if (checksum == 1e300) std::cerr << "";  // keep the transforms observable
+  return elapsed_s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config_path, wav_path;
+  int repeat = 1;
+  for (int k = 1; k + 1 < argc; k += 2) {
+    const std::string key = argv[k];
+    if (key == "--config") config_path = argv[k + 1];
+    else if (key == "--wav") wav_path = argv[k + 1];
+    else if (key == "--repeat") repeat = std::max(1, std::stoi(argv[k + 1]));
+  }
+  if (config_path.empty() || wav_path.empty()) {
+    std::cerr << "usage: process_benchmark --config system.yaml --wav recording.wav [--repeat N]\n";
+    return 2;
+  }
+  try {
+    const auto config = usbl::positioning::load_system_config(config_path);
+    double best_process_s = 1e300, best_fft_s = 1e300;
+    std::size_t fixes = 0, ok = 0, fft_size = 0, hop = 0;
+    double duration_s = 0.0, sample_rate_hz = 0.0;
+    int channels = 0;
+    for (int r = 0; r < repeat; ++r) {
+      usbl::dsp::WavReader reader(wav_path);
+      duration_s = static_cast<double>(reader.frame_count()) / reader.sample_rate_hz();
+      sample_rate_hz = reader.sample_rate_hz();
+      channels = reader.channel_count();
+      const auto start = std::chrono::steady_clock::now();
+      const auto result = usbl::positioning::process_recording(config, reader, nullptr);
+      best_process_s = std::min(best_process_s, seconds_since(start));
+      fixes = result.size();
+      ok = static_cast<std::size_t>(std::count_if(result.begin(), result.end(), [](const auto& f) {
+        return f.status == usbl::positioning::FixStatus::ok;
+      }));
+      // Same FFT size and hop as the front end used.
+      const usbl::positioning::PingProcessor probe(config, reader.sample_rate_hz(), reader.channel_count(),
+                                                   reader.frame_count(),
+                                                   usbl::positioning::front_end_options(config.processing));
+      fft_size = probe.fft_size();
+      std::size_t longest = 0;
+      for (const auto& t : config.transponders) {
+        longest = std::max(longest, usbl::dsp::replica_length_samples(t.reply, reader.sample_rate_hz()));
+      }
+      hop = fft_size - longest + 1;
+      best_fft_s = std::min(best_fft_s, fft_only_pass_s(wav_path, fft_size, hop));
+    }
+    const double samples = duration_s * sample_rate_hz * channels;
+    std::printf(
+        "{\"recording_s\": %.3f, \"sample_rate_hz\": %.0f, \"channels\": %d, \"transponders\": %zu, "
+        "\"fixes\": %zu, \"fixes_ok\": %zu, \"fft_size\": %zu, \"hop_samples\": %zu, "
+        "\"process_s\": %.4f, \"fft_only_s\": %.4f, \"ratio_to_fft_bound\": %.3f, "
+        "\"realtime_factor\": %.1f, \"samples_per_s\": %.4g, \"peak_rss_mb\": %.1f}\n",
+        duration_s, sample_rate_hz, channels, config.transponders.size(), fixes, ok, fft_size, hop, best_process_s,
+        best_fft_s, best_process_s / best_fft_s, duration_s / best_process_s, samples / best_process_s,
+        peak_rss_mb());
+  } catch (const std::exception& e) {
+    std::cerr << "process_benchmark: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

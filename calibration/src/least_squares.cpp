@@ -142,6 +142,8 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
   out.g = Eigen::VectorXd::Zero(layout.n_params);
   Eigen::Matrix<double, 3, kMaxActive> J;
   int index[kMaxActive];
+  Eigen::Matrix3d H3 = Eigen::Matrix3d::Zero();  // angle block, accumulated separately
+  Eigen::Vector3d g3 = Eigen::Vector3d::Zero();
   for (std::size_t j = 0; j < used.size(); ++j) {
     const double w = weight[j];
     if (w <= 0.0) continue;
@@ -174,15 +176,28 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
       J.col(n) = -k * C.col(1);
       index[n++] = layout.lever_index + 1;
     }
-    const Eigen::Matrix<double, kMaxActive, 3> JtW = J.leftCols(n).transpose() * info[j];
-    const Eigen::Matrix<double, kMaxActive, kMaxActive> JtWJ = JtW.topRows(n) * J.leftCols(n);
-    const Eigen::Matrix<double, kMaxActive, 1> JtWr = JtW.topRows(n) * r;
-    for (int a = 0; a < n; ++a) {
-      out.g(index[a]) += w * JtWr(a);
-      for (int b = 0; b < n; ++b) out.H(index[a], index[b]) += w * JtWJ(a, b);
+    // Fixed-size products (unused columns are zero): dynamic-size blocks would send these
+    // tiny products through Eigen's general matrix kernel, several times slower.
+    if (n == 3) {
+      // Angles only (the common case): 3x3 products.
+      const Eigen::Matrix3d J3 = J.leftCols<3>();
+      const Eigen::Matrix3d JtW3 = J3.transpose() * info[j];
+      H3.noalias() += w * (JtW3 * J3);
+      g3.noalias() += w * (JtW3 * r);
+    } else {
+      for (int c = n; c < kMaxActive; ++c) J.col(c).setZero();
+      const Eigen::Matrix<double, kMaxActive, 3> JtW = J.transpose() * info[j];
+      const Eigen::Matrix<double, kMaxActive, 1> JtWr = JtW * r;
+      const Eigen::Matrix<double, kMaxActive, kMaxActive> JtWJ = JtW * J;
+      for (int a = 0; a < n; ++a) {
+        out.g(index[a]) += w * JtWr(a);
+        for (int b = 0; b < n; ++b) out.H(index[a], index[b]) += w * JtWJ(a, b);
+      }
     }
     out.cost += w * r.dot(info[j] * r);
   }
+  out.H.topLeftCorner<3, 3>() += H3;
+  out.g.head<3>() += g3;
   return out;
 }
 
@@ -210,7 +225,13 @@ Eigen::VectorXd gauss_newton_step(const ObservationSet& set, const std::vector<s
   if (normal_out) *normal_out = normal;
   Eigen::VectorXd step = normal.H.ldlt().solve(normal.g);
   if (!step.allFinite()) return Eigen::VectorXd::Zero(layout.n_params);
-  for (int halving = 0; halving < 20; ++halving) {
+  // Predicted decrease of the cost, g^T step. When it is a tiny fraction of the cost the
+  // linear model is exact to rounding and comparing costs would only compare rounding errors.
+  if (normal.g.dot(step) < 1e-9 * normal.cost) {
+    s = apply_step(s, layout, step);
+    return step;
+  }
+  for (int halving = 0; halving < 10; ++halving) {
     const State trial = apply_step(s, layout, step);
     const auto e = whitened_norms(set, used, info, trial);
     double cost = 0.0;
@@ -222,6 +243,17 @@ Eigen::VectorXd gauss_newton_step(const ObservationSet& set, const std::vector<s
     step *= 0.5;
   }
   return Eigen::VectorXd::Zero(layout.n_params);
+}
+
+// A step is negligible when below the absolute tolerance or a small fraction of the
+// parameter's model sigma (sqrt of H^-1): with 1e6 fixes rounding in the sums stops an
+// absolute tolerance from ever being met, while a step of 1e-6 sigma changes nothing.
+bool negligible(const Eigen::VectorXd& step, const Eigen::MatrixXd& H, double tolerance, double fraction_of_sigma) {
+  const Eigen::VectorXd model_sigma = H.inverse().diagonal().cwiseMax(0.0).cwiseSqrt();
+  for (int j = 0; j < step.size(); ++j) {
+    if (!(std::abs(step(j)) < std::max(tolerance, fraction_of_sigma * model_sigma(j)))) return false;
+  }
+  return true;
 }
 
 std::vector<std::string> parameter_names(const ObservationSet& set, const Layout& layout) {
@@ -349,9 +381,10 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
         inlier[j] = keep;
         weight[j] = keep ? loss_weight(config_.loss, config_.robust_threshold, e[j] / scale) : 0.0;
       }
-      const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, nullptr);
+      Normal robust_normal;
+      const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, &robust_normal);
       if (iterations == 0) info = information_matrices(set, used, state, config_.noise);  // near the optimum now
-      if (!changed && step.cwiseAbs().maxCoeff() < std::max(config_.step_tolerance, 1e-9)) {
+      if (!changed && negligible(step, robust_normal.H, config_.step_tolerance, 1e-3)) {
         ++iterations;
         break;
       }
@@ -364,7 +397,7 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   bool converged = false;
   for (int final_iteration = 0; final_iteration < config_.max_iterations; ++final_iteration, ++iterations) {
     const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, &normal);
-    if (step.cwiseAbs().maxCoeff() < config_.step_tolerance) {
+    if (negligible(step, normal.H, config_.step_tolerance, 1e-6)) {
       converged = true;
       ++iterations;
       break;

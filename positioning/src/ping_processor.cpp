@@ -311,7 +311,7 @@ Fix PingProcessor::finalise(Window& w) const {
   double mean_ratio = 0.0;
   bool peaks_ok = true;
   for (std::size_t ch = 0; ch < c; ++ch) {
-    const double noise_power = std::max(dsp::noise_power_from_median(w.noise[ch]), 1e-300);
+    double noise_power = dsp::noise_power_from_median(w.noise[ch]);
     auto value = [&](std::int64_t slot) { return w.capture[static_cast<std::size_t>(slot) * c + ch]; };
     std::int64_t best_slot = -1;
     float best = -1.0f;
@@ -334,6 +334,10 @@ Fix PingProcessor::finalise(Window& w) const {
     arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + offset.value_or(0.0), fs);
     phase_rad[ch] = dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag,
                                            tr.reply.centre_frequency_hz(), fs);
+    // Noise-free input (simulations, digital silence): float rounding is the only noise, so
+    // floor the noise at -120 dB of the peak; SNRs above that carry no extra information.
+    noise_power = std::max(noise_power, 1e-12 * static_cast<double>(best));
+    if (!(noise_power > 0.0)) noise_power = 1e-300;
     snr_ratio[ch] = static_cast<double>(best) / noise_power;
     mean_ratio += snr_ratio[ch] / static_cast<double>(c);
   }
@@ -369,9 +373,12 @@ Fix PingProcessor::finalise(Window& w) const {
   array::ElementObservations obs;
   obs.phase_rad = phase_rad;
   obs.arrival_s = arrival_s;
-  obs.phase_sigma_rad = 1.0 / std::sqrt(2.0 * snr_linear);
+  // Sigmas from the SNR, capped at 60 dB: beyond it float32 rounding and model errors
+  // (interpolation bias ~0.01 sample), not noise, limit the estimates.
+  const double snr_for_sigmas = std::min(snr_linear, 1e6);
+  obs.phase_sigma_rad = 1.0 / std::sqrt(2.0 * snr_for_sigmas);
   obs.arrival_sigma_s = options_.coarse_sigma_factor /
-                        (2.0 * std::numbers::pi * rms_bandwidth_hz_[w.transponder] * std::sqrt(2.0 * snr_linear));
+                        (2.0 * std::numbers::pi * rms_bandwidth_hz_[w.transponder] * std::sqrt(2.0 * snr_for_sigmas));
   const array::DirectionSolution sol = resolvers_[w.transponder].solve(obs);
   const auto coarse_u = array::direction_from_cosines(sol.coarse_cosines_xy.x(), sol.coarse_cosines_xy.y(), 1.0);
   set_range(centre_arrival_s(coarse_u.value_or(Eigen::Vector3d(0.0, 0.0, -1.0))));

@@ -431,3 +431,31 @@ TEST(PingProcessor, ProcessingKeysReachTheFrontEnd) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PingProcessor, NoiseFreeRecordingResolvesBothReplyTypes) {
+  // Simulators may write noise-free recordings: the noise floor is then float rounding and
+  // the SNR must not blow up the cycle search. Both the chirp and the tone resolve.
+  const auto config = make_config(config_yaml("{type: cw, f_hz: 28000, duration_s: 0.004}"));
+  const double rate_hz = 96000.0;
+  const int pings = 8;
+  const auto replies = hemisphere_replies(config, pings, 0.2);
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * pings, replies, 0.0, 13);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  const auto fixes = processor.finish();
+  for (const auto& f : fixes) {
+    const auto* r = find_reply(replies, config, f);
+    ASSERT_NE(r, nullptr);
+    ASSERT_EQ(f.status, FixStatus::ok) << "ping " << f.ping << " " << f.transponder;
+    const Eigen::Vector3d u = r->p_array_m.normalized();
+    // Only float32 rounding and the interpolation bias remain: 1e-4 in cosine, 0.2 mm in range.
+    EXPECT_NEAR(*f.cos_x, u.x(), 1e-4) << "ping " << f.ping << " " << f.transponder;
+    EXPECT_NEAR(*f.cos_y, u.y(), 1e-4) << "ping " << f.ping << " " << f.transponder;
+    EXPECT_NEAR(*f.slant_range_m, r->p_array_m.norm(), 2e-4) << "ping " << f.ping << " " << f.transponder;
+    EXPECT_LE(*f.snr_db, 120.5) << "noise floored at -120 dB of the peak";
+  }
+}
+
+}  // namespace

@@ -4,7 +4,9 @@
 # - dual transponders stacked vertically, transponder 1 at 10 m depth and transponder 2 at
 #   11 m (dh = 1 m), at the LBL-surveyed horizontal position (0.02, 0.08) of Fig. 23;
 # - 3500 fixes of transponder 1 along an arbitrary track (here a random smooth wander about
-#   the transponders, 40-300 m away);
+#   the transponders, 20-70 m away horizontally, so that the transponder is seen 5-30 deg
+#   below the array: at 10 m depth a farther track sees it almost horizontally, where
+#   z = -sqrt(R^2 - x^2 - y^2) is ill-conditioned);
 # - RTK errors +-(10 mm + 1 ppm D) horizontal and +-(20 mm + 1 ppm D) vertical (1 sigma).
 # Not given by the paper, chosen here (docs/simulator.md): the reply signals, sample rate,
 # noise level, ship motion, lever arm and ping interval. Attitude noise is 0 because the paper
@@ -32,12 +34,12 @@ transponders:
     position_enu_m: [0.02, 0.08, -11.0]
 pings:
   first_s: 0.05
-  interval_s: 0.5                  # up to 360 m slant range before the next ping's replies
+  interval_s: 0.2                  # up to 140 m slant range before the next ping's replies
   count: 3500
 track:
   type: wander
   centre_enu_m: [0.0, 0.0]
-  radius_m: 150.0
+  radius_m: 40.0
   harmonics: 4
   speed_mps: 2.0
   heading: along_track
@@ -54,8 +56,8 @@ recording:
   tail_s: 0.1
 noise:
   rms_fs: 0.003
-  snr_db: 30                       # post-matched-filter SNR per element at 150 m
-  reference_range_m: 150
+  snr_db: 30                       # post-matched-filter SNR per element at 60 m
+  reference_range_m: 60
 propagation:
   spherical_spreading: true
   absorption: true
@@ -65,4 +67,4 @@ navigation:
   rtk: {horizontal_m: 0.010, horizontal_ppm: 1.0, vertical_m: 0.020, vertical_ppm: 1.0, base_enu_m: [0, 0, 0]}
   attitude_sigma_deg: {heading: 0.0, pitch: 0.0, roll: 0.0}
 processing:
-  max_range_m: 360
+  max_range_m: 140

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   usbl::app::register_simulate(app, action);
   usbl::app::register_validate(app, action);
   usbl::app::register_soundspeed(app, action);
+  usbl::app::register_geometry(app, action);
   if (argc > 1 && argv[1][0] != '-') {
     const std::string name = argv[1];
     bool known = false;

@@ -1,0 +1,344 @@
+// `usbl geometry`: array geometry and reply band tuning (docs/geometry.md).
+#include "commands.hpp"
+#include "plot.hpp"
+
+#include <usbl/design/study.hpp>
+#include <usbl/positioning/atomic_file.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace usbl::app {
+namespace {
+
+struct GeometryOptions {
+  std::string design_path;
+  std::string out_dir;
+  std::string format = "table";
+  int trials = -1;
+  bool no_monte_carlo = false;
+  std::vector<double> cross_spacings_m;
+  std::vector<double> mc_snr_db;
+  double design_snr_db = std::nan("");
+  double max_wrong_cycle = std::nan("");
+  long long seed = -1;
+};
+
+// Numbers in CSV: full precision, NaN as empty.
+std::string csv_number(double value) {
+  if (!std::isfinite(value)) return "";
+  std::ostringstream out;
+  out << std::setprecision(10) << value;
+  return out.str();
+}
+
+void write_summary_csv(std::ostream& out, const design::DesignSpec& spec, const design::StudyResult& r) {
+  out << "array,reply,elements,max_baseline_m,centre_frequency_hz,wavelength_m,baseline_over_wavelength,"
+         "rms_bandwidth_hz,target_horizontal_m,target_depth_m,target_azimuth_deg,design_snr_db,"
+         "bearing_std_noise_deg,bearing_std_budget_deg,bearing_std_crb_deg,horizontal_std_m,vertical_std_m,"
+         "horizontal_std_noise_m,vertical_std_noise_m,horizontal_std_crb_m,vertical_std_crb_m,eq31_horizontal_m,"
+         "p_wrong_cycle,p_reported_wrong,p_unresolved,eligible,recommended\n";
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    const auto& c = r.candidates[i];
+    for (std::size_t t = 0; t < spec.targets.size(); ++t) {
+      const auto& p = c.at_design_snr[t];
+      const auto& tg = spec.targets[t];
+      out << c.array_name << ',' << c.reply_name << ',' << c.element_count << ',' << csv_number(c.max_baseline_m) << ','
+          << csv_number(c.centre_frequency_hz) << ',' << csv_number(c.wavelength_m) << ','
+          << csv_number(c.baseline_over_wavelength) << ',' << csv_number(c.rms_bandwidth_hz) << ','
+          << csv_number(tg.horizontal_m) << ',' << csv_number(tg.depth_m) << ',' << csv_number(tg.azimuth_deg) << ','
+          << csv_number(p.snr_db) << ',' << csv_number(p.bearing_std_noise_deg) << ','
+          << csv_number(p.bearing_std_budget_deg) << ',' << csv_number(p.bearing_std_crb_deg) << ','
+          << csv_number(p.horizontal_std_m) << ',' << csv_number(p.vertical_std_m) << ','
+          << csv_number(p.horizontal_std_noise_m) << ',' << csv_number(p.vertical_std_noise_m) << ','
+          << csv_number(p.horizontal_std_crb_m) << ',' << csv_number(p.vertical_std_crb_m) << ','
+          << csv_number(p.eq31_horizontal_m) << ',' << csv_number(p.cycle.wrong_best) << ','
+          << csv_number(p.cycle.wrong) << ',' << csv_number(p.cycle.unresolved) << ',' << (c.eligible ? 1 : 0) << ','
+          << (r.recommended && *r.recommended == i ? 1 : 0) << '\n';
+    }
+  }
+}
+
+void write_analytic_csv(std::ostream& out, const design::DesignSpec& spec, const design::StudyResult& r) {
+  out << "array,reply,target,snr_db,sigma_cos_x_noise,sigma_cos_y_noise,bearing_std_noise_deg,bearing_std_budget_deg,"
+         "bearing_std_crb_deg,range_std_m,horizontal_std_m,vertical_std_m,horizontal_std_noise_m,vertical_std_noise_m,"
+         "horizontal_std_crb_m,vertical_std_crb_m,eq31_relative_x,eq31_relative_y,eq31_horizontal_m,"
+         "envelope_timing_std_s,p_wrong_cycle,p_reported_wrong,p_unresolved\n";
+  for (const auto& c : r.candidates) {
+    for (std::size_t t = 0; t < spec.targets.size(); ++t) {
+      for (const auto& p : c.analytic[t]) {
+        out << c.array_name << ',' << c.reply_name << ',' << t << ',' << csv_number(p.snr_db) << ','
+            << csv_number(p.sigma_cos_x_noise) << ',' << csv_number(p.sigma_cos_y_noise) << ','
+            << csv_number(p.bearing_std_noise_deg) << ',' << csv_number(p.bearing_std_budget_deg) << ','
+            << csv_number(p.bearing_std_crb_deg) << ',' << csv_number(p.range_std_m) << ','
+            << csv_number(p.horizontal_std_m) << ',' << csv_number(p.vertical_std_m) << ','
+            << csv_number(p.horizontal_std_noise_m) << ',' << csv_number(p.vertical_std_noise_m) << ','
+            << csv_number(p.horizontal_std_crb_m) << ',' << csv_number(p.vertical_std_crb_m) << ','
+            << csv_number(p.eq31_relative_x) << ',' << csv_number(p.eq31_relative_y) << ','
+            << csv_number(p.eq31_horizontal_m) << ',' << csv_number(p.envelope_timing_std_s) << ','
+            << csv_number(p.cycle.wrong_best) << ',' << csv_number(p.cycle.wrong) << ','
+            << csv_number(p.cycle.unresolved) << '\n';
+      }
+    }
+  }
+}
+
+void write_monte_carlo_csv(std::ostream& out, const design::DesignSpec& spec, const design::StudyResult& r) {
+  out << "array,reply,snr_db,measured_snr_db,trials,resolved,wrong_cycle,ambiguous,lost,correct,"
+         "bearing_rms_deg,bearing_rms_se_deg,bearing_std_noise_deg,sigma_cos_x,sigma_cos_y,range_rms_m,"
+         "envelope_timing_factor,p_unresolved_mc,p_unresolved,p_reported_wrong_mc,p_reported_wrong,"
+         "wrong_best_mc,p_wrong_cycle_mc,p_wrong_cycle_mc_se,p_wrong_cycle,horizontal_rms_target0_m,"
+         "horizontal_std_noise_target0_m,vertical_rms_target0_m,vertical_std_noise_target0_m\n";
+  for (const auto& c : r.candidates) {
+    for (std::size_t k = 0; k < c.monte_carlo.size(); ++k) {
+      const auto& m = c.monte_carlo[k];
+      const auto& b = c.monte_carlo_best[k];
+      const auto& a = c.analytic_at_mc_snr[k];
+      const auto& mt = c.monte_carlo_at_target[0][k];
+      const auto& target0 = a;  // analytic_at_mc_snr is at the first target
+      out << c.array_name << ',' << c.reply_name << ',' << csv_number(m.snr_db) << ',' << csv_number(m.measured_snr_db)
+          << ',' << m.trials << ',' << m.resolved << ',' << m.wrong_cycle << ',' << m.ambiguous << ',' << m.lost << ','
+          << m.correct << ',' << csv_number(m.bearing_rms_deg) << ',' << csv_number(m.bearing_rms_se_deg) << ','
+          << csv_number(a.bearing_std_noise_deg) << ',' << csv_number(m.sigma_cos_x) << ','
+          << csv_number(m.sigma_cos_y) << ',' << csv_number(m.range_rms_m) << ','
+          << csv_number(m.envelope_timing_factor) << ',' << csv_number(m.unresolved_probability()) << ','
+          << csv_number(a.cycle.unresolved) << ',' << csv_number(m.wrong_cycle_probability()) << ','
+          << csv_number(a.cycle.wrong) << ',' << b.wrong_cycle << ',' << csv_number(b.wrong_cycle_probability()) << ','
+          << csv_number(b.wrong_cycle_se()) << ',' << csv_number(a.cycle.wrong_best) << ','
+          << csv_number(mt.horizontal_rms_m) << ',' << csv_number(target0.horizontal_std_noise_m) << ','
+          << csv_number(mt.vertical_rms_m) << ',' << csv_number(target0.vertical_std_noise_m) << '\n';
+    }
+  }
+  (void)spec;
+}
+
+void write_table(std::ostream& out, const design::DesignSpec& spec, const design::StudyResult& r) {
+  const auto& tg = spec.targets.front();
+  out << "Array design study " << spec.source << ": " << r.candidates.size() << " candidates, design SNR "
+      << spec.recommendation.design_snr_db << " dB (post-matched-filter, per element), first target "
+      << tg.horizontal_m << " m horizontal, " << tg.depth_m << " m deep, azimuth " << tg.azimuth_deg << " deg\n";
+  out << "bearing: rms angle error (noise = receiver noise with the front end's estimator, budget = + Eq. 31 "
+         "error sources, crb = Cramer-Rao bound); P_wrong = best cycle candidate wrong; P_lost = front end "
+         "reports ambiguous or wrong\n\n";
+  out << std::left << std::setw(16) << "array" << std::setw(18) << "reply" << std::right << std::setw(7) << "d/lam"
+      << std::setw(10) << "noise_deg" << std::setw(11) << "budget_deg" << std::setw(9) << "crb_deg" << std::setw(10)
+      << "horiz_m" << std::setw(10) << "vert_m" << std::setw(11) << "P_wrong" << std::setw(11) << "P_lost"
+      << "  \n";
+  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
+    const auto& c = r.candidates[i];
+    const auto& p = c.at_design_snr.front();
+    out << std::left << std::setw(16) << c.array_name << std::setw(18) << c.reply_name << std::right << std::fixed
+        << std::setprecision(2) << std::setw(7) << c.baseline_over_wavelength << std::setprecision(4) << std::setw(10)
+        << p.bearing_std_noise_deg << std::setw(11) << p.bearing_std_budget_deg << std::setw(9) << p.bearing_std_crb_deg
+        << std::setprecision(3) << std::setw(10) << p.horizontal_std_m << std::setw(10) << p.vertical_std_m
+        << std::scientific << std::setprecision(2) << std::setw(11) << p.cycle.wrong_best << std::setw(11)
+        << p.cycle.unresolved << std::defaultfloat << (c.eligible ? "  ok" : "") << (r.recommended && *r.recommended == i ? " <= recommended" : "")
+        << "\n";
+  }
+  if (spec.monte_carlo.enabled) {
+    out << "\nMonte Carlo through the real chain (ScenarioSimulator -> PingProcessor), " << spec.monte_carlo.trials
+        << " pings per point, first target's direction:\n";
+    out << std::left << std::setw(16) << "array" << std::setw(18) << "reply" << std::right << std::setw(7) << "SNR"
+        << std::setw(20) << "bearing_mc_deg" << std::setw(11) << "model_deg" << std::setw(18) << "P_wrong_mc"
+        << std::setw(11) << "P_wrong" << std::setw(10) << "P_lost_mc" << std::setw(10) << "P_lost" << std::setw(7)
+        << "t/crb" << "\n";
+    for (const auto& c : r.candidates) {
+      for (std::size_t k = 0; k < c.monte_carlo.size(); ++k) {
+        const auto& m = c.monte_carlo[k];
+        const auto& b = c.monte_carlo_best[k];
+        const auto& a = c.analytic_at_mc_snr[k];
+        std::ostringstream bearing, wrong;
+        bearing << std::fixed << std::setprecision(4) << m.bearing_rms_deg << "+-" << m.bearing_rms_se_deg;
+        wrong << std::fixed << std::setprecision(3) << b.wrong_cycle_probability() << "+-" << b.wrong_cycle_se();
+        out << std::left << std::setw(16) << c.array_name << std::setw(18) << c.reply_name << std::right << std::setw(7)
+            << m.snr_db << std::setw(20) << (m.correct > 0 ? bearing.str() : "-") << std::fixed << std::setprecision(4)
+            << std::setw(11) << a.bearing_std_noise_deg << std::setw(18) << wrong.str() << std::scientific
+            << std::setprecision(2) << std::setw(11) << a.cycle.wrong_best << std::fixed << std::setprecision(3)
+            << std::setw(10) << m.unresolved_probability() << std::setw(10) << a.cycle.unresolved << std::setprecision(2)
+            << std::setw(7) << m.envelope_timing_factor << std::defaultfloat << "\n";
+      }
+    }
+  }
+  out << "\nRecommended: " << r.reason << "\n";
+}
+
+// Plot titles go through gnuplot's enhanced text, where '_' means subscript.
+std::string plot_label(std::string text) {
+  for (char& ch : text) ch = ch == '_' ? ' ' : ch;
+  return text;
+}
+
+// File-name part from a candidate name: letters, digits, '.', '-' and '_' only.
+std::string file_part(const std::string& text) {
+  std::string out;
+  for (const char ch : text) out += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '-') ? ch : '_';
+  return out;
+}
+
+// One set of plots per array: every reply band as a line (analytic) and as points joined by
+// a line (Monte Carlo through the real chain).
+int draw_plots(const design::StudyResult& r, const std::filesystem::path& dir) {
+  const double floor_p = 1e-6;  // log axes: smaller probabilities are left off the plot
+  std::vector<std::string> arrays;
+  for (const auto& c : r.candidates) {
+    if (std::find(arrays.begin(), arrays.end(), c.array_name) == arrays.end()) arrays.push_back(c.array_name);
+  }
+  int failures = 0;
+  for (const auto& array_name : arrays) {
+    const std::string label = plot_label(array_name);
+    PlotSpec bearing{"Bearing error vs SNR, " + label + " (first target; MC: Monte Carlo through the real chain)",
+                     "post-matched-filter SNR per element (dB)", "rms bearing error (deg)", {}, false, false, true};
+    PlotSpec wrong{"Wrong-cycle probability vs SNR, " + label + " (best cycle candidate wrong; MC at margin 0)",
+                   "post-matched-filter SNR per element (dB)", "P(wrong cycle)", {}, false, false, true};
+    PlotSpec lost{"Fixes lost (ambiguous) or wrong vs SNR, " + label + " (front end's decision margin)",
+                  "post-matched-filter SNR per element (dB)", "P(ambiguous or wrong)", {}, false, false, true};
+    for (const auto& c : r.candidates) {
+      if (c.array_name != array_name) continue;
+      const std::string name = plot_label(c.reply_name);
+      PlotSeries b{name, {}, {}}, w{name, {}, {}}, l{name, {}, {}};
+      for (const auto& p : c.analytic.front()) {
+        b.x.push_back(p.snr_db);
+        b.y.push_back(p.bearing_std_noise_deg);
+        if (p.cycle.wrong_best >= floor_p) {
+          w.x.push_back(p.snr_db);
+          w.y.push_back(p.cycle.wrong_best);
+        }
+        if (p.cycle.unresolved >= floor_p) {
+          l.x.push_back(p.snr_db);
+          l.y.push_back(p.cycle.unresolved);
+        }
+      }
+      bearing.series.push_back(b);
+      wrong.series.push_back(w);
+      lost.series.push_back(l);
+      if (c.monte_carlo.empty()) continue;
+      PlotSeries bm{name + " (MC)", {}, {}}, wm{name + " (MC)", {}, {}}, lm{name + " (MC)", {}, {}};
+      for (std::size_t k = 0; k < c.monte_carlo.size(); ++k) {
+        const auto& m = c.monte_carlo[k];
+        if (m.correct >= 10) {  // fewer correct fixes give no usable rms
+          bm.x.push_back(m.snr_db);
+          bm.y.push_back(m.bearing_rms_deg);
+        }
+        if (c.monte_carlo_best[k].wrong_cycle > 0) {
+          wm.x.push_back(m.snr_db);
+          wm.y.push_back(c.monte_carlo_best[k].wrong_cycle_probability());
+        }
+        if (m.unresolved_probability() > 0.0) {
+          lm.x.push_back(m.snr_db);
+          lm.y.push_back(m.unresolved_probability());
+        }
+      }
+      bearing.series.push_back(bm);
+      wrong.series.push_back(wm);
+      lost.series.push_back(lm);
+    }
+    const std::string part = file_part(array_name);
+    for (const auto& [plot, name] : {std::pair{bearing, "bearing_vs_snr_" + part + ".png"},
+                                     std::pair{wrong, "wrong_cycle_vs_snr_" + part + ".png"},
+                                     std::pair{lost, "lost_vs_snr_" + part + ".png"}}) {
+      const auto png = dir / name;
+      if (const auto error = render_png(plot, png)) {
+        std::cerr << "usbl geometry: plot " << png.string() << " missing: " << *error << "\n";
+        ++failures;
+      } else {
+        std::cerr << "usbl geometry: wrote " << png.string() << "\n";
+      }
+    }
+  }
+  return failures;
+}
+
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  positioning::AtomicOutputFile file(path);
+  file.stream() << text;
+  file.commit();
+  std::cerr << "usbl geometry: wrote " << path.string() << "\n";
+}
+
+int run_geometry(const GeometryOptions& o) {
+  design::DesignSpec spec = design::load_design(o.design_path);
+  for (const auto& w : spec.warnings) std::cerr << "usbl geometry: warning: " << w << "\n";
+  // Command-line overrides.
+  if (!o.cross_spacings_m.empty()) {
+    spec.arrays.clear();
+    for (const double d : o.cross_spacings_m) {
+      std::ostringstream name;
+      name << "cross_" << d << "m";
+      spec.arrays.push_back({name.str(), array::ArrayGeometry::cross(d).elements_array_m()});
+    }
+  }
+  if (o.trials > 0) spec.monte_carlo.trials = o.trials;
+  if (o.no_monte_carlo) spec.monte_carlo.enabled = false;
+  if (!o.mc_snr_db.empty()) spec.monte_carlo.snr_db = o.mc_snr_db;
+  if (std::isfinite(o.design_snr_db)) spec.recommendation.design_snr_db = o.design_snr_db;
+  if (std::isfinite(o.max_wrong_cycle)) spec.recommendation.max_wrong_cycle_probability = o.max_wrong_cycle;
+  if (o.seed >= 0) spec.monte_carlo.seed = static_cast<std::uint64_t>(o.seed);
+  try {
+    design::validate(spec);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(o.design_path + " (with the command-line overrides): " + e.what());
+  }
+
+  const design::DesignStudy study(spec);
+  const auto result = study.run([](std::size_t done, std::size_t total) {
+    std::cerr << "usbl geometry: candidate " << done << "/" << total << " done\n";
+  });
+  const std::filesystem::path dir(o.out_dir);
+  std::filesystem::create_directories(dir);
+  std::ostringstream summary, analytic, mc;
+  if (o.format == "csv") {
+    write_summary_csv(summary, spec, result);
+  } else {
+    write_table(summary, spec, result);
+  }
+  std::ostringstream table;
+  write_table(table, spec, result);
+  write_text_file(dir / "summary.txt", table.str());
+  std::ostringstream summary_csv;
+  write_summary_csv(summary_csv, spec, result);
+  write_text_file(dir / "summary.csv", summary_csv.str());
+  write_analytic_csv(analytic, spec, result);
+  write_text_file(dir / "analytic.csv", analytic.str());
+  if (spec.monte_carlo.enabled) {
+    write_monte_carlo_csv(mc, spec, result);
+    write_text_file(dir / "monte_carlo.csv", mc.str());
+  }
+  std::cout << summary.str();
+  return draw_plots(result, dir) == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void register_geometry(CLI::App& app, Action& action) {
+  auto options = std::make_shared<GeometryOptions>();
+  auto* sub = app.add_subcommand("geometry", "Array geometry and reply band tuning: error budget (Eq. 31), "
+                                             "Cramer-Rao bound, wrong-cycle probability and Monte Carlo through "
+                                             "the real chain for candidate arrays and bands (docs/geometry.md)");
+  sub->add_option("--design", options->design_path, "design study YAML (docs/geometry.md)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", options->out_dir, "folder for summary.txt/csv, analytic.csv, monte_carlo.csv and PNG plots")->required();
+  sub->add_option("--format", options->format, "what goes to standard output: table or csv")
+      ->check(CLI::IsMember({"table", "csv"}))
+      ->capture_default_str();
+  sub->add_option("--trials", options->trials, "Monte Carlo pings per candidate and SNR (overrides monte_carlo.trials)")
+      ->check(CLI::Range(1, 1000000));
+  sub->add_flag("--no-monte-carlo", options->no_monte_carlo, "analytic figures only");
+  sub->add_option("--cross-spacings", options->cross_spacings_m,
+                  "replace the design's arrays by 4-element crosses of these spacings (m), comma separated")
+      ->delimiter(',')
+      ->check(number_at_least_zero(false));
+  sub->add_option("--mc-snr", options->mc_snr_db, "Monte Carlo SNR points in dB, comma separated")->delimiter(',');
+  sub->add_option("--design-snr", options->design_snr_db, "SNR (dB) at which the recommendation is made");
+  sub->add_option("--max-wrong-cycle", options->max_wrong_cycle,
+                  "largest acceptable wrong-cycle probability at the design SNR")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--seed", options->seed, "Monte Carlo seed")->check(CLI::NonNegativeNumber);
+  sub->callback([options, &action] { action = [options] { return run_geometry(*options); }; });
+}
+
+}  // namespace usbl::app

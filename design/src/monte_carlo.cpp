@@ -1,0 +1,200 @@
+#include <usbl/design/monte_carlo.hpp>
+
+#include <usbl/array/plane_wave.hpp>
+#include <usbl/design/analysis.hpp>
+#include <usbl/dsp/replica.hpp>
+#include <usbl/simulation/simulator.hpp>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace usbl::design {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kTurnaround_s = 0.005;
+
+// Robust std (1.4826 x median absolute deviation): a false peak at low SNR would dominate an rms.
+double robust_sigma(std::vector<double> values) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  auto median = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  const double centre = median(values);
+  for (double& v : values) v = std::abs(v - centre);
+  return 1.4826 * median(values);
+}
+
+}  // namespace
+
+double MonteCarloPoint::wrong_cycle_probability() const {
+  return trials > 0 ? static_cast<double>(wrong_cycle) / trials : 0.0;
+}
+
+double MonteCarloPoint::wrong_cycle_se() const {
+  if (trials <= 0) return 0.0;
+  const double p = wrong_cycle_probability();
+  return std::sqrt(p * (1.0 - p) / trials);
+}
+
+double MonteCarloPoint::unresolved_probability() const {
+  return trials > 0 ? static_cast<double>(trials - correct) / trials : 0.0;
+}
+
+MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const dsp::ReplySpec& reply,
+                                   double sound_speed_mps, const Eigen::Ref<const Eigen::Vector3d>& u_array,
+                                   MonteCarloSettings settings)
+    : geometry_(geometry), reply_(reply), sound_speed_mps_(sound_speed_mps), u_array_(u_array), settings_(settings) {
+  reply.validate();
+  if (!(sound_speed_mps > 0.0)) throw std::invalid_argument("sound speed must be positive, got " + std::to_string(sound_speed_mps));
+  if (std::abs(u_array.norm() - 1.0) > 1e-9 || !(u_array.z() < 0.0)) {
+    throw std::invalid_argument("Monte Carlo direction must be a unit vector below the array, got |u| = " +
+                                std::to_string(u_array.norm()) + ", u_z = " + std::to_string(u_array.z()));
+  }
+  if (settings.trials < 1) throw std::invalid_argument("Monte Carlo needs at least 1 trial, got " + std::to_string(settings.trials));
+  if (!(settings.range_m >= 1.0)) throw std::invalid_argument("Monte Carlo range must be at least 1 m, got " + std::to_string(settings.range_m));
+  if (!(reply.band_high_hz() < 0.5 * settings.sample_rate_hz)) {
+    throw std::invalid_argument("sample rate " + std::to_string(settings.sample_rate_hz) + " Hz puts the reply's band edge " +
+                                std::to_string(reply.band_high_hz()) + " Hz at or above Nyquist");
+  }
+  if (!(settings.wrong_cycle_cosine > 0.0)) {
+    throw std::invalid_argument("wrong_cycle_cosine must be positive, got " + std::to_string(settings.wrong_cycle_cosine));
+  }
+  rms_bandwidth_hz_ = dsp::waveform_moments(reply).rms_bandwidth_hz;
+}
+
+MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
+  const double c = sound_speed_mps_;
+  simulation::Scenario sc;
+  sc.name = "geometry_monte_carlo";
+  // A different noise stream for every SNR point (the simulator seeds each block from this).
+  sc.seed = settings_.seed * 1000003ULL + static_cast<std::uint64_t>(std::llround((snr_db + 1000.0) * 100.0));
+  sc.sound_speed_mps = c;
+  sc.elements_array_m = geometry_.elements_array_m();
+  positioning::TransponderConfig tr;
+  tr.id = "T";
+  tr.reply = reply_;
+  tr.turnaround_s = kTurnaround_s;
+  // Stationary vessel at the origin, heading 0, zero installation: U is parallel to G.
+  tr.position_local_m = u_array_ * settings_.range_m;
+  sc.transponders.push_back(tr);
+  sc.track.type = simulation::TrackType::stationary;
+  sc.track.speed_mps = 0.0;
+  sc.track.heading_mode = simulation::HeadingMode::fixed;
+  sc.track.heading_deg = 0.0;
+  sc.pings.first_s = 0.02;
+  sc.pings.interval_s = 2.0 * settings_.range_m / c + kTurnaround_s + reply_.duration_s + 0.01;
+  sc.pings.count = settings_.trials;
+  sc.recording.sample_rate_hz = settings_.sample_rate_hz;
+  sc.recording.sample_format = dsp::SampleFormat::float32;
+  sc.recording.tail_s = 0.02;
+  sc.noise.rms_fs = 0.01;
+  sc.noise.snr_db = snr_db;
+  sc.noise.reference_range_m = settings_.range_m;
+  sc.propagation.absorption = false;
+  sc.propagation.surface_reflection = false;
+  // The study is about the cycle search, so no SNR gate before it; the window is narrowed to
+  // twice the range as an operator would.
+  sc.processing.detection_threshold_db = -30.0;
+  sc.processing.min_snr_db = -30.0;
+  sc.processing.max_range_m = 2.0 * settings_.range_m;
+  const simulation::ScenarioSimulator simulator(sc);
+
+  positioning::SystemConfig config;
+  config.sound_speed_mps = c;
+  config.elements_array_m = sc.elements_array_m;
+  config.transponders = sc.transponders;
+  config.pings.times_s = sc.pings.transmit_times_s();
+  config.processing = sc.processing;
+  positioning::PingProcessor processor(config, simulator.sample_rate_hz(), simulator.channel_count(),
+                                       simulator.frame_count(), settings_.front_end);
+  std::vector<double> block;
+  std::vector<float> block_f;
+  for (std::int64_t b = 0; b < simulator.block_count(); ++b) {
+    simulator.render_block(b, block, true);
+    block_f.assign(block.begin(), block.end());
+    processor.push(block_f);
+  }
+  const std::vector<positioning::Fix> fixes = processor.finish(nullptr);
+  const auto& truth = simulator.truth();
+
+  MonteCarloPoint out;
+  out.snr_db = snr_db;
+  out.trials = static_cast<int>(truth.size());
+  double sum_cx2 = 0.0, sum_cy2 = 0.0, sum_cxy = 0.0, sum_a2 = 0.0, sum_a4 = 0.0, sum_r2 = 0.0, sum_h2 = 0.0, sum_v2 = 0.0;
+  double sum_snr = 0.0;
+  int snr_count = 0;
+  std::vector<double> tdoa_errors_s;
+  const auto& cross = geometry_.cross_pairs();
+  for (const auto& f : fixes) {
+    const auto& t = truth.at(static_cast<std::size_t>(f.ping));
+    if (f.snr_db) {
+      sum_snr += *f.snr_db;
+      ++snr_count;
+    }
+    if (cross && f.tdoa_13_s && f.tdoa_24_s) {
+      const auto& te = t.t_rx_element_s;
+      tdoa_errors_s.push_back(*f.tdoa_13_s - (te[static_cast<std::size_t>(cross->pair_13.i)] -
+                                              te[static_cast<std::size_t>(cross->pair_13.j)]));
+      tdoa_errors_s.push_back(*f.tdoa_24_s - (te[static_cast<std::size_t>(cross->pair_24.i)] -
+                                              te[static_cast<std::size_t>(cross->pair_24.j)]));
+    }
+    if (f.status == positioning::FixStatus::ambiguous) {
+      ++out.ambiguous;
+      continue;
+    }
+    if (f.status != positioning::FixStatus::ok || !f.cos_x || !f.cos_y || !f.p_array_m || !f.slant_range_m) {
+      ++out.lost;
+      continue;
+    }
+    ++out.resolved;
+    const double dcx = *f.cos_x - t.cos_x, dcy = *f.cos_y - t.cos_y;
+    if (std::hypot(dcx, dcy) > settings_.wrong_cycle_cosine) {
+      ++out.wrong_cycle;
+      continue;
+    }
+    ++out.correct;
+    const Eigen::Vector3d u_true = t.p_array_m.normalized();
+    const Eigen::Vector3d u_fix = f.p_array_m->normalized();
+    const double angle_rad = std::atan2(u_fix.cross(u_true).norm(), u_fix.dot(u_true));
+    const Eigen::Vector3d dp = *f.p_array_m - t.p_array_m;
+    sum_cx2 += dcx * dcx;
+    sum_cy2 += dcy * dcy;
+    sum_cxy += dcx * dcy;
+    sum_a2 += angle_rad * angle_rad;
+    sum_a4 += std::pow(angle_rad, 4);
+    sum_r2 += std::pow(*f.slant_range_m - t.slant_range_m, 2);
+    sum_h2 += dp.head<2>().squaredNorm();
+    sum_v2 += dp.z() * dp.z();
+  }
+  out.measured_snr_db = snr_count > 0 ? sum_snr / snr_count : std::numeric_limits<double>::quiet_NaN();
+  if (out.correct > 0) {
+    const double n = out.correct;
+    out.sigma_cos_x = std::sqrt(sum_cx2 / n);
+    out.sigma_cos_y = std::sqrt(sum_cy2 / n);
+    out.cov_cos_xy = sum_cxy / n;
+    const double mean_a2 = sum_a2 / n;
+    out.bearing_rms_deg = std::sqrt(mean_a2) * kRadToDeg;
+    const double var_a2 = std::max(0.0, sum_a4 / n - mean_a2 * mean_a2);
+    out.bearing_rms_se_deg = mean_a2 > 0.0 ? std::sqrt(var_a2 / n) / (2.0 * std::sqrt(mean_a2)) * kRadToDeg : 0.0;
+    out.range_rms_m = std::sqrt(sum_r2 / n);
+    out.horizontal_rms_m = std::sqrt(sum_h2 / n);
+    out.vertical_rms_m = std::sqrt(sum_v2 / n);
+  } else {
+    out.sigma_cos_x = out.sigma_cos_y = out.cov_cos_xy = out.bearing_rms_deg = out.bearing_rms_se_deg = out.range_rms_m =
+        out.horizontal_rms_m = out.vertical_rms_m = std::numeric_limits<double>::quiet_NaN();
+  }
+  const double snr = std::pow(10.0, snr_db / 10.0);
+  out.envelope_timing_factor =
+      robust_sigma(tdoa_errors_s) / (std::sqrt(2.0) * envelope_timing_crb_s(rms_bandwidth_hz_, snr));
+  return out;
+}
+
+}  // namespace usbl::design

@@ -1,0 +1,144 @@
+// Monte Carlo through the real chain (ScenarioSimulator -> PingProcessor) against the analytic
+// model. Seeds are fixed, so the runs are reproducible; the tolerances are the statistical
+// uncertainties of the estimates (3 standard errors).
+#include <usbl/design/analysis.hpp>
+#include <usbl/design/monte_carlo.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace {
+
+using usbl::array::ArrayGeometry;
+using usbl::design::CandidateAnalyzer;
+using usbl::design::MonteCarloRunner;
+using usbl::design::MonteCarloSettings;
+using usbl::design::TargetSpec;
+
+constexpr double kC = 1500.0;
+
+usbl::dsp::ReplySpec lfm(double f_start_hz, double f_end_hz) {
+  usbl::dsp::ReplySpec r;
+  r.type = usbl::dsp::ReplyType::lfm;
+  r.f_start_hz = f_start_hz;
+  r.f_end_hz = f_end_hz;
+  r.duration_s = 0.004;
+  return r;
+}
+
+MonteCarloSettings settings_for(const CandidateAnalyzer& a, int trials, double margin) {
+  MonteCarloSettings s;
+  s.trials = trials;
+  s.range_m = 40.0;
+  s.seed = 11;
+  s.wrong_cycle_cosine = 0.5 * a.cycle_model().min_slip_cosine();
+  s.front_end.cycles.decision_margin = margin;
+  return s;
+}
+
+TEST(MonteCarlo, BearingErrorAgreesWithTheAnalyticModelWhereTheCycleIsResolved) {
+  const TargetSpec target{30.0, 100.0, 30.0};
+  const CandidateAnalyzer a(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, {}, {});
+  const MonteCarloRunner mc(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, target.direction_array(),
+                            settings_for(a, 300, 13.815510557964274));
+  for (const double snr_db : {28.0, 34.0}) {
+    const auto m = mc.run(snr_db);
+    const auto p = a.analyse(snr_db, target);
+    ASSERT_GE(m.correct, 290) << "cycle resolved at " << snr_db << " dB (analytic P_lost " << p.cycle.unresolved << ")";
+    EXPECT_EQ(m.wrong_cycle, 0);
+    EXPECT_NEAR(m.bearing_rms_deg, p.bearing_std_noise_deg, 3.0 * m.bearing_rms_se_deg)
+        << snr_db << " dB: Monte Carlo " << m.bearing_rms_deg << " +- " << m.bearing_rms_se_deg << " deg";
+    // rms of n Gaussian errors: relative standard error 1/sqrt(2n).
+    const double se_cos = p.sigma_cos_x_noise / std::sqrt(2.0 * m.correct);
+    EXPECT_NEAR(m.sigma_cos_x, p.sigma_cos_x_noise, 3.0 * se_cos);
+    EXPECT_NEAR(m.sigma_cos_y, p.sigma_cos_y_noise, 3.0 * se_cos);
+    // Parabolic interpolation on a 24-sample envelope lobe is close to efficient; the front end
+    // budgets 1.5 x the bound for it (FrontEndOptions::coarse_sigma_factor).
+    EXPECT_GT(m.envelope_timing_factor, 0.8);
+    EXPECT_LT(m.envelope_timing_factor, 1.5);
+    EXPECT_NEAR(m.measured_snr_db, snr_db, 0.5) << "front end's SNR estimate";
+  }
+}
+
+TEST(MonteCarlo, WrongCycleProbabilityAgreesWithTheModelAtMarginZero) {
+  // Margin 0 takes the best candidate, so every cycle error becomes a wrong fix and the rate
+  // is measurable; the model's union bound is tight where the probability is small.
+  const TargetSpec target{30.0, 100.0, 30.0};
+  usbl::design::FrontEndModel fe;
+  fe.decision_margin = 0.0;
+  const CandidateAnalyzer a(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, {}, fe);
+  const MonteCarloRunner mc(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, target.direction_array(),
+                            settings_for(a, 400, 0.0));
+  int previous = 1 << 30;
+  for (const double snr_db : {20.0, 23.0}) {
+    const auto m = mc.run(snr_db);
+    const double p = a.analyse(snr_db, target).cycle.wrong_best;
+    const double se = std::sqrt(p * (1.0 - p) / m.trials);
+    EXPECT_NEAR(m.wrong_cycle_probability(), p, 3.0 * se + 1.0 / m.trials)
+        << snr_db << " dB: " << m.wrong_cycle << " of " << m.trials << " wrong, model " << p;
+    EXPECT_LT(m.wrong_cycle, previous) << "falls with SNR";
+    previous = m.wrong_cycle;
+  }
+}
+
+TEST(MonteCarlo, WrongCycleRisesWithSpacingOverWavelengthInTheRealChain) {
+  // Same 4 kHz bandwidth (same envelope timing), carrier 14, 22, 30 kHz on the 0.3 m cross:
+  // d/lambda = 2.8, 4.4, 6.0, and the real chain's wrong-cycle rate rises with it.
+  const TargetSpec target{30.0, 100.0, 30.0};
+  usbl::design::FrontEndModel fe;
+  fe.decision_margin = 0.0;
+  int previous = -1;
+  for (const double f_start_hz : {12000.0, 20000.0, 28000.0}) {
+    const auto reply = lfm(f_start_hz, f_start_hz + 4000.0);
+    const CandidateAnalyzer a(ArrayGeometry::cross(0.3), reply, kC, {}, fe);
+    const MonteCarloRunner mc(ArrayGeometry::cross(0.3), reply, kC, target.direction_array(), settings_for(a, 200, 0.0));
+    const auto m = mc.run(20.0);
+    EXPECT_GT(m.wrong_cycle, previous) << "carrier " << a.centre_frequency_hz() << " Hz";
+    previous = m.wrong_cycle;
+  }
+}
+
+TEST(MonteCarlo, WrongCycleSaturatesInSpacingInTheRealChain) {
+  // At a fixed band, 0.3 m and 0.45 m have the same nearest slips in TDOA terms.
+  const TargetSpec target{30.0, 100.0, 30.0};
+  usbl::design::FrontEndModel fe;
+  fe.decision_margin = 0.0;
+  std::vector<double> p;
+  int trials = 0;
+  for (const double d : {0.3, 0.45}) {
+    const CandidateAnalyzer a(ArrayGeometry::cross(d), lfm(20000, 24000), kC, {}, fe);
+    const MonteCarloRunner mc(ArrayGeometry::cross(d), lfm(20000, 24000), kC, target.direction_array(),
+                              settings_for(a, 300, 0.0));
+    const auto m = mc.run(20.0);
+    p.push_back(m.wrong_cycle_probability());
+    trials = m.trials;
+  }
+  const double mean = 0.5 * (p[0] + p[1]);
+  ASSERT_GT(mean, 0.0);
+  EXPECT_NEAR(p[0], p[1], 3.0 * std::sqrt(2.0 * mean * (1.0 - mean) / trials)) << "difference of two binomial rates";
+}
+
+TEST(MonteCarlo, BadConfiguration) {
+  const CandidateAnalyzer a(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, {}, {});
+  auto s = settings_for(a, 10, 13.8);
+  const Eigen::Vector3d down(0, 0, -1);
+  EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, Eigen::Vector3d(0, 0, 1), s),
+               std::invalid_argument);
+  EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, Eigen::Vector3d(0, 0, -2), s),
+               std::invalid_argument);
+  auto zero = s;
+  zero.trials = 0;
+  EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, down, zero), std::invalid_argument);
+  auto slow = s;
+  slow.sample_rate_hz = 40000.0;
+  EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, down, slow), std::invalid_argument);
+  auto no_threshold = s;
+  no_threshold.wrong_cycle_cosine = 0.0;
+  EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, down, no_threshold),
+               std::invalid_argument);
+}
+
+}  // namespace

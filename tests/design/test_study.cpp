@@ -1,0 +1,64 @@
+#include <usbl/design/study.hpp>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+usbl::design::DesignSpec small_spec() {
+  const std::string text = R"(cross_spacings_m: [0.1, 0.3]
+replies:
+  - {type: lfm, f_start_hz: 10000, f_end_hz: 14000, duration_s: 0.004}
+  - {type: lfm, f_start_hz: 18000, f_end_hz: 22000, duration_s: 0.004}
+  - {type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}
+snr_db: {min: 10, max: 30, step: 5}
+targets:
+  - {horizontal_m: 100, depth_m: 100}
+  - {horizontal_m: 300, depth_m: 100, azimuth_deg: 90}
+monte_carlo: {enabled: false}
+recommendation: {design_snr_db: 24, max_wrong_cycle_probability: 1e-3}
+)";
+  return usbl::design::parse_design(text, "small.yaml");
+}
+
+TEST(Study, RecommendsTheSmallestBearingErrorAmongCandidatesBelowTheLimit) {
+  const auto result = usbl::design::DesignStudy(small_spec()).run();
+  ASSERT_EQ(result.candidates.size(), 6u);
+  ASSERT_TRUE(result.recommended.has_value()) << result.reason;
+  const auto& best = result.candidates[*result.recommended];
+  EXPECT_TRUE(best.eligible);
+  EXPECT_LE(best.worst_wrong_cycle_at_design, 1e-3);
+  for (const auto& c : result.candidates) {
+    ASSERT_EQ(c.analytic.size(), 2u);
+    EXPECT_EQ(c.analytic[0].size(), 5u);
+    if (c.eligible) {
+      EXPECT_GE(c.at_design_snr[0].bearing_std_budget_deg, best.at_design_snr[0].bearing_std_budget_deg) << c.array_name;
+    }
+  }
+  // A higher carrier is finer but wraps more for the same 4 kHz envelope: at 24 dB the 26-30 kHz
+  // band is not safe, 18-22 kHz is, and the longer baseline has the smaller bearing error.
+  EXPECT_EQ(best.array_name, "cross_0.3m");
+  EXPECT_EQ(best.reply_name, "lfm_18-22kHz");
+  EXPECT_FALSE(result.candidates[5].eligible) << result.candidates[5].worst_wrong_cycle_at_design;
+  EXPECT_TRUE(result.candidates[3].eligible) << result.candidates[3].worst_wrong_cycle_at_design;
+  EXPECT_NE(result.reason.find(best.array_name), std::string::npos) << result.reason;
+}
+
+TEST(Study, NoRecommendationWhenNothingIsSafeEnough) {
+  auto spec = small_spec();
+  spec.recommendation.design_snr_db = 5.0;
+  spec.recommendation.max_wrong_cycle_probability = 1e-12;
+  const auto result = usbl::design::DesignStudy(spec).run();
+  EXPECT_FALSE(result.recommended.has_value());
+  EXPECT_NE(result.reason.find("no candidate"), std::string::npos) << result.reason;
+}
+
+TEST(Study, BadSpecIsRejected) {
+  auto spec = small_spec();
+  spec.targets.clear();
+  EXPECT_THROW(usbl::design::DesignStudy{spec}, std::invalid_argument);
+  spec = small_spec();
+  spec.recommendation.max_wrong_cycle_probability = 0.0;
+  EXPECT_THROW(usbl::design::DesignStudy{spec}, std::invalid_argument);
+}
+
+}  // namespace

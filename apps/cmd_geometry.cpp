@@ -239,10 +239,15 @@ int draw_plots(const design::StudyResult& r, const std::filesystem::path& dir) {
       lost.series.push_back(lm);
     }
     const std::string part = file_part(array_name);
-    for (const auto& [plot, name] : {std::pair{bearing, "bearing_vs_snr_" + part + ".png"},
-                                     std::pair{wrong, "wrong_cycle_vs_snr_" + part + ".png"},
-                                     std::pair{lost, "lost_vs_snr_" + part + ".png"}}) {
+    for (auto [plot, name] : {std::pair{bearing, "bearing_vs_snr_" + part + ".png"},
+                              std::pair{wrong, "wrong_cycle_vs_snr_" + part + ".png"},
+                              std::pair{lost, "lost_vs_snr_" + part + ".png"}}) {
       const auto png = dir / name;
+      std::erase_if(plot.series, [](const PlotSeries& series) { return series.x.empty(); });
+      if (plot.series.empty()) {
+        std::cerr << "usbl geometry: " << png.string() << " not drawn: every value is below " << floor_p << "\n";
+        continue;
+      }
       if (const auto error = render_png(plot, png)) {
         std::cerr << "usbl geometry: plot " << png.string() << " missing: " << *error << "\n";
         ++failures;

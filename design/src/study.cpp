@@ -98,6 +98,20 @@ StudyResult DesignStudy::run(const std::function<void(std::size_t, std::size_t)>
     }
   }
   recommend(result, s.recommendation);
+  // Check the recommendation against the real chain when the Monte Carlo ran at the design SNR.
+  if (result.recommended) {
+    const auto& c = result.candidates[*result.recommended];
+    for (std::size_t k = 0; k < c.monte_carlo.size(); ++k) {
+      if (std::abs(c.monte_carlo[k].snr_db - s.recommendation.design_snr_db) > 1e-9) continue;
+      const auto& m = c.monte_carlo[k];
+      const auto& b = c.monte_carlo_best[k];
+      std::ostringstream check;
+      check << "; Monte Carlo at " << short_number(m.snr_db) << " dB: " << b.wrong_cycle << " of " << b.trials
+            << " best candidates wrong, " << (m.trials - m.correct) << " of " << m.trials
+            << " fixes lost or wrong with the front end's margin";
+      result.reason += check.str();
+    }
+  }
   return result;
 }
 

@@ -147,7 +147,10 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
           cos_y += 0.02 * gauss(rng);
         }
       }
-      const auto p_obs = positioning::position_array_m(range_obs_m, cos_x, cos_y);
+      // Within 1 deg of the array plane (or above it) the front end's z = -sqrt(...) would
+      // mirror the transponder: such replies are reported degenerate, not as fixes.
+      const bool grazing = u.z() > -0.017452406;
+      const auto p_obs = grazing ? std::nullopt : positioning::position_array_m(range_obs_m, cos_x, cos_y);
       positioning::Fix fix;
       fix.ping = static_cast<int>(ping);
       fix.transponder = config.transponders[t].id;

@@ -1,0 +1,105 @@
+// `usbl calibrate` end to end: outputs on success, one-line errors and no outputs on failure.
+#include "../apps/run_program.hpp"
+
+#include <usbl/calibration/synthetic.hpp>
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/fixes.hpp>
+#include <usbl/positioning/navigation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+namespace usbl::calibration {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CalibrateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tag = std::to_string(::getpid());
+    tag.insert(0, "usbl_calibrate_cli_");
+    dir_ = fs::temp_directory_path() / tag;
+    fs::create_directories(dir_);
+    SyntheticScenarioConfig c;
+    c.pings = 300;
+    data_ = SyntheticScenario(c).generate(11);
+    positioning::write_system_config(dir_ / "system.yaml", data_.config);
+    positioning::write_navigation_csv(dir_ / "nav.csv", data_.navigation);
+    positioning::write_fixes_csv(dir_ / "fixes.csv", data_.fixes);
+  }
+  void TearDown() override {
+    if (std::getenv("USBL_KEEP_TEST_FILES") == nullptr) fs::remove_all(dir_);
+  }
+  std::string args(const std::string& extra) const {
+    return "calibrate --config " + (dir_ / "system.yaml").string() + " --fixes " + (dir_ / "fixes.csv").string() +
+           " --nav " + (dir_ / "nav.csv").string() + " --report " + (dir_ / "calib.json").string() + " " + extra;
+  }
+  fs::path dir_;
+  SyntheticData data_;
+};
+
+TEST_F(CalibrateCli, WritesReportResidualsAndConfig) {
+  for (const std::string method : {"paper", "wahba", "lsq"}) {
+    const auto r = test::run_usbl(args("--method " + method + " --write-config " + (dir_ / "new.yaml").string() +
+                                       " --residuals " + (dir_ / "res.csv").string()));
+    ASSERT_EQ(r.exit_status, 0) << method << ": " << r.err;
+    const std::string json = test::read_file(dir_ / "calib.json");
+    for (const char* key : {"\"heading_deg\"", "\"sigma_roll_deg\"", "\"fixes_used\"", "\"fixes_rejected\"",
+                            "\"before_rms\"", "\"after_rms\"", "\"iterations\"", "\"wahba\""}) {
+      EXPECT_NE(json.find(key), std::string::npos) << method << ": report lacks " << key;
+    }
+    EXPECT_NE(json.find("\"method\": \"" + method + "\""), std::string::npos) << json.substr(0, 200);
+    // The new configuration carries angles near the true 2 deg (300 pings: sigma ~0.003 deg
+    // for lsq, the paper's roll ~0.2 deg; 0.5 deg bounds every method).
+    const auto updated = positioning::load_system_config(dir_ / "new.yaml");
+    EXPECT_NEAR(positioning::rad_to_deg(updated.installation.angles.heading_rad), 2.0, 0.5) << method;
+    EXPECT_NEAR(positioning::rad_to_deg(updated.installation.angles.roll_rad), 2.0, 0.5) << method;
+    const std::string residuals = test::read_file(dir_ / "res.csv");
+    EXPECT_EQ(residuals.rfind("ping,transponder,t_rx_s,used,residual_x_u_m", 0), 0U) << residuals.substr(0, 100);
+  }
+}
+
+TEST_F(CalibrateCli, UnknownTransponderFailsWithOneLineAndNoOutputs) {
+  auto fixes = data_.fixes;
+  fixes[3].transponder = "T7";
+  positioning::write_fixes_csv(dir_ / "fixes.csv", fixes);
+  const auto r = test::run_usbl(args("--write-config " + (dir_ / "new.yaml").string()));
+  EXPECT_NE(r.exit_status, 0);
+  EXPECT_NE(r.err.find("fixes.csv"), std::string::npos) << "names the file: " << r.err;
+  EXPECT_NE(r.err.find("'T7'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "calib.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "new.yaml"));
+}
+
+TEST_F(CalibrateCli, PaperMethodWithoutSecondTransponderFails) {
+  auto config = data_.config;
+  config.transponders[1].position_local_m.reset();
+  positioning::write_system_config(dir_ / "system.yaml", config);
+  const auto r = test::run_usbl(args("--method paper"));
+  EXPECT_NE(r.exit_status, 0);
+  EXPECT_NE(r.err.find("no_dual_transponder"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "calib.json"));
+  // The least-squares method estimates T2's position and succeeds on the same files.
+  const auto lsq = test::run_usbl(args("--method lsq"));
+  EXPECT_EQ(lsq.exit_status, 0) << lsq.err;
+}
+
+TEST_F(CalibrateCli, BadNavigationNamesTheFile) {
+  {
+    std::ofstream(dir_ / "nav.csv") << "time_s,east_m\n0,1\n";
+  }
+  const auto r = test::run_usbl(args(""));
+  EXPECT_NE(r.exit_status, 0);
+  EXPECT_NE(r.err.find("nav.csv"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "calib.json"));
+}
+
+}  // namespace
+}  // namespace usbl::calibration

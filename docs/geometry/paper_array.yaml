@@ -6,7 +6,6 @@ cross_spacings_m: [0.1, 0.3]
 replies:                                   # 4 ms LFM sweeps, Tukey taper 0.2
   - {type: lfm, f_start_hz: 10000, f_end_hz: 14000, duration_s: 0.004}
   - {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}
-  - {type: lfm, f_start_hz: 30000, f_end_hz: 34000, duration_s: 0.004}
   - {type: lfm, f_start_hz: 36000, f_end_hz: 40000, duration_s: 0.004}
   - {type: lfm, f_start_hz: 10000, f_end_hz: 40000, duration_s: 0.004}   # the whole band
 snr_db: {min: 5, max: 40, step: 1}         # post-matched-filter E/N0 of one element
@@ -20,7 +19,7 @@ targets:                                   # transponder positions of interest (
   - {horizontal_m: 1000, depth_m: 100, azimuth_deg: 30}   # the paper's Table 1-3 geometry
   - {horizontal_m: 8, depth_m: 10, azimuth_deg: 30}       # the paper's Section V trial
 monte_carlo:
-  trials: 200
+  trials: 300
   snr_db: [10, 15, 20, 25, 30, 35]
   range_m: 40
   sample_rate_hz: 96000

@@ -217,7 +217,7 @@ void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) {
   r.check_keys(node, "track",
                {"type", "centre_enu_m", "radius_m", "clockwise", "width_m", "height_m", "rotation_deg", "start_enu_m",
                 "direction_deg", "length_m", "spacing_m", "count", "points_enu_m", "harmonics", "speed_mps",
-                "start_fraction", "heading", "heading_deg", "crab_deg", "position_enu_m"});
+                "start_fraction", "heading", "heading_deg", "crab_deg", "position_enu_m", "turn_radius_m"});
   auto& t = s.track;
   const std::string type = r.text(r.required(node, "track", "type"), "track.type");
   const std::vector<std::pair<std::string, TrackType>> types{
@@ -278,6 +278,7 @@ void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) {
     r.fail(node["speed_mps"], "track.speed_mps", "must be positive for a moving track (use type: stationary)");
   }
   t.start_fraction = r.number_or(node, "track", "start_fraction", t.start_fraction);
+  t.turn_radius_m = r.bounded_or(node, "track", "turn_radius_m", t.turn_radius_m, 0.0, true);
   if (t.start_fraction < 0.0 || t.start_fraction > 1.0) {
     r.fail(node["start_fraction"], "track.start_fraction", "must be within 0..1");
   }

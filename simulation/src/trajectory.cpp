@@ -3,6 +3,7 @@
 #include <usbl/positioning/rotations.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -31,6 +32,40 @@ Eigen::Vector2d polygon_point(const std::vector<Eigen::Vector2d>& points, const 
   const double length_m = cumulative_m[k + 1] - cumulative_m[k];
   const double f = length_m > 0.0 ? (arc_m - cumulative_m[k]) / length_m : 0.0;
   return a + std::clamp(f, 0.0, 1.0) * (b - a);
+}
+
+// Replaces each corner of a closed polygon by a circular arc of `radius_m` (smaller where a
+// side is too short), sampled every 0.05 m. Near-reversals (> 170 deg) keep their corner: an
+// arc cannot join a segment to its own reverse.
+std::vector<Eigen::Vector2d> rounded_polygon(const std::vector<Eigen::Vector2d>& corners, double radius_m) {
+  const std::size_t n = corners.size();
+  if (n < 3) return corners;
+  std::vector<Eigen::Vector2d> out;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2d& prev = corners[(k + n - 1) % n];
+    const Eigen::Vector2d& v = corners[k];
+    const Eigen::Vector2d& next = corners[(k + 1) % n];
+    const Eigen::Vector2d d1 = (v - prev).normalized(), d2 = (next - v).normalized();
+    const double turn_rad = std::atan2(d1.x() * d2.y() - d1.y() * d2.x(), d1.dot(d2));
+    if (std::abs(turn_rad) < 1e-6 || std::abs(turn_rad) > positioning::deg_to_rad(170.0)) {
+      out.push_back(v);
+      continue;
+    }
+    const double half_tan = std::tan(0.5 * std::abs(turn_rad));
+    const double tangent_m = std::min(radius_m * half_tan, 0.45 * std::min((v - prev).norm(), (next - v).norm()));
+    const double r_m = tangent_m / half_tan;
+    const Eigen::Vector2d start = v - d1 * tangent_m;
+    const Eigen::Vector2d left(-d1.y(), d1.x());
+    const Eigen::Vector2d centre = start + (turn_rad > 0.0 ? 1.0 : -1.0) * r_m * left;
+    const int steps = std::max(2, static_cast<int>(std::ceil(std::abs(turn_rad) * r_m / 0.05)));
+    for (int i = 0; i <= steps; ++i) {
+      const double phi = turn_rad * static_cast<double>(i) / steps;
+      const Eigen::Vector2d r0 = start - centre;
+      out.emplace_back(centre + Eigen::Vector2d(std::cos(phi) * r0.x() - std::sin(phi) * r0.y(),
+                                                std::sin(phi) * r0.x() + std::cos(phi) * r0.y()));
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -87,29 +122,52 @@ VesselTrajectory::VesselTrajectory(const TrackSpec& track, const MotionSpec& mot
   }
 
   if (!polygon_local_m_.empty()) {
+    polygon_local_m_ = rounded_polygon(polygon_local_m_, track_.turn_radius_m);
     polygon_cumulative_m_.assign(polygon_local_m_.size() + 1, 0.0);
     for (std::size_t k = 0; k < polygon_local_m_.size(); ++k) {
       polygon_cumulative_m_[k + 1] = polygon_cumulative_m_[k] +
                                      (polygon_local_m_[(k + 1) % polygon_local_m_.size()] - polygon_local_m_[k]).norm();
     }
   }
+  build_table();
+  // A random loop can come close to a cusp: shrink its harmonics until every turn is gentle.
+  for (int attempt = 0; track_.type == TrackType::wander && attempt < 60; ++attempt) {
+    if (tightest_turn_radius_m_ >= track_.turn_radius_m) break;
+    for (auto* v : {&wander_cos_east_, &wander_sin_east_, &wander_cos_north_, &wander_sin_north_}) {
+      for (double& a : *v) a *= 0.85;
+    }
+    build_table();
+  }
+}
 
+void VesselTrajectory::build_table() {
   // Arc length table over u in [0, 1]; polygons use their exact cumulative lengths.
   table_u_.resize(kTableSize);
   table_arc_m_.resize(kTableSize);
-  Eigen::Vector2d previous = curve(0.0);
+  std::vector<Eigen::Vector2d> points(kTableSize);
+  points[0] = curve(0.0);
   table_u_[0] = 0.0;
   table_arc_m_[0] = 0.0;
   for (std::size_t k = 1; k < kTableSize; ++k) {
     const double u = static_cast<double>(k) / static_cast<double>(kTableSize - 1);
-    const Eigen::Vector2d point = curve(u);
+    points[k] = curve(u);
     table_u_[k] = u;
-    table_arc_m_[k] = table_arc_m_[k - 1] + (point - previous).norm();
-    previous = point;
+    table_arc_m_[k] = table_arc_m_[k - 1] + (points[k] - points[k - 1]).norm();
   }
   loop_length_m_ = table_arc_m_.back();
   if (!(loop_length_m_ > 1.0)) {
     throw std::invalid_argument("track loop is only " + std::to_string(loop_length_m_) + " m long");
+  }
+  // Tightest turn: circumradius of table points about 1 m apart (at least 10 steps).
+  tightest_turn_radius_m_ = std::numeric_limits<double>::infinity();
+  const std::size_t kStride = std::max<std::size_t>(
+      10, static_cast<std::size_t>(std::ceil(1.0 / (loop_length_m_ / static_cast<double>(kTableSize - 1)))));
+  for (std::size_t k = kStride; k + kStride < kTableSize; k += 1) {
+    const Eigen::Vector2d a = points[k - kStride], b = points[k], c = points[k + kStride];
+    const double ab = (b - a).norm(), bc = (c - b).norm(), ca = (a - c).norm();
+    const double cross = std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+    if (cross <= 1e-12 * ab * bc) continue;  // straight
+    tightest_turn_radius_m_ = std::min(tightest_turn_radius_m_, ab * bc * ca / (2.0 * cross));
   }
 }
 

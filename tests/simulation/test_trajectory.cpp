@@ -81,3 +81,31 @@ TEST(Trajectory, MotionIsSinusoidalWithTheGivenAmplitude) {
   EXPECT_NEAR(max_roll_deg, 3.0, 1e-3) << "0.01 s sampling of an 8 s period misses the crest by < 3 (pi/400)^2/2";
   EXPECT_NEAR(max_heave_m, 0.5, 1e-3);
 }
+
+// A ship cannot turn on the spot: the heading must change no faster than speed / turn radius.
+TEST(Trajectory, NoTrackTurnsTighterThanItsTurnRadius) {
+  for (const auto type : {TrackType::box, TrackType::lines, TrackType::wander, TrackType::figure_eight}) {
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      TrackSpec track;
+      track.type = type;
+      track.speed_mps = 2.0;
+      track.radius_m = 40.0;
+      track.turn_radius_m = 10.0;
+      track.line_spacing_m = 30.0;  // wide enough for the 10 m turns (a side takes at most 45 % of a fillet)
+      const VesselTrajectory t(track, MotionSpec{}, seed);
+      // The lemniscate of Gerono is a fixed shape: its tightest turn is 0.209 of its half-width.
+      const double expected_m = type == TrackType::figure_eight ? 0.2 * track.radius_m : 0.98 * track.turn_radius_m;
+      EXPECT_GE(t.tightest_turn_radius_m(), expected_m) << to_string(type) << " seed " << seed;
+      const double max_rate_deg_per_s = rad_to_deg(track.speed_mps / t.tightest_turn_radius_m());
+      double worst_deg_per_s = 0.0;
+      const double dt_s = 0.05;
+      for (double time_s = 0.0; time_s < t.loop_length_m() / track.speed_mps; time_s += dt_s) {
+        const double change_deg = std::abs(wrap_deg(rad_to_deg(t.pose_at(time_s + dt_s).attitude.heading_rad -
+                                                               t.pose_at(time_s).attitude.heading_rad)));
+        worst_deg_per_s = std::max(worst_deg_per_s, change_deg / dt_s);
+      }
+      // 10 % for the 0.5 m chord and the discrete sampling of the rate.
+      EXPECT_LE(worst_deg_per_s, 1.1 * max_rate_deg_per_s) << to_string(type) << " seed " << seed;
+    }
+  }
+}

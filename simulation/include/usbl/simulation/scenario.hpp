@@ -52,6 +52,8 @@ struct TrackSpec {
   int wander_harmonics = 4;          ///< wander: number of Fourier terms
   double speed_mps = 2.0;            ///< speed over ground (0 only for stationary)
   double start_fraction = 0.0;       ///< where on the loop the vessel is at t = 0 (0..1)
+  double turn_radius_m = 10.0;       ///< polygon corners are rounded with this radius; wander loops
+                                     ///< are smoothed until no turn is tighter
   HeadingMode heading_mode = HeadingMode::along_track;
   double heading_deg = 0.0;          ///< fixed heading (HeadingMode::fixed)
   double crab_deg = 0.0;             ///< added to the along-track heading

@@ -27,6 +27,8 @@ class VesselTrajectory {
   [[nodiscard]] Eigen::Vector2d track_point_local_m(double arc_m) const;
   /// \brief Length of one loop in metres (0 for a stationary vessel).
   [[nodiscard]] double loop_length_m() const { return loop_length_m_; }
+  /// \brief Smallest radius of curvature of the loop (infinite for a stationary vessel).
+  [[nodiscard]] double tightest_turn_radius_m() const { return tightest_turn_radius_m_; }
 
  private:
   [[nodiscard]] Eigen::Vector2d curve(double u) const;
@@ -38,6 +40,8 @@ class VesselTrajectory {
   std::vector<double> wander_cos_east_, wander_sin_east_, wander_cos_north_, wander_sin_north_;
   std::vector<double> table_u_, table_arc_m_;
   double loop_length_m_ = 0.0;
+  double tightest_turn_radius_m_ = 0.0;
+  void build_table();
   double roll_phase_rad_ = 0.0, pitch_phase_rad_ = 0.0, yaw_phase_rad_ = 0.0, heave_phase_rad_ = 0.0;
 };
 

@@ -123,6 +123,9 @@ void write_table(std::ostream& out, const design::DesignSpec& spec, const design
   out << "Array design study " << spec.source << ": " << r.candidates.size() << " candidates, design SNR "
       << spec.recommendation.design_snr_db << " dB (post-matched-filter, per element), first target "
       << tg.horizontal_m << " m horizontal, " << tg.depth_m << " m deep, azimuth " << tg.azimuth_deg << " deg\n";
+  out << "front end: coarse_sigma_factor " << spec.front_end.coarse_sigma_factor << ", decision margin "
+      << spec.front_end.decision_margin << ", envelope timing factor (model) " << spec.front_end.envelope_timing_factor
+      << "\n";
   out << "bearing: rms angle error (noise = receiver noise with the front end's estimator, budget = + Eq. 31 "
          "error sources, crb = Cramer-Rao bound); P_wrong = best cycle candidate wrong; P_lost = front end "
          "reports ambiguous or wrong\n\n";

@@ -5,7 +5,9 @@
 /// the paper's Eq. 31, the targets (ranges and depths) of interest, the front-end model, the
 /// Monte Carlo settings and the rule that picks the recommended candidate.
 
+#include <usbl/array/cycle_resolution.hpp>
 #include <usbl/dsp/reply.hpp>
+#include <usbl/positioning/ping_processor.hpp>
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -54,10 +56,10 @@ struct TargetSpec {
 
 /// \brief What the analytic model assumes about the front end (positioning::PingProcessor).
 struct FrontEndModel {
-  /// The cycle search's coarse-timing sigma over the Cramer-Rao value (FrontEndOptions).
-  double coarse_sigma_factor = 1.5;
-  /// Chi-square margin the cycle search needs between its best two candidates.
-  double decision_margin = 13.815510557964274;
+  /// The cycle search's coarse-timing sigma over the Cramer-Rao value (default: the front end's).
+  double coarse_sigma_factor = positioning::FrontEndOptions{}.coarse_sigma_factor;
+  /// Chi-square margin the cycle search needs between its best two candidates (default: the front end's).
+  double decision_margin = array::CycleResolverSettings{}.decision_margin;
   /// Actual envelope-timing std over its Cramer-Rao value (3-point interpolation loss);
   /// `usbl geometry` reports the value its Monte Carlo measures.
   double envelope_timing_factor = 1.0;

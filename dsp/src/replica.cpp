@@ -96,4 +96,38 @@ WaveformMoments waveform_moments(const ReplySpec& spec) {
   return moments;
 }
 
+double doppler_coupling_s(const ReplySpec& spec) {
+  spec.validate();
+  // Sample well above the highest frequency so the peak search is not limited by the grid.
+  const double rate_hz = 8.0 * 2.0 * spec.band_high_hz();
+  const auto n = static_cast<std::size_t>(std::ceil(spec.duration_s * rate_hz));
+  std::vector<std::complex<double>> replica(n);
+  for (std::size_t k = 0; k < n; ++k) replica[k] = reply_analytic(spec, static_cast<double>(k) / rate_hz);
+  auto peak_s = [&](double eta) {
+    // Received copy starting at sample `lead`, so negative shifts stay inside the record.
+    const auto lead = static_cast<std::ptrdiff_t>(std::ceil(0.2 * spec.duration_s * rate_hz));
+    const std::size_t total = n + 2 * static_cast<std::size_t>(lead);
+    std::vector<std::complex<double>> x(total);
+    for (std::size_t k = 0; k < total; ++k) {
+      x[k] = reply_analytic(spec, eta * (static_cast<double>(static_cast<std::ptrdiff_t>(k) - lead) / rate_hz));
+    }
+    std::vector<double> magnitude(total - n + 1);
+    for (std::size_t m = 0; m < magnitude.size(); ++m) {
+      std::complex<double> acc{};
+      for (std::size_t k = 0; k < n; ++k) acc += x[m + k] * std::conj(replica[k]);
+      magnitude[m] = std::abs(acc);
+    }
+    const auto best = static_cast<std::size_t>(std::max_element(magnitude.begin(), magnitude.end()) - magnitude.begin());
+    double offset = 0.0;
+    if (best > 0 && best + 1 < magnitude.size()) {
+      const double a = magnitude[best - 1], b = magnitude[best], c = magnitude[best + 1];
+      const double curvature = a - 2.0 * b + c;
+      if (curvature < 0.0) offset = 0.5 * (a - c) / curvature;
+    }
+    return (static_cast<double>(best) + offset - static_cast<double>(lead)) / rate_hz;
+  };
+  constexpr double kStep = 1e-3;
+  return (peak_s(1.0 + kStep) - peak_s(1.0 - kStep)) / (2.0 * kStep);
+}
+
 }  // namespace usbl::dsp

@@ -256,7 +256,8 @@ SystemConfig parse_checked(const std::string& yaml_text, const std::string& sour
 
   if (const YAML::Node proc = root["processing"]; proc.IsDefined() && !proc.IsNull()) {
     r.check_keys(proc, "processing", {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s",
-                                      "fft_size", "coarse_sigma_factor", "cycle_decision_margin"});
+                                      "fft_size", "coarse_sigma_factor", "cycle_decision_margin",
+                                      "doppler_from_navigation"});
     auto& p = config.processing;
     p.detection_threshold_db = r.number_or(proc, "processing", "detection_threshold_db", p.detection_threshold_db);
     p.min_snr_db = r.number_or(proc, "processing", "min_snr_db", p.min_snr_db);
@@ -285,6 +286,13 @@ SystemConfig parse_checked(const std::string& yaml_text, const std::string& sour
       if (!(*p.cycle_decision_margin >= 0.0)) {
         r.fail(n, "processing.cycle_decision_margin", "must be >= 0, got " + n.Scalar());
       }
+    }
+    if (const YAML::Node n = proc["doppler_from_navigation"]; n.IsDefined() && !n.IsNull()) {
+      const std::string v = r.text(n, "processing.doppler_from_navigation");
+      if (v != "true" && v != "false") {
+        r.fail(n, "processing.doppler_from_navigation", "must be true or false, got " + v);
+      }
+      p.doppler_from_navigation = v == "true";
     }
   }
   return config;
@@ -356,6 +364,7 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   if (p.fft_size) out << YAML::Key << "fft_size" << YAML::Value << *p.fft_size;
   if (p.coarse_sigma_factor) out << YAML::Key << "coarse_sigma_factor" << YAML::Value << *p.coarse_sigma_factor;
   if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;
+  if (p.doppler_from_navigation) out << YAML::Key << "doppler_from_navigation" << YAML::Value << true;
   out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

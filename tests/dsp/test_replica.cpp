@@ -77,3 +77,20 @@ TEST(Replica, BadConfigurationIsRejected) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Replica, DopplerCouplingOfChirpAndTone) {
+  // Up-chirp: a reply compressed by eta > 1 looks early by about (eta - 1)(f_c T/B + T/4)
+  // (first-order frequency shift f_d = (eta - 1) f_c moves an LFM peak by f_d T/B; the time
+  // compression adds about T/4). NumPy check of the same numbers: 1e-3 -> -23.07 us.
+  const double up = usbl::dsp::doppler_coupling_s(lfm(20000.0, 24000.0, 0.004, 0.2));
+  EXPECT_NEAR(up, -(22000.0 * 0.004 / 4000.0 + 0.004 / 4.0), 0.05 * 0.023) << "seconds per unit (eta - 1)";
+  const double down = usbl::dsp::doppler_coupling_s(lfm(24000.0, 20000.0, 0.004, 0.2));
+  EXPECT_GT(down, 0.0) << "a down-chirp shifts the other way";
+  // A tone has no frequency coupling, only the compression: the shortened pulse is matched
+  // centre on centre, (T/2)(1/eta - 1) -> -T/2 per unit (eta - 1).
+  EXPECT_NEAR(usbl::dsp::doppler_coupling_s(cw(28000.0, 0.004, 0.2)), -0.002, 1e-4);
+}
+
+}  // namespace

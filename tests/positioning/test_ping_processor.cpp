@@ -459,3 +459,83 @@ TEST(PingProcessor, NoiseFreeRecordingResolvesBothReplyTypes) {
 }
 
 }  // namespace
+
+namespace {
+
+// Moving receiver, static transponders: each element samples the reply at
+// tau = t - t_emit - |S - X_i(t)| / c with X_i(t) = X_i(0) + v t (exact, no plane-wave or
+// first-order Doppler approximation), as a field recording would.
+struct MovingCase {
+  Eigen::Vector3d velocity_local_mps;
+  std::vector<Eigen::Vector3d> transponders_local_m;
+};
+
+double solve_arrival_s(const Eigen::Vector3d& s, const Eigen::Vector3d& x0, const Eigen::Vector3d& v, double t_emit) {
+  double t = t_emit + (s - x0 - v * t_emit).norm() / 1500.0;
+  for (int k = 0; k < 50; ++k) t = t_emit + (s - x0 - v * t).norm() / 1500.0;
+  return t;
+}
+
+TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
+  auto config = make_config(config_yaml());
+  const MovingCase mc{Eigen::Vector3d(0.0, 2.5, 0.0), {Eigen::Vector3d(20.0, 45.0, -50.0), Eigen::Vector3d(-30.0, -25.0, -40.0)}};
+  const double rate_hz = 96000.0, duration_s = 1.1;
+  const int pings = 4;
+  const auto frames = static_cast<std::int64_t>(duration_s * rate_hz);
+  std::vector<double> acc(static_cast<std::size_t>(frames) * 4, 0.0);
+  struct Truth { double t_rx_s, range_m; Eigen::Vector3d u; };
+  std::vector<Truth> truth;
+  for (int p = 0; p < pings; ++p) {
+    const double t_tx = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));
+    for (std::size_t k = 0; k < 2; ++k) {
+      const auto& tr = config.transponders[k];
+      const Eigen::Vector3d s = mc.transponders_local_m[k];
+      const double t_emit = t_tx + (s - mc.velocity_local_mps * t_tx).norm() / 1500.0 + tr.turnaround_s;
+      const double t_rx = solve_arrival_s(s, Eigen::Vector3d::Zero(), mc.velocity_local_mps, t_emit);
+      const Eigen::Vector3d p_array = s - mc.velocity_local_mps * t_rx;  // heading 0, no installation: U = G axes
+      truth.push_back({t_rx, 750.0 * (t_rx - t_tx - tr.turnaround_s), p_array.normalized()});
+      for (int ch = 0; ch < 4; ++ch) {
+        const Eigen::Vector3d x0 = config.elements_array_m.col(ch);
+        const double t_first = solve_arrival_s(s, x0, mc.velocity_local_mps, t_emit);
+        const auto first = usbl::dsp::first_sample_at_or_after(t_first, rate_hz);
+        const auto last = std::min(frames, first + static_cast<std::int64_t>(0.0045 * rate_hz));
+        for (std::int64_t n = first; n < last; ++n) {
+          const double t = usbl::dsp::samples_to_seconds(static_cast<double>(n), rate_hz);
+          const double tau = t - t_emit - (s - x0 - mc.velocity_local_mps * t).norm() / 1500.0;
+          acc[static_cast<std::size_t>(n) * 4 + static_cast<std::size_t>(ch)] += 0.2 * usbl::dsp::reply_real(tr.reply, tau);
+        }
+      }
+    }
+  }
+  std::vector<float> samples(acc.begin(), acc.end());
+  const Navigation nav({NavRecord{0.0, Eigen::Vector3d::Zero(), 0.0, 0.0, 0.0},
+                        NavRecord{duration_s, mc.velocity_local_mps * duration_s, 0.0, 0.0, 0.0}});
+  auto run = [&](bool correct) {
+    config.processing.doppler_from_navigation = correct;
+    PingProcessor processor(config, rate_hz, 4, frames);
+    processor.push(samples);
+    return processor.finish(&nav);
+  };
+  const auto raw = run(false), corrected = run(true);
+  double worst_raw_range = 0.0, worst_raw_cos = 0.0;
+  ASSERT_GE(corrected.size(), truth.size());
+  for (std::size_t j = 0; j < truth.size(); ++j) {
+    ASSERT_EQ(corrected[j].status, FixStatus::ok) << j;
+    const auto& t = truth[j];
+    worst_raw_range = std::max(worst_raw_range, std::abs(*raw[j].slant_range_m - t.range_m));
+    worst_raw_cos = std::max(worst_raw_cos, std::abs(*raw[j].cos_x - t.u.x()));
+    // Noise-free: range is left with float rounding and interpolation bias (< 0.1 mm; 0.5 mm
+    // allowed). The cosines keep a residual of about 5 % of v/c (8e-5 measured at 2.5 m/s,
+    // along the velocity: the LFM's Doppler-dependent correlation phase at each element's own
+    // peak, not modelled); 1.2e-4 = 7 % of v/c.
+    EXPECT_NEAR(*corrected[j].slant_range_m, t.range_m, 5e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_NEAR(*corrected[j].cos_x, t.u.x(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_NEAR(*corrected[j].cos_y, t.u.y(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
+  }
+  // The uncorrected biases are what the correction is for: ~2 cm of range-Doppler coupling
+  // at 2.5 m/s and up to v/c = 1.7e-3 of relative cosine error (aberration).
+  EXPECT_GT(worst_raw_range, 1e-2);
+  EXPECT_GT(worst_raw_cos, 2.5e-4);
+}
+
+}  // namespace

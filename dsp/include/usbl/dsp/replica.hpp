@@ -51,4 +51,11 @@ struct WaveformMoments {
 /// \brief Moments of the continuous waveform (numerical integration on a fine grid).
 [[nodiscard]] WaveformMoments waveform_moments(const ReplySpec& spec);
 
+/// \brief Range-Doppler coupling: how far the matched-filter peak of a reply received
+/// time-scaled, s(eta (t - t_i)), moves per unit of (eta - 1), in seconds. The apparent
+/// arrival is t_i + coupling * (eta - 1). Computed numerically (8x oversampled correlation of
+/// the scaled waveform against the replica, central difference at eta - 1 = +-1e-3); for an
+/// up-chirp it is close to -(f_c T / B + T / 4), for a tone close to 0.
+[[nodiscard]] double doppler_coupling_s(const ReplySpec& spec);
+
 }  // namespace usbl::dsp

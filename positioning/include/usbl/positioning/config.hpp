@@ -45,6 +45,9 @@ struct ProcessingConfig {
   std::optional<double> fft_size;             ///< matched-filter FFT size (power of two)
   std::optional<double> coarse_sigma_factor;  ///< safety factor on the envelope-timing sigma (>= 1)
   std::optional<double> cycle_decision_margin;  ///< chi-square gap best vs second-best cycle (>= 0)
+  /// With navigation, remove the LFM range-Doppler coupling using the vessel velocity
+  /// (transponders assumed static). Off by default.
+  bool doppler_from_navigation = false;
 };
 
 /// \brief Everything `usbl process` and `usbl calibrate` need to know about the system.

@@ -220,7 +220,11 @@ double loss_weight(RobustLoss loss, double threshold, double x) {
 // One Gauss-Newton solve with halving when the weighted cost grows; returns the step taken.
 Eigen::VectorXd gauss_newton_step(const ObservationSet& set, const std::vector<std::size_t>& used,
                                   const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight,
-                                  const Layout& layout, State& s, Normal* normal_out) {
+                                  const Layout& layout, State& s, Normal* normal_out,
+                                  std::vector<double>* norms_after = nullptr) {
+  // norms_after: the whitened norms at the new state when they were computed (else emptied),
+  // so the next reweighting need not recompute them.
+  if (norms_after) norms_after->clear();
   const Normal normal = normal_equations(set, used, info, weight, s, layout);
   if (normal_out) *normal_out = normal;
   Eigen::VectorXd step = normal.H.ldlt().solve(normal.g);
@@ -233,11 +237,12 @@ Eigen::VectorXd gauss_newton_step(const ObservationSet& set, const std::vector<s
   }
   for (int halving = 0; halving < 10; ++halving) {
     const State trial = apply_step(s, layout, step);
-    const auto e = whitened_norms(set, used, info, trial);
+    auto e = whitened_norms(set, used, info, trial);
     double cost = 0.0;
     for (std::size_t j = 0; j < used.size(); ++j) cost += weight[j] * e[j] * e[j];
     if (cost <= normal.cost * (1.0 + 1e-12) + 1e-300) {
       s = trial;
+      if (norms_after) *norms_after = e;
       return step;
     }
     step *= 0.5;
@@ -364,8 +369,9 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   double scale = 1.0;
   // Robust phase: iteratively reweighted Gauss-Newton with rejection.
   if (robust) {
+    std::vector<double> e;
     for (; iterations < config_.max_iterations; ++iterations) {
-      const auto e = whitened_norms(set, used, info, state);
+      if (e.empty()) e = whitened_norms(set, used, info, state);
       std::vector<double> kept;
       kept.reserve(e.size());
       for (std::size_t j = 0; j < e.size(); ++j) {
@@ -382,16 +388,20 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
         weight[j] = keep ? loss_weight(config_.loss, config_.robust_threshold, e[j] / scale) : 0.0;
       }
       Normal robust_normal;
-      const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, &robust_normal);
-      if (iterations == 0) info = information_matrices(set, used, state, config_.noise);  // near the optimum now
+      const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, &robust_normal, &e);
+      if (iterations == 0) {
+        info = information_matrices(set, used, state, config_.noise);  // near the optimum now
+        e.clear();
+      }
       if (!changed && negligible(step, robust_normal.H, config_.step_tolerance, 1e-3)) {
         ++iterations;
         break;
       }
     }
   }
-  // Final phase: plain weighted least squares on the kept fixes.
-  info = information_matrices(set, used, state, config_.noise);
+  // Final phase: plain weighted least squares on the kept fixes. (The robust phase already
+  // recomputed the information matrices near the optimum.)
+  if (!robust) info = information_matrices(set, used, state, config_.noise);
   for (std::size_t j = 0; j < used.size(); ++j) weight[j] = inlier[j] ? 1.0 : 0.0;
   Normal normal;
   bool converged = false;
@@ -403,7 +413,8 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
       break;
     }
   }
-  normal = normal_equations(set, used, info, weight, state, layout);
+  // After a negligible step the last normal equations stand for the estimate's covariance.
+  if (!converged) normal = normal_equations(set, used, info, weight, state, layout);
   result.iterations = iterations;
 
   // Fill the result.

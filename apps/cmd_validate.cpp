@@ -11,6 +11,7 @@
 #include <usbl/dsp/wav_io.hpp>
 #include <usbl/positioning/atomic_file.hpp>
 #include <usbl/positioning/config.hpp>
+#include <usbl/positioning/fix_geometry.hpp>
 #include <usbl/positioning/fixes.hpp>
 #include <usbl/positioning/navigation.hpp>
 #include <usbl/positioning/ping_processor.hpp>
@@ -211,6 +212,43 @@ int run_validate(const ValidateOptions& o) {
               config.installation, lsq.angle_sigmas, {}, {}, {}, {}, {}, {}};
     l.installation.angles = lsq.angles;
     outcomes.push_back(l);
+
+    // References that separate the front end's errors from the physics and from the
+    // estimator: the same least squares on fixes rebuilt from the truth,
+    // (a) "lsq_truth_geometry": the true P^U at t_rx (must give the true angles up to the
+    //     navigation noise), and
+    // (b) "lsq_ideal_front_end": what an error-free plane-wave front end measures, direction
+    //     cosines from the true element arrival times (cross pairs) and the Eq. 10 range
+    //     from the true times; it keeps the physics of a moving array (TDOA compressed by
+    //     1 + v.u/c, the vessel's motion during the round trip).
+    std::map<std::pair<int, std::string>, const simulation::TruthRow*> by_key;
+    for (const auto& row : truth) by_key[{row.ping, row.transponder}] = &row;
+    const auto geometry = config.geometry();
+    const auto& cross = geometry.cross_pairs();
+    for (const std::string variant : {"lsq_truth_geometry", "lsq_ideal_front_end"}) {
+      if (variant == "lsq_ideal_front_end" && !cross) continue;
+      std::vector<positioning::Fix> ideal = fixes;
+      for (auto& fix : ideal) {
+        const auto& row = *by_key.at({fix.ping, fix.transponder});
+        fix.status = positioning::FixStatus::ok;
+        fix.t_rx_s = row.t_rx_s;
+        if (variant == "lsq_truth_geometry") {
+          fix.p_array_m = row.p_array_m;
+          continue;
+        }
+        const auto t = [&](int element) { return row.t_rx_element_s[static_cast<std::size_t>(element)]; };
+        const double cos_x = -config.sound_speed_mps * (t(cross->pair_13.i) - t(cross->pair_13.j)) / cross->baseline_13_m;
+        const double cos_y = -config.sound_speed_mps * (t(cross->pair_24.i) - t(cross->pair_24.j)) / cross->baseline_24_m;
+        const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y);
+        if (p_ideal) fix.p_array_m = *p_ideal; else fix.status = positioning::FixStatus::degenerate_geometry;
+      }
+      const auto ideal_built = calibration::build_observations(config, navigation, ideal);
+      if (ideal_built.status != calibration::ObservationStatus::ok) continue;
+      const auto r = calibration::LeastSquaresEstimator(lsq_config).estimate(ideal_built.set);
+      Outcome ref{variant, status_name(r.status), r.message, false, config.installation, r.angle_sigmas, {}, {}, {}, {}, {}, {}};
+      ref.installation.angles = r.angles;
+      outcomes.push_back(ref);  // angles only: not used to re-position the measured fixes
+    }
   }
   seconds["calibrate"] = clock.lap_s();
   for (auto& outcome : outcomes) {
@@ -311,6 +349,12 @@ int run_validate(const ValidateOptions& o) {
   md << "\n## Installation angles\n\n";
   md << std::setprecision(6) << "True: heading " << rad_to_deg(angles.heading_rad) << " deg, pitch "
      << rad_to_deg(angles.pitch_rad) << " deg, roll " << rad_to_deg(angles.roll_rad) << " deg.\n\n";
+  md << "`lsq_truth_geometry` and `lsq_ideal_front_end` are references, not estimators: the least squares on fixes "
+        "rebuilt from the truth, with the true P^U at t_rx, and with what an error-free plane-wave front end "
+        "would measure (cosines from the true element arrival times, Eq. 10 range). The first checks the "
+        "calibration chain; the difference between the second and the true angles is the bias the physics of "
+        "a moving array leaves (TDOA compressed by 1 + v.u/c, motion during the round trip); the difference "
+        "between `lsq` and the second is the front end's own.\n\n";
   md << "| method | status | heading (deg) | pitch (deg) | roll (deg) | error h/p/r (deg) | 1-sigma h/p/r (deg) |\n|---|---|---|---|---|---|---|\n";
   for (const auto& outcome : outcomes) {
     if (outcome.name == "before" || outcome.name == "true") continue;
@@ -327,10 +371,13 @@ int run_validate(const ValidateOptions& o) {
   }
   if (!paper_iterations.empty()) {
     md << "\nPaper method increments (Table 5 layout, degrees):\n\n| iteration | roll | pitch | heading |\n|---|---|---|---|\n";
-    for (std::size_t k = 0; k < paper_iterations.size(); ++k) {
+    for (std::size_t k = 0; k < std::min<std::size_t>(paper_iterations.size(), 25); ++k) {
       md << std::setprecision(10) << "| " << k + 1 << " | " << rad_to_deg(paper_iterations[k].roll_increment_rad) << " | "
          << rad_to_deg(paper_iterations[k].pitch_increment_rad) << " | "
          << rad_to_deg(paper_iterations[k].heading_increment_rad) << " |\n";
+    }
+    if (paper_iterations.size() > 25) {
+      md << "\n(" << paper_iterations.size() << " iterations in all; report.json lists every one.)\n";
     }
   }
   md << "\n## Transponder positions in G against the survey\n\n";

@@ -442,13 +442,17 @@ void PingProcessor::correct_doppler(Fix& f, const Navigation& navigation, const 
   // eta = 1 + v.u/c. (1) The matched-filter peak moves by coupling * (eta - 1)
   // (dsp::doppler_coupling_s). (2) The wave crosses the moving aperture at c + v.u, so the
   // measured TDOAs and phase differences (each element at its own peak) are 1/eta of the
-  // geometric ones: the direction cosines are eta x the measured.
+  // geometric ones: the direction cosines are eta x the measured. slant_range_m keeps the
+  // Eq. 10 meaning (mean of the two legs) with the corrected t_rx.
   const double eta = 1.0 + velocity_local_mps.dot(u_local) / config_.sound_speed_mps;
   f.t_rx_s = t - doppler_coupling_s_[k] * (eta - 1.0);
   f.cos_x = eta * *f.cos_x;
   f.cos_y = eta * *f.cos_y;
   f.slant_range_m = slant_range_m(config_.sound_speed_mps, f.t_tx_s, *f.t_rx_s, config_.transponders[k].turnaround_s);
-  if (const auto p = position_array_m(*f.slant_range_m, *f.cos_x, *f.cos_y)) {
+  // (3) Eq. 10 gives the mean of the outbound and return legs; the position at t_rx needs
+  // the return leg, longer by range_rate x (t_rx - t_tx) / 2 (range_rate = -v.u).
+  const double range_at_rx_m = *f.slant_range_m - velocity_local_mps.dot(u_local) * (*f.t_rx_s - f.t_tx_s) / 2.0;
+  if (const auto p = position_array_m(range_at_rx_m, *f.cos_x, *f.cos_y)) {
     f.p_array_m = *p;
   } else {
     f.status = FixStatus::degenerate_geometry;

@@ -483,7 +483,7 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
   const int pings = 4;
   const auto frames = static_cast<std::int64_t>(duration_s * rate_hz);
   std::vector<double> acc(static_cast<std::size_t>(frames) * 4, 0.0);
-  struct Truth { double t_rx_s, range_m; Eigen::Vector3d u; };
+  struct Truth { double t_rx_s, range_m; Eigen::Vector3d u, p_array_m; };
   std::vector<Truth> truth;
   for (int p = 0; p < pings; ++p) {
     const double t_tx = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));
@@ -493,7 +493,7 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
       const double t_emit = t_tx + (s - mc.velocity_local_mps * t_tx).norm() / 1500.0 + tr.turnaround_s;
       const double t_rx = solve_arrival_s(s, Eigen::Vector3d::Zero(), mc.velocity_local_mps, t_emit);
       const Eigen::Vector3d p_array = s - mc.velocity_local_mps * t_rx;  // heading 0, no installation: U = G axes
-      truth.push_back({t_rx, 750.0 * (t_rx - t_tx - tr.turnaround_s), p_array.normalized()});
+      truth.push_back({t_rx, 750.0 * (t_rx - t_tx - tr.turnaround_s), p_array.normalized(), p_array});
       for (int ch = 0; ch < 4; ++ch) {
         const Eigen::Vector3d x0 = config.elements_array_m.col(ch);
         const double t_first = solve_arrival_s(s, x0, mc.velocity_local_mps, t_emit);
@@ -531,6 +531,11 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
     EXPECT_NEAR(*corrected[j].slant_range_m, t.range_m, 5e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
     EXPECT_NEAR(*corrected[j].cos_x, t.u.x(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
     EXPECT_NEAR(*corrected[j].cos_y, t.u.y(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
+    // Position at t_rx uses the return leg (Eq. 10 averages both legs, ~8 cm apart here):
+    // left with the cosine residual, R x 1.2e-4 per axis, up to 2x in z for 30-60 deg depression.
+    const double tol_m = 3.0 * t.p_array_m.norm() * 1.2e-4 + 1e-3;
+    EXPECT_LT((*corrected[j].p_array_m - t.p_array_m).norm(), tol_m) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_GT((*raw[j].p_array_m - t.p_array_m).norm(), 2.0 * tol_m) << "the uncorrected position is visibly off";
   }
   // The uncorrected biases are what the correction is for: ~2 cm of range-Doppler coupling
   // at 2.5 m/s and up to v/c = 1.7e-3 of relative cosine error (aberration).

@@ -51,6 +51,17 @@ void BM_LeastSquares(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(observations().observations.size()));
 }
 
+// What `usbl calibrate` does after reading the files: observations, then least squares.
+void BM_ObservationsAndLeastSquares(benchmark::State& state) {
+  const calibration::LeastSquaresEstimator estimator{calibration::LeastSquaresConfig{}};
+  for (auto _ : state) {
+    const auto built = calibration::build_observations(data().config, navigation(), data().fixes);
+    auto result = estimator.estimate(built.set);
+    benchmark::DoNotOptimize(result.angles);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(data().fixes.size()));
+}
+
 void BM_LeastSquaresUnknownTransponders(benchmark::State& state) {
   calibration::LeastSquaresConfig config;
   config.estimate_transponder_positions = true;
@@ -83,6 +94,7 @@ void BM_PaperMethod(benchmark::State& state) {
 
 BENCHMARK(BM_BuildObservations)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_LeastSquares)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ObservationsAndLeastSquares)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_LeastSquaresUnknownTransponders)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_Wahba)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PaperMethod)->Unit(benchmark::kMillisecond)->Iterations(3);

@@ -282,3 +282,33 @@ TEST(Simulator, RejectsATransponderAboveTheSurface) {
   const auto text = replace(kScenario, "position_enu_m: [40.0, 25.0, -50.0]", "position_enu_m: [40.0, 25.0, 1.0]");
   EXPECT_THROW(ScenarioSimulator(parse_scenario(text, "s.yaml")), std::invalid_argument);
 }
+
+// A moving array hears the wavefront at each element at a different instant, so the element
+// arrival differences are the plane-wave ones divided by 1 + v.u/c (u toward the source).
+TEST(Simulator, MovingArrayCompressesTheTdoaByOnePlusVelocityOverC) {
+  auto text = replace(kScenario, "  type: stationary\n  position_enu_m: [3.0, -4.0]\n  heading_deg: 30.0\n",
+                      "  type: waypoints\n  points_enu_m: [[-400, 0], [400, 0]]\n  speed_mps: 10.0\n"
+                      "  heading: fixed\n  heading_deg: 60.0\n  start_fraction: 0.25\n");
+  text = replace(text, "lever_arm_m: [0.3, -0.7, -2.0]", "lever_arm_m: [0.0, 0.0, -2.0]");
+  text = replace(text, "position_enu_m: [40.0, 25.0, -50.0]", "position_enu_m: [-150.0, 60.0, -50.0]");
+  const auto scenario = parse_scenario(text, "tdoa.yaml");
+  const ScenarioSimulator sim(scenario);
+  const auto& row = sim.truth()[0];
+  ASSERT_EQ(row.transponder, "T1");
+  const Eigen::Vector3d v(10.0, 0.0, 0.0);  // east along the first leg
+  const Eigen::Vector3d a = sim.point_local_m(-1, row.t_rx_s);
+  const Eigen::Vector3d u = (*scenario.transponders[0].position_local_m - a).normalized();
+  const auto pose = sim.trajectory().pose_at(row.t_rx_s);
+  const Eigen::Matrix3d C_local_from_array =
+      pos::C_local_from_vessel(pose.attitude) * pos::C_array_from_vessel(scenario.installation.angles).transpose();
+  const Eigen::Vector3d baseline_13_local = C_local_from_array * (scenario.elements_array_m.col(0) - scenario.elements_array_m.col(2));
+  const double plane_wave_s = -baseline_13_local.dot(u) / 1500.0;
+  const double tdoa_13_s = row.t_rx_element_s[0] - row.t_rx_element_s[2];
+  const double compression = 1.0 + v.dot(u) / 1500.0;
+  EXPECT_GT(std::abs(v.dot(u)), 8.0) << "the geometry must make the effect large";
+  // Remaining terms: curvature of the wavefront over the aperture, (d/R)^2 ~ 4e-6 relative.
+  EXPECT_NEAR(tdoa_13_s, plane_wave_s / compression, 1e-5 * std::abs(plane_wave_s))
+      << "tdoa = plane-wave tdoa / (1 + v.u/c); the uncompressed value differs by "
+      << std::abs(plane_wave_s - plane_wave_s / compression) << " s";
+  EXPECT_GT(std::abs(tdoa_13_s - plane_wave_s), 4e-3 * std::abs(plane_wave_s));
+}

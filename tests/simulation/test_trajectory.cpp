@@ -109,3 +109,10 @@ TEST(Trajectory, NoTrackTurnsTighterThanItsTurnRadius) {
     }
   }
 }
+
+TEST(Trajectory, RejectsADegenerateLoop) {
+  TrackSpec track;
+  track.type = TrackType::waypoints;
+  track.waypoints_local_m = {{0.0, 0.0}, {0.1, 0.0}};  // 0.2 m loop
+  EXPECT_THROW(VesselTrajectory(track, MotionSpec{}, 1), std::invalid_argument);
+}

@@ -2,6 +2,7 @@
 // (issue 5). All three estimators run; --method chooses the one whose angles are reported at
 // the top level and written with --write-config; the others appear side by side.
 #include "commands.hpp"
+#include "plot.hpp"
 
 #include <usbl/calibration/evaluation.hpp>
 #include <usbl/calibration/least_squares.hpp>
@@ -14,6 +15,7 @@
 #include <usbl/positioning/navigation.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -37,6 +39,7 @@ struct CalibrateOptions {
   std::string report_path;
   std::string write_config_path;
   std::string residuals_path;
+  std::string plot_dir;
   bool estimate_transponder = false;
   bool estimate_range_scale = false;
   bool estimate_lever_arm = false;
@@ -98,6 +101,76 @@ struct MethodOutcome {
   std::vector<bool> used;  // per observation
   double after_rms_m = 0.0;
 };
+
+// The paper's Fig. 22-24 for this run: accumulated angles per iteration of the paper's method,
+// and the first referenced transponder's horizontal and vertical error before and after.
+int draw_plots(const std::filesystem::path& dir, const calibration::ObservationSet& set,
+               const calibration::PaperMethodResult& paper, const MethodOutcome& chosen,
+               const std::vector<std::optional<Eigen::Vector3d>>& reference) {
+  std::filesystem::create_directories(dir);
+  int failures = 0;
+  const auto render = [&failures](const PlotSpec& spec, const std::filesystem::path& png) {
+    if (const auto error = render_png(spec, png)) {
+      std::cerr << "usbl calibrate: plot " << png.string() << " missing: " << *error << "\n";
+      ++failures;
+    } else {
+      std::cerr << "usbl calibrate: wrote " << png.string() << "\n";
+    }
+  };
+  if (!paper.iterations.empty()) {
+    PlotSpec angles{"Paper method (Fig. 20): accumulated installation angles", "iteration", "angle (deg)", {}, false,
+                    false, false};
+    PlotSeries roll{"roll", {}, {}}, pitch{"pitch", {}, {}}, heading{"heading", {}, {}};
+    double r = 0.0, p = 0.0, h = 0.0;
+    for (std::size_t k = 0; k < paper.iterations.size(); ++k) {
+      r += rad_to_deg(paper.iterations[k].roll_increment_rad);
+      p += rad_to_deg(paper.iterations[k].pitch_increment_rad);
+      h += rad_to_deg(paper.iterations[k].heading_increment_rad);
+      for (auto* series : {&roll, &pitch, &heading}) series->x.push_back(static_cast<double>(k + 1));
+      roll.y.push_back(r);
+      pitch.y.push_back(p);
+      heading.y.push_back(h);
+    }
+    angles.series = {roll, pitch, heading};
+    render(angles, dir / "fig22_paper_iterations.png");
+  }
+  std::optional<std::size_t> target;
+  for (std::size_t t = 0; t < reference.size() && !target; ++t) {
+    if (reference[t]) target = t;
+  }
+  if (!target) return failures == 0 ? 0 : 1;
+  const auto position = [](const calibration::Observation& ob, const positioning::Installation& inst, double k) {
+    const Eigen::Vector3d p_vessel_m =
+        positioning::C_array_from_vessel(inst.angles).transpose() * ob.p_array_m / k + inst.lever_arm_vessel_m;
+    return Eigen::Vector3d(ob.origin_local_m + ob.C_local_from_vessel * p_vessel_m);
+  };
+  const std::string id = set.transponder_ids[*target];
+  PlotSpec horizontal{"Transponder " + id + ": horizontal position about its reference (Fig. 23)", "east (m)",
+                      "north (m)", {}, true, true, false};
+  PlotSpec vertical{"Transponder " + id + ": vertical error (Fig. 24)", "fix", "up error (m)", {}, true, false, false};
+  PlotSeries h_before{"before calibration", {}, {}}, h_after{"after (" + chosen.name + ")", {}, {}};
+  PlotSeries v_before{"before calibration", {}, {}}, v_after{"after (" + chosen.name + ")", {}, {}};
+  std::size_t n = 0;
+  for (const auto& ob : set.observations) {
+    if (ob.transponder_index != *target) continue;
+    const Eigen::Vector3d before = position(ob, set.installation, 1.0) - *reference[*target];
+    const Eigen::Vector3d after = position(ob, chosen.installation, chosen.range_scale) - *reference[*target];
+    h_before.x.push_back(before.x());
+    h_before.y.push_back(before.y());
+    h_after.x.push_back(after.x());
+    h_after.y.push_back(after.y());
+    v_before.x.push_back(static_cast<double>(n));
+    v_before.y.push_back(before.z());
+    v_after.x.push_back(static_cast<double>(n));
+    v_after.y.push_back(after.z());
+    ++n;
+  }
+  horizontal.series = {h_before, h_after};
+  vertical.series = {v_before, v_after};
+  render(horizontal, dir / "fig23_horizontal.png");
+  render(vertical, dir / "fig24_vertical.png");
+  return failures == 0 ? 0 : 1;
+}
 
 int fail(const std::string& file, const std::string& message) {
   std::cerr << "usbl calibrate: " << file << ": " << message << "\n";
@@ -295,11 +368,12 @@ int run_calibrate(const CalibrateOptions& o) {
   report.commit();
   if (residuals) residuals->commit();
   if (new_config) new_config->commit();
+  const int plot_status = o.plot_dir.empty() ? 0 : draw_plots(o.plot_dir, set, paper, *chosen, reference);
   std::cerr << "usbl calibrate: " << o.method << ": heading " << rad_to_deg(chosen->installation.angles.heading_rad)
             << ", pitch " << rad_to_deg(chosen->installation.angles.pitch_rad) << ", roll "
             << rad_to_deg(chosen->installation.angles.roll_rad) << " deg; horizontal error rms " << before_rms_m
             << " -> " << chosen->after_rms_m << " m; wrote " << o.report_path << "\n";
-  return 0;
+  return plot_status;
 }
 
 }  // namespace
@@ -317,6 +391,7 @@ void register_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--report", o->report_path, "calibration report (JSON)")->required();
   sub->add_option("--write-config", o->write_config_path, "write the configuration with the new installation");
   sub->add_option("--residuals", o->residuals_path, "per-fix residuals and horizontal errors (CSV)");
+  sub->add_option("--plot", o->plot_dir, "draw Fig. 22-24 of this run as PNG files into this folder");
   sub->add_flag("--estimate-transponder", o->estimate_transponder,
                 "lsq: estimate surveyed transponder positions too (unsurveyed ones always are)");
   sub->add_flag("--estimate-range-scale", o->estimate_range_scale, "lsq: estimate a slant-range (sound-speed) scale");

@@ -312,7 +312,17 @@ Fix PingProcessor::finalise(Window& w) const {
   double mean_ratio = 0.0;
   bool peaks_ok = true;
   for (std::size_t ch = 0; ch < c; ++ch) {
-    double noise_power = dsp::noise_power_from_median(w.noise[ch]);
+    // Noise from the window minus the reply's own correlation (+-(L + K) lags around the
+    // peak), so short windows (small max_range_m) are not biased by the reply's sidelobes.
+    const auto exclusion = static_cast<std::int64_t>(replica_length_[w.transponder]) + K;
+    std::vector<float> noise_samples;
+    noise_samples.reserve(w.noise[ch].size());
+    for (std::size_t j = 0; j < w.noise[ch].size(); ++j) {
+      const std::int64_t lag = w.lag_begin + static_cast<std::int64_t>(j) * w.noise_step;
+      if (std::abs(lag - w.best_lag) > exclusion) noise_samples.push_back(w.noise[ch][j]);
+    }
+    if (noise_samples.size() < 16) noise_samples = w.noise[ch];  // window too short to exclude
+    double noise_power = dsp::noise_power_from_median(noise_samples);
     auto value = [&](std::int64_t slot) { return w.capture[static_cast<std::size_t>(slot) * c + ch]; };
     std::int64_t best_slot = -1;
     float best = -1.0f;

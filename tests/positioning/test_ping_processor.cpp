@@ -544,3 +544,32 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PingProcessor, ShortWindowSnrIsNotBiasedByTheReply) {
+  // max_range_m = 20 m: a 27 ms window of which the reply's correlation covers ~30 %. The
+  // noise floor must come from the rest, so the SNR estimate stays unbiased.
+  const auto config = make_config(config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                                              "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+                                              "{first_s: 0.05, interval_s: 0.25}", "processing: {max_range_m: 20}\n"));
+  const double rate_hz = 96000.0, sigma = 0.01, amplitude = 0.05;
+  std::vector<SynthReply> replies;
+  for (int p = 0; p < 8; ++p) replies.push_back({0, 0.05 + 0.25 * p, 12.0 * usbl::test::direction(45.0 * p, 50.0), amplitude});
+  const auto rec = usbl::test::synthesise(config, rate_hz, 2.1, replies, sigma, 21);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  const double expected_db = 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, amplitude, sigma));
+  double sum_db = 0.0;
+  int n = 0;
+  for (const auto& f : processor.finish()) {
+    if (f.transponder != "T1" || f.ping >= 8) continue;  // ping 8 (2.05 s) has no reply
+    ASSERT_EQ(f.status, FixStatus::ok) << "ping " << f.ping;
+    sum_db += *f.snr_db;
+    ++n;
+  }
+  // Mean of 8 estimates, each within ~0.3 dB (1 sigma): 0.5 dB covers > 4 sigma of the mean.
+  EXPECT_NEAR(sum_db / n, expected_db, 0.5) << "SNR estimate in a short window";
+}
+
+}  // namespace

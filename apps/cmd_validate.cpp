@@ -168,8 +168,34 @@ int run_validate(const ValidateOptions& o) {
   const auto truth = simulation::read_truth_csv(files.truth_csv);
   const auto comparisons = simulation::compare_fixes(fixes, truth);
   std::map<std::string, std::vector<double>> range_err, bearing_err, cosx_err, cosy_err, trx_err;
-  for (const auto& c : comparisons) {
+  // The same with the two effects of a moving platform taken out (docs/simulator.md): the LFM
+  // range-Doppler coupling -f_d T / B of the arrival time, and the TDOA compression
+  // 1 + v.u/c of the direction (cosines against those of the true element arrival times).
+  std::map<std::string, std::vector<double>> trx_err_decoupled, cosx_err_plane, cosy_err_plane;
+  std::map<std::pair<int, std::string>, const simulation::TruthRow*> truth_by_key;
+  for (const auto& row : truth) truth_by_key[{row.ping, row.transponder}] = &row;
+  const auto cross_pairs = config.geometry().cross_pairs();
+  for (std::size_t k = 0; k < comparisons.size(); ++k) {
+    const auto& c = comparisons[k];
     if (c.status != positioning::FixStatus::ok) continue;
+    const auto& row = *truth_by_key.at({c.ping, c.transponder});
+    const auto& reply = config.transponders[*config.transponder_index(c.transponder)].reply;
+    if (c.t_rx_error_s) {
+      double coupling_s = 0.0;
+      if (reply.type == dsp::ReplyType::lfm) {
+        coupling_s = -reply.centre_frequency_hz() * (row.doppler_factor - 1.0) * reply.duration_s /
+                     (reply.f_end_hz - reply.f_start_hz);
+      }
+      trx_err_decoupled[c.transponder].push_back(*c.t_rx_error_s - coupling_s);
+    }
+    if (cross_pairs && fixes[k].cos_x && fixes[k].cos_y) {
+      const auto t = [&](int e) { return row.t_rx_element_s[static_cast<std::size_t>(e)]; };
+      const double c_mps = config.sound_speed_mps;
+      cosx_err_plane[c.transponder].push_back(
+          *fixes[k].cos_x + c_mps * (t(cross_pairs->pair_13.i) - t(cross_pairs->pair_13.j)) / cross_pairs->baseline_13_m);
+      cosy_err_plane[c.transponder].push_back(
+          *fixes[k].cos_y + c_mps * (t(cross_pairs->pair_24.i) - t(cross_pairs->pair_24.j)) / cross_pairs->baseline_24_m);
+    }
     if (c.slant_range_error_m) range_err[c.transponder].push_back(*c.slant_range_error_m);
     if (c.bearing_error_deg) bearing_err[c.transponder].push_back(*c.bearing_error_deg);
     if (c.cos_x_error) cosx_err[c.transponder].push_back(*c.cos_x_error);
@@ -336,8 +362,12 @@ int run_validate(const ValidateOptions& o) {
     md << "\n";
   }
   md << "## Front end against the truth (fixes with status ok)\n\n";
-  md << "Errors are fix minus truth. The truth slant range is Eq. 10 from the true times, so the error is the "
-        "front end's alone; bearing is the horizontal azimuth atan2(cos_y, cos_x) in U.\n\n";
+  md << "Errors are fix minus truth. The truth slant range is Eq. 10 from the true times; bearing is the "
+        "horizontal azimuth atan2(cos_y, cos_x) in U against the true direction at t_rx. Two effects of the moving "
+        "platform are physics, not front-end error (docs/simulator.md): the LFM range-Doppler coupling shifts t_rx "
+        "by -f_d T / B (rows 'less LFM coupling' remove it), and a moving array sees TDOAs compressed by "
+        "1 + v.u/c (rows 'vs true TDOAs' compare with the cosines a plane-wave fit of the true element arrival "
+        "times gives). What remains in those rows is the front end's own error.\n\n";
   md << "| quantity | n | mean | RMS | 95th | 99th | max |\n|---|---|---|---|---|---|---|\n";
   for (const auto& t : scenario.transponders) {
     md << stats_row(t.id + " t_rx (us)", simulation::error_stats(trx_err[t.id]), 1e6, 2);
@@ -345,6 +375,11 @@ int run_validate(const ValidateOptions& o) {
     md << stats_row(t.id + " bearing (deg)", simulation::error_stats(bearing_err[t.id]), 1.0, 4);
     md << stats_row(t.id + " cos_x (1e-3)", simulation::error_stats(cosx_err[t.id]), 1e3, 3);
     md << stats_row(t.id + " cos_y (1e-3)", simulation::error_stats(cosy_err[t.id]), 1e3, 3);
+    md << stats_row(t.id + " t_rx less LFM coupling (us)", simulation::error_stats(trx_err_decoupled[t.id]), 1e6, 2);
+    if (cross_pairs) {
+      md << stats_row(t.id + " cos_x vs true TDOAs (1e-3)", simulation::error_stats(cosx_err_plane[t.id]), 1e3, 3);
+      md << stats_row(t.id + " cos_y vs true TDOAs (1e-3)", simulation::error_stats(cosy_err_plane[t.id]), 1e3, 3);
+    }
   }
   md << "\n## Installation angles\n\n";
   md << std::setprecision(6) << "True: heading " << rad_to_deg(angles.heading_rad) << " deg, pitch "
@@ -421,7 +456,10 @@ int run_validate(const ValidateOptions& o) {
        << ", \"slant_range_m\": " << stats_json(simulation::error_stats(range_err[t.id]))
        << ", \"bearing_deg\": " << stats_json(simulation::error_stats(bearing_err[t.id]))
        << ", \"cos_x\": " << stats_json(simulation::error_stats(cosx_err[t.id]))
-       << ", \"cos_y\": " << stats_json(simulation::error_stats(cosy_err[t.id])) << "}";
+       << ", \"cos_y\": " << stats_json(simulation::error_stats(cosy_err[t.id]))
+       << ", \"t_rx_less_lfm_coupling_s\": " << stats_json(simulation::error_stats(trx_err_decoupled[t.id]))
+       << ", \"cos_x_vs_true_tdoa\": " << stats_json(simulation::error_stats(cosx_err_plane[t.id]))
+       << ", \"cos_y_vs_true_tdoa\": " << stats_json(simulation::error_stats(cosy_err_plane[t.id])) << "}";
     first = false;
   }
   js << "\n  },\n  \"installations\": [";

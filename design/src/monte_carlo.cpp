@@ -5,6 +5,7 @@
 #include <usbl/dsp/replica.hpp>
 #include <usbl/simulation/simulator.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -68,6 +69,16 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
     throw std::invalid_argument("wrong_cycle_cosine must be positive, got " + std::to_string(settings.wrong_cycle_cosine));
   }
   rms_bandwidth_hz_ = dsp::waveform_moments(reply).rms_bandwidth_hz;
+  // Largest eigenvalue of S^-1 (S: element scatter in x, y): the fine cosine variance is
+  // sigma_phi^2 / k^2 times it.
+  const Eigen::Matrix3Xd& p = geometry.elements_array_m();
+  const Eigen::Vector2d mean_xy = p.topRows<2>().rowwise().mean();
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    const Eigen::Vector2d d = p.col(i).head<2>() - mean_xy;
+    scatter += d * d.transpose();
+  }
+  scatter_inverse_max_m2_ = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter.inverse()).eigenvalues().maxCoeff();
 }
 
 MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
@@ -127,6 +138,12 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
 
   MonteCarloPoint out;
   out.snr_db = snr_db;
+  // A direction error is a cycle slip only beyond half the smallest slip shift and beyond 6
+  // fine-noise sigmas (a Gaussian fine error exceeds that with probability exp(-18)): for layouts
+  // with tiny (strongly inconsistent) slip shifts the first alone would count noise as slips.
+  const double k = 2.0 * std::numbers::pi * reply_.centre_frequency_hz() / c;
+  const double sigma_fine = std::sqrt(1.0 / (2.0 * std::pow(10.0, snr_db / 10.0)) * scatter_inverse_max_m2_) / k;
+  out.wrong_cycle_cosine = std::max(settings_.wrong_cycle_cosine, 6.0 * sigma_fine);
   out.trials = static_cast<int>(truth.size());
   double sum_cx2 = 0.0, sum_cy2 = 0.0, sum_cxy = 0.0, sum_a2 = 0.0, sum_a4 = 0.0, sum_r2 = 0.0, sum_h2 = 0.0, sum_v2 = 0.0;
   double sum_snr = 0.0;
@@ -156,7 +173,7 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
     }
     ++out.resolved;
     const double dcx = *f.cos_x - t.cos_x, dcy = *f.cos_y - t.cos_y;
-    if (std::hypot(dcx, dcy) > settings_.wrong_cycle_cosine) {
+    if (std::hypot(dcx, dcy) > out.wrong_cycle_cosine) {
       ++out.wrong_cycle;
       continue;
     }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <vector>
 
@@ -119,6 +120,31 @@ TEST(MonteCarlo, WrongCycleSaturatesInSpacingInTheRealChain) {
   const double mean = 0.5 * (p[0] + p[1]);
   ASSERT_GT(mean, 0.0);
   EXPECT_NEAR(p[0], p[1], 3.0 * std::sqrt(2.0 * mean * (1.0 - mean) / trials)) << "difference of two binomial rates";
+}
+
+TEST(MonteCarlo, AnyPlanarLayoutTriangle) {
+  // Three elements on a 0.15 m circle: no phase redundancy (3 phases, 3 unknowns), so every
+  // integer slip is consistent and only the coarse direction decides. The model's lattice and
+  // the real chain must still agree: bearing where resolved, wrong-cycle rate at margin 0.
+  Eigen::Matrix3Xd p(3, 3);
+  for (int i = 0; i < 3; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / 3.0;
+    p.col(i) << 0.15 * std::cos(a), 0.15 * std::sin(a), 0.0;
+  }
+  const ArrayGeometry triangle(p);
+  const TargetSpec target{30.0, 100.0, 30.0};
+  usbl::design::FrontEndModel fe;
+  fe.decision_margin = 0.0;
+  const CandidateAnalyzer a(triangle, lfm(20000, 24000), kC, {}, fe);
+  const MonteCarloRunner mc(triangle, lfm(20000, 24000), kC, target.direction_array(), settings_for(a, 300, 0.0));
+  const auto resolved = mc.run(30.0);
+  const auto model = a.analyse(30.0, target);
+  EXPECT_EQ(resolved.wrong_cycle, 0);
+  EXPECT_NEAR(resolved.bearing_rms_deg, model.bearing_std_noise_deg, 3.0 * resolved.bearing_rms_se_deg);
+  const auto m = mc.run(23.0);
+  const double pw = a.analyse(23.0, target).cycle.wrong_best;
+  EXPECT_NEAR(m.wrong_cycle_probability(), pw, 3.0 * std::sqrt(pw * (1.0 - pw) / m.trials) + 1.0 / m.trials)
+      << m.wrong_cycle << " of " << m.trials << " wrong, model " << pw;
 }
 
 TEST(MonteCarlo, BadConfiguration) {

@@ -27,8 +27,9 @@ struct MonteCarloSettings {
   double range_m = 50.0;           ///< simulated slant range
   double sample_rate_hz = 96000.0;
   std::uint64_t seed = 1;
-  /// Cycle-slip threshold: a resolved fix whose (cos_x, cos_y) error exceeds this is a wrong
-  /// cycle (half the smallest slip shift, CycleErrorModel::min_slip_cosine()).
+  /// Cycle-slip threshold: a resolved fix whose (cos_x, cos_y) error exceeds this (and 6 sigma of
+  /// the fine phase noise at the SNR) is a wrong cycle; normally half the smallest slip shift,
+  /// CycleErrorModel::min_slip_cosine().
   double wrong_cycle_cosine = 0.0;
   positioning::FrontEndOptions front_end;
 };
@@ -36,6 +37,7 @@ struct MonteCarloSettings {
 /// \brief Outcome at one SNR. Errors are relative to the simulator's truth.
 struct MonteCarloPoint {
   double snr_db = 0.0;            ///< as set in the simulator
+  double wrong_cycle_cosine = 0.0;///< the slip threshold used at this SNR
   int trials = 0;
   int resolved = 0;               ///< status ok
   int wrong_cycle = 0;            ///< ok, but the direction is a cycle slip away
@@ -78,6 +80,7 @@ class MonteCarloRunner {
   Eigen::Vector3d u_array_;
   MonteCarloSettings settings_;
   double rms_bandwidth_hz_ = 0.0;
+  double scatter_inverse_max_m2_ = 0.0;
 };
 
 }  // namespace usbl::design

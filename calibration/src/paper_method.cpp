@@ -104,6 +104,15 @@ PaperMethodResult PaperMethod::estimate(const ObservationSet& set) const {
                      " such pings, at least " + std::to_string(config_.min_fixes) + " needed";
     return result;
   }
+  // The single-axis steps cannot see what the lines of sight do not separate either.
+  GeometryCheckOptions geometry;
+  geometry.min_fixes = config_.min_fixes;
+  const auto assessment = assess_geometry(set, geometry);
+  if (assessment.status != CalibrationStatus::ok) {
+    result.status = assessment.status;
+    result.message = assessment.message;
+    return result;
+  }
   if (single.size() < config_.min_fixes) {
     result.status = CalibrationStatus::too_few_fixes;
     result.message = "too few fixes of '" + set.transponder_ids[*upper] + "' for pitch and heading: " +

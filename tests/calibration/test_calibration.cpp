@@ -185,10 +185,9 @@ TEST(CalibrationGeometry, TransponderStraightBelowLeavesHeadingOpen) {
   EXPECT_EQ(lsq.status, CalibrationStatus::straight_below) << lsq.message;
   EXPECT_NE(lsq.message.find("heading"), std::string::npos) << "the message names the heading: " << lsq.message;
   const auto paper = PaperMethod(PaperMethodConfig{}).estimate(set);
-  // The paper's own steps do not check geometry; the caller runs assess_geometry() first.
-  const auto geometry = assess_geometry(set);
-  EXPECT_EQ(geometry.status, CalibrationStatus::straight_below) << geometry.message;
-  (void)paper;
+  EXPECT_EQ(paper.status, CalibrationStatus::straight_below) << "Eq. 67 has no horizontal offset: " << paper.message;
+  const auto wahba = WahbaEstimator(WahbaConfig{}).estimate(set);
+  EXPECT_EQ(wahba.status, CalibrationStatus::straight_below) << wahba.message;
 }
 
 TEST(CalibrationGeometry, TooFewFixes) {

@@ -67,7 +67,8 @@ class PaperMethod {
   /// \brief Throws std::invalid_argument when a threshold is not positive, max_iterations < 1,
   /// or only one of the two roll transponders is named.
   explicit PaperMethod(PaperMethodConfig config);
-  /// \brief Starts from zero angles (the paper: accumulate all increments).
+  /// \brief Starts from zero angles (the paper: accumulate all increments). Checks the
+  /// transponders (two surveyed for roll) and the geometry (assess_geometry) first.
   [[nodiscard]] PaperMethodResult estimate(const ObservationSet& set) const;
   [[nodiscard]] const PaperMethodConfig& config() const { return config_; }
 

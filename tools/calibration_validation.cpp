@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -191,9 +192,10 @@ struct MonteCarloOutcome {
 };
 
 MonteCarloOutcome monte_carlo(const calibration::SyntheticScenarioConfig& scenario, int runs, std::uint64_t seed0,
-                              bool estimate_positions) {
+                              bool estimate_positions,
+                              const std::optional<calibration::NoiseModel>& assumed = std::nullopt) {
   MonteCarloOutcome out;
-  const auto noise = matching_noise(scenario);
+  const auto noise = assumed ? *assumed : matching_noise(scenario);
   const positioning::Installation truth{scenario.true_angles, scenario.lever_arm_vessel_m};
   for (int r = 0; r < runs; ++r) {
     const auto data = calibration::SyntheticScenario(scenario).generate(seed0 + static_cast<std::uint64_t>(r));
@@ -423,6 +425,38 @@ int main(int argc, char** argv) {
   }
 
   outlier_study(scenario, std::max(20, runs / 5));
+
+  // ---- 6. Sigma honesty when the assumed noise is wrong ----
+  {
+    const int n = std::max(50, runs / 2);
+    std::printf("## 6. Sigma honesty with a wrong noise model (%d runs each; s0^2 rescales the covariance)\n\n", n);
+    std::printf("| assumed noise model | heading within 2 sigma | pitch | roll | pooled | s0^2 of run 1 |\n|---|---|---|---|---|---|\n");
+    struct Case {
+      const char* name;
+      calibration::NoiseModel noise;
+    };
+    calibration::NoiseModel cli_default;  // the command's defaults
+    auto half = matching_noise(scenario);
+    half.direction_cosine_sigma *= 0.5;
+    auto twice = matching_noise(scenario);
+    twice.direction_cosine_sigma *= 2.0;
+    auto no_rtk = matching_noise(scenario);
+    no_rtk.horizontal_position_sigma_m = 0.0;
+    no_rtk.vertical_position_sigma_m = 0.0;
+    for (const auto& c : {Case{"usbl calibrate defaults (cos 2e-4, range 0.01 m, RTK 0.01/0.02 m)", cli_default},
+                          Case{"direction sigma half the truth", half}, Case{"direction sigma twice the truth", twice},
+                          Case{"RTK error ignored", no_rtk}}) {
+      const auto mc = monte_carlo(scenario, n, 7000, false, c.noise);
+      const int pooled = mc.within_2_sigma[0] + mc.within_2_sigma[1] + mc.within_2_sigma[2];
+      // s0^2 is not kept per run; recompute it for one run as an indication.
+      const auto set = observe(calibration::SyntheticScenario(scenario).generate(7000));
+      const auto lsq = run_lsq(set, c.noise);
+      std::printf("| %s | %d / %d | %d / %d | %d / %d | %.1f %% | %.2f |\n", c.name, mc.within_2_sigma[0], n,
+                  mc.within_2_sigma[1], n, mc.within_2_sigma[2], n, 100.0 * pooled / (3.0 * n),
+                  lsq.posterior_variance_factor);
+    }
+    std::printf("\n");
+  }
   std::printf("Total time %.1f s.\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   return 0;

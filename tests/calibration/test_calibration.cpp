@@ -132,6 +132,50 @@ TEST(CalibrationNoiseFree, LeastSquaresRecoversUnknownTransponderScaleAndLeverAr
   EXPECT_NEAR(lsq.lever_arm_vessel_m.y(), scenario.lever_arm_vessel_m.y(), 1e-6);
 }
 
+// ---- Noisy data: errors against the reported sigma ----
+
+TEST(CalibrationNoisy, LeastSquaresErrorsAreWithinTheirSigmaAndOutliersAreRejected) {
+  SyntheticScenarioConfig clean;  // Section V noise
+  clean.pings = 600;
+  SyntheticScenarioConfig dirty = clean;
+  dirty.outlier_fraction = 0.3;
+  LeastSquaresConfig config;
+  config.noise.slant_range_sigma_m = clean.slant_range_sigma_m;
+  config.noise.horizontal_position_sigma_m = 0.011;  // 10 mm + 1 ppm of ~1.05 km
+  config.noise.vertical_position_sigma_m = 0.021;
+  const LeastSquaresEstimator estimator(config);
+  for (const auto* scenario : {&clean, &dirty}) {
+    const auto data = SyntheticScenario(*scenario).generate(21);
+    const auto set = observations_of(data);
+    const auto lsq = estimator.estimate(set);
+    ASSERT_EQ(lsq.status, CalibrationStatus::ok) << lsq.message;
+    // 5 sigma: a correct estimator fails this with probability 6e-7 per angle; the seed is fixed.
+    const char* label = scenario == &clean ? "clean" : "30 % outliers";
+    EXPECT_LT(std::abs(lsq.angles.heading_rad - scenario->true_angles.heading_rad), 5.0 * lsq.angle_sigmas.heading_rad) << label;
+    EXPECT_LT(std::abs(lsq.angles.pitch_rad - scenario->true_angles.pitch_rad), 5.0 * lsq.angle_sigmas.pitch_rad) << label;
+    EXPECT_LT(std::abs(lsq.angles.roll_rad - scenario->true_angles.roll_rad), 5.0 * lsq.angle_sigmas.roll_rad) << label;
+    // The sigma itself is near the Section V level scaled to 600 pings (3500/600 = 5.8 more
+    // variance): ~0.0005 heading, ~0.0024 pitch/roll deg; a factor 3 either way means a bug.
+    EXPECT_GT(positioning::rad_to_deg(lsq.angle_sigmas.pitch_rad), 0.0008) << label;
+    EXPECT_LT(positioning::rad_to_deg(lsq.angle_sigmas.pitch_rad), 0.0072) << label;
+    EXPECT_NEAR(lsq.posterior_variance_factor, 1.0, 0.2) << label << ": the noise model matches the generator";
+    if (scenario == &dirty) {
+      // Cycle slips (0.2 in a cosine) and multipath (>= 0.5 m) are hundreds of sigmas off.
+      std::size_t outliers = 0, caught = 0, ok_index = 0;
+      for (std::size_t i = 0; i < data.fixes.size(); ++i) {
+        if (data.fixes[i].status != positioning::FixStatus::ok) continue;
+        if (data.outlier[i]) {
+          ++outliers;
+          caught += lsq.inlier[ok_index] ? 0U : 1U;
+        }
+        ++ok_index;
+      }
+      EXPECT_GT(outliers, 300U);
+      EXPECT_EQ(caught, outliers) << "every gross outlier is rejected";
+    }
+  }
+}
+
 // ---- Degenerate geometries: each gives its words ----
 
 struct Pose {

@@ -13,6 +13,11 @@ WahbaEstimator::WahbaEstimator(WahbaConfig config) : config_(config) {
 
 WahbaResult WahbaEstimator::estimate(const ObservationSet& set) const {
   WahbaResult result;
+  if (set.predicted_count() == 0) {
+    result.status = CalibrationStatus::no_surveyed_transponder;
+    result.message = "the closed form needs a surveyed transponder position (position_enu_m) and no fix has one";
+    return result;
+  }
   GeometryCheckOptions geometry = config_.geometry;
   geometry.use_predictions = true;
   const auto assessment = assess_geometry(set, geometry);

@@ -257,7 +257,7 @@ TEST(CalibrationGeometry, PaperMethodNeedsTwoSurveyedTransponders) {
   paper = PaperMethod(PaperMethodConfig{}).estimate(set);
   EXPECT_EQ(paper.status, CalibrationStatus::no_surveyed_transponder) << paper.message;
   const auto wahba = WahbaEstimator(WahbaConfig{}).estimate(set);
-  EXPECT_EQ(wahba.status, CalibrationStatus::too_few_fixes) << "no predictions, no closed form: " << wahba.message;
+  EXPECT_EQ(wahba.status, CalibrationStatus::no_surveyed_transponder) << "no predictions, no closed form: " << wahba.message;
 }
 
 TEST(CalibrationGeometry, UnknownTransponderOnAStraightRunIsNotSeparable) {

@@ -8,7 +8,7 @@ seconds="${1:-30}"
 build="$USBL_ROOT/build-fuzz"
 CXX=clang++-14 CC=clang-14 cmake -S "$USBL_ROOT" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DUSBL_FUZZ=ON -DUSBL_BUILD_TESTS=OFF -DUSBL_BUILD_BENCHMARKS=OFF >&2
-targets=(fuzz_config fuzz_navigation fuzz_fixes fuzz_wav)
+targets=(${USBL_FUZZ_TARGETS:-fuzz_config fuzz_navigation fuzz_fixes fuzz_wav})
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -18,7 +18,7 @@ for target in "${targets[@]}"; do
   cp "$USBL_ROOT/fuzz/corpus/$corpus_name/"* "$work/$corpus_name/"
   echo "fuzz: $target for ${seconds} s" >&2
   # -rss_limit_mb and -timeout turn memory blow-ups and hangs into failures.
-  "$build/fuzz/$target" "$work/$corpus_name" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+  "$build/fuzz/$target" "$work/$corpus_name" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout="${USBL_FUZZ_TIMEOUT_S:-10}" \
     -artifact_prefix="$work/artifacts/$target-" -print_final_stats=1 2>"$work/$target.log" || {
       tail -n 40 "$work/$target.log" >&2
       mkdir -p "$USBL_ROOT/out/fuzz-findings"

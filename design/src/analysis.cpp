@@ -5,6 +5,7 @@
 #include <usbl/positioning/error_budget.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -64,11 +65,28 @@ CycleErrorModel::CycleErrorModel(const array::ArrayGeometry& geometry, double fr
   fine_gain_ = g_u * g_u.transpose();
   coarse_gain_ = (a.transpose() * a).inverse().bottomRightCorner<2, 2>();
 
-  // Slips dn in {-K..K}^(n-1), element 0 fixed; K = 2 covers the nearest lattice points of
-  // every array up to 5 elements, beyond that the box grows as 3^(n-1) with K = 1.
-  const int reach = n <= 5 ? 2 : 1;
-  std::vector<int> dn(static_cast<std::size_t>(n), -reach);
-  dn[0] = 0;
+  // Slips dn (element 0 fixed): element i's phase moves by k (p_i - p_0)_xy . du with
+  // |du| <= 2 inside the visible region, so |dn_i| <= K_i = ceil(2 k |p_i - p_0|_xy / 2 pi), the
+  // reach of the resolver's own search. Above kMaxSlips the largest ranges are trimmed (the
+  // dropped slips are the farthest, whose terms are the smallest).
+  constexpr double kMaxSlips = 300000.0;
+  std::vector<int> reach(static_cast<std::size_t>(n), 0);
+  for (int i = 1; i < n; ++i) {
+    const double span = 2.0 * k * (p.col(i) - p.col(0)).head<2>().norm() / kTwoPi;
+    reach[static_cast<std::size_t>(i)] = std::max(1, static_cast<int>(std::ceil(span)));
+  }
+  auto count = [&] {
+    double total = 1.0;
+    for (int i = 1; i < n; ++i) total *= 2.0 * reach[static_cast<std::size_t>(i)] + 1.0;
+    return total;
+  };
+  while (count() > kMaxSlips) {
+    auto widest = std::max_element(reach.begin() + 1, reach.end());
+    if (*widest <= 1) break;
+    --*widest;
+  }
+  std::vector<int> dn(static_cast<std::size_t>(n), 0);
+  for (int i = 1; i < n; ++i) dn[static_cast<std::size_t>(i)] = -reach[static_cast<std::size_t>(i)];
   min_slip_cosine_ = std::numeric_limits<double>::infinity();
   for (;;) {
     bool zero = true;
@@ -89,8 +107,9 @@ CycleErrorModel::CycleErrorModel(const array::ArrayGeometry& geometry, double fr
     }
     int digit = 1;
     while (digit < n) {
-      if (++dn[static_cast<std::size_t>(digit)] <= reach) break;
-      dn[static_cast<std::size_t>(digit)] = -reach;
+      const auto sd = static_cast<std::size_t>(digit);
+      if (++dn[sd] <= reach[sd]) break;
+      dn[sd] = -reach[sd];
       ++digit;
     }
     if (digit >= n) break;

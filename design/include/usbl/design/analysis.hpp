@@ -18,7 +18,8 @@
 /// C_fine) I_c v (true covariances). The resolver reports the slip when D <= -margin and gives
 /// up (ambiguous) when |D| < margin; summing Phi((-margin - mu)/sd) (resp. Phi((margin - mu)/sd))
 /// over every slip whose direction stays inside the unit circle is the union bound, tight
-/// when the probability is small and capped at 1. With margin 0, Phi(-mu/sd) is the chance
+/// when the probability is small and capped at 1. The slips run over |dn_i| <= ceil(2 k |p_i - p_0| /
+/// 2 pi), everything the resolver can reach inside the visible region (trimmed above 300 000 slips). With margin 0, Phi(-mu/sd) is the chance
 /// that the best candidate is wrong: for the cross, whose nearest phase-consistent slips are
 /// the diagonal ones (+-lambda/d, +-lambda/d), this is about 4 Q(lambda/(d sqrt(2) sigma_cos_coarse)).
 

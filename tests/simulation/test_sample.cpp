@@ -55,11 +55,20 @@ TEST(CommittedSample, FixesAgreeWithTheTruthWithinThePhysicsBounds) {
     // sigma_cos = lambda / (2 pi d) * sqrt(2) / sqrt(2 SNR) (two elements' phase noise).
     const double lambda_m = c_mps / reply.centre_frequency_hz();
     const double sigma_cos = lambda_m / (2.0 * std::numbers::pi * d_m) * std::sqrt(2.0) / std::sqrt(2.0 * snr);
-    EXPECT_NEAR(*fix.cos_x, row->cos_x, 6.0 * sigma_cos + 1e-4)
-        << fix.transponder << " ping " << fix.ping << ": cos_x off by more than 6 sigma of carrier-phase noise ("
+    // A plane-wave front end measures the TDOAs, which on a moving array are the geometric
+    // ones divided by 1 + v.u/c (up to 2e-3 here): compare with the cosines of the true
+    // element arrival times (elements 1,3 on x and 2,4 on y, 0-based channels 0..3).
+    const auto t = [&](int e) { return row->t_rx_element_s[static_cast<std::size_t>(e)]; };
+    const double cos_x_tdoa = -c_mps * (t(0) - t(2)) / d_m;
+    const double cos_y_tdoa = -c_mps * (t(1) - t(3)) / d_m;
+    EXPECT_NEAR(*fix.cos_x, cos_x_tdoa, 5.0 * sigma_cos)
+        << fix.transponder << " ping " << fix.ping << ": cos_x off by more than 5 sigma of carrier-phase noise ("
         << sigma_cos << "); a wrong phase cycle would be off by lambda/d = " << lambda_m / d_m;
-    EXPECT_NEAR(*fix.cos_y, row->cos_y, 6.0 * sigma_cos + 1e-4)
+    EXPECT_NEAR(*fix.cos_y, cos_y_tdoa, 5.0 * sigma_cos)
         << fix.transponder << " ping " << fix.ping << ": cos_y, same bound";
+    // The geometric truth differs from that by the compression alone (and the same noise).
+    EXPECT_NEAR(*fix.cos_x, row->cos_x, 5.0 * sigma_cos + 3e-3 * std::abs(row->cos_x))
+        << "cos_x against the true direction: noise plus at most |v.u|/c <= 3 m/s / 1500 m/s of compression";
   }
   // Every reply has a per-element SNR of 28 dB or more: the integer cycles resolve with a
   // margin of many sigma (coarse timing ~ 1 us against a 35-45 us carrier period).

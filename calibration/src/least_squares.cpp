@@ -184,6 +184,16 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
       const Eigen::Matrix3d JtW3 = J3.transpose() * info[j];
       H3.noalias() += w * (JtW3 * J3);
       g3.noalias() += w * (JtW3 * r);
+    } else if (n == 6) {
+      // Angles and one transponder position (unsurveyed transponders).
+      const Eigen::Matrix<double, 3, 6> J6 = J.leftCols<6>();
+      const Eigen::Matrix<double, 6, 3> JtW6 = J6.transpose() * info[j];
+      const Eigen::Matrix<double, 6, 6> JtWJ6 = JtW6 * J6;
+      const Eigen::Matrix<double, 6, 1> JtWr6 = JtW6 * r;
+      for (int a = 0; a < 6; ++a) {
+        out.g(index[a]) += w * JtWr6(a);
+        for (int b = 0; b < 6; ++b) out.H(index[a], index[b]) += w * JtWJ6(a, b);
+      }
     } else {
       for (int c = n; c < kMaxActive; ++c) J.col(c).setZero();
       const Eigen::Matrix<double, kMaxActive, 3> JtW = J.transpose() * info[j];

@@ -259,6 +259,13 @@ int run_calibrate(const CalibrateOptions& o) {
     return fail(o.fixes_path, "method " + o.method + ": " + std::string(calibration::to_string(chosen->status)) + ": " +
                                   chosen->message);
   }
+  if (o.method == "lsq" && (lsq.posterior_variance_factor > 2.0 || lsq.posterior_variance_factor < 0.5)) {
+    std::cerr << "usbl calibrate: note: posterior variance factor " << lsq.posterior_variance_factor
+              << ": the residuals are " << std::sqrt(lsq.posterior_variance_factor)
+              << " times the assumed noise (--direction-sigma, --range-sigma, --rtk-*-sigma); the sigmas are "
+                 "rescaled, but check the noise model\n";
+  }
+  if (!chosen->message.empty()) std::cerr << "usbl calibrate: note: " << o.method << ": " << chosen->message << "\n";
   std::size_t used_count = 0;
   for (const bool u : chosen->used) used_count += u ? 1U : 0U;
 

@@ -139,7 +139,8 @@ int run_validate(const ValidateOptions& o) {
   std::filesystem::create_directories(dir);
   Clock clock;
   std::map<std::string, double> seconds;
-  std::vector<std::string> missing;  // stages or plots that could not be produced
+  std::vector<std::string> missing;  // stages or plots that could not be produced (exit status 1)
+  std::vector<std::string> notes;    // what the data did not allow (an estimator declining)
 
   // 1. Simulate.
   auto scenario = simulation::load_scenario(o.scenario_path);
@@ -334,7 +335,11 @@ int run_validate(const ValidateOptions& o) {
     fig22.series = {roll, pitch, heading};
     render(fig22, "fig22_increments.png", "Increments of the paper's iteration (paper Fig. 22 / Table 5)");
   } else {
-    missing.push_back("plot fig22_increments.png: the paper method produced no iterations");
+    std::string why = "no plot fig22_increments.png: the paper method did not iterate";
+    for (const auto& outcome : outcomes) {
+      if (outcome.name == "paper") why += " (" + outcome.status + (outcome.message.empty() ? "" : ": " + outcome.message) + ")";
+    }
+    notes.push_back(why);
   }
   seconds["plots"] = clock.lap_s();
 
@@ -359,6 +364,11 @@ int run_validate(const ValidateOptions& o) {
   if (!missing.empty()) {
     md << "**Missing:**\n\n";
     for (const auto& m : missing) md << "- " << m << "\n";
+    md << "\n";
+  }
+  if (!notes.empty()) {
+    md << "**Notes:**\n\n";
+    for (const auto& m : notes) md << "- " << m << "\n";
     md << "\n";
   }
   md << "## Front end against the truth (fixes with status ok)\n\n";
@@ -499,6 +509,8 @@ int run_validate(const ValidateOptions& o) {
   for (std::size_t k = 0; k < figures.size(); ++k) js << (k ? ", " : "") << json_string(figures[k].first);
   js << "],\n  \"missing\": [";
   for (std::size_t k = 0; k < missing.size(); ++k) js << (k ? ", " : "") << json_string(missing[k]);
+  js << "],\n  \"notes\": [";
+  for (std::size_t k = 0; k < notes.size(); ++k) js << (k ? ", " : "") << json_string(notes[k]);
   js << "]\n}\n";
   {
     positioning::AtomicOutputFile file(dir / "report.json");

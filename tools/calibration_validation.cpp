@@ -426,6 +426,51 @@ int main(int argc, char** argv) {
 
   outlier_study(scenario, std::max(20, runs / 5));
 
+  // ---- 7. Range scale and horizontal lever arm estimated too ----
+  {
+    const int n = std::max(50, runs / 2);
+    auto extra = scenario;
+    extra.range_scale = 1.002;  // a sound speed 0.2 % off in range
+    const Eigen::Vector3d lever_offset_m(0.3, -0.2, 0.0);  // configured lever arm wrong by this
+    calibration::LeastSquaresConfig config;
+    config.noise = matching_noise(extra);
+    config.estimate_range_scale = true;
+    config.estimate_horizontal_lever_arm = true;
+    const calibration::LeastSquaresEstimator estimator(config);
+    Stats err[6], sig[6];
+    int within[6] = {0, 0, 0, 0, 0, 0};
+    for (int r = 0; r < n; ++r) {
+      auto set = observe(calibration::SyntheticScenario(extra).generate(9000 + static_cast<std::uint64_t>(r)));
+      // The prediction moves with the configured lever arm: P^B = ... - l^B.
+      for (auto& o : set.observations) o.p_vessel_m -= lever_offset_m;
+      set.installation.lever_arm_vessel_m += lever_offset_m;
+      const auto lsq = estimator.estimate(set);
+      const auto e = errors_deg(lsq.angles, extra.true_angles);
+      const auto sd = as_deg(lsq.angle_sigmas);
+      const double values[6] = {e[0], e[1], e[2], lsq.range_scale - extra.range_scale,
+                                lsq.lever_arm_vessel_m.x() - extra.lever_arm_vessel_m.x(),
+                                lsq.lever_arm_vessel_m.y() - extra.lever_arm_vessel_m.y()};
+      const double sigmas[6] = {sd[0], sd[1], sd[2], lsq.range_scale_sigma, lsq.lever_arm_sigma_m.x(),
+                                lsq.lever_arm_sigma_m.y()};
+      for (int k = 0; k < 6; ++k) {
+        err[k].add(values[k]);
+        sig[k].add(sigmas[k]);
+        within[k] += std::abs(values[k]) <= 2.0 * sigmas[k] ? 1 : 0;
+      }
+    }
+    std::printf("## 7. Range scale (true 1.002) and horizontal lever arm (configured 0.3 / -0.2 m off) estimated with "
+                "the angles, %d runs\n\n| parameter | rms error | max abs error | mean 1-sigma | within 2 sigma |\n"
+                "|---|---|---|---|---|\n",
+                n);
+    const char* names[6] = {"heading (deg)", "pitch (deg)", "roll (deg)", "range scale", "lever arm x (m)",
+                            "lever arm y (m)"};
+    for (int k = 0; k < 6; ++k) {
+      std::printf("| %s | %.3g | %.3g | %.3g | %d / %d |\n", names[k], err[k].rms(), err[k].max_abs(), sig[k].mean(),
+                  within[k], n);
+    }
+    std::printf("\n");
+  }
+
   // ---- 6. Sigma honesty when the assumed noise is wrong ----
   {
     const int n = std::max(50, runs / 2);

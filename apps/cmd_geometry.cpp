@@ -105,14 +105,14 @@ void write_monte_carlo_csv(std::ostream& out, const design::DesignSpec& spec, co
       out << c.array_name << ',' << c.reply_name << ',' << csv_number(m.snr_db) << ',' << csv_number(m.measured_snr_db)
           << ',' << m.trials << ',' << m.resolved << ',' << m.wrong_cycle << ',' << m.ambiguous << ',' << m.lost << ','
           << m.correct << ',' << csv_number(m.bearing_rms_deg) << ',' << csv_number(m.bearing_rms_se_deg) << ','
-          << csv_number(a.bearing_std_noise_deg) << ',' << csv_number(m.sigma_cos_x) << ','
-          << csv_number(m.sigma_cos_y) << ',' << csv_number(m.range_rms_m) << ','
-          << csv_number(m.envelope_timing_factor) << ',' << csv_number(m.unresolved_probability()) << ','
-          << csv_number(a.cycle.unresolved) << ',' << csv_number(m.wrong_cycle_probability()) << ','
-          << csv_number(a.cycle.wrong) << ',' << b.wrong_cycle << ',' << csv_number(b.wrong_cycle_probability()) << ','
-          << csv_number(b.wrong_cycle_se()) << ',' << csv_number(a.cycle.wrong_best) << ','
-          << csv_number(mt.horizontal_rms_m) << ',' << csv_number(target0.horizontal_std_noise_m) << ','
-          << csv_number(mt.vertical_rms_m) << ',' << csv_number(target0.vertical_std_noise_m) << '\n';
+          << csv_number(a.bearing_std_noise_deg) << ',' << csv_number(m.sigma_cos_x) << ',' << csv_number(m.sigma_cos_y)
+          << ',' << csv_number(m.range_rms_m) << ',' << csv_number(m.envelope_timing_factor) << ','
+          << csv_number(m.unresolved_probability()) << ',' << csv_number(a.cycle.unresolved) << ','
+          << csv_number(m.wrong_cycle_probability()) << ',' << csv_number(a.cycle.wrong) << ',' << b.wrong_cycle << ','
+          << csv_number(b.wrong_cycle_probability()) << ',' << csv_number(b.wrong_cycle_se()) << ','
+          << csv_number(a.cycle.wrong_best) << ',' << csv_number(mt.horizontal_rms_m) << ','
+          << csv_number(target0.horizontal_std_noise_m) << ',' << csv_number(mt.vertical_rms_m) << ','
+          << csv_number(target0.vertical_std_noise_m) << '\n';
     }
   }
   (void)spec;
@@ -121,8 +121,8 @@ void write_monte_carlo_csv(std::ostream& out, const design::DesignSpec& spec, co
 void write_table(std::ostream& out, const design::DesignSpec& spec, const design::StudyResult& r) {
   const auto& tg = spec.targets.front();
   out << "Array design study " << spec.source << ": " << r.candidates.size() << " candidates, design SNR "
-      << spec.recommendation.design_snr_db << " dB (post-matched-filter, per element), first target "
-      << tg.horizontal_m << " m horizontal, " << tg.depth_m << " m deep, azimuth " << tg.azimuth_deg << " deg\n";
+      << spec.recommendation.design_snr_db << " dB (post-matched-filter, per element), first target " << tg.horizontal_m
+      << " m horizontal, " << tg.depth_m << " m deep, azimuth " << tg.azimuth_deg << " deg\n";
   out << "front end: coarse_sigma_factor " << spec.front_end.coarse_sigma_factor << ", decision margin "
       << spec.front_end.decision_margin << ", envelope timing factor (model) " << spec.front_end.envelope_timing_factor
       << "\n";
@@ -141,8 +141,8 @@ void write_table(std::ostream& out, const design::DesignSpec& spec, const design
         << p.bearing_std_noise_deg << std::setw(11) << p.bearing_std_budget_deg << std::setw(9) << p.bearing_std_crb_deg
         << std::setprecision(3) << std::setw(10) << p.horizontal_std_m << std::setw(10) << p.vertical_std_m
         << std::scientific << std::setprecision(2) << std::setw(11) << p.cycle.wrong_best << std::setw(11)
-        << p.cycle.unresolved << std::defaultfloat << (c.eligible ? "  ok" : "") << (r.recommended && *r.recommended == i ? " <= recommended" : "")
-        << "\n";
+        << p.cycle.unresolved << std::defaultfloat << (c.eligible ? "  ok" : "")
+        << (r.recommended && *r.recommended == i ? " <= recommended" : "") << "\n";
   }
   if (spec.monte_carlo.enabled) {
     out << "\nMonte Carlo through the real chain (ScenarioSimulator -> PingProcessor), " << spec.monte_carlo.trials
@@ -150,7 +150,8 @@ void write_table(std::ostream& out, const design::DesignSpec& spec, const design
     out << std::left << std::setw(16) << "array" << std::setw(18) << "reply" << std::right << std::setw(7) << "SNR"
         << std::setw(20) << "bearing_mc_deg" << std::setw(11) << "model_deg" << std::setw(18) << "P_wrong_mc"
         << std::setw(11) << "P_wrong" << std::setw(10) << "P_lost_mc" << std::setw(10) << "P_lost" << std::setw(7)
-        << "t/crb" << "\n";
+        << "t/crb"
+        << "\n";
     for (const auto& c : r.candidates) {
       for (std::size_t k = 0; k < c.monte_carlo.size(); ++k) {
         const auto& m = c.monte_carlo[k];
@@ -163,8 +164,8 @@ void write_table(std::ostream& out, const design::DesignSpec& spec, const design
             << m.snr_db << std::setw(20) << (m.correct > 0 ? bearing.str() : "-") << std::fixed << std::setprecision(4)
             << std::setw(11) << a.bearing_std_noise_deg << std::setw(18) << wrong.str() << std::scientific
             << std::setprecision(2) << std::setw(11) << a.cycle.wrong_best << std::fixed << std::setprecision(3)
-            << std::setw(10) << m.unresolved_probability() << std::setw(10) << a.cycle.unresolved << std::setprecision(2)
-            << std::setw(7) << m.envelope_timing_factor << std::defaultfloat << "\n";
+            << std::setw(10) << m.unresolved_probability() << std::setw(10) << a.cycle.unresolved
+            << std::setprecision(2) << std::setw(7) << m.envelope_timing_factor << std::defaultfloat << "\n";
       }
     }
   }
@@ -196,11 +197,26 @@ int draw_plots(const design::StudyResult& r, const std::filesystem::path& dir) {
   for (const auto& array_name : arrays) {
     const std::string label = plot_label(array_name);
     PlotSpec bearing{"Bearing error vs SNR, " + label + " (first target; MC: Monte Carlo through the real chain)",
-                     "post-matched-filter SNR per element (dB)", "rms bearing error (deg)", {}, false, false, true};
+                     "post-matched-filter SNR per element (dB)",
+                     "rms bearing error (deg)",
+                     {},
+                     false,
+                     false,
+                     true};
     PlotSpec wrong{"Wrong-cycle probability vs SNR, " + label + " (best cycle candidate wrong; MC at margin 0)",
-                   "post-matched-filter SNR per element (dB)", "P(wrong cycle)", {}, false, false, true};
+                   "post-matched-filter SNR per element (dB)",
+                   "P(wrong cycle)",
+                   {},
+                   false,
+                   false,
+                   true};
     PlotSpec lost{"Fixes lost (ambiguous) or wrong vs SNR, " + label + " (front end's decision margin)",
-                  "post-matched-filter SNR per element (dB)", "P(ambiguous or wrong)", {}, false, false, true};
+                  "post-matched-filter SNR per element (dB)",
+                  "P(ambiguous or wrong)",
+                  {},
+                  false,
+                  false,
+                  true};
     for (const auto& c : r.candidates) {
       if (c.array_name != array_name) continue;
       const std::string name = plot_label(c.reply_name);
@@ -242,9 +258,9 @@ int draw_plots(const design::StudyResult& r, const std::filesystem::path& dir) {
       lost.series.push_back(lm);
     }
     const std::string part = file_part(array_name);
-    for (auto [plot, name] : {std::pair{bearing, "bearing_vs_snr_" + part + ".png"},
-                              std::pair{wrong, "wrong_cycle_vs_snr_" + part + ".png"},
-                              std::pair{lost, "lost_vs_snr_" + part + ".png"}}) {
+    for (auto [plot, name] :
+         {std::pair{bearing, "bearing_vs_snr_" + part + ".png"},
+          std::pair{wrong, "wrong_cycle_vs_snr_" + part + ".png"}, std::pair{lost, "lost_vs_snr_" + part + ".png"}}) {
       const auto png = dir / name;
       std::erase_if(plot.series, [](const PlotSeries& series) { return series.x.empty(); });
       if (plot.series.empty()) {
@@ -325,11 +341,15 @@ int run_geometry(const GeometryOptions& o) {
 
 void register_geometry(CLI::App& app, Action& action) {
   auto options = std::make_shared<GeometryOptions>();
-  auto* sub = app.add_subcommand("geometry", "Array geometry and reply band tuning: error budget (Eq. 31), "
-                                             "Cramer-Rao bound, wrong-cycle probability and Monte Carlo through "
-                                             "the real chain for candidate arrays and bands (docs/geometry.md)");
-  sub->add_option("--design", options->design_path, "design study YAML (docs/geometry.md)")->required()->check(CLI::ExistingFile);
-  sub->add_option("--out", options->out_dir, "folder for summary.txt/csv, analytic.csv, monte_carlo.csv and PNG plots")->required();
+  auto* sub = app.add_subcommand("geometry",
+                                 "Array geometry and reply band tuning: error budget (Eq. 31), "
+                                 "Cramer-Rao bound, wrong-cycle probability and Monte Carlo through "
+                                 "the real chain for candidate arrays and bands (docs/geometry.md)");
+  sub->add_option("--design", options->design_path, "design study YAML (docs/geometry.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out", options->out_dir, "folder for summary.txt/csv, analytic.csv, monte_carlo.csv and PNG plots")
+      ->required();
   sub->add_option("--format", options->format, "what goes to standard output: table or csv")
       ->check(CLI::IsMember({"table", "csv"}))
       ->capture_default_str();

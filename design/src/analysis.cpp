@@ -18,7 +18,9 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+double normal_cdf(double x) {
+  return 0.5 * std::erfc(-x / std::sqrt(2.0));
+}
 
 // d(u_x, u_y, u_z)/d(u_x, u_y) for a unit vector below the array (u_z = -sqrt(1 - ux^2 - uy^2)).
 Eigen::Matrix<double, 3, 2> unit_jacobian(const Eigen::Vector3d& u) {
@@ -119,7 +121,8 @@ CycleErrorModel::CycleErrorModel(const array::ArrayGeometry& geometry, double fr
 CycleErrorProbability CycleErrorModel::probability(const Eigen::Ref<const Eigen::Vector3d>& u_array,
                                                    const CycleNoise& noise) const {
   if (!(noise.phase_sigma_true_rad > 0.0) || !(noise.phase_sigma_assumed_rad > 0.0) ||
-      !(noise.arrival_sigma_true_s > 0.0) || !(noise.arrival_sigma_assumed_s > 0.0) || !(noise.decision_margin >= 0.0)) {
+      !(noise.arrival_sigma_true_s > 0.0) || !(noise.arrival_sigma_assumed_s > 0.0) ||
+      !(noise.decision_margin >= 0.0)) {
     throw std::invalid_argument("cycle error model needs positive sigmas and a margin >= 0, got phase " +
                                 std::to_string(noise.phase_sigma_true_rad) + "/" +
                                 std::to_string(noise.phase_sigma_assumed_rad) + " rad, arrival " +
@@ -130,8 +133,8 @@ CycleErrorProbability CycleErrorModel::probability(const Eigen::Ref<const Eigen:
   const double var_phi_t = noise.phase_sigma_true_rad * noise.phase_sigma_true_rad;
   const Eigen::Matrix2d info_assumed =
       (noise.arrival_sigma_assumed_s * noise.arrival_sigma_assumed_s * coarse_gain_).inverse();
-  const Eigen::Matrix2d cov_true = noise.arrival_sigma_true_s * noise.arrival_sigma_true_s * coarse_gain_ +
-                                   var_phi_t * fine_gain_;
+  const Eigen::Matrix2d cov_true =
+      noise.arrival_sigma_true_s * noise.arrival_sigma_true_s * coarse_gain_ + var_phi_t * fine_gain_;
   // The resolver only scores directions inside its unit-circle tolerance (cycle_resolution.cpp).
   const double unit_tolerance = 1.0 + 3.0 * std::sqrt(var_phi_a * fine_gain_.trace());
   const Eigen::Vector2d u_xy = u_array.head<2>();
@@ -158,8 +161,7 @@ CycleErrorProbability CycleErrorModel::probability(const Eigen::Ref<const Eigen:
 }
 
 CandidateAnalyzer::CandidateAnalyzer(const array::ArrayGeometry& geometry, const dsp::ReplySpec& reply,
-                                     double sound_speed_mps, const ErrorSources& errors,
-                                     const FrontEndModel& front_end)
+                                     double sound_speed_mps, const ErrorSources& errors, const FrontEndModel& front_end)
     : geometry_(geometry),
       reply_(reply),
       sound_speed_mps_(sound_speed_mps),

@@ -74,8 +74,9 @@ class Reader {
     const std::string key = join(parent, name);
     const double value = number(map[name], key);
     if (strict ? !(value > lower) : !(value >= lower)) {
-      fail(map[name], key, std::string(strict ? "must be greater than " : "must be at least ") + number_text(lower) +
-                               ", got " + map[name].Scalar());
+      fail(map[name], key,
+           std::string(strict ? "must be greater than " : "must be at least ") + number_text(lower) + ", got " +
+               map[name].Scalar());
     }
     return value;
   }
@@ -97,7 +98,8 @@ class Reader {
   std::vector<double> numbers(const YAML::Node& node, const std::string& key) const {
     if (!node.IsSequence() || node.size() == 0) fail(node, key, "expected a non-empty list of numbers");
     std::vector<double> values;
-    for (std::size_t i = 0; i < node.size(); ++i) values.push_back(number(node[i], key + "[" + std::to_string(i) + "]"));
+    for (std::size_t i = 0; i < node.size(); ++i)
+      values.push_back(number(node[i], key + "[" + std::to_string(i) + "]"));
     return values;
   }
 
@@ -124,7 +126,8 @@ ArrayCandidate parse_array(const Reader& r, const YAML::Node& node, const std::s
   if (has_cross == has_elements) r.fail(node, key, "give exactly one of cross_spacing_m and elements_m");
   if (has_cross) {
     const double d = r.number(node["cross_spacing_m"], key + ".cross_spacing_m");
-    if (!(d > 0.0)) r.fail(node["cross_spacing_m"], key + ".cross_spacing_m", "must be positive, got " + number_text(d));
+    if (!(d > 0.0))
+      r.fail(node["cross_spacing_m"], key + ".cross_spacing_m", "must be positive, got " + number_text(d));
     a.elements_array_m = array::ArrayGeometry::cross(d).elements_array_m();
     a.name = spacing_name(d);
   } else {
@@ -168,7 +171,8 @@ ReplyCandidate parse_reply(const Reader& r, const YAML::Node& node, const std::s
     r.fail(node["type"], key + ".type", "'" + type + "' is not a reply type (lfm or cw)");
   }
   c.reply.duration_s = r.number(r.required(node, key, "duration_s"), key + ".duration_s");
-  if (Reader::present(node, "taper_fraction")) c.reply.taper_fraction = r.number(node["taper_fraction"], key + ".taper_fraction");
+  if (Reader::present(node, "taper_fraction"))
+    c.reply.taper_fraction = r.number(node["taper_fraction"], key + ".taper_fraction");
   try {
     c.reply.validate();
   } catch (const std::invalid_argument& e) {
@@ -194,7 +198,8 @@ std::vector<double> parse_snr_grid(const Reader& r, const YAML::Node& node, cons
     const double hi = r.number(r.required(node, key, "max"), key + ".max");
     const double step = r.number(r.required(node, key, "step"), key + ".step");
     if (!(step > 0.0)) r.fail(node["step"], key + ".step", "must be positive, got " + node["step"].Scalar());
-    if (!(hi >= lo)) r.fail(node["max"], key + ".max", "must be at least min (" + number_text(lo) + "), got " + number_text(hi));
+    if (!(hi >= lo))
+      r.fail(node["max"], key + ".max", "must be at least min (" + number_text(lo) + "), got " + number_text(hi));
     if ((hi - lo) / step + 1.0 > static_cast<double>(kMaxSnrPoints)) {
       r.fail(node, key, "more than " + std::to_string(kMaxSnrPoints) + " points");
     }
@@ -205,15 +210,17 @@ std::vector<double> parse_snr_grid(const Reader& r, const YAML::Node& node, cons
     }
   }
   for (std::size_t i = 1; i < grid.size(); ++i) {
-    if (!(grid[i] > grid[i - 1])) r.fail(node, key, "SNR values must increase, got " + number_text(grid[i - 1]) +
-                                                        " then " + number_text(grid[i]));
+    if (!(grid[i] > grid[i - 1]))
+      r.fail(node, key, "SNR values must increase, got " + number_text(grid[i - 1]) + " then " + number_text(grid[i]));
   }
   return grid;
 }
 
 }  // namespace
 
-double TargetSpec::slant_range_m() const { return std::hypot(horizontal_m, depth_m); }
+double TargetSpec::slant_range_m() const {
+  return std::hypot(horizontal_m, depth_m);
+}
 
 Eigen::Vector3d TargetSpec::direction_array() const {
   const double az_rad = azimuth_deg * std::numbers::pi / 180.0;
@@ -225,7 +232,8 @@ void validate(const DesignSpec& s) {
   auto fail = [](const std::string& what, double value) {
     throw std::invalid_argument(what + ", got " + number_text(value));
   };
-  if (!(s.sound_speed_mps > 0.0) || !std::isfinite(s.sound_speed_mps)) fail("sound_speed_mps must be positive", s.sound_speed_mps);
+  if (!(s.sound_speed_mps > 0.0) || !std::isfinite(s.sound_speed_mps))
+    fail("sound_speed_mps must be positive", s.sound_speed_mps);
   if (s.arrays.empty()) throw std::invalid_argument("the design has no candidate arrays");
   if (s.replies.empty()) throw std::invalid_argument("the design has no candidate replies");
   if (s.targets.empty()) throw std::invalid_argument("the design has no targets");
@@ -246,16 +254,20 @@ void validate(const DesignSpec& s) {
   }
   for (const auto& t : s.targets) {
     if (!(t.depth_m > 0.0) || !std::isfinite(t.depth_m)) fail("target depth_m must be positive", t.depth_m);
-    if (!(t.horizontal_m >= 0.0) || !std::isfinite(t.horizontal_m)) fail("target horizontal_m must be >= 0", t.horizontal_m);
+    if (!(t.horizontal_m >= 0.0) || !std::isfinite(t.horizontal_m))
+      fail("target horizontal_m must be >= 0", t.horizontal_m);
     if (!std::isfinite(t.azimuth_deg)) fail("target azimuth_deg must be finite", t.azimuth_deg);
   }
   const auto& e = s.errors;
   if (!(e.phase_sigma_rad >= 0.0)) fail("errors.phase_sigma_rad must be >= 0", e.phase_sigma_rad);
   if (!(e.sound_speed_sigma_mps >= 0.0)) fail("errors.sound_speed_sigma_mps must be >= 0", e.sound_speed_sigma_mps);
   if (!(e.time_sigma_s >= 0.0)) fail("errors.time_sigma_s must be >= 0", e.time_sigma_s);
-  if (!(e.element_position_sigma_m >= 0.0)) fail("errors.element_position_sigma_m must be >= 0", e.element_position_sigma_m);
-  if (!(s.front_end.coarse_sigma_factor >= 1.0)) fail("front_end.coarse_sigma_factor must be >= 1", s.front_end.coarse_sigma_factor);
-  if (!(s.front_end.decision_margin >= 0.0)) fail("front_end.decision_margin must be >= 0", s.front_end.decision_margin);
+  if (!(e.element_position_sigma_m >= 0.0))
+    fail("errors.element_position_sigma_m must be >= 0", e.element_position_sigma_m);
+  if (!(s.front_end.coarse_sigma_factor >= 1.0))
+    fail("front_end.coarse_sigma_factor must be >= 1", s.front_end.coarse_sigma_factor);
+  if (!(s.front_end.decision_margin >= 0.0))
+    fail("front_end.decision_margin must be >= 0", s.front_end.decision_margin);
   if (!(s.front_end.envelope_timing_factor > 0.0)) {
     fail("front_end.envelope_timing_factor must be positive", s.front_end.envelope_timing_factor);
   }
@@ -284,8 +296,9 @@ DesignSpec parse_design(const std::string& yaml_text, const std::string& source_
     throw positioning::InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) throw positioning::InputError(source_name + ": expected a YAML mapping at the top level");
-  r.check_keys(root, "", {"sound_speed_mps", "arrays", "cross_spacings_m", "replies", "snr_db", "errors", "targets",
-                          "front_end", "monte_carlo", "recommendation"});
+  r.check_keys(root, "",
+               {"sound_speed_mps", "arrays", "cross_spacings_m", "replies", "snr_db", "errors", "targets", "front_end",
+                "monte_carlo", "recommendation"});
   s.sound_speed_mps = r.bounded_or(root, "", "sound_speed_mps", 1500.0, 0.0, true);
 
   if (Reader::present(root, "arrays")) {
@@ -333,10 +346,14 @@ DesignSpec parse_design(const std::string& yaml_text, const std::string& source_
       r.check_keys(list[i], key, {"horizontal_m", "depth_m", "azimuth_deg"});
       TargetSpec t;
       t.horizontal_m = r.number(r.required(list[i], key, "horizontal_m"), key + ".horizontal_m");
-      if (!(t.horizontal_m >= 0.0)) r.fail(list[i]["horizontal_m"], key + ".horizontal_m", "must be >= 0, got " + number_text(t.horizontal_m));
+      if (!(t.horizontal_m >= 0.0))
+        r.fail(list[i]["horizontal_m"], key + ".horizontal_m", "must be >= 0, got " + number_text(t.horizontal_m));
       t.depth_m = r.number(r.required(list[i], key, "depth_m"), key + ".depth_m");
-      if (!(t.depth_m > 0.0)) r.fail(list[i]["depth_m"], key + ".depth_m", "must be positive (below the array), got " + number_text(t.depth_m));
-      if (Reader::present(list[i], "azimuth_deg")) t.azimuth_deg = r.number(list[i]["azimuth_deg"], key + ".azimuth_deg");
+      if (!(t.depth_m > 0.0))
+        r.fail(list[i]["depth_m"], key + ".depth_m",
+               "must be positive (below the array), got " + number_text(t.depth_m));
+      if (Reader::present(list[i], "azimuth_deg"))
+        t.azimuth_deg = r.number(list[i]["azimuth_deg"], key + ".azimuth_deg");
       s.targets.push_back(t);
     }
   }
@@ -344,8 +361,10 @@ DesignSpec parse_design(const std::string& yaml_text, const std::string& source_
   if (Reader::present(root, "front_end")) {
     const YAML::Node f = root["front_end"];
     r.check_keys(f, "front_end", {"coarse_sigma_factor", "decision_margin", "envelope_timing_factor"});
-    s.front_end.coarse_sigma_factor = r.bounded_or(f, "front_end", "coarse_sigma_factor", s.front_end.coarse_sigma_factor, 1.0, false);
-    s.front_end.decision_margin = r.bounded_or(f, "front_end", "decision_margin", s.front_end.decision_margin, 0.0, false);
+    s.front_end.coarse_sigma_factor =
+        r.bounded_or(f, "front_end", "coarse_sigma_factor", s.front_end.coarse_sigma_factor, 1.0, false);
+    s.front_end.decision_margin =
+        r.bounded_or(f, "front_end", "decision_margin", s.front_end.decision_margin, 0.0, false);
     s.front_end.envelope_timing_factor =
         r.bounded_or(f, "front_end", "envelope_timing_factor", s.front_end.envelope_timing_factor, 0.0, true);
   }
@@ -362,9 +381,11 @@ DesignSpec parse_design(const std::string& yaml_text, const std::string& source_
     s.monte_carlo.trials = static_cast<int>(trials);
     if (Reader::present(m, "snr_db")) s.monte_carlo.snr_db = r.numbers(m["snr_db"], "monte_carlo.snr_db");
     s.monte_carlo.range_m = r.bounded_or(m, "monte_carlo", "range_m", s.monte_carlo.range_m, 1.0, false);
-    s.monte_carlo.sample_rate_hz = r.bounded_or(m, "monte_carlo", "sample_rate_hz", s.monte_carlo.sample_rate_hz, 0.0, true);
+    s.monte_carlo.sample_rate_hz =
+        r.bounded_or(m, "monte_carlo", "sample_rate_hz", s.monte_carlo.sample_rate_hz, 0.0, true);
     const double seed = r.bounded_or(m, "monte_carlo", "seed", 1.0, 0.0, false);
-    if (seed != std::floor(seed)) r.fail(m["seed"], "monte_carlo.seed", "must be a whole number, got " + number_text(seed));
+    if (seed != std::floor(seed))
+      r.fail(m["seed"], "monte_carlo.seed", "must be a whole number, got " + number_text(seed));
     s.monte_carlo.seed = static_cast<std::uint64_t>(seed);
   }
 
@@ -376,8 +397,9 @@ DesignSpec parse_design(const std::string& yaml_text, const std::string& source_
     }
     const double p = r.bounded_or(rec, "recommendation", "max_wrong_cycle_probability",
                                   s.recommendation.max_wrong_cycle_probability, 0.0, true);
-    if (!(p < 1.0)) r.fail(rec["max_wrong_cycle_probability"], "recommendation.max_wrong_cycle_probability",
-                           "must be below 1, got " + number_text(p));
+    if (!(p < 1.0))
+      r.fail(rec["max_wrong_cycle_probability"], "recommendation.max_wrong_cycle_probability",
+             "must be below 1, got " + number_text(p));
     s.recommendation.max_wrong_cycle_probability = p;
   }
   try {

@@ -54,19 +54,24 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
                                    MonteCarloSettings settings)
     : geometry_(geometry), reply_(reply), sound_speed_mps_(sound_speed_mps), u_array_(u_array), settings_(settings) {
   reply.validate();
-  if (!(sound_speed_mps > 0.0)) throw std::invalid_argument("sound speed must be positive, got " + std::to_string(sound_speed_mps));
+  if (!(sound_speed_mps > 0.0))
+    throw std::invalid_argument("sound speed must be positive, got " + std::to_string(sound_speed_mps));
   if (std::abs(u_array.norm() - 1.0) > 1e-9 || !(u_array.z() < 0.0)) {
     throw std::invalid_argument("Monte Carlo direction must be a unit vector below the array, got |u| = " +
                                 std::to_string(u_array.norm()) + ", u_z = " + std::to_string(u_array.z()));
   }
-  if (settings.trials < 1) throw std::invalid_argument("Monte Carlo needs at least 1 trial, got " + std::to_string(settings.trials));
-  if (!(settings.range_m >= 1.0)) throw std::invalid_argument("Monte Carlo range must be at least 1 m, got " + std::to_string(settings.range_m));
+  if (settings.trials < 1)
+    throw std::invalid_argument("Monte Carlo needs at least 1 trial, got " + std::to_string(settings.trials));
+  if (!(settings.range_m >= 1.0))
+    throw std::invalid_argument("Monte Carlo range must be at least 1 m, got " + std::to_string(settings.range_m));
   if (!(reply.band_high_hz() < 0.5 * settings.sample_rate_hz)) {
-    throw std::invalid_argument("sample rate " + std::to_string(settings.sample_rate_hz) + " Hz puts the reply's band edge " +
-                                std::to_string(reply.band_high_hz()) + " Hz at or above Nyquist");
+    throw std::invalid_argument("sample rate " + std::to_string(settings.sample_rate_hz) +
+                                " Hz puts the reply's band edge " + std::to_string(reply.band_high_hz()) +
+                                " Hz at or above Nyquist");
   }
   if (!(settings.wrong_cycle_cosine > 0.0)) {
-    throw std::invalid_argument("wrong_cycle_cosine must be positive, got " + std::to_string(settings.wrong_cycle_cosine));
+    throw std::invalid_argument("wrong_cycle_cosine must be positive, got " +
+                                std::to_string(settings.wrong_cycle_cosine));
   }
   rms_bandwidth_hz_ = dsp::waveform_moments(reply).rms_bandwidth_hz;
   // Largest eigenvalue of S^-1 (S: element scatter in x, y): the fine cosine variance is
@@ -145,7 +150,8 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
   const double sigma_fine = std::sqrt(1.0 / (2.0 * std::pow(10.0, snr_db / 10.0)) * scatter_inverse_max_m2_) / k;
   out.wrong_cycle_cosine = std::max(settings_.wrong_cycle_cosine, 6.0 * sigma_fine);
   out.trials = static_cast<int>(truth.size());
-  double sum_cx2 = 0.0, sum_cy2 = 0.0, sum_cxy = 0.0, sum_a2 = 0.0, sum_a4 = 0.0, sum_r2 = 0.0, sum_h2 = 0.0, sum_v2 = 0.0;
+  double sum_cx2 = 0.0, sum_cy2 = 0.0, sum_cxy = 0.0, sum_a2 = 0.0, sum_a4 = 0.0, sum_r2 = 0.0, sum_h2 = 0.0,
+         sum_v2 = 0.0;
   double sum_snr = 0.0;
   int snr_count = 0;
   std::vector<double> tdoa_errors_s;
@@ -205,8 +211,8 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
     out.horizontal_rms_m = std::sqrt(sum_h2 / n);
     out.vertical_rms_m = std::sqrt(sum_v2 / n);
   } else {
-    out.sigma_cos_x = out.sigma_cos_y = out.cov_cos_xy = out.bearing_rms_deg = out.bearing_rms_se_deg = out.range_rms_m =
-        out.horizontal_rms_m = out.vertical_rms_m = std::numeric_limits<double>::quiet_NaN();
+    out.sigma_cos_x = out.sigma_cos_y = out.cov_cos_xy = out.bearing_rms_deg = out.bearing_rms_se_deg =
+        out.range_rms_m = out.horizontal_rms_m = out.vertical_rms_m = std::numeric_limits<double>::quiet_NaN();
   }
   const double snr = std::pow(10.0, snr_db / 10.0);
   out.envelope_timing_factor =

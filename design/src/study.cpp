@@ -26,7 +26,9 @@ std::string short_number(double value, int digits = 3) {
 
 }  // namespace
 
-DesignStudy::DesignStudy(DesignSpec spec) : spec_(std::move(spec)) { validate(spec_); }
+DesignStudy::DesignStudy(DesignSpec spec) : spec_(std::move(spec)) {
+  validate(spec_);
+}
 
 StudyResult DesignStudy::run(const std::function<void(std::size_t, std::size_t)>& progress) const {
   StudyResult result;
@@ -81,8 +83,8 @@ StudyResult DesignStudy::run(const std::function<void(std::size_t, std::size_t)>
             if (m.correct > 0) {
               Eigen::Matrix2d cov;
               cov << m.sigma_cos_x * m.sigma_cos_x, m.cov_cos_xy, m.cov_cos_xy, m.sigma_cos_y * m.sigma_cos_y;
-              const Eigen::Matrix3d p = range_m * range_m * j * cov * j.transpose() +
-                                        m.range_rms_m * m.range_rms_m * u * u.transpose();
+              const Eigen::Matrix3d p =
+                  range_m * range_m * j * cov * j.transpose() + m.range_rms_m * m.range_rms_m * u * u.transpose();
               mt.horizontal_rms_m = std::sqrt(p(0, 0) + p(1, 1));
               mt.vertical_rms_m = std::sqrt(p(2, 2));
             } else {
@@ -120,13 +122,16 @@ void recommend(StudyResult& result, const RecommendationSpec& rule) {
   std::optional<std::size_t> safest;
   for (std::size_t i = 0; i < result.candidates.size(); ++i) {
     auto& c = result.candidates[i];
-    if (c.at_design_snr.empty()) throw std::invalid_argument("candidate " + c.array_name + " has no design-SNR analysis");
+    if (c.at_design_snr.empty())
+      throw std::invalid_argument("candidate " + c.array_name + " has no design-SNR analysis");
     c.worst_wrong_cycle_at_design = 0.0;
-    for (const auto& p : c.at_design_snr) c.worst_wrong_cycle_at_design = std::max(c.worst_wrong_cycle_at_design, p.cycle.wrong_best);
+    for (const auto& p : c.at_design_snr)
+      c.worst_wrong_cycle_at_design = std::max(c.worst_wrong_cycle_at_design, p.cycle.wrong_best);
     c.eligible = c.worst_wrong_cycle_at_design <= rule.max_wrong_cycle_probability;
     if (!safest || c.worst_wrong_cycle_at_design < result.candidates[*safest].worst_wrong_cycle_at_design) safest = i;
-    if (c.eligible && (!result.recommended || c.at_design_snr.front().bearing_std_budget_deg <
-                                                  result.candidates[*result.recommended].at_design_snr.front().bearing_std_budget_deg)) {
+    if (c.eligible && (!result.recommended ||
+                       c.at_design_snr.front().bearing_std_budget_deg <
+                           result.candidates[*result.recommended].at_design_snr.front().bearing_std_budget_deg)) {
       result.recommended = i;
     }
   }
@@ -142,9 +147,9 @@ void recommend(StudyResult& result, const RecommendationSpec& rule) {
         << " at every target (this one: " << short_number(c.worst_wrong_cycle_at_design) << ")";
   } else if (safest) {
     const auto& c = result.candidates[*safest];
-    why << "no candidate keeps the wrong-cycle probability at " << short_number(rule.design_snr_db) << " dB SNR at or below "
-        << short_number(rule.max_wrong_cycle_probability) << "; the lowest is " << short_number(c.worst_wrong_cycle_at_design)
-        << " (" << c.array_name << " with " << c.reply_name
+    why << "no candidate keeps the wrong-cycle probability at " << short_number(rule.design_snr_db)
+        << " dB SNR at or below " << short_number(rule.max_wrong_cycle_probability) << "; the lowest is "
+        << short_number(c.worst_wrong_cycle_at_design) << " (" << c.array_name << " with " << c.reply_name
         << "): raise the SNR, shorten the baseline or widen the band";
   }
   result.reason = why.str();

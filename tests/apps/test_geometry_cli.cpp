@@ -30,7 +30,8 @@ TEST(GeometryCli, WritesTablesCsvAndPlots) {
   const auto design = write_design("usbl_geometry_cli.yaml", kDesign);
   const auto dir = std::filesystem::temp_directory_path() / "usbl_geometry_cli_out";
   std::filesystem::remove_all(dir);
-  const auto r = usbl::test::run_usbl("geometry --design " + design.string() + " --out " + dir.string() + " --format csv");
+  const auto r =
+      usbl::test::run_usbl("geometry --design " + design.string() + " --out " + dir.string() + " --format csv");
   ASSERT_EQ(r.exit_status, 0) << r.err;
   const auto csv = dir / "summary_stdout.csv";
   std::ofstream(csv) << r.out;

@@ -26,7 +26,9 @@ usbl::dsp::ReplySpec lfm(double f_start_hz, double f_end_hz) {
   return r;
 }
 
-double q_function(double x) { return 0.5 * std::erfc(x / std::sqrt(2.0)); }
+double q_function(double x) {
+  return 0.5 * std::erfc(x / std::sqrt(2.0));
+}
 
 TEST(Analysis, CrossPhaseTermIsEq31) {
   // Pair 13's phase difference has std sqrt(2) / sqrt(2 SNR) = 1/sqrt(SNR); Eq. 31's phase
@@ -64,7 +66,8 @@ TEST(Analysis, ElementPositionErrorAddsMoreThanEq31AtNadir) {
   e.element_position_sigma_m = 0.001;
   const CandidateAnalyzer a(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, e, {});
   const auto p = a.analyse(40.0, TargetSpec{0, 100, 0});
-  const auto quiet = CandidateAnalyzer(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, {}, {}).analyse(40.0, TargetSpec{0, 100, 0});
+  const auto quiet =
+      CandidateAnalyzer(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, {}, {}).analyse(40.0, TargetSpec{0, 100, 0});
   EXPECT_NEAR(p.eq31_horizontal_m, quiet.eq31_horizontal_m, 1e-12) << "Eq. 31's dd term vanishes at nadir";
   EXPECT_GT(p.horizontal_std_m, 1.5 * quiet.horizontal_std_m);
 }

@@ -95,7 +95,8 @@ TEST(MonteCarlo, WrongCycleRisesWithSpacingOverWavelengthInTheRealChain) {
   for (const double f_start_hz : {12000.0, 20000.0, 28000.0}) {
     const auto reply = lfm(f_start_hz, f_start_hz + 4000.0);
     const CandidateAnalyzer a(ArrayGeometry::cross(0.3), reply, kC, {}, fe);
-    const MonteCarloRunner mc(ArrayGeometry::cross(0.3), reply, kC, target.direction_array(), settings_for(a, 200, 0.0));
+    const MonteCarloRunner mc(ArrayGeometry::cross(0.3), reply, kC, target.direction_array(),
+                              settings_for(a, 200, 0.0));
     const auto m = mc.run(20.0);
     EXPECT_GT(m.wrong_cycle, previous) << "carrier " << a.centre_frequency_hz() << " Hz";
     previous = m.wrong_cycle;

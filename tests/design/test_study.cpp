@@ -31,7 +31,8 @@ TEST(Study, RecommendsTheSmallestBearingErrorAmongCandidatesBelowTheLimit) {
     ASSERT_EQ(c.analytic.size(), 2u);
     EXPECT_EQ(c.analytic[0].size(), 5u);
     if (c.eligible) {
-      EXPECT_GE(c.at_design_snr[0].bearing_std_budget_deg, best.at_design_snr[0].bearing_std_budget_deg) << c.array_name;
+      EXPECT_GE(c.at_design_snr[0].bearing_std_budget_deg, best.at_design_snr[0].bearing_std_budget_deg)
+          << c.array_name;
     }
   }
   // A higher carrier is finer but wraps more for the same 4 kHz envelope: at 24 dB the 26-30 kHz

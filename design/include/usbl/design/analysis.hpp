@@ -19,8 +19,8 @@
 /// up (ambiguous) when |D| < margin; summing Phi((-margin - mu)/sd) (resp. Phi((margin - mu)/sd))
 /// over every slip whose direction stays inside the unit circle is the union bound, tight
 /// when the probability is small and capped at 1. The slips run over |dn_i| <= ceil(2 k |p_i - p_0| /
-/// 2 pi), everything the resolver can reach inside the visible region (trimmed above 300 000 slips). With margin 0, Phi(-mu/sd) is the chance
-/// that the best candidate is wrong: for the cross, whose nearest phase-consistent slips are
+/// 2 pi), everything the resolver can reach inside the visible region (trimmed above 300 000 slips). With margin 0,
+/// Phi(-mu/sd) is the chance that the best candidate is wrong: for the cross, whose nearest phase-consistent slips are
 /// the diagonal ones (+-lambda/d, +-lambda/d), this is about 4 Q(lambda/(d sqrt(2) sigma_cos_coarse)).
 
 #include <usbl/array/geometry.hpp>
@@ -100,14 +100,14 @@ struct PointAnalysis {
   double vertical_std_m = 0.0;          ///< budget
   double horizontal_std_noise_m = 0.0;  ///< receiver noise only (what the Monte Carlo measures)
   double vertical_std_noise_m = 0.0;
-  double horizontal_std_crb_m = 0.0;    ///< bound: direction CRB and envelope-timing CRB
+  double horizontal_std_crb_m = 0.0;  ///< bound: direction CRB and envelope-timing CRB
   double vertical_std_crb_m = 0.0;
   /// Eq. 31 as printed, per axis, as a fraction of the slant range (NaN unless the array is
   /// the paper's cross), and R * sqrt(dx^2 + dy^2).
   double eq31_relative_x = 0.0;
   double eq31_relative_y = 0.0;
   double eq31_horizontal_m = 0.0;
-  double envelope_timing_std_s = 0.0;   ///< per element, as modelled
+  double envelope_timing_std_s = 0.0;  ///< per element, as modelled
   CycleErrorProbability cycle;
 };
 

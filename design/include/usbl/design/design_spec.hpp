@@ -68,9 +68,9 @@ struct FrontEndModel {
 /// \brief Monte Carlo through the real chain: ScenarioSimulator -> PingProcessor.
 struct MonteCarloSpec {
   bool enabled = true;
-  int trials = 200;                 ///< pings per candidate and SNR
-  std::vector<double> snr_db;       ///< SNR points (post-matched-filter, per element)
-  double range_m = 50.0;            ///< slant range simulated (errors are scaled to the targets)
+  int trials = 200;            ///< pings per candidate and SNR
+  std::vector<double> snr_db;  ///< SNR points (post-matched-filter, per element)
+  double range_m = 50.0;       ///< slant range simulated (errors are scaled to the targets)
   double sample_rate_hz = 96000.0;
   std::uint64_t seed = 1;
 };

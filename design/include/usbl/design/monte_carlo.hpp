@@ -23,8 +23,8 @@ namespace usbl::design {
 
 /// \brief How the Monte Carlo runs.
 struct MonteCarloSettings {
-  int trials = 200;                ///< pings
-  double range_m = 50.0;           ///< simulated slant range
+  int trials = 200;       ///< pings
+  double range_m = 50.0;  ///< simulated slant range
   double sample_rate_hz = 96000.0;
   std::uint64_t seed = 1;
   /// Cycle-slip threshold: a resolved fix whose (cos_x, cos_y) error exceeds this (and 6 sigma of
@@ -36,20 +36,20 @@ struct MonteCarloSettings {
 
 /// \brief Outcome at one SNR. Errors are relative to the simulator's truth.
 struct MonteCarloPoint {
-  double snr_db = 0.0;            ///< as set in the simulator
-  double wrong_cycle_cosine = 0.0;///< the slip threshold used at this SNR
+  double snr_db = 0.0;              ///< as set in the simulator
+  double wrong_cycle_cosine = 0.0;  ///< the slip threshold used at this SNR
   int trials = 0;
-  int resolved = 0;               ///< status ok
-  int wrong_cycle = 0;            ///< ok, but the direction is a cycle slip away
-  int ambiguous = 0;              ///< status ambiguous
-  int lost = 0;                   ///< any other status (no detection, low SNR, ...)
-  double measured_snr_db = 0.0;   ///< mean of the front end's SNR estimates
-  int correct = 0;                ///< resolved and not wrong: the samples of the statistics below
-  double sigma_cos_x = 0.0;       ///< rms error over correct fixes
+  int resolved = 0;              ///< status ok
+  int wrong_cycle = 0;           ///< ok, but the direction is a cycle slip away
+  int ambiguous = 0;             ///< status ambiguous
+  int lost = 0;                  ///< any other status (no detection, low SNR, ...)
+  double measured_snr_db = 0.0;  ///< mean of the front end's SNR estimates
+  int correct = 0;               ///< resolved and not wrong: the samples of the statistics below
+  double sigma_cos_x = 0.0;      ///< rms error over correct fixes
   double sigma_cos_y = 0.0;
-  double cov_cos_xy = 0.0;        ///< mean product of the two cosine errors
-  double bearing_rms_deg = 0.0;   ///< rms angle between estimated and true direction
-  double bearing_rms_se_deg = 0.0;///< its standard error (delta method on the mean square)
+  double cov_cos_xy = 0.0;          ///< mean product of the two cosine errors
+  double bearing_rms_deg = 0.0;     ///< rms angle between estimated and true direction
+  double bearing_rms_se_deg = 0.0;  ///< its standard error (delta method on the mean square)
   double range_rms_m = 0.0;
   double horizontal_rms_m = 0.0;  ///< at range_m
   double vertical_rms_m = 0.0;

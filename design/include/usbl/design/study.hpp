@@ -31,16 +31,16 @@ struct CandidateResult {
   double centre_frequency_hz = 0.0;
   double wavelength_m = 0.0;
   double rms_bandwidth_hz = 0.0;
-  double baseline_over_wavelength = 0.0;  ///< longest baseline / carrier wavelength
-  double min_slip_cosine = 0.0;           ///< CycleErrorModel::min_slip_cosine()
+  double baseline_over_wavelength = 0.0;             ///< longest baseline / carrier wavelength
+  double min_slip_cosine = 0.0;                      ///< CycleErrorModel::min_slip_cosine()
   std::vector<std::vector<PointAnalysis>> analytic;  ///< [target][snr index of DesignSpec::snr_db]
   std::vector<PointAnalysis> at_design_snr;          ///< [target]
   std::vector<MonteCarloPoint> monte_carlo;          ///< [MonteCarloSpec::snr_db index], the front end as configured
   std::vector<MonteCarloPoint> monte_carlo_best;     ///< the same pings, decision margin 0 (best candidate taken)
   std::vector<PointAnalysis> analytic_at_mc_snr;     ///< first target, at each Monte Carlo SNR
   std::vector<std::vector<MonteCarloAtTarget>> monte_carlo_at_target;  ///< [target][mc snr]
-  double worst_wrong_cycle_at_design = 0.0;  ///< max over targets of the analytic wrong_best
-  bool eligible = false;                     ///< worst_wrong_cycle_at_design <= the limit
+  double worst_wrong_cycle_at_design = 0.0;                            ///< max over targets of the analytic wrong_best
+  bool eligible = false;                                               ///< worst_wrong_cycle_at_design <= the limit
 };
 
 /// \brief The study's answer.

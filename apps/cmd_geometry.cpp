@@ -93,15 +93,19 @@ void write_monte_carlo_csv(std::ostream& out, const design::DesignSpec& spec, co
   out << "array,reply,snr_db,measured_snr_db,trials,resolved,wrong_cycle,ambiguous,lost,correct,"
          "bearing_rms_deg,bearing_rms_se_deg,bearing_std_noise_deg,sigma_cos_x,sigma_cos_y,range_rms_m,"
          "envelope_timing_factor,p_unresolved_mc,p_unresolved,p_reported_wrong_mc,p_reported_wrong,"
-         "wrong_best_mc,p_wrong_cycle_mc,p_wrong_cycle_mc_se,p_wrong_cycle,horizontal_rms_target0_m,"
-         "horizontal_std_noise_target0_m,vertical_rms_target0_m,vertical_std_noise_target0_m\n";
+         "wrong_best_mc,p_wrong_cycle_mc,p_wrong_cycle_mc_se,p_wrong_cycle";
+  // Per target t: the Monte Carlo cosine and range errors mapped to the target, and the model.
+  for (std::size_t t = 0; t < spec.targets.size(); ++t) {
+    const std::string n = std::to_string(t);
+    out << ",horizontal_rms_target" << n << "_m,horizontal_std_noise_target" << n << "_m,vertical_rms_target" << n
+        << "_m,vertical_std_noise_target" << n << "_m";
+  }
+  out << "\n";
   for (const auto& c : r.candidates) {
     for (std::size_t k = 0; k < c.monte_carlo.size(); ++k) {
       const auto& m = c.monte_carlo[k];
       const auto& b = c.monte_carlo_best[k];
       const auto& a = c.analytic_at_mc_snr[k];
-      const auto& mt = c.monte_carlo_at_target[0][k];
-      const auto& target0 = a;  // analytic_at_mc_snr is at the first target
       out << c.array_name << ',' << c.reply_name << ',' << csv_number(m.snr_db) << ',' << csv_number(m.measured_snr_db)
           << ',' << m.trials << ',' << m.resolved << ',' << m.wrong_cycle << ',' << m.ambiguous << ',' << m.lost << ','
           << m.correct << ',' << csv_number(m.bearing_rms_deg) << ',' << csv_number(m.bearing_rms_se_deg) << ','
@@ -110,12 +114,16 @@ void write_monte_carlo_csv(std::ostream& out, const design::DesignSpec& spec, co
           << csv_number(m.unresolved_probability()) << ',' << csv_number(a.cycle.unresolved) << ','
           << csv_number(m.wrong_cycle_probability()) << ',' << csv_number(a.cycle.wrong) << ',' << b.wrong_cycle << ','
           << csv_number(b.wrong_cycle_probability()) << ',' << csv_number(b.wrong_cycle_se()) << ','
-          << csv_number(a.cycle.wrong_best) << ',' << csv_number(mt.horizontal_rms_m) << ','
-          << csv_number(target0.horizontal_std_noise_m) << ',' << csv_number(mt.vertical_rms_m) << ','
-          << csv_number(target0.vertical_std_noise_m) << '\n';
+          << csv_number(a.cycle.wrong_best);
+      for (std::size_t t = 0; t < spec.targets.size(); ++t) {
+        const auto& mt = c.monte_carlo_at_target[t][k];
+        const auto& at = c.analytic_at_mc_snr_by_target[t][k];
+        out << ',' << csv_number(mt.horizontal_rms_m) << ',' << csv_number(at.horizontal_std_noise_m) << ','
+            << csv_number(mt.vertical_rms_m) << ',' << csv_number(at.vertical_std_noise_m);
+      }
+      out << '\n';
     }
   }
-  (void)spec;
 }
 
 void write_table(std::ostream& out, const design::DesignSpec& spec, const design::StudyResult& r) {

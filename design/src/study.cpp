@@ -74,6 +74,9 @@ StudyResult DesignStudy::run(const std::function<void(std::size_t, std::size_t)>
           c.analytic_at_mc_snr.push_back(analyzer.analyse(snr_db, s.targets.front()));
         }
         for (const auto& t : s.targets) {
+          std::vector<PointAnalysis> analytic_row;
+          for (const double snr_db : s.monte_carlo.snr_db) analytic_row.push_back(analyzer.analyse(snr_db, t));
+          c.analytic_at_mc_snr_by_target.push_back(std::move(analytic_row));
           const Eigen::Vector3d u = t.direction_array();
           const auto j = unit_jacobian(u);
           const double range_m = t.slant_range_m();

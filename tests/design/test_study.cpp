@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace {
 
 usbl::design::DesignSpec small_spec() {
@@ -51,6 +53,31 @@ TEST(Study, NoRecommendationWhenNothingIsSafeEnough) {
   const auto result = usbl::design::DesignStudy(spec).run();
   EXPECT_FALSE(result.recommended.has_value());
   EXPECT_NE(result.reason.find("no candidate"), std::string::npos) << result.reason;
+}
+
+TEST(Study, MonteCarloIsMappedToEveryTarget) {
+  // The phase fit's cosine errors do not depend on range or direction, so the Monte Carlo run
+  // at 40 m in the first target's direction, mapped to both targets (100 m and 300 m away), must match
+  // the model there. 150 pings: the rms of n samples has relative standard error ~1/sqrt(2n)
+  // = 6 %; the tolerance is 3 of those.
+  auto spec = small_spec();
+  spec.arrays.resize(1);
+  spec.replies.resize(1);
+  spec.monte_carlo.enabled = true;
+  spec.monte_carlo.trials = 150;
+  spec.monte_carlo.snr_db = {30.0};
+  spec.monte_carlo.range_m = 40.0;
+  const auto result = usbl::design::DesignStudy(spec).run();
+  const auto& c = result.candidates.front();
+  ASSERT_EQ(c.monte_carlo_at_target.size(), 2u);
+  ASSERT_EQ(c.monte_carlo.front().correct, 150);
+  const double tolerance = 3.0 / std::sqrt(2.0 * 150.0);
+  for (std::size_t t = 0; t < 2; ++t) {
+    const auto& mc = c.monte_carlo_at_target[t].front();
+    const auto& model = c.analytic_at_mc_snr_by_target[t].front();
+    EXPECT_NEAR(mc.horizontal_rms_m / model.horizontal_std_noise_m, 1.0, tolerance) << "target " << t;
+    EXPECT_NEAR(mc.vertical_rms_m / model.vertical_std_noise_m, 1.0, tolerance) << "target " << t;
+  }
 }
 
 TEST(Study, BadSpecIsRejected) {

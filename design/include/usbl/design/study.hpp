@@ -38,9 +38,10 @@ struct CandidateResult {
   std::vector<MonteCarloPoint> monte_carlo;          ///< [MonteCarloSpec::snr_db index], the front end as configured
   std::vector<MonteCarloPoint> monte_carlo_best;     ///< the same pings, decision margin 0 (best candidate taken)
   std::vector<PointAnalysis> analytic_at_mc_snr;     ///< first target, at each Monte Carlo SNR
-  std::vector<std::vector<MonteCarloAtTarget>> monte_carlo_at_target;  ///< [target][mc snr]
-  double worst_wrong_cycle_at_design = 0.0;                            ///< max over targets of the analytic wrong_best
-  bool eligible = false;                                               ///< worst_wrong_cycle_at_design <= the limit
+  std::vector<std::vector<PointAnalysis>> analytic_at_mc_snr_by_target;  ///< [target][mc snr]
+  std::vector<std::vector<MonteCarloAtTarget>> monte_carlo_at_target;    ///< [target][mc snr]
+  double worst_wrong_cycle_at_design = 0.0;  ///< max over targets of the analytic wrong_best
+  bool eligible = false;                     ///< worst_wrong_cycle_at_design <= the limit
 };
 
 /// \brief The study's answer.

@@ -9,13 +9,13 @@
 #include <usbl/positioning/navigation.hpp>
 #include <usbl/positioning/ping_processor.hpp>
 
+#include <unistd.h>
 #include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
-#include <unistd.h>
 
 namespace usbl::app {
 namespace {

@@ -72,10 +72,14 @@ int main(int argc, char** argv) {
   positioning::FrontEndOptions options;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
-    if (key == "--pings") pings = std::atoi(argv[i + 1]);
-    else if (key == "--seed") seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
-    else if (key == "--rate") rate_hz = std::atof(argv[i + 1]);
-    else if (key == "--coarse-sigma-factor") options.coarse_sigma_factor = std::atof(argv[i + 1]);
+    if (key == "--pings")
+      pings = std::atoi(argv[i + 1]);
+    else if (key == "--seed")
+      seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
+    else if (key == "--rate")
+      rate_hz = std::atof(argv[i + 1]);
+    else if (key == "--coarse-sigma-factor")
+      options.coarse_sigma_factor = std::atof(argv[i + 1]);
     else {
       std::cerr << "frontend_accuracy: unknown option " << key << "\n";
       return 2;
@@ -97,9 +101,10 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, sigma);
 
-  std::printf("front-end accuracy: cross d = 0.3 m, rate %.0f Hz, %d pings per SNR and transponder, seed %u, "
-              "coarse_sigma_factor %.2f\n\n",
-              rate_hz, pings, seed, options.coarse_sigma_factor);
+  std::printf(
+      "front-end accuracy: cross d = 0.3 m, rate %.0f Hz, %d pings per SNR and transponder, seed %u, "
+      "coarse_sigma_factor %.2f\n\n",
+      rate_hz, pings, seed, options.coarse_sigma_factor);
   std::printf("| reply | SNR dB | ok | ambiguous | wrong cycle | low_snr | no_detection | other |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   bool pass = true;
@@ -140,8 +145,9 @@ int main(int argc, char** argv) {
     positioning::PingProcessor processor(config, rate_hz, 4, frames, options);
     processor.push(samples);
     if (snr_db == 0.0) {
-      std::printf("(front-end working memory bound: %.2f MB for fft_size %zu; the recording here is held by the tool)\n\n",
-                  static_cast<double>(processor.memory_bound_bytes()) / 1e6, processor.fft_size());
+      std::printf(
+          "(front-end working memory bound: %.2f MB for fft_size %zu; the recording here is held by the tool)\n\n",
+          static_cast<double>(processor.memory_bound_bytes()) / 1e6, processor.fft_size());
     }
     const auto fixes = processor.finish();
 
@@ -172,10 +178,18 @@ int main(int argc, char** argv) {
           ++s.n_stats;
           break;
         }
-        case positioning::FixStatus::ambiguous: ++s.ambiguous; break;
-        case positioning::FixStatus::low_snr: ++s.low_snr; break;
-        case positioning::FixStatus::no_detection: ++s.no_detection; break;
-        default: ++s.other; break;
+        case positioning::FixStatus::ambiguous:
+          ++s.ambiguous;
+          break;
+        case positioning::FixStatus::low_snr:
+          ++s.low_snr;
+          break;
+        case positioning::FixStatus::no_detection:
+          ++s.no_detection;
+          break;
+        default:
+          ++s.other;
+          break;
       }
     }
     for (std::size_t k = 0; k < n_tr; ++k) {
@@ -207,8 +221,9 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("\nAccuracy of ok fixes at SNR >= 30 dB (per-element post-MF SNR):\n\n");
-  std::printf("| reply | SNR dB | fixes | sqrt(CRB) cos | std cos_x | std cos_y | std_x/CRB | std_y/CRB | range RMS mm |"
-              " envelope TDOA RMS / CRB |\n");
+  std::printf(
+      "| reply | SNR dB | fixes | sqrt(CRB) cos | std cos_x | std cos_y | std_x/CRB | std_y/CRB | range RMS mm |"
+      " envelope TDOA RMS / CRB |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& r : accuracy_rows) std::printf("%s\n", r.c_str());
   std::printf("\nacceptance (std <= 1.5 CRB, range RMS < 1 cm, no wrong cycle, LFM >= 95 %% ok at >= 30 dB): %s\n",

@@ -19,7 +19,8 @@ CycleResolver::CycleResolver(const ArrayGeometry& geometry, double frequency_hz,
                              CycleResolverSettings settings)
     : geometry_(geometry), frequency_hz_(frequency_hz), sound_speed_mps_(sound_speed_mps), settings_(settings) {
   if (!(frequency_hz > 0.0) || !std::isfinite(frequency_hz)) {
-    throw std::invalid_argument("cycle resolver frequency must be positive, got " + std::to_string(frequency_hz) + " Hz");
+    throw std::invalid_argument("cycle resolver frequency must be positive, got " + std::to_string(frequency_hz) +
+                                " Hz");
   }
   if (!(sound_speed_mps > 0.0) || !std::isfinite(sound_speed_mps)) {
     throw std::invalid_argument("cycle resolver sound speed must be positive, got " + std::to_string(sound_speed_mps) +

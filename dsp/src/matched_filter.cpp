@@ -17,7 +17,9 @@ std::mutex& planner_mutex() {
   return mutex;
 }
 
-bool is_power_of_two(std::size_t n) { return n >= 2 && (n & (n - 1)) == 0; }
+bool is_power_of_two(std::size_t n) {
+  return n >= 2 && (n & (n - 1)) == 0;
+}
 
 }  // namespace
 
@@ -82,9 +84,9 @@ MatchedFilterBank::MatchedFilterBank(const std::vector<ReplySpec>& replies, doub
     replies[r].validate();
     if (replies[r].band_high_hz() >= nyquist_hz) {
       throw std::invalid_argument("reply " + std::to_string(r) + " band reaches " +
-                                  std::to_string(replies[r].band_high_hz()) + " Hz, at or above the Nyquist frequency " +
-                                  std::to_string(nyquist_hz) + " Hz of sample rate " + std::to_string(sample_rate_hz) +
-                                  " Hz");
+                                  std::to_string(replies[r].band_high_hz()) +
+                                  " Hz, at or above the Nyquist frequency " + std::to_string(nyquist_hz) +
+                                  " Hz of sample rate " + std::to_string(sample_rate_hz) + " Hz");
     }
     replicas_.push_back(make_replica(replies[r], sample_rate_hz));
   }
@@ -106,8 +108,7 @@ void MatchedFilterBank::build(std::size_t fft_size) {
   }
   if (!is_power_of_two(fft_size) || fft_size < 2 * max_replica_length_) {
     throw std::invalid_argument("matched filter fft_size must be a power of two >= 2 x the longest replica (" +
-                                std::to_string(2 * max_replica_length_) + " samples), got " +
-                                std::to_string(fft_size));
+                                std::to_string(2 * max_replica_length_) + " samples), got " + std::to_string(fft_size));
   }
   fft_size_ = fft_size;
   hop_samples_ = fft_size_ - max_replica_length_ + 1;
@@ -146,8 +147,7 @@ void MatchedFilterBank::build(std::size_t fft_size) {
   fftwf_free(scratch_out);
 }
 
-void MatchedFilterBank::process(std::span<const float> input,
-                                std::span<const std::span<std::complex<float>>> outputs) {
+void MatchedFilterBank::process(std::span<const float> input, std::span<const std::span<std::complex<float>>> outputs) {
   if (input.size() != fft_size_) {
     throw std::invalid_argument("MatchedFilterBank::process: input must hold fft_size = " + std::to_string(fft_size_) +
                                 " samples, got " + std::to_string(input.size()));

@@ -51,7 +51,9 @@ std::complex<double> reply_analytic(const ReplySpec& spec, double tau_s) {
   return std::polar(w, phase_rad(spec, tau_s));
 }
 
-double reply_real(const ReplySpec& spec, double tau_s) { return reply_analytic(spec, tau_s).real(); }
+double reply_real(const ReplySpec& spec, double tau_s) {
+  return reply_analytic(spec, tau_s).real();
+}
 
 std::size_t replica_length_samples(const ReplySpec& spec, double sample_rate_hz) {
   // Samples k with k/rate < duration; the 1e-9 guards against 0.004*96000 = 384.00000000000006.
@@ -117,7 +119,8 @@ double doppler_coupling_s(const ReplySpec& spec) {
       for (std::size_t k = 0; k < n; ++k) acc += x[m + k] * std::conj(replica[k]);
       magnitude[m] = std::abs(acc);
     }
-    const auto best = static_cast<std::size_t>(std::max_element(magnitude.begin(), magnitude.end()) - magnitude.begin());
+    const auto best =
+        static_cast<std::size_t>(std::max_element(magnitude.begin(), magnitude.end()) - magnitude.begin());
     double offset = 0.0;
     if (best > 0 && best + 1 < magnitude.size()) {
       const double a = magnitude[best - 1], b = magnitude[best], c = magnitude[best + 1];

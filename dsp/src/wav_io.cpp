@@ -7,25 +7,36 @@
 namespace usbl::dsp {
 namespace {
 
-std::string quoted(const std::filesystem::path& path) { return path.string(); }
+std::string quoted(const std::filesystem::path& path) {
+  return path.string();
+}
 
 int format_code(SampleFormat format) {
   switch (format) {
-    case SampleFormat::pcm16: return SF_FORMAT_PCM_16;
-    case SampleFormat::pcm24: return SF_FORMAT_PCM_24;
-    case SampleFormat::pcm32: return SF_FORMAT_PCM_32;
-    case SampleFormat::float32: return SF_FORMAT_FLOAT;
-    case SampleFormat::float64: return SF_FORMAT_DOUBLE;
+    case SampleFormat::pcm16:
+      return SF_FORMAT_PCM_16;
+    case SampleFormat::pcm24:
+      return SF_FORMAT_PCM_24;
+    case SampleFormat::pcm32:
+      return SF_FORMAT_PCM_32;
+    case SampleFormat::float32:
+      return SF_FORMAT_FLOAT;
+    case SampleFormat::float64:
+      return SF_FORMAT_DOUBLE;
   }
   return 0;
 }
 
 int container_code(Container container) {
   switch (container) {
-    case Container::wav: return SF_FORMAT_WAV;
-    case Container::w64: return SF_FORMAT_W64;
-    case Container::rf64: return SF_FORMAT_RF64;
-    case Container::flac: return SF_FORMAT_FLAC;
+    case Container::wav:
+      return SF_FORMAT_WAV;
+    case Container::w64:
+      return SF_FORMAT_W64;
+    case Container::rf64:
+      return SF_FORMAT_RF64;
+    case Container::flac:
+      return SF_FORMAT_FLAC;
   }
   return 0;
 }
@@ -45,9 +56,12 @@ WavReader::WavReader(const std::filesystem::path& path) : path_(path) {
   integer_pcm_ = subtype == SF_FORMAT_PCM_16 || subtype == SF_FORMAT_PCM_24 || subtype == SF_FORMAT_PCM_32 ||
                  subtype == SF_FORMAT_PCM_S8 || subtype == SF_FORMAT_PCM_U8;
   std::string problem;
-  if (channel_count_ <= 0) problem = "no channels";
-  else if (!(sample_rate_hz_ > 0.0)) problem = "sample rate " + std::to_string(info.samplerate) + " Hz";
-  else if (frame_count_ <= 0) problem = "zero frames (empty recording)";
+  if (channel_count_ <= 0)
+    problem = "no channels";
+  else if (!(sample_rate_hz_ > 0.0))
+    problem = "sample rate " + std::to_string(info.samplerate) + " Hz";
+  else if (frame_count_ <= 0)
+    problem = "zero frames (empty recording)";
   if (!problem.empty()) {
     sf_close(file_);
     file_ = nullptr;
@@ -92,13 +106,12 @@ std::int64_t WavReader::read(std::span<float> interleaved) {
 
 void WavReader::seek(std::int64_t frame_index) {
   if (sf_seek(file_, static_cast<sf_count_t>(frame_index), SEEK_SET) < 0) {
-    throw WavError(quoted(path_) + ": cannot seek to frame " + std::to_string(frame_index) + ": " +
-                   sf_strerror(file_));
+    throw WavError(quoted(path_) + ": cannot seek to frame " + std::to_string(frame_index) + ": " + sf_strerror(file_));
   }
 }
 
-WavWriter::WavWriter(const std::filesystem::path& path, double sample_rate_hz, int channel_count,
-                     SampleFormat format, Container container)
+WavWriter::WavWriter(const std::filesystem::path& path, double sample_rate_hz, int channel_count, SampleFormat format,
+                     Container container)
     : path_(path), channel_count_(channel_count) {
   if (!(sample_rate_hz >= 1.0) || sample_rate_hz != static_cast<double>(static_cast<int>(sample_rate_hz))) {
     throw std::invalid_argument("WavWriter: sample rate must be a positive whole number of Hz, got " +

@@ -95,8 +95,8 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
   for (int i = 0; i < geometry_.element_count(); ++i) {
     max_radius_m = std::max(max_radius_m, geometry_.element_array_m(i).norm());
   }
-  spread_samples_ = static_cast<std::int64_t>(
-                        std::ceil(dsp::seconds_to_samples(2.0 * max_radius_m / config.sound_speed_mps, sample_rate_hz))) +
+  spread_samples_ = static_cast<std::int64_t>(std::ceil(
+                        dsp::seconds_to_samples(2.0 * max_radius_m / config.sound_speed_mps, sample_rate_hz))) +
                     4;
   std::size_t fft_size = options.fft_size;
   if (fft_size == 0) fft_size = dsp::MatchedFilterBank::suggested_fft_size(2 * longest, 8192);
@@ -139,8 +139,9 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
 
   pending_.assign(static_cast<std::size_t>(channels_), {});
   for (auto& p : pending_) p.reserve(bank_->fft_size() * 2);
-  outputs_.assign(n_tr, std::vector<std::vector<std::complex<float>>>(
-                            static_cast<std::size_t>(channels_), std::vector<std::complex<float>>(bank_->hop_samples())));
+  outputs_.assign(
+      n_tr, std::vector<std::vector<std::complex<float>>>(static_cast<std::size_t>(channels_),
+                                                          std::vector<std::complex<float>>(bank_->hop_samples())));
   tails_.assign(n_tr, std::vector<std::vector<std::complex<float>>>(
                           static_cast<std::size_t>(channels_),
                           std::vector<std::complex<float>>(static_cast<std::size_t>(spread_samples_))));
@@ -148,12 +149,15 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
 
 PingProcessor::~PingProcessor() = default;
 
-std::size_t PingProcessor::fft_size() const { return bank_->fft_size(); }
+std::size_t PingProcessor::fft_size() const {
+  return bank_->fft_size();
+}
 
 std::size_t PingProcessor::memory_bound_bytes() const {
   const std::size_t n = bank_->fft_size(), hop = bank_->hop_samples(), c = static_cast<std::size_t>(channels_);
   const std::size_t t = config_.transponders.size(), k = static_cast<std::size_t>(spread_samples_);
-  const std::size_t fft_bytes = n * 4 + (n / 2 + 1) * 8 + 2 * n * 8 + t * n * 8 + t * n * 8;  // buffers, spectra, replicas
+  const std::size_t fft_bytes =
+      n * 4 + (n / 2 + 1) * 8 + 2 * n * 8 + t * n * 8 + t * n * 8;  // buffers, spectra, replicas
   const std::size_t stream_bytes = 2 * n * c * 4 + t * c * (hop + k) * 8;
   const std::size_t window_bytes = 2 * t * ((2 * k + 1) * (c * 8 + 1) + 2 * kNoiseSampleCap * c * 4);
   return fft_bytes + stream_bytes + window_bytes;
@@ -222,7 +226,8 @@ void PingProcessor::run_block() {
   const auto k_tail = static_cast<std::size_t>(spread_samples_);
   for (std::size_t k = 0; k < n_tr; ++k) {
     for (std::size_t ch = 0; ch < static_cast<std::size_t>(channels_); ++ch) {
-      std::copy(outputs_[k][ch].end() - static_cast<std::ptrdiff_t>(k_tail), outputs_[k][ch].end(), tails_[k][ch].begin());
+      std::copy(outputs_[k][ch].end() - static_cast<std::ptrdiff_t>(k_tail), outputs_[k][ch].end(),
+                tails_[k][ch].begin());
     }
   }
   for (auto& p : pending_) p.erase(p.begin(), p.begin() + static_cast<std::ptrdiff_t>(hop));
@@ -242,8 +247,8 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
     for (std::int64_t m = from; m <= to; ++m) {
       const auto slot = static_cast<std::size_t>(m - (w.best_lag - K));
       for (std::size_t ch = 0; ch < c; ++ch) {
-        w.capture[slot * c + ch] = m >= s ? out[ch][static_cast<std::size_t>(m - s)]
-                                          : tail[ch][static_cast<std::size_t>(m - (s - K))];
+        w.capture[slot * c + ch] =
+            m >= s ? out[ch][static_cast<std::size_t>(m - s)] : tail[ch][static_cast<std::size_t>(m - (s - K))];
       }
       w.have[slot] = 1;
     }
@@ -343,8 +348,8 @@ Fix PingProcessor::finalise(Window& w) const {
                                                    std::abs(value(best_slot + 1)));
     const std::int64_t lag = w.best_lag - K + best_slot;
     arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + offset.value_or(0.0), fs);
-    phase_rad[ch] = dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag,
-                                           tr.reply.centre_frequency_hz(), fs);
+    phase_rad[ch] =
+        dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag, tr.reply.centre_frequency_hz(), fs);
     // Noise-free input (simulations, digital silence): float rounding is the only noise, so
     // floor the noise at -120 dB of the peak; SNRs above that carry no extra information.
     noise_power = std::max(noise_power, 1e-12 * static_cast<double>(best));
@@ -373,8 +378,10 @@ Fix PingProcessor::finalise(Window& w) const {
   };
   const auto& cross = geometry_.cross_pairs();
   if (cross) {
-    f.tdoa_13_s = arrival_s[static_cast<std::size_t>(cross->pair_13.i)] - arrival_s[static_cast<std::size_t>(cross->pair_13.j)];
-    f.tdoa_24_s = arrival_s[static_cast<std::size_t>(cross->pair_24.i)] - arrival_s[static_cast<std::size_t>(cross->pair_24.j)];
+    f.tdoa_13_s =
+        arrival_s[static_cast<std::size_t>(cross->pair_13.i)] - arrival_s[static_cast<std::size_t>(cross->pair_13.j)];
+    f.tdoa_24_s =
+        arrival_s[static_cast<std::size_t>(cross->pair_24.i)] - arrival_s[static_cast<std::size_t>(cross->pair_24.j)];
   }
   auto set_range = [&](double t_rx_s) {
     f.t_rx_s = t_rx_s;
@@ -524,9 +531,8 @@ std::vector<Fix> process_recording(const SystemConfig& config, dsp::WavReader& r
   }
   for (const auto& t : config.transponders) {
     if (t.reply.band_high_hz() >= 0.5 * reader.sample_rate_hz()) {
-      throw InputError(file + ": sample rate " + std::to_string(reader.sample_rate_hz()) +
-                       " Hz puts transponder " + t.id + "'s band edge " + std::to_string(t.reply.band_high_hz()) +
-                       " Hz at or above Nyquist");
+      throw InputError(file + ": sample rate " + std::to_string(reader.sample_rate_hz()) + " Hz puts transponder " +
+                       t.id + "'s band edge " + std::to_string(t.reply.band_high_hz()) + " Hz at or above Nyquist");
     }
   }
   PingProcessor processor(config, reader.sample_rate_hz(), reader.channel_count(), reader.frame_count(), options);

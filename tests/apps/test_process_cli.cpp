@@ -95,20 +95,15 @@ TEST_F(ProcessCli, GoodRecordingGivesOneRowPerPingAndTransponder) {
 TEST_F(ProcessCli, BadInputsGiveOneLineNamingTheFile) {
   write_recording("two.wav", 96000.0, 2);
   write_recording("slow.wav", 48000.0, 4);
-  {
-    usbl::dsp::WavWriter empty(path("empty.wav"), 96000.0, 4, usbl::dsp::SampleFormat::pcm16);
-  }
+  { usbl::dsp::WavWriter empty(path("empty.wav"), 96000.0, 4, usbl::dsp::SampleFormat::pcm16); }
   std::ofstream(path("garbage.wav")) << "not audio";
   const std::vector<std::pair<std::string, std::string>> cases{
-      {"two.wav", "2 channels"},
-      {"slow.wav", "Nyquist"},
-      {"empty.wav", "zero frames"},
-      {"garbage.wav", "garbage.wav"},
-      {"missing.wav", "missing.wav"},
+      {"two.wav", "2 channels"},      {"slow.wav", "Nyquist"},        {"empty.wav", "zero frames"},
+      {"garbage.wav", "garbage.wav"}, {"missing.wav", "missing.wav"},
   };
   for (const auto& [wav, expected] : cases) {
-    const auto r = run_usbl("process --config " + path("system.yaml") + " --wav " + path(wav) + " --out " +
-                            path("out.csv"));
+    const auto r =
+        run_usbl("process --config " + path("system.yaml") + " --wav " + path(wav) + " --out " + path("out.csv"));
     EXPECT_NE(r.exit_status, 0) << wav;
     EXPECT_LT(r.exit_status, 128) << wav << " crashed";
     EXPECT_EQ(line_count(r.err), 1) << wav << ":\n" << r.err;
@@ -116,8 +111,8 @@ TEST_F(ProcessCli, BadInputsGiveOneLineNamingTheFile) {
     EXPECT_NE(r.err.find(wav), std::string::npos) << "the message names the file: " << r.err;
     EXPECT_FALSE(std::filesystem::exists(path("out.csv"))) << wav << ": nothing written under the output name";
   }
-  const auto r = run_usbl("process --config " + path("nope.yaml") + " --wav " + path("two.wav") + " --out " +
-                          path("out.csv"));
+  const auto r =
+      run_usbl("process --config " + path("nope.yaml") + " --wav " + path("two.wav") + " --out " + path("out.csv"));
   EXPECT_NE(r.exit_status, 0);
   EXPECT_NE(r.err.find("nope.yaml"), std::string::npos) << r.err;
 }

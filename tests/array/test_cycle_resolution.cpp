@@ -23,8 +23,8 @@ Eigen::Vector3d direction(double azimuth_deg, double depression_deg) {
 }
 
 // Observations of a plane wave from u: t_i = t0 - p_i.u/c, phi_i = wrap(-2 pi f0 t_i + theta).
-ElementObservations observe(const ArrayGeometry& g, const Eigen::Vector3d& u, double phase_sigma,
-                            double arrival_sigma, std::mt19937_64& rng, double theta = 0.7) {
+ElementObservations observe(const ArrayGeometry& g, const Eigen::Vector3d& u, double phase_sigma, double arrival_sigma,
+                            std::mt19937_64& rng, double theta = 0.7) {
   std::normal_distribution<double> normal(0.0, 1.0);
   ElementObservations obs;
   obs.phase_sigma_rad = phase_sigma;
@@ -76,7 +76,8 @@ TEST(CycleResolver, CoarseDirectionHalfWayToAnAliasIsAmbiguousNotWrong) {
   // coarse direction exactly half way to the alias at lambda/d * (1, 1).
   const double lambda_over_d = kC / kF0 / 0.3;
   const Eigen::Vector3d coarse_u = u + 0.5 * lambda_over_d * Eigen::Vector3d(1.0, 1.0, 0.0);
-  for (int i = 0; i < 4; ++i) obs.arrival_s[static_cast<std::size_t>(i)] = 0.1 - g.element_array_m(i).dot(coarse_u) / kC;
+  for (int i = 0; i < 4; ++i)
+    obs.arrival_s[static_cast<std::size_t>(i)] = 0.1 - g.element_array_m(i).dot(coarse_u) / kC;
   const auto sol = resolver.solve(obs);
   EXPECT_EQ(sol.status, CycleStatus::ambiguous) << "best " << sol.best_cost << " second " << sol.second_cost;
   // A quarter of the way instead: the true cycles win by a wide margin.
@@ -124,7 +125,7 @@ TEST(CycleResolver, LeastSquaresAttainsTheCramerRaoBound) {
   const auto g = ArrayGeometry::cross(0.3);
   const CycleResolver resolver(g, kF0, kC);
   std::mt19937_64 rng(99);
-  const double snr = 1000.0;                      // 30 dB per element
+  const double snr = 1000.0;                              // 30 dB per element
   const double phase_sigma = 1.0 / std::sqrt(2.0 * snr);  // phase CRB of one element
   const auto u = direction(60.0, 45.0);
   const int trials = 3000;

@@ -19,7 +19,9 @@ using usbl::dsp::ReplySpec;
 using usbl::dsp::ReplyType;
 using cf = std::complex<float>;
 
-std::string golden_dir() { return std::string(USBL_SOURCE_DIR) + "/tests/dsp/golden/"; }
+std::string golden_dir() {
+  return std::string(USBL_SOURCE_DIR) + "/tests/dsp/golden/";
+}
 
 std::vector<std::vector<double>> read_columns(const std::string& path) {
   std::ifstream in(path);
@@ -100,7 +102,8 @@ TEST(MatchedFilter, OverlapSaveMatchesNumpyDirectCorrelation) {
   for (const auto& r : output_rows) peak = std::max(peak, std::hypot(r[0], r[1]));
   double worst = 0.0;
   for (std::size_t m = 0; m < y[0].size(); ++m) {
-    worst = std::max(worst, std::abs(std::complex<double>(y[0][m]) - std::complex<double>(output_rows[m][0], output_rows[m][1])));
+    worst = std::max(
+        worst, std::abs(std::complex<double>(y[0][m]) - std::complex<double>(output_rows[m][0], output_rows[m][1])));
   }
   // float32 FFT of size 512: rounding ~ eps * log2(N) * (signal norm products) ~ 1e-6 of the
   // peak; 1e-5 leaves room without hiding an indexing error (which costs O(peak)).
@@ -116,8 +119,8 @@ class FractionalDelay : public ::testing::TestWithParam<DelayCase> {};
 
 TEST_P(FractionalDelay, PeakPositionAndCarrierPhaseAreExact) {
   const auto [spec, rate_hz] = GetParam();
-  MatchedFilterBank bank({spec}, rate_hz, MatchedFilterBank::suggested_fft_size(
-                                              usbl::dsp::replica_length_samples(spec, rate_hz)));
+  MatchedFilterBank bank({spec}, rate_hz,
+                         MatchedFilterBank::suggested_fft_size(usbl::dsp::replica_length_samples(spec, rate_hz)));
   const double f0_hz = spec.centre_frequency_hz();
   double worst_offset = 0.0, worst_phase = 0.0;
   for (const double fraction : {0.0, 0.13, 0.25, 0.5, 0.77, 0.99}) {
@@ -136,7 +139,8 @@ TEST_P(FractionalDelay, PeakPositionAndCarrierPhaseAreExact) {
     ASSERT_TRUE(offset.has_value());
     const double estimate_samples = static_cast<double>(m) + *offset;
     worst_offset = std::max(worst_offset, std::abs(estimate_samples - (2000.0 + fraction)));
-    const double phase = usbl::dsp::carrier_phase_rad(std::complex<double>(y[m]), static_cast<std::int64_t>(m), f0_hz, rate_hz);
+    const double phase =
+        usbl::dsp::carrier_phase_rad(std::complex<double>(y[m]), static_cast<std::int64_t>(m), f0_hz, rate_hz);
     const double expected = -2.0 * std::numbers::pi * f0_hz * delay_s;
     worst_phase = std::max(worst_phase, std::abs(std::remainder(phase - expected, 2.0 * std::numbers::pi)));
   }

@@ -55,8 +55,7 @@ TEST(Replica, LengthAndPhaseConvention) {
 TEST(Replica, MomentsOfRectangularLfmAreBandwidthOverSqrt12) {
   const auto m = usbl::dsp::waveform_moments(lfm(20000.0, 24000.0, 0.004, 0.0));
   EXPECT_NEAR(m.centroid_hz, 22000.0, 1e-6);
-  EXPECT_NEAR(m.rms_bandwidth_hz, 4000.0 / std::sqrt(12.0), 1e-3)
-      << "uniform sweep over B: rms spread B/sqrt(12)";
+  EXPECT_NEAR(m.rms_bandwidth_hz, 4000.0 / std::sqrt(12.0), 1e-3) << "uniform sweep over B: rms spread B/sqrt(12)";
   EXPECT_NEAR(m.rms_frequency_hz, std::sqrt(22000.0 * 22000.0 + 4000.0 * 4000.0 / 12.0), 1e-3);
 }
 

@@ -27,11 +27,16 @@ std::filesystem::path temp_path(const std::string& name) {
 // Quantisation step of each format relative to full scale 1.0 (libsndfile scales by 2^(bits-1)).
 double format_step(SampleFormat format) {
   switch (format) {
-    case SampleFormat::pcm16: return std::ldexp(1.0, -15);
-    case SampleFormat::pcm24: return std::ldexp(1.0, -23);
-    case SampleFormat::pcm32: return std::ldexp(1.0, -31);
-    case SampleFormat::float32: return std::ldexp(1.0, -24);
-    case SampleFormat::float64: return 0.0;
+    case SampleFormat::pcm16:
+      return std::ldexp(1.0, -15);
+    case SampleFormat::pcm24:
+      return std::ldexp(1.0, -23);
+    case SampleFormat::pcm32:
+      return std::ldexp(1.0, -31);
+    case SampleFormat::float32:
+      return std::ldexp(1.0, -24);
+    case SampleFormat::float64:
+      return 0.0;
   }
   return 0.0;
 }
@@ -54,9 +59,9 @@ TEST_P(WavRoundTrip, WrittenSamplesReadBackWithinQuantisation) {
       samples[n * channels + c] = 0.7 * std::sin(2.0 * std::numbers::pi * (0.01 * (c + 1)) * static_cast<double>(n));
     }
   }
-  const auto path = temp_path("rt_" + std::to_string(static_cast<int>(format)) + "_" +
-                              std::to_string(static_cast<int>(container)) + "_" +
-                              std::to_string(static_cast<int>(rate_hz)) + ".snd");
+  const auto path =
+      temp_path("rt_" + std::to_string(static_cast<int>(format)) + "_" + std::to_string(static_cast<int>(container)) +
+                "_" + std::to_string(static_cast<int>(rate_hz)) + ".snd");
   {
     WavWriter writer(path, rate_hz, channels, format, container);
     writer.write(std::span<const double>(samples).first(1000 * channels));
@@ -73,7 +78,8 @@ TEST_P(WavRoundTrip, WrittenSamplesReadBackWithinQuantisation) {
   double worst = 0.0;
   while (const auto got = reader.read(block)) {
     for (std::int64_t k = 0; k < got * channels; ++k) {
-      worst = std::max(worst, std::abs(static_cast<double>(block[static_cast<std::size_t>(k)]) - samples[offset + static_cast<std::size_t>(k)]));
+      worst = std::max(worst, std::abs(static_cast<double>(block[static_cast<std::size_t>(k)]) -
+                                       samples[offset + static_cast<std::size_t>(k)]));
     }
     offset += static_cast<std::size_t>(got * channels);
   }
@@ -86,17 +92,16 @@ TEST_P(WavRoundTrip, WrittenSamplesReadBackWithinQuantisation) {
   std::filesystem::remove(path);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    FormatsAndContainers, WavRoundTrip,
-    ::testing::Values(RoundTrip{SampleFormat::pcm16, Container::wav, 48000.0},
-                      RoundTrip{SampleFormat::pcm24, Container::wav, 96000.0},
-                      RoundTrip{SampleFormat::pcm32, Container::wav, 192000.0},
-                      RoundTrip{SampleFormat::float32, Container::wav, 96000.0},
-                      RoundTrip{SampleFormat::float64, Container::wav, 64000.0},
-                      RoundTrip{SampleFormat::pcm24, Container::w64, 96000.0},
-                      RoundTrip{SampleFormat::float32, Container::rf64, 96000.0},
-                      RoundTrip{SampleFormat::pcm16, Container::flac, 96000.0},
-                      RoundTrip{SampleFormat::pcm24, Container::flac, 192000.0}));
+INSTANTIATE_TEST_SUITE_P(FormatsAndContainers, WavRoundTrip,
+                         ::testing::Values(RoundTrip{SampleFormat::pcm16, Container::wav, 48000.0},
+                                           RoundTrip{SampleFormat::pcm24, Container::wav, 96000.0},
+                                           RoundTrip{SampleFormat::pcm32, Container::wav, 192000.0},
+                                           RoundTrip{SampleFormat::float32, Container::wav, 96000.0},
+                                           RoundTrip{SampleFormat::float64, Container::wav, 64000.0},
+                                           RoundTrip{SampleFormat::pcm24, Container::w64, 96000.0},
+                                           RoundTrip{SampleFormat::float32, Container::rf64, 96000.0},
+                                           RoundTrip{SampleFormat::pcm16, Container::flac, 96000.0},
+                                           RoundTrip{SampleFormat::pcm24, Container::flac, 192000.0}));
 
 TEST(WavReader, SeekThenReadGivesTheSameFrames) {
   const auto path = temp_path("seek.wav");
@@ -131,9 +136,7 @@ TEST(WavReader, GarbageFileIsUnreadable) {
 
 TEST(WavReader, ZeroFramesIsAnError) {
   const auto path = temp_path("empty.wav");
-  {
-    WavWriter writer(path, 48000.0, 4, SampleFormat::pcm16);
-  }
+  { WavWriter writer(path, 48000.0, 4, SampleFormat::pcm16); }
   try {
     WavReader reader(path);
     FAIL() << "expected WavError for an empty recording";

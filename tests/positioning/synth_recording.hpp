@@ -43,9 +43,11 @@ inline Synthesised synthesise(const positioning::SystemConfig& config, double ra
     const Eigen::Vector3d u = r.p_array_m.normalized();
     const double t_rx_s = true_centre_arrival_s(config, r);
     for (std::size_t ch = 0; ch < channels; ++ch) {
-      const double t_i = t_rx_s - config.elements_array_m.col(static_cast<Eigen::Index>(ch)).dot(u) / config.sound_speed_mps;
+      const double t_i =
+          t_rx_s - config.elements_array_m.col(static_cast<Eigen::Index>(ch)).dot(u) / config.sound_speed_mps;
       const auto first = std::max<std::int64_t>(0, dsp::first_sample_at_or_after(t_i, rate_hz));
-      const auto last = std::min<std::int64_t>(out.frames, dsp::first_sample_at_or_after(t_i + spec.duration_s, rate_hz) + 1);
+      const auto last =
+          std::min<std::int64_t>(out.frames, dsp::first_sample_at_or_after(t_i + spec.duration_s, rate_hz) + 1);
       for (std::int64_t n = first; n < last; ++n) {
         const double t_s = dsp::samples_to_seconds(static_cast<double>(n), rate_hz);
         acc[static_cast<std::size_t>(n) * channels + ch] += r.amplitude * dsp::reply_real(spec, t_s - t_i);

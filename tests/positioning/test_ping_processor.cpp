@@ -20,20 +20,28 @@ namespace {
 
 // T1: LFM 20-24 kHz; T2: LFM 26-30 kHz (both resolve the 0.3 m cross's cycles at the
 // test SNRs); T3 in some tests: the spec's 28 kHz tone.
-std::string config_yaml(const std::string& t2_reply = "{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
-                        const std::string& elements = "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
-                        const std::string& pings = "{first_s: 0.05, interval_s: 0.25}",
-                        const std::string& processing = "") {
+std::string config_yaml(
+    const std::string& t2_reply = "{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+    const std::string& elements = "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+    const std::string& pings = "{first_s: 0.05, interval_s: 0.25}", const std::string& processing = "") {
   return "sound_speed_mps: 1500.0\n"
-         "array:\n  elements_m: " + elements + "\n"
+         "array:\n  elements_m: " +
+         elements +
+         "\n"
          "installation: {heading_deg: 0, pitch_deg: 0, roll_deg: 0, lever_arm_m: [0, 0, 0]}\n"
          "transponders:\n"
-         "  - id: T1\n    reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}\n    turnaround_s: 0.010\n"
-         "  - id: T2\n    reply: " + t2_reply + "\n    turnaround_s: 0.015\n"
-         "pings: " + pings + "\n" + processing;
+         "  - id: T1\n    reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}\n    turnaround_s: "
+         "0.010\n"
+         "  - id: T2\n    reply: " +
+         t2_reply +
+         "\n    turnaround_s: 0.015\n"
+         "pings: " +
+         pings + "\n" + processing;
 }
 
-SystemConfig make_config(const std::string& yaml) { return parse_system_config(yaml, "test.yaml"); }
+SystemConfig make_config(const std::string& yaml) {
+  return parse_system_config(yaml, "test.yaml");
+}
 
 std::filesystem::path temp_path(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("usbl_test_pp_" + std::to_string(::getpid()));
@@ -80,7 +88,8 @@ Tolerances tolerances(const SystemConfig& config, std::size_t k, double rate_hz,
   const auto& spec = config.transponders[k].reply;
   const double snr = usbl::test::expected_snr(spec, rate_hz, amplitude, sigma);
   const auto moments = usbl::dsp::waveform_moments(spec);
-  const auto crb = usbl::array::direction_cosine_crb(config.geometry(), snr, moments.rms_frequency_hz, config.sound_speed_mps);
+  const auto crb =
+      usbl::array::direction_cosine_crb(config.geometry(), snr, moments.rms_frequency_hz, config.sound_speed_mps);
   Tolerances t;
   t.cos = 6.0 * std::sqrt(crb.maxCoeff()) + 1e-4;
   const double n = static_cast<double>(config.elements_array_m.cols());
@@ -133,7 +142,8 @@ TEST(PingProcessor, TwoTranspondersAcrossTheHemisphereInMemory) {
   }
   expect_fixes_match(fixes, replies, config, rate_hz, sigma, "in memory");
   // Reported SNR: the definition E/N0 per element (see detection.hpp).
-  const double snr_db = 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, amplitude, sigma));
+  const double snr_db =
+      10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, amplitude, sigma));
   // One peak at ~30 dB fluctuates by 2/sqrt(SNR) ~ 0.3 dB; 4 elements and the median noise
   // estimate (1 %) bring it to ~0.2 dB; 0.8 dB is 4 sigma.
   EXPECT_NEAR(*fixes[0].snr_db, snr_db, 0.8) << "post-MF SNR per element";
@@ -144,8 +154,9 @@ TEST(PingProcessor, TwoTranspondersAcrossTheHemisphereInMemory) {
       << "phase_13 = phi_1 - phi_3 = 2 pi d cos_x / lambda (Eq. 11)";
   // Envelope timing: sigma_t = 1/(2 pi B_rms sqrt(2 SNR)) per element; the difference of two,
   // x1.5 for the 3-point interpolation, 6 sigma.
-  const double sigma_t = 1.0 / (2.0 * M_PI * usbl::dsp::waveform_moments(config.transponders[0].reply).rms_bandwidth_hz *
-                                std::sqrt(2.0 * std::pow(10.0, snr_db / 10.0)));
+  const double sigma_t =
+      1.0 / (2.0 * M_PI * usbl::dsp::waveform_moments(config.transponders[0].reply).rms_bandwidth_hz *
+             std::sqrt(2.0 * std::pow(10.0, snr_db / 10.0)));
   EXPECT_NEAR(*f.tdoa_13_s, -0.3 * replies[0].p_array_m.normalized().x() / 1500.0, 6.0 * std::sqrt(2.0) * 1.5 * sigma_t)
       << "tdoa_13 = t_1 - t_3 = -d cos_x / c (envelope)";
 }
@@ -165,8 +176,9 @@ TEST_P(RecordingFormats, FixesSurviveLibsndfileRoundTrip) {
   const int pings = 4;
   const auto replies = hemisphere_replies(config, pings, amplitude);
   const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * pings, replies, sigma, 2);
-  const auto path = temp_path("rec_" + std::to_string(static_cast<int>(rate_hz)) + "_" +
-                              std::to_string(static_cast<int>(format)) + "_" + std::to_string(static_cast<int>(container)));
+  const auto path =
+      temp_path("rec_" + std::to_string(static_cast<int>(rate_hz)) + "_" + std::to_string(static_cast<int>(format)) +
+                "_" + std::to_string(static_cast<int>(container)));
   {
     usbl::dsp::WavWriter writer(path, rate_hz, 4, format, container);
     writer.write(std::span<const float>(rec.interleaved));
@@ -248,10 +260,12 @@ TEST(PingProcessor, StatusesForSilenceLowSnrAndPingsBeyondTheRecording) {
   ASSERT_EQ(fixes.size(), 8u);
   EXPECT_EQ(fixes[0].status, FixStatus::ok);
   EXPECT_EQ(fixes[1].status, FixStatus::no_detection) << "T2 silent";
-  const double weak_snr_db = 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, weak_amplitude, sigma));
+  const double weak_snr_db =
+      10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, weak_amplitude, sigma));
   ASSERT_LT(weak_snr_db, config.processing.min_snr_db);
   ASSERT_GT(weak_snr_db, config.processing.detection_threshold_db);
-  EXPECT_EQ(fixes[2].status, FixStatus::low_snr) << "expected SNR " << weak_snr_db << " dB, got " << fixes[2].snr_db.value_or(-99);
+  EXPECT_EQ(fixes[2].status, FixStatus::low_snr)
+      << "expected SNR " << weak_snr_db << " dB, got " << fixes[2].snr_db.value_or(-99);
   EXPECT_EQ(fixes[4].status, FixStatus::outside_recording) << "reply of ping 2 cannot fit before the end (1.0 s)";
   EXPECT_EQ(fixes[6].status, FixStatus::outside_recording) << "ping at 5 s, recording 1 s";
   EXPECT_EQ(fixes[7].status, FixStatus::outside_recording);
@@ -324,7 +338,8 @@ TEST(PingProcessor, BadConfigurationIsRejected) {
   EXPECT_THROW(PingProcessor(config, 48000.0, 4, 1000), std::invalid_argument) << "30 kHz band at 48 kHz";
   FrontEndOptions options;
   options.fft_size = 512;
-  EXPECT_THROW(PingProcessor(config, 96000.0, 4, 1000, options), std::invalid_argument) << "fft shorter than 2 replicas";
+  EXPECT_THROW(PingProcessor(config, 96000.0, 4, 1000, options), std::invalid_argument)
+      << "fft shorter than 2 replicas";
   options.fft_size = 0;
   options.coarse_sigma_factor = 0.5;
   EXPECT_THROW(PingProcessor(config, 96000.0, 4, 1000, options), std::invalid_argument);
@@ -382,7 +397,8 @@ TEST(PingProcessor, LongWindowStreamsWithBoundedState) {
   const Eigen::Vector3d u = reply.p_array_m.normalized();
   for (std::int64_t start = 0; start < frames; start += static_cast<std::int64_t>(chunk_frames)) {
     for (std::size_t n = 0; n < chunk_frames; ++n) {
-      const double t_s = usbl::dsp::samples_to_seconds(static_cast<double>(start + static_cast<std::int64_t>(n)), rate_hz);
+      const double t_s =
+          usbl::dsp::samples_to_seconds(static_cast<double>(start + static_cast<std::int64_t>(n)), rate_hz);
       for (int ch = 0; ch < 4; ++ch) {
         const double t_i = t_rx - config.elements_array_m.col(ch).dot(u) / 1500.0;
         chunk[n * 4 + static_cast<std::size_t>(ch)] =
@@ -398,7 +414,8 @@ TEST(PingProcessor, LongWindowStreamsWithBoundedState) {
   ASSERT_EQ(fixes[0].status, FixStatus::ok);
   EXPECT_NEAR(*fixes[0].slant_range_m, 22500.0, 0.01) << "plane-wave synthesis: range from envelope timing";
   EXPECT_NEAR(*fixes[0].cos_x, u.x(), 7e-3);
-  EXPECT_NEAR(*fixes[0].snr_db, 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, 0.05, sigma)), 1.0)
+  EXPECT_NEAR(*fixes[0].snr_db,
+              10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, 0.05, sigma)), 1.0)
       << "noise floor from the decimated median over 40 s";
 }
 
@@ -407,10 +424,10 @@ TEST(PingProcessor, LongWindowStreamsWithBoundedState) {
 namespace {
 
 TEST(PingProcessor, ProcessingKeysReachTheFrontEnd) {
-  const auto config = make_config(config_yaml(
-      "{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
-      "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]", "{first_s: 0.05, interval_s: 0.25}",
-      "processing: {fft_size: 16384, coarse_sigma_factor: 2.0, cycle_decision_margin: 20.0}\n"));
+  const auto config = make_config(
+      config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                  "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]", "{first_s: 0.05, interval_s: 0.25}",
+                  "processing: {fft_size: 16384, coarse_sigma_factor: 2.0, cycle_decision_margin: 20.0}\n"));
   const auto options = front_end_options(config.processing);
   EXPECT_EQ(options.fft_size, 16384u);
   EXPECT_DOUBLE_EQ(options.coarse_sigma_factor, 2.0);
@@ -423,11 +440,11 @@ TEST(PingProcessor, ProcessingKeysReachTheFrontEnd) {
                                              "{first_s: 0.05, interval_s: 0.25}", "processing: {fft_size: 1000}\n")),
                InputError)
       << "fft_size must be a power of two";
-  EXPECT_THROW((void)make_config(config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
-                                             "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
-                                             "{first_s: 0.05, interval_s: 0.25}",
-                                             "processing: {coarse_sigma_factor: 0.5}\n")),
-               InputError);
+  EXPECT_THROW(
+      (void)make_config(config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                                    "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+                                    "{first_s: 0.05, interval_s: 0.25}", "processing: {coarse_sigma_factor: 0.5}\n")),
+      InputError);
 }
 
 }  // namespace
@@ -478,12 +495,16 @@ double solve_arrival_s(const Eigen::Vector3d& s, const Eigen::Vector3d& x0, cons
 
 TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
   auto config = make_config(config_yaml());
-  const MovingCase mc{Eigen::Vector3d(0.0, 2.5, 0.0), {Eigen::Vector3d(20.0, 45.0, -50.0), Eigen::Vector3d(-30.0, -25.0, -40.0)}};
+  const MovingCase mc{Eigen::Vector3d(0.0, 2.5, 0.0),
+                      {Eigen::Vector3d(20.0, 45.0, -50.0), Eigen::Vector3d(-30.0, -25.0, -40.0)}};
   const double rate_hz = 96000.0, duration_s = 1.1;
   const int pings = 4;
   const auto frames = static_cast<std::int64_t>(duration_s * rate_hz);
   std::vector<double> acc(static_cast<std::size_t>(frames) * 4, 0.0);
-  struct Truth { double t_rx_s, range_m; Eigen::Vector3d u, p_array_m; };
+  struct Truth {
+    double t_rx_s, range_m;
+    Eigen::Vector3d u, p_array_m;
+  };
   std::vector<Truth> truth;
   for (int p = 0; p < pings; ++p) {
     const double t_tx = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));
@@ -502,7 +523,8 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
         for (std::int64_t n = first; n < last; ++n) {
           const double t = usbl::dsp::samples_to_seconds(static_cast<double>(n), rate_hz);
           const double tau = t - t_emit - (s - x0 - mc.velocity_local_mps * t).norm() / 1500.0;
-          acc[static_cast<std::size_t>(n) * 4 + static_cast<std::size_t>(ch)] += 0.2 * usbl::dsp::reply_real(tr.reply, tau);
+          acc[static_cast<std::size_t>(n) * 4 + static_cast<std::size_t>(ch)] +=
+              0.2 * usbl::dsp::reply_real(tr.reply, tau);
         }
       }
     }
@@ -528,13 +550,15 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
     // allowed). The cosines keep a residual of about 5 % of v/c (8e-5 measured at 2.5 m/s,
     // along the velocity: the LFM's Doppler-dependent correlation phase at each element's own
     // peak, not modelled); 1.2e-4 = 7 % of v/c.
-    EXPECT_NEAR(*corrected[j].slant_range_m, t.range_m, 5e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_NEAR(*corrected[j].slant_range_m, t.range_m, 5e-4)
+        << corrected[j].transponder << " ping " << corrected[j].ping;
     EXPECT_NEAR(*corrected[j].cos_x, t.u.x(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
     EXPECT_NEAR(*corrected[j].cos_y, t.u.y(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
     // Position at t_rx uses the return leg (Eq. 10 averages both legs, ~8 cm apart here):
     // left with the cosine residual, R x 1.2e-4 per axis, up to 2x in z for 30-60 deg depression.
     const double tol_m = 3.0 * t.p_array_m.norm() * 1.2e-4 + 1e-3;
-    EXPECT_LT((*corrected[j].p_array_m - t.p_array_m).norm(), tol_m) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_LT((*corrected[j].p_array_m - t.p_array_m).norm(), tol_m)
+        << corrected[j].transponder << " ping " << corrected[j].ping;
     EXPECT_GT((*raw[j].p_array_m - t.p_array_m).norm(), 2.0 * tol_m) << "the uncorrected position is visibly off";
   }
   // The uncorrected biases are what the correction is for: ~2 cm of range-Doppler coupling
@@ -555,11 +579,13 @@ TEST(PingProcessor, ShortWindowSnrIsNotBiasedByTheReply) {
                                               "{first_s: 0.05, interval_s: 0.25}", "processing: {max_range_m: 20}\n"));
   const double rate_hz = 96000.0, sigma = 0.01, amplitude = 0.05;
   std::vector<SynthReply> replies;
-  for (int p = 0; p < 8; ++p) replies.push_back({0, 0.05 + 0.25 * p, 12.0 * usbl::test::direction(45.0 * p, 50.0), amplitude});
+  for (int p = 0; p < 8; ++p)
+    replies.push_back({0, 0.05 + 0.25 * p, 12.0 * usbl::test::direction(45.0 * p, 50.0), amplitude});
   const auto rec = usbl::test::synthesise(config, rate_hz, 2.1, replies, sigma, 21);
   PingProcessor processor(config, rate_hz, 4, rec.frames);
   processor.push(rec.interleaved);
-  const double expected_db = 10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, amplitude, sigma));
+  const double expected_db =
+      10.0 * std::log10(usbl::test::expected_snr(config.transponders[0].reply, rate_hz, amplitude, sigma));
   double sum_db = 0.0;
   int n = 0;
   for (const auto& f : processor.finish()) {

@@ -41,10 +41,10 @@ struct CycleResolverSettings {
 
 /// \brief Per-element measurements of one reply.
 struct ElementObservations {
-  std::vector<double> phase_rad;    ///< wrapped carrier phase phi_i = -2 pi f0 t_i (+ common offset)
-  std::vector<double> arrival_s;    ///< coarse (envelope) arrival time t_i
-  double phase_sigma_rad = 0.0;     ///< std of one element's phase
-  double arrival_sigma_s = 0.0;     ///< std of one element's coarse arrival
+  std::vector<double> phase_rad;  ///< wrapped carrier phase phi_i = -2 pi f0 t_i (+ common offset)
+  std::vector<double> arrival_s;  ///< coarse (envelope) arrival time t_i
+  double phase_sigma_rad = 0.0;   ///< std of one element's phase
+  double arrival_sigma_s = 0.0;   ///< std of one element's coarse arrival
 };
 
 /// \brief Outcome of the cycle search.

@@ -43,9 +43,9 @@ namespace usbl::dsp {
 /// \brief Spectral moments of the analytic reply, from the time-domain identities
 /// mean f = (1/2pi) int psi' w^2 / int w^2 and int f^2 |S|^2 = (1/4pi^2) int |s'|^2.
 struct WaveformMoments {
-  double centroid_hz = 0.0;        ///< energy-weighted mean frequency
-  double rms_bandwidth_hz = 0.0;   ///< rms spread about the centroid (envelope timing)
-  double rms_frequency_hz = 0.0;   ///< sqrt(mean f^2), about 0 Hz (carrier + envelope timing)
+  double centroid_hz = 0.0;       ///< energy-weighted mean frequency
+  double rms_bandwidth_hz = 0.0;  ///< rms spread about the centroid (envelope timing)
+  double rms_frequency_hz = 0.0;  ///< sqrt(mean f^2), about 0 Hz (carrier + envelope timing)
 };
 
 /// \brief Moments of the continuous waveform (numerical integration on a fine grid).

@@ -98,7 +98,7 @@ class PingProcessor {
   std::vector<double> rms_bandwidth_hz_;
   std::vector<double> doppler_coupling_s_;  // per transponder, when doppler_from_navigation
   std::vector<std::size_t> replica_length_;
-  std::vector<double> pings_;  // t_tx per ping
+  std::vector<double> pings_;        // t_tx per ping
   std::int64_t spread_samples_ = 0;  // K
   // Streaming state.
   std::vector<std::vector<float>> pending_;  // per channel, samples from block_start_
@@ -107,7 +107,7 @@ class PingProcessor {
   std::vector<std::vector<std::vector<std::complex<float>>>> outputs_;  // [transponder][channel][lag]
   std::vector<std::vector<std::vector<std::complex<float>>>> tails_;    // last K lags of previous block
   std::deque<std::pair<std::int64_t, std::int64_t>> clipped_runs_;      // [first, last] sample index
-  std::vector<std::unique_ptr<Window>> waiting_;  // sorted by start lag
+  std::vector<std::unique_ptr<Window>> waiting_;                        // sorted by start lag
   std::size_t next_waiting_ = 0;
   std::vector<std::unique_ptr<Window>> active_;
   std::vector<Fix> fixes_;

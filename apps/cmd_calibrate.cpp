@@ -199,6 +199,7 @@ int run_calibrate(const CalibrateOptions& o) {
   // The three estimators.
   calibration::PaperMethodConfig paper_config;
   paper_config.min_fixes = o.min_fixes;
+  paper_config.max_pair_tilt = 0.1;  // Eq. 58-59 need a vertical pair: refuse rather than diverge
   const auto paper = calibration::PaperMethod(paper_config).estimate(set);
   calibration::WahbaConfig wahba_config;
   wahba_config.geometry.min_fixes = std::max<std::size_t>(o.min_fixes, 2);

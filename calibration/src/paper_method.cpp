@@ -24,6 +24,9 @@ PaperMethod::PaperMethod(PaperMethodConfig config) : config_(std::move(config)) 
   if (config_.upper_transponder.has_value() != config_.lower_transponder.has_value()) {
     throw std::invalid_argument("PaperMethodConfig: name both the upper and the lower roll transponder, or neither");
   }
+  if (!(config_.max_pair_tilt >= 0.0)) {
+    throw std::invalid_argument("PaperMethodConfig.max_pair_tilt must be >= 0, got " + std::to_string(config_.max_pair_tilt));
+  }
   if (config_.min_fixes < 2) {
     throw std::invalid_argument("PaperMethodConfig.min_fixes must be >= 2, got " + std::to_string(config_.min_fixes));
   }
@@ -81,6 +84,22 @@ PaperMethodResult PaperMethod::estimate(const ObservationSet& set) const {
   // The upper one is the shallower of the two (paper: transponder 1 at h1 < h2).
   if (set.transponder_positions_local_m[*upper]->z() < set.transponder_positions_local_m[*lower]->z()) {
     std::swap(*upper, *lower);
+  }
+  // Eq. 58-59 assume the pair is stacked vertically: the roll is read off the tilt of a
+  // vertical difference. A pair far from vertical mixes heading into the roll step and the
+  // iteration need not converge.
+  {
+    const Eigen::Vector3d d = *set.transponder_positions_local_m[*upper] - *set.transponder_positions_local_m[*lower];
+    if (!(d.head<2>().norm() <= config_.max_pair_tilt * std::abs(d.z())) || !(std::abs(d.z()) > 0.0)) {
+      result.status = CalibrationStatus::no_dual_transponder;
+      std::ostringstream m;
+      m << "the paper's roll step (Eq. 58-59) needs two vertically stacked transponders; '"
+        << set.transponder_ids[*upper] << "' and '" << set.transponder_ids[*lower] << "' are "
+        << d.head<2>().norm() << " m apart horizontally and " << std::abs(d.z()) << " m vertically (at most "
+        << config_.max_pair_tilt << " m horizontally per metre vertically)";
+      result.message = m.str();
+      return result;
+    }
   }
   std::map<int, std::pair<std::optional<std::size_t>, std::optional<std::size_t>>> by_ping;
   std::vector<std::size_t> single;  // fixes for pitch and heading

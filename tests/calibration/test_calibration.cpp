@@ -252,6 +252,13 @@ TEST(CalibrationGeometry, PaperMethodNeedsTwoSurveyedTransponders) {
   auto paper = PaperMethod(PaperMethodConfig{}).estimate(set);
   EXPECT_EQ(paper.status, CalibrationStatus::no_dual_transponder);
   EXPECT_NE(paper.message.find("two surveyed"), std::string::npos) << paper.message;
+  // Two transponders, but side by side rather than stacked: Eq. 58-59 do not apply.
+  const auto side_by_side = exact_set(poses, {{0.0, 0.0, -10.0}, {8.0, 0.0, -11.0}}, kTruth);
+  PaperMethodConfig vertical_only;
+  vertical_only.max_pair_tilt = 0.1;
+  paper = PaperMethod(vertical_only).estimate(side_by_side);
+  EXPECT_EQ(paper.status, CalibrationStatus::no_dual_transponder);
+  EXPECT_NE(paper.message.find("vertically stacked"), std::string::npos) << paper.message;
   set.transponder_positions_local_m[0].reset();
   for (auto& o : set.observations) o.has_prediction = false;
   paper = PaperMethod(PaperMethodConfig{}).estimate(set);
@@ -343,6 +350,9 @@ TEST(CalibrationConfig, BadSettingsAreRejectedWithTheValue) {
   EXPECT_THROW({ PaperMethod p(paper); }, std::invalid_argument);
   paper = {};
   paper.max_iterations = 0;
+  EXPECT_THROW({ PaperMethod p(paper); }, std::invalid_argument);
+  paper = {};
+  paper.max_pair_tilt = -0.1;
   EXPECT_THROW({ PaperMethod p(paper); }, std::invalid_argument);
   paper = {};
   paper.upper_transponder = "T1";

@@ -21,6 +21,7 @@
 #include <usbl/calibration/observations.hpp>
 #include <usbl/positioning/rotations.hpp>
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +40,11 @@ struct PaperMethodConfig {
   /// transponders (config order) seen in the same pings.
   std::optional<std::string> upper_transponder;
   std::optional<std::string> lower_transponder;
+  /// Largest horizontal separation of the roll pair per metre of vertical separation; a pair
+  /// beyond it is refused (no_dual_transponder). The paper's pair is exactly vertical; far from
+  /// vertical the roll step mixes in heading and need not converge. Default: no limit (the
+  /// iteration then reports not_converged); `usbl calibrate` uses 0.1 (5.7 deg from vertical).
+  double max_pair_tilt = std::numeric_limits<double>::infinity();
   /// Pitch and heading from transponder 1 only (the paper) or from every surveyed transponder.
   bool pitch_heading_from_all_transponders = false;
   std::size_t min_fixes = 10;
@@ -65,7 +71,7 @@ struct PaperMethodResult {
 class PaperMethod {
  public:
   /// \brief Throws std::invalid_argument when a threshold is not positive, max_iterations < 1,
-  /// or only one of the two roll transponders is named.
+  /// max_pair_tilt < 0, or only one of the two roll transponders is named.
   explicit PaperMethod(PaperMethodConfig config);
   /// \brief Starts from zero angles (the paper: accumulate all increments). Checks the
   /// transponders (two surveyed for roll) and the geometry (assess_geometry) first.

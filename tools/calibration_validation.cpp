@@ -471,6 +471,17 @@ int main(int argc, char** argv) {
     std::printf("\n");
   }
 
+  // ---- 8. Direction noise of the sample recording's front end (30 dB post-matched-filter SNR) ----
+  {
+    const int n = std::max(50, runs / 2);
+    auto noisy = scenario;
+    // sigma_phi = 1/sqrt(2 * 1000) per element at 30 dB, pair 0.032 rad -> sigma(cos) = 1.0e-3;
+    // `usbl process` on samples/sample gives 0.94e-3..0.98e-3 against the simulator's truth.
+    noisy.direction_cosine_sigma = 1e-3;
+    std::printf("## 8. Direction noise 1e-3 (the front end at 30 dB post-matched-filter SNR), %d runs\n\n", n);
+    print_monte_carlo(monte_carlo(noisy, n, 11000, false), n, true);
+  }
+
   // ---- 6. Sigma honesty when the assumed noise is wrong ----
   {
     const int n = std::max(50, runs / 2);

@@ -257,7 +257,7 @@ SystemConfig parse_checked(const std::string& yaml_text, const std::string& sour
   if (const YAML::Node proc = root["processing"]; proc.IsDefined() && !proc.IsNull()) {
     r.check_keys(proc, "processing", {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s",
                                       "fft_size", "coarse_sigma_factor", "cycle_decision_margin",
-                                      "doppler_from_navigation"});
+                                      "doppler_from_navigation", "first_arrival_db"});
     auto& p = config.processing;
     p.detection_threshold_db = r.number_or(proc, "processing", "detection_threshold_db", p.detection_threshold_db);
     p.min_snr_db = r.number_or(proc, "processing", "min_snr_db", p.min_snr_db);
@@ -293,6 +293,12 @@ SystemConfig parse_checked(const std::string& yaml_text, const std::string& sour
         r.fail(n, "processing.doppler_from_navigation", "must be true or false, got " + v);
       }
       p.doppler_from_navigation = v == "true";
+    }
+    if (const YAML::Node n = proc["first_arrival_db"]; n.IsDefined() && !n.IsNull()) {
+      p.first_arrival_db = r.number(n, "processing.first_arrival_db");
+      if (!(*p.first_arrival_db > 0.0 && *p.first_arrival_db <= 30.0)) {
+        r.fail(n, "processing.first_arrival_db", "must be in (0, 30] dB, got " + n.Scalar());
+      }
     }
   }
   return config;
@@ -365,6 +371,7 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   if (p.coarse_sigma_factor) out << YAML::Key << "coarse_sigma_factor" << YAML::Value << *p.coarse_sigma_factor;
   if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;
   if (p.doppler_from_navigation) out << YAML::Key << "doppler_from_navigation" << YAML::Value << true;
+  if (p.first_arrival_db) out << YAML::Key << "first_arrival_db" << YAML::Value << *p.first_arrival_db;
   out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

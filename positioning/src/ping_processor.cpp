@@ -19,6 +19,7 @@ namespace {
 
 constexpr std::size_t kNoiseSampleCap = 16384;  // per channel; halved (decimated) when reached
 constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags are correlated anyway
+constexpr std::size_t kMaxCandidates = 8;       // regional maxima kept per window (first-arrival mode)
 
 std::vector<double> ping_times(const PingSchedule& schedule, double duration_s) {
   std::vector<double> times;
@@ -36,6 +37,15 @@ std::vector<double> ping_times(const PingSchedule& schedule, double duration_s) 
 
 }  // namespace
 
+// A peak of the detection statistic with the per-channel outputs around it.
+struct PingProcessor::Candidate {
+  std::int64_t lag = -1;
+  double power = -1.0;  // sum over channels of |y|^2 at lag
+  bool clipped = false;
+  std::vector<std::complex<float>> capture;  // (2K+1) x channels around lag
+  std::vector<unsigned char> have;           // (2K+1)
+};
+
 struct PingProcessor::Window {
   int ping = 0;
   std::size_t transponder = 0;
@@ -43,12 +53,9 @@ struct PingProcessor::Window {
   std::int64_t lag_begin = 0;  // reply-start lags searched: [lag_begin, lag_end)
   std::int64_t lag_end = 0;
   bool outside = false;
-  double best_power = -1.0;  // sum over channels of |y|^2 at best_lag
-  std::int64_t best_lag = -1;
-  bool clipped = false;
-  std::vector<std::complex<float>> capture;  // (2K+1) x channels around best_lag
-  std::vector<unsigned char> have;           // (2K+1)
-  std::vector<std::vector<float>> noise;     // per channel, |y|^2 every noise_step lags
+  Candidate pending;                      // strongest lag of the current region
+  std::vector<Candidate> confirmed;       // regional maxima (first-arrival mode), strongest kept
+  std::vector<std::vector<float>> noise;  // per channel, |y|^2 every noise_step lags
   std::int64_t noise_step = kNoiseInitialStep;
 };
 
@@ -98,6 +105,30 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
   spread_samples_ = static_cast<std::int64_t>(std::ceil(
                         dsp::seconds_to_samples(2.0 * max_radius_m / config.sound_speed_mps, sample_rate_hz))) +
                     4;
+  // First-arrival mode: a regional maximum is separated from the next by the lag beyond
+  // which the replica's own autocorrelation stays below first_arrival_db, so a reply's own
+  // sidelobes and slopes can never win over its peak.
+  for (std::size_t k = 0; k < config.transponders.size(); ++k) {
+    std::int64_t region = 0;
+    if (config.processing.first_arrival_db) {
+      const auto replica = dsp::make_replica(config.transponders[k].reply, sample_rate_hz);
+      const auto n = static_cast<std::int64_t>(replica.size());
+      std::vector<double> autocorrelation(static_cast<std::size_t>(n));
+      for (std::int64_t lag = 0; lag < n; ++lag) {
+        std::complex<double> acc{};
+        for (std::int64_t j = 0; j + lag < n; ++j) {
+          acc += std::complex<double>(replica[static_cast<std::size_t>(j + lag)]) *
+                 std::conj(std::complex<double>(replica[static_cast<std::size_t>(j)]));
+        }
+        autocorrelation[static_cast<std::size_t>(lag)] = std::norm(acc);
+      }
+      const double floor_power = autocorrelation[0] * std::pow(10.0, -*config.processing.first_arrival_db / 10.0);
+      region = n;
+      while (region > 1 && autocorrelation[static_cast<std::size_t>(region - 1)] < floor_power) --region;
+      region += spread_samples_;  // element arrivals spread the combined statistic
+    }
+    first_arrival_region_samples_.push_back(region);
+  }
   std::size_t fft_size = options.fft_size;
   if (fft_size == 0) fft_size = dsp::MatchedFilterBank::suggested_fft_size(2 * longest, 8192);
   bank_ = std::make_unique<dsp::MatchedFilterBank>(replies, sample_rate_hz, fft_size);
@@ -159,7 +190,8 @@ std::size_t PingProcessor::memory_bound_bytes() const {
   const std::size_t fft_bytes =
       n * 4 + (n / 2 + 1) * 8 + 2 * n * 8 + t * n * 8 + t * n * 8;  // buffers, spectra, replicas
   const std::size_t stream_bytes = 2 * n * c * 4 + t * c * (hop + k) * 8;
-  const std::size_t window_bytes = 2 * t * ((2 * k + 1) * (c * 8 + 1) + 2 * kNoiseSampleCap * c * 4);
+  const std::size_t candidates = config_.processing.first_arrival_db ? kMaxCandidates + 2 : 1;
+  const std::size_t window_bytes = 2 * t * (candidates * (2 * k + 1) * (c * 8 + 1) + 2 * kNoiseSampleCap * c * 4);
   return fft_bytes + stream_bytes + window_bytes;
 }
 
@@ -193,8 +225,8 @@ void PingProcessor::activate_windows(std::int64_t upto_lag) {
       continue;
     }
     const auto span = static_cast<std::size_t>(2 * spread_samples_ + 1);
-    w->capture.assign(span * static_cast<std::size_t>(channels_), {});
-    w->have.assign(span, 0);
+    w->pending.capture.assign(span * static_cast<std::size_t>(channels_), {});
+    w->pending.have.assign(span, 0);
     w->noise.assign(static_cast<std::size_t>(channels_), {});
     active_.push_back(std::move(w));
   }
@@ -215,7 +247,8 @@ void PingProcessor::run_block() {
     update_window(w, w.transponder, s);
     const std::int64_t block_end = s + static_cast<std::int64_t>(hop);
     const bool scanned = block_end >= w.lag_end;
-    const bool captured = w.best_lag < 0 || block_end > w.best_lag + spread_samples_;
+    bool captured = w.pending.lag < 0 || block_end > w.pending.lag + spread_samples_;
+    for (const auto& cand : w.confirmed) captured = captured && block_end > cand.lag + spread_samples_;
     if (scanned && captured) {
       fixes_.push_back(finalise(w));
       it = active_.erase(it);
@@ -240,32 +273,61 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   const auto c = static_cast<std::size_t>(channels_);
   const auto& out = outputs_[k];
   const auto& tail = tails_[k];
-  // Copies lags [from, to] (clipped to what this block and the previous tail hold) into the capture.
-  auto fill = [&](std::int64_t from, std::int64_t to) {
-    from = std::max({from, w.best_lag - K, s - K, std::int64_t{0}});
-    to = std::min({to, w.best_lag + K, s + hop - 1});
+  // Copies lags [from, to] (clipped to what this block and the previous tail hold) into a
+  // candidate's capture.
+  auto fill = [&](Candidate& cand, std::int64_t from, std::int64_t to) {
+    from = std::max({from, cand.lag - K, s - K, std::int64_t{0}});
+    to = std::min({to, cand.lag + K, s + hop - 1});
     for (std::int64_t m = from; m <= to; ++m) {
-      const auto slot = static_cast<std::size_t>(m - (w.best_lag - K));
+      const auto slot = static_cast<std::size_t>(m - (cand.lag - K));
       for (std::size_t ch = 0; ch < c; ++ch) {
-        w.capture[slot * c + ch] =
+        cand.capture[slot * c + ch] =
             m >= s ? out[ch][static_cast<std::size_t>(m - s)] : tail[ch][static_cast<std::size_t>(m - (s - K))];
       }
-      w.have[slot] = 1;
+      cand.have[slot] = 1;
     }
   };
-  if (w.best_lag >= 0) fill(s, s + hop - 1);
+  // Starts a candidate at lag m (in this block): capture from the tail and the block, and
+  // check the raw samples of the reply for clipping. They are still in the pending buffer
+  // (m < s + hop, so m + L <= s + fft_size).
+  auto start = [&](Candidate& cand, std::int64_t m, double power) {
+    cand.lag = m;
+    cand.power = power;
+    std::fill(cand.have.begin(), cand.have.end(), 0);
+    fill(cand, m - K, m + K);
+    const auto first = static_cast<std::size_t>(m - s);
+    const std::size_t last = std::min(first + replica_length_[k], pending_[0].size());
+    cand.clipped = false;
+    for (std::size_t ch = 0; ch < c && !cand.clipped; ++ch) {
+      for (std::size_t j = first; j < last; ++j) {
+        if (std::abs(pending_[ch][j]) >= options_.clip_level) {
+          cand.clipped = true;
+          break;
+        }
+      }
+    }
+  };
+  if (w.pending.lag >= 0) fill(w.pending, s, s + hop - 1);
+  for (auto& cand : w.confirmed) fill(cand, s, s + hop - 1);
 
+  // Without first-arrival mode the region never ends: pending is the window's maximum.
+  const std::int64_t region = first_arrival_region_samples_[k];
   const std::int64_t lo = std::max(s, w.lag_begin), hi = std::min(s + hop, w.lag_end);
-  double block_best = -1.0;
-  std::int64_t block_best_lag = -1;
   for (std::int64_t m = lo; m < hi; ++m) {
     const auto idx = static_cast<std::size_t>(m - s);
     double power = 0.0;
     for (std::size_t ch = 0; ch < c; ++ch) power += std::norm(out[ch][idx]);
-    if (power > block_best) {
-      block_best = power;
-      block_best_lag = m;
+    if (region > 0 && w.pending.lag >= 0 && m - w.pending.lag > region) {
+      // No stronger lag within `region` after the pending peak: it is a regional maximum.
+      w.confirmed.push_back(w.pending);
+      if (w.confirmed.size() > kMaxCandidates) {
+        const auto weakest = std::min_element(w.confirmed.begin(), w.confirmed.end(),
+                                              [](const auto& a, const auto& b) { return a.power < b.power; });
+        w.confirmed.erase(weakest);
+      }
+      w.pending.lag = -1;
     }
+    if (w.pending.lag < 0 || power > w.pending.power) start(w.pending, m, power);
     if ((m - w.lag_begin) % w.noise_step == 0) {
       for (std::size_t ch = 0; ch < c; ++ch) w.noise[ch].push_back(std::norm(out[ch][idx]));
       if (w.noise[0].size() >= kNoiseSampleCap) {
@@ -278,25 +340,6 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
       }
     }
   }
-  if (block_best > w.best_power) {
-    w.best_power = block_best;
-    w.best_lag = block_best_lag;
-    std::fill(w.have.begin(), w.have.end(), 0);
-    fill(w.best_lag - K, w.best_lag + K);
-    // The raw samples of a reply starting at best_lag are still in the pending buffer
-    // (best_lag < s + hop, so best_lag + L <= s + fft_size).
-    const auto first = static_cast<std::size_t>(w.best_lag - s);
-    const std::size_t last = std::min(first + replica_length_[k], pending_[0].size());
-    w.clipped = false;
-    for (std::size_t ch = 0; ch < c && !w.clipped; ++ch) {
-      for (std::size_t j = first; j < last; ++j) {
-        if (std::abs(pending_[ch][j]) >= options_.clip_level) {
-          w.clipped = true;
-          break;
-        }
-      }
-    }
-  }
 }
 
 Fix PingProcessor::finalise(Window& w) const {
@@ -305,10 +348,27 @@ Fix PingProcessor::finalise(Window& w) const {
   f.ping = w.ping;
   f.transponder = tr.id;
   f.t_tx_s = w.t_tx_s;
-  if (w.outside || w.best_lag < 0) {
+  if (w.outside || (w.pending.lag < 0 && w.confirmed.empty())) {
     f.status = FixStatus::outside_recording;
     return f;
   }
+  // The strongest candidate, or in first-arrival mode the earliest within
+  // first_arrival_db of it.
+  const Candidate* strongest = w.pending.lag >= 0 ? &w.pending : &w.confirmed.front();
+  for (const auto& cand : w.confirmed) {
+    if (cand.power > strongest->power) strongest = &cand;
+  }
+  if (config_.processing.first_arrival_db) {
+    const double floor_power = strongest->power * std::pow(10.0, -*config_.processing.first_arrival_db / 10.0);
+    const Candidate* first = strongest;
+    auto consider = [&](const Candidate& cand) {
+      if (cand.lag >= 0 && cand.power >= floor_power && cand.lag < first->lag) first = &cand;
+    };
+    for (const auto& cand : w.confirmed) consider(cand);
+    consider(w.pending);
+    strongest = first;
+  }
+  const Candidate& chosen = *strongest;
   const auto c = static_cast<std::size_t>(channels_);
   const std::int64_t K = spread_samples_;
   const double fs = sample_rate_hz_;
@@ -324,29 +384,29 @@ Fix PingProcessor::finalise(Window& w) const {
     noise_samples.reserve(w.noise[ch].size());
     for (std::size_t j = 0; j < w.noise[ch].size(); ++j) {
       const std::int64_t lag = w.lag_begin + static_cast<std::int64_t>(j) * w.noise_step;
-      if (std::abs(lag - w.best_lag) > exclusion) noise_samples.push_back(w.noise[ch][j]);
+      if (std::abs(lag - chosen.lag) > exclusion) noise_samples.push_back(w.noise[ch][j]);
     }
     if (noise_samples.size() < 16) noise_samples = w.noise[ch];  // window too short to exclude
     double noise_power = dsp::noise_power_from_median(noise_samples);
-    auto value = [&](std::int64_t slot) { return w.capture[static_cast<std::size_t>(slot) * c + ch]; };
+    auto value = [&](std::int64_t slot) { return chosen.capture[static_cast<std::size_t>(slot) * c + ch]; };
     std::int64_t best_slot = -1;
     float best = -1.0f;
     for (std::int64_t slot = 1; slot < 2 * K; ++slot) {
-      if (!w.have[static_cast<std::size_t>(slot)]) continue;
+      if (!chosen.have[static_cast<std::size_t>(slot)]) continue;
       const float power = std::norm(value(slot));
       if (power > best) {
         best = power;
         best_slot = slot;
       }
     }
-    if (best_slot < 0 || !w.have[static_cast<std::size_t>(best_slot - 1)] ||
-        !w.have[static_cast<std::size_t>(best_slot + 1)]) {
+    if (best_slot < 0 || !chosen.have[static_cast<std::size_t>(best_slot - 1)] ||
+        !chosen.have[static_cast<std::size_t>(best_slot + 1)]) {
       peaks_ok = false;
       break;
     }
     const auto offset = dsp::parabolic_peak_offset(std::abs(value(best_slot - 1)), std::abs(value(best_slot)),
                                                    std::abs(value(best_slot + 1)));
-    const std::int64_t lag = w.best_lag - K + best_slot;
+    const std::int64_t lag = chosen.lag - K + best_slot;
     arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + offset.value_or(0.0), fs);
     phase_rad[ch] =
         dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag, tr.reply.centre_frequency_hz(), fs);
@@ -401,7 +461,7 @@ Fix PingProcessor::finalise(Window& w) const {
   const auto coarse_u = array::direction_from_cosines(sol.coarse_cosines_xy.x(), sol.coarse_cosines_xy.y(), 1.0);
   set_range(centre_arrival_s(coarse_u.value_or(Eigen::Vector3d(0.0, 0.0, -1.0))));
 
-  if (w.clipped) {
+  if (chosen.clipped) {
     f.status = FixStatus::clipped;
     return f;
   }

@@ -599,3 +599,53 @@ TEST(PingProcessor, ShortWindowSnrIsNotBiasedByTheReply) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(PingProcessor, FirstArrivalModePicksTheDirectPathOverAStrongerEcho) {
+  // Each ping: a direct path and, 1.2 ms later from another direction, an echo 6 dB
+  // stronger (e.g. a focusing reflector). By default the strongest peak is reported; with
+  // first_arrival_db: 10 the earliest peak within 10 dB of it, i.e. the direct path.
+  const std::string processing = "processing: {first_arrival_db: 10}\n";
+  const auto strongest_config = make_config(config_yaml());
+  const auto first_config = make_config(config_yaml(
+      "{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+      "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]", "{first_s: 0.05, interval_s: 0.25}", processing));
+  const double rate_hz = 96000.0, sigma = 0.01;
+  std::vector<SynthReply> replies;
+  std::vector<SynthReply> direct;
+  for (int p = 0; p < 4; ++p) {
+    const double t_tx = 0.05 + 0.25 * p;
+    const SynthReply d{0, t_tx, 60.0 * usbl::test::direction(30.0 + 80.0 * p, 45.0), 0.05};
+    const SynthReply echo{0, t_tx, 60.9 * usbl::test::direction(200.0 + 80.0 * p, 35.0), 0.10};
+    replies.push_back(d);
+    replies.push_back(echo);
+    direct.push_back(d);
+  }
+  const auto rec = usbl::test::synthesise(strongest_config, rate_hz, 1.05, replies, sigma, 31);
+  auto run = [&](const SystemConfig& config) {
+    PingProcessor processor(config, rate_hz, 4, rec.frames);
+    processor.push(rec.interleaved);
+    return processor.finish();
+  };
+  const auto strongest = run(strongest_config), first = run(first_config);
+  for (int p = 0; p < 4; ++p) {
+    const auto& s = strongest[static_cast<std::size_t>(2 * p)];
+    const auto& f = first[static_cast<std::size_t>(2 * p)];
+    ASSERT_EQ(s.status, FixStatus::ok) << "ping " << p;
+    ASSERT_EQ(f.status, FixStatus::ok) << "ping " << p;
+    // 0.9 m between the paths is > 100 sigma of range at 33 dB.
+    EXPECT_NEAR(*s.slant_range_m, 60.9, 0.01) << "default: the stronger echo";
+    EXPECT_NEAR(*f.slant_range_m, 60.0, 0.01) << "first-arrival mode: the direct path";
+    const Eigen::Vector3d u = direct[static_cast<std::size_t>(p)].p_array_m.normalized();
+    EXPECT_NEAR(*f.cos_x, u.x(), 7e-3) << "direction of the direct path";
+    EXPECT_NEAR(*f.cos_y, u.y(), 7e-3) << "direction of the direct path";
+  }
+  EXPECT_THROW(
+      (void)make_config(config_yaml("{type: lfm, f_start_hz: 26000, f_end_hz: 30000, duration_s: 0.004}",
+                                    "[[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]",
+                                    "{first_s: 0.05, interval_s: 0.25}", "processing: {first_arrival_db: -3}\n")),
+      InputError);
+}
+
+}  // namespace

@@ -48,6 +48,9 @@ struct ProcessingConfig {
   /// With navigation, remove the LFM range-Doppler coupling using the vessel velocity
   /// (transponders assumed static). Off by default.
   bool doppler_from_navigation = false;
+  /// Report the earliest arrival within this many dB of the strongest instead of the
+  /// strongest (multipath); unset = strongest.
+  std::optional<double> first_arrival_db;
 };
 
 /// \brief Everything `usbl process` and `usbl calibrate` need to know about the system.

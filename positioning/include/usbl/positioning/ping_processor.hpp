@@ -13,6 +13,7 @@
 /// Memory: the recording is streamed in blocks of `fft_size` frames. The state is
 /// O(fft_size x channels x (1 + 2 x transponders)) samples for the filter bank, plus per open
 /// window (at most two per transponder) a (2K+1) x channels capture around the best peak
+/// (around up to 10 regional peaks with `processing.first_arrival_db`)
 /// (K = element spread in samples) and at most 2 x 16384 noise-power samples per channel; it does
 /// not grow with the length of the recording or of the ping interval. memory_bound_bytes()
 /// states it for a configuration. The fixes themselves (one small struct per ping and
@@ -79,6 +80,7 @@ class PingProcessor {
   [[nodiscard]] std::size_t memory_bound_bytes() const;
 
  private:
+  struct Candidate;
   struct Window;
   struct TransponderState;
   void run_block();
@@ -96,7 +98,8 @@ class PingProcessor {
   std::unique_ptr<dsp::MatchedFilterBank> bank_;
   std::vector<array::CycleResolver> resolvers_;
   std::vector<double> rms_bandwidth_hz_;
-  std::vector<double> doppler_coupling_s_;  // per transponder, when doppler_from_navigation
+  std::vector<double> doppler_coupling_s_;                  // per transponder, when doppler_from_navigation
+  std::vector<std::int64_t> first_arrival_region_samples_;  // per transponder; 0 = strongest peak only
   std::vector<std::size_t> replica_length_;
   std::vector<double> pings_;        // t_tx per ping
   std::int64_t spread_samples_ = 0;  // K

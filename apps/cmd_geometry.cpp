@@ -91,14 +91,15 @@ void write_analytic_csv(std::ostream& out, const design::DesignSpec& spec, const
 
 void write_monte_carlo_csv(std::ostream& out, const design::DesignSpec& spec, const design::StudyResult& r) {
   out << "array,reply,snr_db,measured_snr_db,trials,resolved,wrong_cycle,ambiguous,lost,correct,"
-         "bearing_rms_deg,bearing_rms_se_deg,bearing_std_noise_deg,sigma_cos_x,sigma_cos_y,range_rms_m,"
+         "bearing_rms_deg,bearing_rms_se_deg,bearing_std_noise_deg,bearing_std_budget_deg,sigma_cos_x,sigma_cos_y,"
+         "range_rms_m,"
          "envelope_timing_factor,p_unresolved_mc,p_unresolved,p_reported_wrong_mc,p_reported_wrong,"
          "wrong_best_mc,p_wrong_cycle_mc,p_wrong_cycle_mc_se,p_wrong_cycle";
   // Per target t: the Monte Carlo cosine and range errors mapped to the target, and the model.
   for (std::size_t t = 0; t < spec.targets.size(); ++t) {
     const std::string n = std::to_string(t);
-    out << ",horizontal_rms_target" << n << "_m,horizontal_std_noise_target" << n << "_m,vertical_rms_target" << n
-        << "_m,vertical_std_noise_target" << n << "_m";
+    out << ",horizontal_rms_target" << n << "_m,horizontal_std_model_target" << n << "_m,vertical_rms_target" << n
+        << "_m,vertical_std_model_target" << n << "_m";
   }
   out << "\n";
   for (const auto& c : r.candidates) {
@@ -109,17 +110,21 @@ void write_monte_carlo_csv(std::ostream& out, const design::DesignSpec& spec, co
       out << c.array_name << ',' << c.reply_name << ',' << csv_number(m.snr_db) << ',' << csv_number(m.measured_snr_db)
           << ',' << m.trials << ',' << m.resolved << ',' << m.wrong_cycle << ',' << m.ambiguous << ',' << m.lost << ','
           << m.correct << ',' << csv_number(m.bearing_rms_deg) << ',' << csv_number(m.bearing_rms_se_deg) << ','
-          << csv_number(a.bearing_std_noise_deg) << ',' << csv_number(m.sigma_cos_x) << ',' << csv_number(m.sigma_cos_y)
-          << ',' << csv_number(m.range_rms_m) << ',' << csv_number(m.envelope_timing_factor) << ','
-          << csv_number(m.unresolved_probability()) << ',' << csv_number(a.cycle.unresolved) << ','
-          << csv_number(m.wrong_cycle_probability()) << ',' << csv_number(a.cycle.wrong) << ',' << b.wrong_cycle << ','
-          << csv_number(b.wrong_cycle_probability()) << ',' << csv_number(b.wrong_cycle_se()) << ','
-          << csv_number(a.cycle.wrong_best);
+          << csv_number(a.bearing_std_noise_deg) << ',' << csv_number(a.bearing_std_budget_deg) << ','
+          << csv_number(m.sigma_cos_x) << ',' << csv_number(m.sigma_cos_y) << ',' << csv_number(m.range_rms_m) << ','
+          << csv_number(m.envelope_timing_factor) << ',' << csv_number(m.unresolved_probability()) << ','
+          << csv_number(a.cycle.unresolved) << ',' << csv_number(m.wrong_cycle_probability()) << ','
+          << csv_number(a.cycle.wrong) << ',' << b.wrong_cycle << ',' << csv_number(b.wrong_cycle_probability()) << ','
+          << csv_number(b.wrong_cycle_se()) << ',' << csv_number(a.cycle.wrong_best);
       for (std::size_t t = 0; t < spec.targets.size(); ++t) {
         const auto& mt = c.monte_carlo_at_target[t][k];
         const auto& at = c.analytic_at_mc_snr_by_target[t][k];
-        out << ',' << csv_number(mt.horizontal_rms_m) << ',' << csv_number(at.horizontal_std_noise_m) << ','
-            << csv_number(mt.vertical_rms_m) << ',' << csv_number(at.vertical_std_noise_m);
+        // The model beside the Monte Carlo: receiver noise only, or the whole budget when the
+        // Monte Carlo draws the error sources too.
+        const bool budget = spec.monte_carlo.with_error_sources;
+        out << ',' << csv_number(mt.horizontal_rms_m) << ','
+            << csv_number(budget ? at.horizontal_std_m : at.horizontal_std_noise_m) << ','
+            << csv_number(mt.vertical_rms_m) << ',' << csv_number(budget ? at.vertical_std_m : at.vertical_std_noise_m);
       }
       out << '\n';
     }
@@ -154,7 +159,11 @@ void write_table(std::ostream& out, const design::DesignSpec& spec, const design
   }
   if (spec.monte_carlo.enabled) {
     out << "\nMonte Carlo through the real chain (ScenarioSimulator -> PingProcessor), " << spec.monte_carlo.trials
-        << " pings per point, first target's direction:\n";
+        << " pings per point, first target's direction, "
+        << (spec.monte_carlo.with_error_sources
+                ? "error sources drawn " + std::to_string(spec.monte_carlo.realisations) + " times (model: budget)"
+                : std::string("receiver noise only (model: noise)"))
+        << ":\n";
     out << std::left << std::setw(16) << "array" << std::setw(18) << "reply" << std::right << std::setw(7) << "SNR"
         << std::setw(20) << "bearing_mc_deg" << std::setw(11) << "model_deg" << std::setw(18) << "P_wrong_mc"
         << std::setw(11) << "P_wrong" << std::setw(10) << "P_lost_mc" << std::setw(10) << "P_lost" << std::setw(7)
@@ -170,10 +179,12 @@ void write_table(std::ostream& out, const design::DesignSpec& spec, const design
         wrong << std::fixed << std::setprecision(3) << b.wrong_cycle_probability() << "+-" << b.wrong_cycle_se();
         out << std::left << std::setw(16) << c.array_name << std::setw(18) << c.reply_name << std::right << std::setw(7)
             << m.snr_db << std::setw(20) << (m.correct > 0 ? bearing.str() : "-") << std::fixed << std::setprecision(4)
-            << std::setw(11) << a.bearing_std_noise_deg << std::setw(18) << wrong.str() << std::scientific
-            << std::setprecision(2) << std::setw(11) << a.cycle.wrong_best << std::fixed << std::setprecision(3)
-            << std::setw(10) << m.unresolved_probability() << std::setw(10) << a.cycle.unresolved
-            << std::setprecision(2) << std::setw(7) << m.envelope_timing_factor << std::defaultfloat << "\n";
+            << std::setw(11)
+            << (spec.monte_carlo.with_error_sources ? a.bearing_std_budget_deg : a.bearing_std_noise_deg)
+            << std::setw(18) << wrong.str() << std::scientific << std::setprecision(2) << std::setw(11)
+            << a.cycle.wrong_best << std::fixed << std::setprecision(3) << std::setw(10) << m.unresolved_probability()
+            << std::setw(10) << a.cycle.unresolved << std::setprecision(2) << std::setw(7) << m.envelope_timing_factor
+            << std::defaultfloat << "\n";
       }
     }
   }
@@ -195,7 +206,8 @@ std::string file_part(const std::string& text) {
 
 // One set of plots per array: every reply band as a line (analytic) and as points joined by
 // a line (Monte Carlo through the real chain).
-int draw_plots(const design::StudyResult& r, const std::filesystem::path& dir) {
+int draw_plots(const design::DesignSpec& spec, const design::StudyResult& r, const std::filesystem::path& dir) {
+  const bool budget = spec.monte_carlo.enabled && spec.monte_carlo.with_error_sources;
   const double floor_p = 1e-6;  // log axes: smaller probabilities are left off the plot
   std::vector<std::string> arrays;
   for (const auto& c : r.candidates) {
@@ -204,7 +216,8 @@ int draw_plots(const design::StudyResult& r, const std::filesystem::path& dir) {
   int failures = 0;
   for (const auto& array_name : arrays) {
     const std::string label = plot_label(array_name);
-    PlotSpec bearing{"Bearing error vs SNR, " + label + " (first target; MC: Monte Carlo through the real chain)",
+    PlotSpec bearing{"Bearing error vs SNR, " + label + (budget ? " (budget" : " (receiver noise") +
+                         "; first target; MC: Monte Carlo through the real chain)",
                      "post-matched-filter SNR per element (dB)",
                      "rms bearing error (deg)",
                      {},
@@ -231,7 +244,7 @@ int draw_plots(const design::StudyResult& r, const std::filesystem::path& dir) {
       PlotSeries b{name, {}, {}}, w{name, {}, {}}, l{name, {}, {}};
       for (const auto& p : c.analytic.front()) {
         b.x.push_back(p.snr_db);
-        b.y.push_back(p.bearing_std_noise_deg);
+        b.y.push_back(budget ? p.bearing_std_budget_deg : p.bearing_std_noise_deg);
         if (p.cycle.wrong_best >= floor_p) {
           w.x.push_back(p.snr_db);
           w.y.push_back(p.cycle.wrong_best);
@@ -342,7 +355,7 @@ int run_geometry(const GeometryOptions& o) {
     write_text_file(dir / "monte_carlo.csv", mc.str());
   }
   std::cout << summary.str();
-  return draw_plots(result, dir) == 0 ? 0 : 1;
+  return draw_plots(spec, result, dir) == 0 ? 0 : 1;
 }
 
 }  // namespace

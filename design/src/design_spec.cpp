@@ -277,6 +277,7 @@ void validate(const DesignSpec& s) {
     if (m.snr_db.empty()) throw std::invalid_argument("monte_carlo.snr_db is empty");
     if (!(m.range_m >= 1.0)) fail("monte_carlo.range_m must be at least 1 m", m.range_m);
     if (!(m.sample_rate_hz > 0.0)) fail("monte_carlo.sample_rate_hz must be positive", m.sample_rate_hz);
+    if (m.realisations < 1) fail("monte_carlo.realisations must be at least 1", m.realisations);
   }
   const auto& r = s.recommendation;
   if (!std::isfinite(r.design_snr_db)) fail("recommendation.design_snr_db must be finite", r.design_snr_db);
@@ -372,7 +373,18 @@ DesignSpec parse_design(const std::string& yaml_text, const std::string& source_
   s.monte_carlo.snr_db = {10.0, 15.0, 20.0, 25.0, 30.0};
   if (Reader::present(root, "monte_carlo")) {
     const YAML::Node m = root["monte_carlo"];
-    r.check_keys(m, "monte_carlo", {"enabled", "trials", "snr_db", "range_m", "sample_rate_hz", "seed"});
+    r.check_keys(
+        m, "monte_carlo",
+        {"enabled", "trials", "snr_db", "range_m", "sample_rate_hz", "seed", "with_error_sources", "realisations"});
+    if (Reader::present(m, "with_error_sources")) {
+      s.monte_carlo.with_error_sources = r.boolean(m["with_error_sources"], "monte_carlo.with_error_sources");
+    }
+    const double draws = r.bounded_or(m, "monte_carlo", "realisations", s.monte_carlo.realisations, 1.0, false);
+    if (draws != std::floor(draws) || draws > 1e6) {
+      r.fail(m["realisations"], "monte_carlo.realisations",
+             "must be a whole number up to 1000000, got " + number_text(draws));
+    }
+    s.monte_carlo.realisations = static_cast<int>(draws);
     if (Reader::present(m, "enabled")) s.monte_carlo.enabled = r.boolean(m["enabled"], "monte_carlo.enabled");
     const double trials = r.bounded_or(m, "monte_carlo", "trials", s.monte_carlo.trials, 1.0, false);
     if (trials != std::floor(trials) || trials > 1e6) {

@@ -11,8 +11,10 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace usbl::design {
 namespace {
@@ -62,6 +64,15 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
   }
   if (settings.trials < 1)
     throw std::invalid_argument("Monte Carlo needs at least 1 trial, got " + std::to_string(settings.trials));
+  if (settings.with_error_sources && settings.realisations < 1) {
+    throw std::invalid_argument("Monte Carlo needs at least 1 realisation of the error sources, got " +
+                                std::to_string(settings.realisations));
+  }
+  const auto& e = settings.errors;
+  if (!(e.phase_sigma_rad >= 0.0) || !(e.sound_speed_sigma_mps >= 0.0) || !(e.time_sigma_s >= 0.0) ||
+      !(e.element_position_sigma_m >= 0.0)) {
+    throw std::invalid_argument("Monte Carlo error sources must be >= 0");
+  }
   if (!(settings.range_m >= 1.0))
     throw std::invalid_argument("Monte Carlo range must be at least 1 m, got " + std::to_string(settings.range_m));
   if (!(reply.band_high_hz() < 0.5 * settings.sample_rate_hz)) {
@@ -86,14 +97,39 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
   scatter_inverse_max_m2_ = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter.inverse()).eigenvalues().maxCoeff();
 }
 
-MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
+std::vector<std::pair<positioning::Fix, simulation::TruthRow>> MonteCarloRunner::simulate(double snr_db,
+                                                                                          int realisation,
+                                                                                          int pings) const {
   const double c = sound_speed_mps_;
   simulation::Scenario sc;
   sc.name = "geometry_monte_carlo";
-  // A different noise stream for every SNR point (the simulator seeds each block from this).
-  sc.seed = settings_.seed * 1000003ULL + static_cast<std::uint64_t>(std::llround((snr_db + 1000.0) * 100.0));
+  // A different noise stream for every SNR point and realisation (the simulator seeds each
+  // block from this).
+  sc.seed = settings_.seed * 1000003ULL + static_cast<std::uint64_t>(std::llround((snr_db + 1000.0) * 100.0)) +
+            7919ULL * static_cast<std::uint64_t>(realisation);
   sc.sound_speed_mps = c;
   sc.elements_array_m = geometry_.elements_array_m();
+  // What the processor believes: the nominal layout, sound speed and turnaround.
+  const Eigen::Matrix3Xd nominal_elements_m = sc.elements_array_m;
+  double believed_sound_speed_mps = c;
+  double believed_turnaround_s = kTurnaround_s;
+  if (settings_.with_error_sources) {
+    // One draw of every Eq. 31 source per realisation: the true array differs from the nominal
+    // one by the element-position error, and a channel phase error phi_i is a delay
+    // phi_i / (2 pi f0) of that element, i.e. a shift c phi_i / (2 pi f0) along u.
+    std::mt19937_64 rng(settings_.seed * 2654435761ULL + static_cast<std::uint64_t>(realisation) + 17ULL);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    const auto& e = settings_.errors;
+    const double f0 = reply_.centre_frequency_hz();
+    for (Eigen::Index i = 0; i < sc.elements_array_m.cols(); ++i) {
+      Eigen::Vector3d shift(gauss(rng), gauss(rng), gauss(rng));
+      shift *= e.element_position_sigma_m;
+      shift += u_array_ * (c * e.phase_sigma_rad * gauss(rng) / (2.0 * std::numbers::pi * f0));
+      sc.elements_array_m.col(i) += shift;
+    }
+    believed_sound_speed_mps = c + e.sound_speed_sigma_mps * gauss(rng);
+    believed_turnaround_s = kTurnaround_s + e.time_sigma_s * gauss(rng);
+  }
   positioning::TransponderConfig tr;
   tr.id = "T";
   tr.reply = reply_;
@@ -107,7 +143,7 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
   sc.track.heading_deg = 0.0;
   sc.pings.first_s = 0.02;
   sc.pings.interval_s = 2.0 * settings_.range_m / c + kTurnaround_s + reply_.duration_s + 0.01;
-  sc.pings.count = settings_.trials;
+  sc.pings.count = pings;
   sc.recording.sample_rate_hz = settings_.sample_rate_hz;
   sc.recording.sample_format = dsp::SampleFormat::float32;
   sc.recording.tail_s = 0.02;
@@ -124,9 +160,10 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
   const simulation::ScenarioSimulator simulator(sc);
 
   positioning::SystemConfig config;
-  config.sound_speed_mps = c;
-  config.elements_array_m = sc.elements_array_m;
+  config.sound_speed_mps = believed_sound_speed_mps;
+  config.elements_array_m = nominal_elements_m;
   config.transponders = sc.transponders;
+  config.transponders.front().turnaround_s = believed_turnaround_s;
   config.pings.times_s = sc.pings.transmit_times_s();
   config.processing = sc.processing;
   positioning::PingProcessor processor(config, simulator.sample_rate_hz(), simulator.channel_count(),
@@ -139,7 +176,21 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
     processor.push(block_f);
   }
   const std::vector<positioning::Fix> fixes = processor.finish(nullptr);
-  const auto& truth = simulator.truth();
+  std::vector<std::pair<positioning::Fix, simulation::TruthRow>> pairs;
+  for (const auto& f : fixes) pairs.emplace_back(f, simulator.truth().at(static_cast<std::size_t>(f.ping)));
+  return pairs;
+}
+
+MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
+  const double c = sound_speed_mps_;
+  std::vector<std::pair<positioning::Fix, simulation::TruthRow>> pairs;
+  const int realisations = settings_.with_error_sources ? std::min(settings_.realisations, settings_.trials) : 1;
+  for (int r = 0; r < realisations; ++r) {
+    // Pings split as evenly as possible over the realisations.
+    const int pings = settings_.trials / realisations + (r < settings_.trials % realisations ? 1 : 0);
+    auto part = simulate(snr_db, r, pings);
+    pairs.insert(pairs.end(), std::make_move_iterator(part.begin()), std::make_move_iterator(part.end()));
+  }
 
   MonteCarloPoint out;
   out.snr_db = snr_db;
@@ -149,15 +200,14 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
   const double k = 2.0 * std::numbers::pi * reply_.centre_frequency_hz() / c;
   const double sigma_fine = std::sqrt(1.0 / (2.0 * std::pow(10.0, snr_db / 10.0)) * scatter_inverse_max_m2_) / k;
   out.wrong_cycle_cosine = std::max(settings_.wrong_cycle_cosine, 6.0 * sigma_fine);
-  out.trials = static_cast<int>(truth.size());
+  out.trials = static_cast<int>(pairs.size());
   double sum_cx2 = 0.0, sum_cy2 = 0.0, sum_cxy = 0.0, sum_a2 = 0.0, sum_a4 = 0.0, sum_r2 = 0.0, sum_h2 = 0.0,
          sum_v2 = 0.0;
   double sum_snr = 0.0;
   int snr_count = 0;
   std::vector<double> tdoa_errors_s;
   const auto& cross = geometry_.cross_pairs();
-  for (const auto& f : fixes) {
-    const auto& t = truth.at(static_cast<std::size_t>(f.ping));
+  for (const auto& [f, t] : pairs) {
     if (f.snr_db) {
       sum_snr += *f.snr_db;
       ++snr_count;

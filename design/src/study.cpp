@@ -63,6 +63,9 @@ StudyResult DesignStudy::run(const std::function<void(std::size_t, std::size_t)>
         ms.wrong_cycle_cosine = 0.5 * c.min_slip_cosine;
         ms.front_end.coarse_sigma_factor = s.front_end.coarse_sigma_factor;
         ms.front_end.cycles.decision_margin = s.front_end.decision_margin;
+        ms.with_error_sources = s.monte_carlo.with_error_sources;
+        ms.errors = s.errors;
+        ms.realisations = s.monte_carlo.realisations;
         const Eigen::Vector3d u0 = s.targets.front().direction_array();
         const MonteCarloRunner runner(geometry, r.reply, s.sound_speed_mps, u0, ms);
         MonteCarloSettings ms_best = ms;

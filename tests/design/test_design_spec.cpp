@@ -65,6 +65,11 @@ TEST(DesignSpec, ParsesEveryPart) {
   EXPECT_NEAR(s.targets[0].direction_array().y(), std::sqrt(0.5), 1e-12) << "azimuth 0 is +y (bow)";
   EXPECT_EQ(s.monte_carlo.trials, 50);
   EXPECT_EQ(s.monte_carlo.seed, 7u);
+  EXPECT_FALSE(s.monte_carlo.with_error_sources);
+  const auto drawn =
+      parse_design(with("trials: 50", "trials: 50, with_error_sources: true, realisations: 25"), "d.yaml");
+  EXPECT_TRUE(drawn.monte_carlo.with_error_sources);
+  EXPECT_EQ(drawn.monte_carlo.realisations, 25);
   EXPECT_DOUBLE_EQ(s.recommendation.design_snr_db, 22.0);
   EXPECT_TRUE(s.warnings.empty());
 }
@@ -86,6 +91,9 @@ TEST(DesignSpec, BadConfigurationsNameFileLineKeyAndValue) {
   expect_error(with("depth_m: 100", "depth_m: 0"), "targets[0].depth_m: must be positive");
   expect_error(with("trials: 50", "trials: 0"), "monte_carlo.trials: must be at least 1, got 0");
   expect_error(with("trials: 50", "trials: 2.5"), "monte_carlo.trials: must be a whole number");
+  expect_error(with("trials: 50", "trials: 50, realisations: 0"),
+               "monte_carlo.realisations: must be at least 1, got 0");
+  expect_error(with("trials: 50", "trials: 50, with_error_sources: maybe"), "'maybe' is not true or false");
   expect_error(with("max_wrong_cycle_probability: 0.01", "max_wrong_cycle_probability: 1.5"),
                "max_wrong_cycle_probability: must be below 1, got 1.5");
   expect_error(with("phase_sigma_rad: 0.01", "phase_sigma_rad: -0.01"), "errors.phase_sigma_rad: must be at least 0");

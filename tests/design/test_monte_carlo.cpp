@@ -148,6 +148,38 @@ TEST(MonteCarlo, AnyPlanarLayoutTriangle) {
       << m.wrong_cycle << " of " << m.trials << " wrong, model " << pw;
 }
 
+TEST(MonteCarlo, ErrorSourceBudgetAgreesWithTheRealChain) {
+  // Eq. 31's sources drawn 150 times (2 pings each): true element positions off by 1 mm per
+  // coordinate, 0.03 rad channel phase errors, 3 m/s sound-speed and 20 us turnaround errors
+  // that the front end does not know. At 35 dB the budget, not the noise, dominates. The rms
+  // over 150 independent draws has a relative standard error of about 1/sqrt(2 x 150) = 6 % for
+  // the range (one number per draw) and less for the 2-D direction; tolerance 3 of those.
+  usbl::design::ErrorSources e;
+  e.element_position_sigma_m = 0.001;
+  e.phase_sigma_rad = 0.03;
+  e.sound_speed_sigma_mps = 3.0;
+  e.time_sigma_s = 2e-5;
+  const CandidateAnalyzer a(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, e, {});
+  const TargetSpec direction{30.0, 100.0, 30.0};
+  const double range_m = 40.0, scale = range_m / direction.slant_range_m();
+  const TargetSpec target{direction.horizontal_m * scale, direction.depth_m * scale, direction.azimuth_deg};
+  auto s = settings_for(a, 300, 13.815510557964274);
+  s.range_m = range_m;
+  s.with_error_sources = true;
+  s.errors = e;
+  s.realisations = 150;
+  const MonteCarloRunner mc(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, target.direction_array(), s);
+  const auto m = mc.run(35.0);
+  const auto p = a.analyse(35.0, target);
+  ASSERT_EQ(m.correct, 300);
+  ASSERT_GT(p.bearing_std_budget_deg, 3.0 * p.bearing_std_noise_deg) << "the sources dominate";
+  const double tolerance = 3.0 / std::sqrt(2.0 * 150.0);
+  EXPECT_NEAR(m.bearing_rms_deg / p.bearing_std_budget_deg, 1.0, tolerance);
+  EXPECT_NEAR(m.horizontal_rms_m / p.horizontal_std_m, 1.0, tolerance);
+  EXPECT_NEAR(m.vertical_rms_m / p.vertical_std_m, 1.0, tolerance);
+  EXPECT_NEAR(m.range_rms_m / p.range_std_m, 1.0, tolerance);
+}
+
 TEST(MonteCarlo, BadConfiguration) {
   const CandidateAnalyzer a(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, {}, {});
   auto s = settings_for(a, 10, 13.8);
@@ -162,6 +194,15 @@ TEST(MonteCarlo, BadConfiguration) {
   auto slow = s;
   slow.sample_rate_hz = 40000.0;
   EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, down, slow), std::invalid_argument);
+  auto no_draws = s;
+  no_draws.with_error_sources = true;
+  no_draws.realisations = 0;
+  EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, down, no_draws),
+               std::invalid_argument);
+  auto negative = s;
+  negative.errors.time_sigma_s = -1.0;
+  EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, down, negative),
+               std::invalid_argument);
   auto no_threshold = s;
   no_threshold.wrong_cycle_cosine = 0.0;
   EXPECT_THROW(MonteCarloRunner(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, down, no_threshold),

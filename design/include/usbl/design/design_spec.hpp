@@ -73,6 +73,10 @@ struct MonteCarloSpec {
   double range_m = 50.0;       ///< slant range simulated (errors are scaled to the targets)
   double sample_rate_hz = 96000.0;
   std::uint64_t seed = 1;
+  /// Draw the `errors` sources too (per realisation; the front end keeps the nominal values),
+  /// so the Monte Carlo checks the whole budget rather than the receiver noise alone.
+  bool with_error_sources = false;
+  int realisations = 30;  ///< independent draws of the sources, the pings split among them
 };
 
 /// \brief How the recommended candidate is chosen: the smallest bearing error at

@@ -13,11 +13,15 @@
 /// error is a timing error and does not scale).
 
 #include <usbl/array/geometry.hpp>
+#include <usbl/design/design_spec.hpp>
 #include <usbl/dsp/reply.hpp>
 #include <usbl/positioning/ping_processor.hpp>
+#include <usbl/simulation/simulator.hpp>
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace usbl::design {
 
@@ -32,6 +36,13 @@ struct MonteCarloSettings {
   /// CycleErrorModel::min_slip_cosine().
   double wrong_cycle_cosine = 0.0;
   positioning::FrontEndOptions front_end;
+  /// Also draw the Eq. 31 error sources: each realisation gets its own true element positions
+  /// (element-position error, channel phase error as a delay), sound speed and turnaround
+  /// error, while the front end keeps the nominal values; the pings are split over
+  /// `realisations` draws, so the statistics cover the sources as the budget treats them.
+  bool with_error_sources = false;
+  ErrorSources errors;
+  int realisations = 30;
 };
 
 /// \brief Outcome at one SNR. Errors are relative to the simulator's truth.
@@ -74,6 +85,8 @@ class MonteCarloRunner {
   [[nodiscard]] MonteCarloPoint run(double snr_db) const;
 
  private:
+  [[nodiscard]] std::vector<std::pair<positioning::Fix, simulation::TruthRow>> simulate(double snr_db, int realisation,
+                                                                                        int pings) const;
   array::ArrayGeometry geometry_;
   dsp::ReplySpec reply_;
   double sound_speed_mps_;

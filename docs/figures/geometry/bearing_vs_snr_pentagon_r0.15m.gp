@@ -1,6 +1,6 @@
 set terminal pngcairo size 900,640 enhanced font 'sans,11'
 set output 'bearing_vs_snr_pentagon_r0.15m.png'
-set title 'Bearing error vs SNR, pentagon r0.15m (first target; MC: Monte Carlo through the real chain)'
+set title 'Bearing error vs SNR, pentagon r0.15m (receiver noise; first target; MC: Monte Carlo through the real chain)'
 set xlabel 'post-matched-filter SNR per element (dB)'
 set ylabel 'rms bearing error (deg)'
 set grid

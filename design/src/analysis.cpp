@@ -190,7 +190,7 @@ CandidateAnalyzer::CandidateAnalyzer(const array::ArrayGeometry& geometry, const
     const Eigen::Vector2d d = p.col(i).head<2>() - mean_xy;
     scatter += d * d.transpose();
   }
-  scatter_inverse_m2_ = scatter.inverse();
+  scatter_inverse_per_m2_ = scatter.inverse();
 }
 
 PointAnalysis CandidateAnalyzer::analyse(double snr_db, const TargetSpec& target) const {
@@ -215,10 +215,10 @@ PointAnalysis CandidateAnalyzer::analyse(double snr_db, const TargetSpec& target
   const double var_phi_noise = 1.0 / (2.0 * snr);
   const double var_phi_extra = errors_.phase_sigma_rad * errors_.phase_sigma_rad +
                                std::pow(k * errors_.element_position_sigma_m, 2);  // k dp_i . u, |u| = 1
-  const Eigen::Matrix2d cov_noise = var_phi_noise / (k * k) * scatter_inverse_m2_;
+  const Eigen::Matrix2d cov_noise = var_phi_noise / (k * k) * scatter_inverse_per_m2_;
   const double rel_c = errors_.sound_speed_sigma_mps / c;
   // lambda = c / f0 scales the cosines: du = u dC/C, the same dC as in the range.
-  const Eigen::Matrix2d cov_random = (var_phi_noise + var_phi_extra) / (k * k) * scatter_inverse_m2_;
+  const Eigen::Matrix2d cov_random = (var_phi_noise + var_phi_extra) / (k * k) * scatter_inverse_per_m2_;
   const Eigen::Matrix2d cov_budget = cov_random + rel_c * rel_c * u_xy * u_xy.transpose();
   const Eigen::Matrix2d cov_crb = array::direction_cosine_crb(geometry_, snr, moments_.rms_frequency_hz, c);
   out.sigma_cos_x_noise = std::sqrt(cov_noise(0, 0));

@@ -71,7 +71,10 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
   const auto& e = settings.errors;
   if (!(e.phase_sigma_rad >= 0.0) || !(e.sound_speed_sigma_mps >= 0.0) || !(e.time_sigma_s >= 0.0) ||
       !(e.element_position_sigma_m >= 0.0)) {
-    throw std::invalid_argument("Monte Carlo error sources must be >= 0");
+    throw std::invalid_argument(
+        "Monte Carlo error sources must be >= 0, got phase " + std::to_string(e.phase_sigma_rad) +
+        " rad, sound speed " + std::to_string(e.sound_speed_sigma_mps) + " m/s, time " +
+        std::to_string(e.time_sigma_s) + " s, element position " + std::to_string(e.element_position_sigma_m) + " m");
   }
   if (!(settings.range_m >= 1.0))
     throw std::invalid_argument("Monte Carlo range must be at least 1 m, got " + std::to_string(settings.range_m));
@@ -94,7 +97,8 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
     const Eigen::Vector2d d = p.col(i).head<2>() - mean_xy;
     scatter += d * d.transpose();
   }
-  scatter_inverse_max_m2_ = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter.inverse()).eigenvalues().maxCoeff();
+  scatter_inverse_max_per_m2_ =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter.inverse()).eigenvalues().maxCoeff();
 }
 
 std::vector<std::pair<positioning::Fix, simulation::TruthRow>> MonteCarloRunner::simulate(double snr_db,
@@ -198,7 +202,7 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
   // fine-noise sigmas (a Gaussian fine error exceeds that with probability exp(-18)): for layouts
   // with tiny (strongly inconsistent) slip shifts the first alone would count noise as slips.
   const double k = 2.0 * std::numbers::pi * reply_.centre_frequency_hz() / c;
-  const double sigma_fine = std::sqrt(1.0 / (2.0 * std::pow(10.0, snr_db / 10.0)) * scatter_inverse_max_m2_) / k;
+  const double sigma_fine = std::sqrt(1.0 / (2.0 * std::pow(10.0, snr_db / 10.0)) * scatter_inverse_max_per_m2_) / k;
   out.wrong_cycle_cosine = std::max(settings_.wrong_cycle_cosine, 6.0 * sigma_fine);
   out.trials = static_cast<int>(pairs.size());
   double sum_cx2 = 0.0, sum_cy2 = 0.0, sum_cxy = 0.0, sum_a2 = 0.0, sum_a4 = 0.0, sum_r2 = 0.0, sum_h2 = 0.0,

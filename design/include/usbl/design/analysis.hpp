@@ -135,7 +135,7 @@ class CandidateAnalyzer {
   ErrorSources errors_;
   FrontEndModel front_end_;
   dsp::WaveformMoments moments_;
-  Eigen::Matrix2d scatter_inverse_m2_;  // [sum (p - mean)(p - mean)^T]^-1 over x, y
+  Eigen::Matrix2d scatter_inverse_per_m2_;  // [sum (p - mean)(p - mean)^T]^-1 over x, y
   CycleErrorModel cycle_model_;
 };
 

@@ -93,7 +93,7 @@ class MonteCarloRunner {
   Eigen::Vector3d u_array_;
   MonteCarloSettings settings_;
   double rms_bandwidth_hz_ = 0.0;
-  double scatter_inverse_max_m2_ = 0.0;
+  double scatter_inverse_max_per_m2_ = 0.0;
 };
 
 }  // namespace usbl::design

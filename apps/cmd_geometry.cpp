@@ -155,6 +155,7 @@ void write_table(std::ostream& out, const design::DesignSpec& spec, const design
         << std::setprecision(3) << std::setw(10) << p.horizontal_std_m << std::setw(10) << p.vertical_std_m
         << std::scientific << std::setprecision(2) << std::setw(11) << p.cycle.wrong_best << std::setw(11)
         << p.cycle.unresolved << std::defaultfloat << (c.eligible ? "  ok" : "")
+        << (c.monte_carlo_contradicts ? "  MC: more wrong cycles" : "")
         << (r.recommended && *r.recommended == i ? " <= recommended" : "") << "\n";
   }
   if (spec.monte_carlo.enabled) {

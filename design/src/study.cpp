@@ -133,7 +133,14 @@ void recommend(StudyResult& result, const RecommendationSpec& rule) {
     c.worst_wrong_cycle_at_design = 0.0;
     for (const auto& p : c.at_design_snr)
       c.worst_wrong_cycle_at_design = std::max(c.worst_wrong_cycle_at_design, p.cycle.wrong_best);
-    c.eligible = c.worst_wrong_cycle_at_design <= rule.max_wrong_cycle_probability;
+    c.monte_carlo_contradicts = false;
+    for (const auto& b : c.monte_carlo_best) {
+      if (std::abs(b.snr_db - rule.design_snr_db) > 1e-9) continue;
+      // Poisson allowance on the count expected at the limit.
+      const double expected = rule.max_wrong_cycle_probability * b.trials;
+      c.monte_carlo_contradicts = b.wrong_cycle > expected + 3.0 * std::sqrt(expected) + 1.0;
+    }
+    c.eligible = c.worst_wrong_cycle_at_design <= rule.max_wrong_cycle_probability && !c.monte_carlo_contradicts;
     if (!safest || c.worst_wrong_cycle_at_design < result.candidates[*safest].worst_wrong_cycle_at_design) safest = i;
     if (c.eligible && (!result.recommended ||
                        c.at_design_snr.front().bearing_std_budget_deg <
@@ -151,12 +158,22 @@ void recommend(StudyResult& result, const RecommendationSpec& rule) {
         << eligible << " of " << result.candidates.size() << " candidates whose wrong-cycle probability at "
         << short_number(rule.design_snr_db) << " dB SNR is at most " << short_number(rule.max_wrong_cycle_probability)
         << " at every target (this one: " << short_number(c.worst_wrong_cycle_at_design) << ")";
+    std::size_t overruled = 0;
+    for (const auto& k : result.candidates) overruled += k.monte_carlo_contradicts ? 1 : 0;
+    if (overruled > 0)
+      why << "; " << overruled << " candidate(s) excluded because the Monte Carlo contradicts the model";
   } else if (safest) {
     const auto& c = result.candidates[*safest];
     why << "no candidate keeps the wrong-cycle probability at " << short_number(rule.design_snr_db)
         << " dB SNR at or below " << short_number(rule.max_wrong_cycle_probability) << "; the lowest is "
         << short_number(c.worst_wrong_cycle_at_design) << " (" << c.array_name << " with " << c.reply_name
         << "): raise the SNR, shorten the baseline or widen the band";
+    std::size_t overruled = 0;
+    for (const auto& k : result.candidates) overruled += k.monte_carlo_contradicts ? 1 : 0;
+    if (overruled > 0) {
+      why << " (" << overruled << " candidate(s) within the limit by the model are excluded because the Monte Carlo "
+          << "at the design SNR found more wrong cycles)";
+    }
   }
   result.reason = why.str();
 }

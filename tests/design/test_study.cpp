@@ -80,6 +80,29 @@ TEST(Study, MonteCarloIsMappedToEveryTarget) {
   }
 }
 
+TEST(Study, MonteCarloOverrulesTheModelBelowTheEnvelopeThreshold) {
+  // At 10 dB the model trusts the 10-40 kHz sweep on the 0.3 m cross (~1e-4), but the real chain
+  // has sidelobe jumps of the envelope (docs/geometry.md): the Monte Carlo at the design SNR
+  // must take the candidate out of the running.
+  const std::string text = R"(cross_spacings_m: [0.3]
+replies:
+  - {type: lfm, f_start_hz: 10000, f_end_hz: 40000, duration_s: 0.004}
+snr_db: [10]
+targets:
+  - {horizontal_m: 100, depth_m: 100, azimuth_deg: 30}
+monte_carlo: {trials: 150, snr_db: [10], range_m: 40}
+recommendation: {design_snr_db: 10, max_wrong_cycle_probability: 1e-3}
+)";
+  const auto result = usbl::design::DesignStudy(usbl::design::parse_design(text, "t.yaml")).run();
+  const auto& c = result.candidates.front();
+  EXPECT_LE(c.worst_wrong_cycle_at_design, 1e-3) << "the model alone would accept it";
+  EXPECT_GT(c.monte_carlo_best.front().wrong_cycle, 5) << "the chain does not";
+  EXPECT_TRUE(c.monte_carlo_contradicts);
+  EXPECT_FALSE(c.eligible);
+  EXPECT_FALSE(result.recommended.has_value()) << result.reason;
+  EXPECT_NE(result.reason.find("Monte Carlo"), std::string::npos) << result.reason;
+}
+
 TEST(Study, BadSpecIsRejected) {
   auto spec = small_spec();
   spec.targets.clear();

@@ -41,7 +41,10 @@ struct CandidateResult {
   std::vector<std::vector<PointAnalysis>> analytic_at_mc_snr_by_target;  ///< [target][mc snr]
   std::vector<std::vector<MonteCarloAtTarget>> monte_carlo_at_target;    ///< [target][mc snr]
   double worst_wrong_cycle_at_design = 0.0;  ///< max over targets of the analytic wrong_best
-  bool eligible = false;                     ///< worst_wrong_cycle_at_design <= the limit
+  bool eligible = false;                     ///< within the limit by the model and, if run there, the Monte Carlo
+  /// The Monte Carlo ran at the design SNR and found more wrong cycles (margin 0) than the limit
+  /// allows within its counting error: the real chain overrules the model.
+  bool monte_carlo_contradicts = false;
 };
 
 /// \brief The study's answer.
@@ -68,7 +71,10 @@ class DesignStudy {
 
 /// \brief The recommendation rule on computed candidates (also used by tests): among those
 /// whose worst analytic wrong-cycle probability (wrong_best) at the design SNR is at most the limit, the
-/// smallest budget bearing error at the first target. Sets `eligible` on each candidate.
+/// smallest budget bearing error at the first target. A candidate whose Monte Carlo at the
+/// design SNR counts more wrong cycles (margin 0) than `limit n + 3 sqrt(limit n) + 1` of its n
+/// pings is not eligible either (the real chain overrules the model, e.g. below the envelope's
+/// threshold SNR). Sets `eligible` and `monte_carlo_contradicts` on each candidate.
 void recommend(StudyResult& result, const RecommendationSpec& rule);
 
 }  // namespace usbl::design

@@ -260,13 +260,18 @@ int run_validate(const ValidateOptions& o) {
         fix.status = positioning::FixStatus::ok;
         fix.t_rx_s = row.t_rx_s;
         if (variant == "lsq_truth_geometry") {
+          // The calibration forms its residuals in the cosines: they must be the true ones too.
           fix.p_array_m = row.p_array_m;
+          fix.cos_x = row.cos_x;
+          fix.cos_y = row.cos_y;
           continue;
         }
         const auto t = [&](int element) { return row.t_rx_element_s[static_cast<std::size_t>(element)]; };
         const double cos_x = -config.sound_speed_mps * (t(cross->pair_13.i) - t(cross->pair_13.j)) / cross->baseline_13_m;
         const double cos_y = -config.sound_speed_mps * (t(cross->pair_24.i) - t(cross->pair_24.j)) / cross->baseline_24_m;
         const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y);
+        fix.cos_x = cos_x;
+        fix.cos_y = cos_y;
         if (p_ideal) fix.p_array_m = *p_ideal; else fix.status = positioning::FixStatus::degenerate_geometry;
       }
       const auto ideal_built = calibration::build_observations(config, navigation, ideal);

@@ -3,7 +3,10 @@
 // paper's convergence (Table 5), the Table 4 depth study, unknown transponder position and
 // 30 % outliers. Prints Markdown tables; not run by ctest (it takes tens of seconds).
 //
-//   calibration_validation [--runs N] [--write-sample DIR]
+//   calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR]
+//
+// --direction-sigma sets sigma(cos) of the main scenario (default 2e-4, the Cramer-Rao level
+// at 44 dB); section 8 always repeats the Monte Carlo at 1e-3 (the front end at 30 dB).
 //
 // --write-sample writes system.yaml, nav.csv and fixes.csv of run 1 so that
 // `usbl calibrate` can be run on the same data.
@@ -45,9 +48,9 @@ namespace {
 constexpr double kDirectionCosineSigma = 2e-4;
 constexpr double kSlantRangeSigmaM = 0.005;
 
-calibration::SyntheticScenarioConfig section_v_scenario() {
+calibration::SyntheticScenarioConfig section_v_scenario(double direction_cosine_sigma) {
   calibration::SyntheticScenarioConfig c;  // defaults are Section V (synthetic.hpp)
-  c.direction_cosine_sigma = kDirectionCosineSigma;
+  c.direction_cosine_sigma = direction_cosine_sigma;
   c.slant_range_sigma_m = kSlantRangeSigmaM;
   return c;
 }
@@ -99,6 +102,14 @@ struct Stats {
     double s = 0.0;
     for (const double v : values) s += v;
     return values.empty() ? 0.0 : s / static_cast<double>(values.size());
+  }
+  // Standard error of the mean: the scatter of the values / sqrt(n).
+  [[nodiscard]] double standard_error() const {
+    if (values.size() < 2) return 0.0;
+    const double m = mean();
+    double s = 0.0;
+    for (const double v : values) s += (v - m) * (v - m);
+    return std::sqrt(s / static_cast<double>(values.size() - 1) / static_cast<double>(values.size()));
   }
 };
 
@@ -241,13 +252,14 @@ MonteCarloOutcome monte_carlo(const calibration::SyntheticScenarioConfig& scenar
 }
 
 void print_monte_carlo(const MonteCarloOutcome& mc, int runs, bool with_methods) {
-  std::printf("| axis | lsq rms error (deg) | lsq max abs error (deg) | mean lsq 1-sigma (deg) | |error| <= 2 sigma |");
+  std::printf("| axis | lsq rms error (deg) | lsq max abs error (deg) | lsq mean error +- its standard error (deg) | "
+              "mean lsq 1-sigma (deg) | |error| <= 2 sigma |");
   if (with_methods) std::printf(" paper rms / max (deg) | Wahba rms / max (deg) |");
-  std::printf("\n|---|---|---|---|---|%s\n", with_methods ? "---|---|" : "");
+  std::printf("\n|---|---|---|---|---|---|%s\n", with_methods ? "---|---|" : "");
   for (int a = 0; a < 3; ++a) {
-    std::printf("| %s | %.5f | %.5f | %.5f | %d / %d (%.0f %%) |", axis_name(a), mc.lsq_error[a].rms(),
-                mc.lsq_error[a].max_abs(), mc.lsq_sigma[a].mean(), mc.within_2_sigma[a], runs,
-                100.0 * mc.within_2_sigma[a] / runs);
+    std::printf("| %s | %.5f | %.5f | %+.5f +- %.5f | %.5f | %d / %d (%.0f %%) |", axis_name(a), mc.lsq_error[a].rms(),
+                mc.lsq_error[a].max_abs(), mc.lsq_error[a].mean(), mc.lsq_error[a].standard_error(),
+                mc.lsq_sigma[a].mean(), mc.within_2_sigma[a], runs, 100.0 * mc.within_2_sigma[a] / runs);
     if (with_methods) {
       std::printf(" %.5f / %.5f | %.5f / %.5f |", mc.paper_error[a].rms(), mc.paper_error[a].max_abs(),
                   mc.wahba_error[a].rms(), mc.wahba_error[a].max_abs());
@@ -366,20 +378,29 @@ void outlier_study(const calibration::SyntheticScenarioConfig& clean, int runs) 
 
 int main(int argc, char** argv) {
   int runs = 100;
+  double direction_cosine_sigma = kDirectionCosineSigma;
   std::string sample_dir;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--runs" && i + 1 < argc) {
       runs = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--direction-sigma" && i + 1 < argc) {
+      char* end = nullptr;
+      direction_cosine_sigma = std::strtod(argv[++i], &end);
+      if (*end != '\0' || !(direction_cosine_sigma > 0.0) || !(direction_cosine_sigma < 0.1)) {
+        std::fprintf(stderr, "calibration_validation: --direction-sigma must be a number in (0, 0.1), got '%s'\n",
+                     argv[i]);
+        return 2;
+      }
     } else if (arg == "--write-sample" && i + 1 < argc) {
       sample_dir = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: calibration_validation [--runs N] [--write-sample DIR]\n");
+      std::fprintf(stderr, "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR]\n");
       return 2;
     }
   }
   const auto t_start = std::chrono::steady_clock::now();
-  const auto scenario = section_v_scenario();
+  const auto scenario = section_v_scenario(direction_cosine_sigma);
   std::printf("# Calibration validation\n\nScenario: true angles 2/2/2 deg, lever arm (0.4, 1.2, -1.5) m, transponders "
               "at (0.02, 0.08, -10) and (0.02, 0.08, -11) m ENU, %zu pings at 1 s, meander %.0f..%.0f m from the "
               "transponders, vessel roll +-%.1f deg, pitch +-%.1f deg; sigma(cos) = %.1e, sigma(range) = %.3f m, RTK "

@@ -89,16 +89,60 @@ State apply_step(const State& s, const Layout& layout, const Eigen::VectorXd& st
   return out;
 }
 
-// The information matrices of the fixes: inverse of acoustic (U) plus RTK (G rotated to U).
+// The model of one fix in the measured quantities: the predicted direction cosines are the
+// components of the unit vector C_B^U P^B / |P^B| and the predicted range is k |P^B|. The
+// residuals are formed there, where the front end's errors are additive and zero-mean; a z
+// derived from noisy cosines is never used.
+struct FixModel {
+  Eigen::Vector3d p_vessel_m;  // predicted P^B
+  Eigen::Vector3d v;           // C_B^U P^B
+  double range_m = 0.0;        // |P^B|
+  Eigen::Vector3d predicted;   // (cos_x, cos_y, k |P^B|)
+};
+
+FixModel model_fix(const Observation& o, const State& s, const Eigen::Matrix3d& C) {
+  FixModel m;
+  m.p_vessel_m =
+      o.C_local_from_vessel.transpose() * (*s.positions[o.transponder_index] - o.origin_local_m) - s.lever_arm_vessel_m;
+  m.v = C * m.p_vessel_m;
+  // A transponder at the array's centre has no direction; the floor only keeps the numbers finite.
+  m.range_m = std::max(m.p_vessel_m.norm(), 1e-9);
+  m.predicted = Eigen::Vector3d(m.v.x() / m.range_m, m.v.y() / m.range_m, s.range_scale * m.range_m);
+  return m;
+}
+
+Eigen::Vector3d measured_vector(const Observation& o) {
+  const AcousticMeasurement m = acoustic_measurement(o);
+  return {m.cos_x, m.cos_y, m.range_at_rx_m};
+}
+
+// d(predicted measurement)/d(P^B): the cosines through the unit vector's derivative
+// C (I - w w^T) / |P^B| (w = P^B / |P^B|), the range through k w^T.
+Eigen::Matrix3d measurement_jacobian_vessel(const Eigen::Matrix3d& C, const FixModel& m, double range_scale) {
+  const Eigen::Vector3d w = m.p_vessel_m / m.range_m;
+  const Eigen::Matrix3d unit = C * (Eigen::Matrix3d::Identity() - w * w.transpose()) / m.range_m;
+  Eigen::Matrix3d A;
+  A.row(0) = unit.row(0);
+  A.row(1) = unit.row(1);
+  A.row(2) = range_scale * w.transpose();
+  return A;
+}
+
+// The information matrices of the fixes in the measured quantities: the inverse of the
+// acoustic covariance diag(sc^2, sc^2, sR^2) plus the RTK error of the vessel position,
+// diag(sh^2, sh^2, sv^2) in G, propagated into (cos_x, cos_y, range) through
+// d(measurement)/d(p^G) = -A C_G^B.
 std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, const std::vector<std::size_t>& used,
                                                   const State& s, const NoiseModel& noise) {
   const Eigen::Matrix3d C = positioning::C_array_from_vessel(s.angles);
   const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
+  const Eigen::Matrix3d sigma_acoustic = acoustic_covariance_measured(noise);
   std::vector<Eigen::Matrix3d> info(used.size());
   for (std::size_t j = 0; j < used.size(); ++j) {
     const auto& o = set.observations[used[j]];
-    const Eigen::Matrix3d M = s.range_scale * C * o.C_local_from_vessel.transpose();
-    const Eigen::Matrix3d sigma = acoustic_covariance_array(noise, o.p_array_m) + M * sigma_local * M.transpose();
+    const FixModel m = model_fix(o, s, C);
+    const Eigen::Matrix3d M = measurement_jacobian_vessel(C, m, s.range_scale) * o.C_local_from_vessel.transpose();
+    const Eigen::Matrix3d sigma = sigma_acoustic + M * sigma_local * M.transpose();
     info[j] = sigma.inverse();
   }
   return info;
@@ -117,9 +161,7 @@ std::vector<double> whitened_norms(const ObservationSet& set, const std::vector<
   std::vector<double> e(used.size());
   for (std::size_t j = 0; j < used.size(); ++j) {
     const auto& o = set.observations[used[j]];
-    const Eigen::Vector3d p_vessel_m =
-        o.C_local_from_vessel.transpose() * (*s.positions[o.transponder_index] - o.origin_local_m) - s.lever_arm_vessel_m;
-    const Eigen::Vector3d r = o.p_array_m - s.range_scale * (C * p_vessel_m);
+    const Eigen::Vector3d r = measured_vector(o) - model_fix(o, s, C).predicted;
     e[j] = std::sqrt(std::max(0.0, r.dot(info[j] * r)));
   }
   return e;
@@ -148,32 +190,37 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
     const double w = weight[j];
     if (w <= 0.0) continue;
     const auto& o = set.observations[used[j]];
-    const Eigen::Matrix3d C_vessel_from_local = o.C_local_from_vessel.transpose();
-    const Eigen::Vector3d p_vessel_m =
-        C_vessel_from_local * (*s.positions[o.transponder_index] - o.origin_local_m) - s.lever_arm_vessel_m;
-    const Eigen::Vector3d v = C * p_vessel_m;
-    const Eigen::Vector3d r = o.p_array_m - k * v;
-    // J = d(prediction)/d(parameters); the residual is observed - prediction.
+    const FixModel m = model_fix(o, s, C);
+    const Eigen::Vector3d r = measured_vector(o) - m.predicted;
+    // J = d(predicted measurement)/d(parameters); the residual is measured - predicted. The
+    // rotations do not change |P^B|, so the angles move the cosines only.
+    const double inv_range = 1.0 / m.range_m;
     int n = 0;
-    J.col(n) = k * (dC_heading * p_vessel_m);
+    const auto angle_column = [&](const Eigen::Matrix3d& dC) {
+      const Eigen::Vector3d dv = dC * m.p_vessel_m;
+      return Eigen::Vector3d(dv.x() * inv_range, dv.y() * inv_range, 0.0);
+    };
+    J.col(n) = angle_column(dC_heading);
     index[n++] = 0;
-    J.col(n) = k * (dC_pitch * p_vessel_m);
+    J.col(n) = angle_column(dC_pitch);
     index[n++] = 1;
-    J.col(n) = k * (dC_roll * p_vessel_m);
+    J.col(n) = angle_column(dC_roll);
     index[n++] = 2;
     const int off = layout.transponder_offset[o.transponder_index];
+    const bool needs_A = off >= 0 || layout.lever_index >= 0;
+    const Eigen::Matrix3d A = needs_A ? measurement_jacobian_vessel(C, m, k) : Eigen::Matrix3d::Zero();
     if (off >= 0) {
-      J.block<3, 3>(0, n) = k * C * C_vessel_from_local;
+      J.block<3, 3>(0, n) = A * o.C_local_from_vessel.transpose();
       for (int c = 0; c < 3; ++c) index[n++] = off + c;
     }
     if (layout.scale_index >= 0) {
-      J.col(n) = v;
+      J.col(n) = Eigen::Vector3d(0.0, 0.0, m.range_m);
       index[n++] = layout.scale_index;
     }
     if (layout.lever_index >= 0) {
-      J.col(n) = -k * C.col(0);
+      J.col(n) = -A.col(0);
       index[n++] = layout.lever_index;
-      J.col(n) = -k * C.col(1);
+      J.col(n) = -A.col(1);
       index[n++] = layout.lever_index + 1;
     }
     // Fixed-size products (unused columns are zero): dynamic-size blocks would send these

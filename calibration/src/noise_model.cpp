@@ -23,6 +23,12 @@ void NoiseModel::validate() const {
   if (!any_positive) throw std::invalid_argument("NoiseModel: every sigma is 0; at least one must be > 0");
 }
 
+Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise) {
+  const double sc2 = noise.direction_cosine_sigma * noise.direction_cosine_sigma;
+  const double sr2 = noise.slant_range_sigma_m * noise.slant_range_sigma_m;
+  return Eigen::Vector3d(sc2, sc2, sr2).asDiagonal();
+}
+
 Eigen::Matrix3d acoustic_covariance_array(const NoiseModel& noise, const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
   const double range_m = p_array_m.norm();
   if (!(range_m > 0.0)) return Eigen::Matrix3d::Identity() * (noise.slant_range_sigma_m * noise.slant_range_sigma_m);

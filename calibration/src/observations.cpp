@@ -1,5 +1,6 @@
 #include <usbl/calibration/observations.hpp>
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -9,6 +10,20 @@ std::size_t ObservationSet::predicted_count() const {
   std::size_t n = 0;
   for (const auto& o : observations) n += o.has_prediction ? 1U : 0U;
   return n;
+}
+
+AcousticMeasurement measurement_from_p_array(const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
+  AcousticMeasurement m;
+  m.range_at_rx_m = p_array_m.norm();
+  if (m.range_at_rx_m > 0.0) {
+    m.cos_x = p_array_m.x() / m.range_at_rx_m;
+    m.cos_y = p_array_m.y() / m.range_at_rx_m;
+  }
+  return m;
+}
+
+AcousticMeasurement acoustic_measurement(const Observation& observation) {
+  return observation.measured ? *observation.measured : measurement_from_p_array(observation.p_array_m);
 }
 
 Eigen::Vector3d predicted_p_vessel_m(const Eigen::Ref<const Eigen::Matrix3d>& C_local_from_vessel,
@@ -57,6 +72,15 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
     o.transponder_index = *index;
     o.t_rx_s = *fix.t_rx_s;
     o.p_array_m = *fix.p_array_m;
+    // The measured cosines as the front end wrote them; the range is |P^U|, the range at t_rx
+    // that the position uses (slant_range_m is the mean of the two legs, Eq. 10, which differs
+    // from it when the front end corrects for the vessel's motion between the legs).
+    AcousticMeasurement measured = measurement_from_p_array(o.p_array_m);
+    if (fix.cos_x && fix.cos_y) {
+      measured.cos_x = *fix.cos_x;
+      measured.cos_y = *fix.cos_y;
+    }
+    o.measured = measured;
     o.C_local_from_vessel = positioning::C_local_from_vessel(pose->attitude);
     o.origin_local_m = pose->origin_local_m;
     const auto& surveyed = set.transponder_positions_local_m[*index];

@@ -10,7 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <unistd.h>
@@ -174,6 +176,81 @@ TEST(CalibrationNoisy, LeastSquaresErrorsAreWithinTheirSigmaAndOutliersAreReject
       EXPECT_EQ(caught, outliers) << "every gross outlier is rejected";
     }
   }
+}
+
+// The front end's direction noise (sigma(cos) = 1e-3 at 30 dB) at shallow depression: the
+// vessel 40-100 m from transponders at 10 and 11 m (6-15 deg below the horizon). A z derived
+// from the noisy cosines, z = -R sqrt(1 - cx^2 - cy^2), is biased toward the array plane by
+// about R sigma^2 / (2 s^3) (s = -u_z = 0.1..0.26: 2-20 mm), so an estimator that fits P^U has
+// a bias the Monte Carlo mean exposes; the least squares fits the cosines and must not.
+TEST(CalibrationNoisy, NoBiasAtFrontEndDirectionNoiseAndShallowDepression) {
+  SyntheticScenarioConfig scenario;
+  scenario.pings = 500;
+  scenario.direction_cosine_sigma = 1e-3;
+  scenario.track_min_radius_m = 40.0;
+  scenario.track_max_radius_m = 100.0;
+  LeastSquaresConfig config;
+  config.noise.direction_cosine_sigma = scenario.direction_cosine_sigma;
+  config.noise.slant_range_sigma_m = scenario.slant_range_sigma_m;
+  config.noise.horizontal_position_sigma_m = 0.011;  // 10 mm + 1 ppm of ~1.07 km
+  config.noise.vertical_position_sigma_m = 0.021;
+  const LeastSquaresEstimator estimator(config);
+  constexpr int kRuns = 40;
+  double sum[3] = {0.0, 0.0, 0.0}, sum_sq[3] = {0.0, 0.0, 0.0}, sum_sigma[3] = {0.0, 0.0, 0.0};
+  double wahba_sum[3] = {0.0, 0.0, 0.0}, wahba_sum_sq[3] = {0.0, 0.0, 0.0};
+  const auto errors = [&scenario](const InstallationAngles& a) {
+    return std::array<double, 3>{a.heading_rad - scenario.true_angles.heading_rad,
+                                 a.pitch_rad - scenario.true_angles.pitch_rad,
+                                 a.roll_rad - scenario.true_angles.roll_rad};
+  };
+  for (int r = 0; r < kRuns; ++r) {
+    const auto set = observations_of(SyntheticScenario(scenario).generate(600 + static_cast<std::uint64_t>(r)));
+    const auto lsq = estimator.estimate(set);
+    ASSERT_EQ(lsq.status, CalibrationStatus::ok) << lsq.message;
+    const auto wahba = WahbaEstimator(WahbaConfig{}).estimate(set);
+    ASSERT_EQ(wahba.status, CalibrationStatus::ok) << wahba.message;
+    const auto e = errors(lsq.angles);
+    const auto ew = errors(wahba.angles);
+    const double sigma[3] = {lsq.angle_sigmas.heading_rad, lsq.angle_sigmas.pitch_rad, lsq.angle_sigmas.roll_rad};
+    for (int a = 0; a < 3; ++a) {
+      sum[a] += e[a];
+      sum_sq[a] += e[a] * e[a];
+      sum_sigma[a] += sigma[a];
+      wahba_sum[a] += ew[a];
+      wahba_sum_sq[a] += ew[a] * ew[a];
+    }
+  }
+  const char* names[3] = {"heading", "pitch", "roll"};
+  const auto standard_error = [](double s, double s2) {
+    const double n = kRuns;
+    return std::sqrt((s2 - s * s / n) / (n - 1.0) / n);
+  };
+  double pooled_sq = 0.0, pooled_sigma_sq = 0.0;
+  double wahba_largest_bias_in_se = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double mean = sum[a] / kRuns;
+    const double se = standard_error(sum[a], sum_sq[a]);
+    // 3 standard errors: an unbiased estimator fails this with probability 0.3 % per axis
+    // (the seeds are fixed, so the test is deterministic).
+    EXPECT_LT(std::abs(mean), 3.0 * se) << names[a] << ": mean error " << positioning::rad_to_deg(mean)
+                                        << " deg over " << kRuns << " runs, standard error "
+                                        << positioning::rad_to_deg(se) << " deg";
+    pooled_sq += sum_sq[a];
+    const double mean_sigma = sum_sigma[a] / kRuns;
+    pooled_sigma_sq += kRuns * mean_sigma * mean_sigma;
+    const double wahba_mean = wahba_sum[a] / kRuns;
+    wahba_largest_bias_in_se =
+        std::max(wahba_largest_bias_in_se, std::abs(wahba_mean) / standard_error(wahba_sum[a], wahba_sum_sq[a]));
+  }
+  // The data do carry the z bias: the closed form, which uses the unit P^U (z from the
+  // cosines), is off by many of its standard errors on some axis. Without this the test above
+  // could not fail.
+  EXPECT_GT(wahba_largest_bias_in_se, 5.0) << "the closed form on unit P^U should show the second-order z bias";
+  // Sigma honesty: rms error over the reported sigma, pooled over 120 errors (relative standard
+  // error of an rms from 120 values: 1/sqrt(240) = 6.5 %); 0.75..1.3 is about 4 of those.
+  const double ratio = std::sqrt(pooled_sq / pooled_sigma_sq);
+  EXPECT_GT(ratio, 0.75) << "rms error / reported sigma";
+  EXPECT_LT(ratio, 1.3) << "rms error / reported sigma";
 }
 
 // ---- Degenerate geometries: each gives its words ----

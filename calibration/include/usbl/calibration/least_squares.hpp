@@ -6,9 +6,15 @@
 /// Always estimated: the three installation angles. Optionally: the transponder positions
 /// P_T^G (always for transponders without a surveyed position), a slant-range scale k
 /// (sound-speed scale: the range scales with the assumed sound speed; the direction cosines
-/// are taken as right), and the horizontal lever arm (l_x, l_y). Residuals are weighted by the
-/// inverse of each fix's covariance (NoiseModel: acoustic errors in U plus the RTK error of
-/// the vessel position rotated into U).
+/// are taken as right), and the horizontal lever arm (l_x, l_y).
+///
+/// Residuals are formed in the measured quantities of each fix (Observation::measured): the two
+/// direction cosines against the components of the predicted unit vector `C_B^U P^B / |P^B|`,
+/// and the range against `k |P^B|`. There the front end's errors are additive and zero-mean, so
+/// the estimate has no bias from `z = -R sqrt(1 - cx^2 - cy^2)` (second order in the direction
+/// noise, large at shallow depression). Each residual is weighted by the inverse of its
+/// covariance (NoiseModel: diag(sc^2, sc^2, sR^2) plus the RTK error of the vessel position
+/// propagated into the cosines and the range).
 ///
 /// Robustness: iteratively reweighted with a Huber or Cauchy loss on the whitened residual
 /// norm, in units of a robust scale (median of the norms / 1.538, the median of a chi

@@ -20,6 +20,10 @@ struct NoiseModel {
   void validate() const;
 };
 
+/// \brief Covariance of the measured (cos_x, cos_y, range) of one fix from the acoustic errors:
+/// diag(sc^2, sc^2, sR^2). These are the quantities the least-squares residuals are formed in.
+[[nodiscard]] Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise);
+
 /// \brief Covariance in U of the observed P^U from the acoustic errors: with
 /// `p = R (cx, cy, -sqrt(1 - cx^2 - cy^2))`, `Sigma = sR^2 u u^T + sc^2 (Jx Jx^T + Jy Jy^T)`.
 [[nodiscard]] Eigen::Matrix3d acoustic_covariance_array(const NoiseModel& noise,

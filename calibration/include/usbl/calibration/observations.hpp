@@ -3,7 +3,8 @@
 /// \brief Calibration observations: per fix, the transponder observed in U and predicted in B.
 ///
 /// For every usable fix the observation pairs the position measured by the array,
-/// `P^U` (fixes file x_u_m, y_u_m, z_u_m), with the vessel pose at `t_rx` and, when the
+/// `P^U` (fixes file x_u_m, y_u_m, z_u_m), and the measurement behind it (cos_x, cos_y and
+/// the range |P^U|), with the vessel pose at `t_rx` and, when the
 /// transponder is surveyed, the prediction `P^B = C_G^B (P_T^G - p_vessel^G) - l^B`
 /// (conventions.md, last section). With the true installation, `P^U = C_B^U P^B`.
 
@@ -19,17 +20,36 @@
 
 namespace usbl::calibration {
 
+/// \brief What the array measured for one fix: the two direction cosines and the range at t_rx.
+/// The least-squares estimator forms its residuals in these quantities, where the front end's
+/// errors are additive, instead of in `P^U`, whose z = -R sqrt(1 - cx^2 - cy^2) is biased by a
+/// term second order in the direction noise.
+struct AcousticMeasurement {
+  double cos_x = 0.0;          ///< u_x in U (Eq. 14)
+  double cos_y = 0.0;          ///< u_y in U (Eq. 15)
+  double range_at_rx_m = 0.0;  ///< |P^U|: the range the fix's position uses (at t_rx)
+};
+
+/// \brief The measurement behind `p_array_m`: exactly the inverse of positioning::position_array_m()
+/// (`|P^U| = R` whatever the cosines' noise, `cos = P^U_xy / R`); no z is computed.
+[[nodiscard]] AcousticMeasurement measurement_from_p_array(const Eigen::Ref<const Eigen::Vector3d>& p_array_m);
+
 /// \brief One usable fix.
 struct Observation {
   int ping = 0;
   std::size_t transponder_index = 0;           ///< index into ObservationSet::transponder_ids
   double t_rx_s = 0.0;
   Eigen::Vector3d p_array_m = Eigen::Vector3d::Zero();  ///< observed P^U
+  /// The fix's cos_x, cos_y and range; absent: measurement_from_p_array(p_array_m).
+  std::optional<AcousticMeasurement> measured;
   Eigen::Matrix3d C_local_from_vessel = Eigen::Matrix3d::Identity();  ///< C_B^G at t_rx
   Eigen::Vector3d origin_local_m = Eigen::Vector3d::Zero();           ///< p_vessel^G at t_rx
   bool has_prediction = false;                  ///< the transponder is surveyed
   Eigen::Vector3d p_vessel_m = Eigen::Vector3d::Zero();  ///< predicted P^B (configured lever arm)
 };
+
+/// \brief The acoustic measurement of an observation (`measured`, else from `p_array_m`).
+[[nodiscard]] AcousticMeasurement acoustic_measurement(const Observation& observation);
 
 /// \brief All observations of one calibration run plus what they were built from.
 struct ObservationSet {

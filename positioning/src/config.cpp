@@ -2,6 +2,7 @@
 #include <usbl/positioning/config.hpp>
 #include <usbl/positioning/csv.hpp>
 #include <usbl/positioning/navigation.hpp>
+#include <usbl/positioning/yaml_reader.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -13,100 +14,7 @@
 namespace usbl::positioning {
 namespace {
 
-// Walks the YAML tree and turns every problem into "file:line: key: reason".
-class Reader {
- public:
-  Reader(std::string source, std::vector<std::string>& warnings) : source_(std::move(source)), warnings_(warnings) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& reason) const {
-    std::string where = source_;
-    if (node.IsDefined() && node.Mark().line >= 0) where += ":" + std::to_string(node.Mark().line + 1);
-    throw InputError(where + ": " + key + ": " + reason);
-  }
-
-  void check_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
-    if (!map.IsMap()) fail(map, key, "expected a mapping");
-    for (const auto& item : map) {
-      if (!item.first.IsScalar()) fail(item.first, key, "keys must be plain names");
-      const auto name = item.first.Scalar();
-      if (!known.count(name)) {
-        warnings_.push_back(source_ + ":" + std::to_string(item.first.Mark().line + 1) + ": unknown key '" +
-                            (key.empty() ? name : key + "." + name) + "' ignored");
-      }
-    }
-  }
-
-  YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) const {
-    if (!map.IsMap()) fail(map, parent.empty() ? name : parent, "expected a mapping");
-    const YAML::Node child = map[name];
-    if (!child.IsDefined() || child.IsNull()) fail(map, join(parent, name), "missing required key");
-    return child;
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a number");
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, key, "'" + node.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(value)) fail(node, key, "must be finite, got " + node.Scalar());
-    return value;
-  }
-
-  double number_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback) const {
-    if (!map.IsMap()) fail(map, parent, "expected a mapping");
-    const YAML::Node child = map[name];
-    if (!child.IsDefined() || child.IsNull()) return fallback;
-    return number(child, join(parent, name));
-  }
-
-  std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a string");
-    return node.Scalar();
-  }
-
-  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 3) fail(node, key, "expected a list of 3 numbers");
-    return {number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]")};
-  }
-
-  static std::string join(const std::string& parent, const std::string& name) {
-    return parent.empty() ? name : parent + "." + name;
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-  std::vector<std::string>& warnings_;
-};
-
-dsp::ReplySpec parse_reply(const Reader& r, const YAML::Node& node, const std::string& key) {
-  dsp::ReplySpec reply;
-  const std::string type = r.text(r.required(node, key, "type"), key + ".type");
-  if (type == "lfm") {
-    reply.type = dsp::ReplyType::lfm;
-    r.check_keys(node, key, {"type", "f_start_hz", "f_end_hz", "duration_s", "taper_fraction"});
-    reply.f_start_hz = r.number(r.required(node, key, "f_start_hz"), key + ".f_start_hz");
-    reply.f_end_hz = r.number(r.required(node, key, "f_end_hz"), key + ".f_end_hz");
-  } else if (type == "cw") {
-    reply.type = dsp::ReplyType::cw;
-    r.check_keys(node, key, {"type", "f_hz", "duration_s", "taper_fraction"});
-    reply.f_hz = r.number(r.required(node, key, "f_hz"), key + ".f_hz");
-  } else {
-    r.fail(node["type"], key + ".type", "'" + type + "' is not a reply type (lfm or cw)");
-  }
-  reply.duration_s = r.number(r.required(node, key, "duration_s"), key + ".duration_s");
-  reply.taper_fraction = r.number_or(node, key, "taper_fraction", reply.taper_fraction);
-  try {
-    reply.validate();
-  } catch (const std::invalid_argument& e) {
-    r.fail(node, key, e.what());
-  }
-  return reply;
-}
+using Reader = YamlReader;
 
 std::vector<double> read_ping_times(const std::filesystem::path& path) {
   const CsvTable table(path);
@@ -141,31 +49,23 @@ std::optional<std::size_t> SystemConfig::transponder_index(const std::string& id
 }
 
 namespace {
-SystemConfig parse_checked(const std::string& yaml_text, const std::string& source_name,
-                           const std::filesystem::path& base_dir);
+SystemConfig parse_root(const YAML::Node& root, const std::string& source_name,
+                        const std::filesystem::path& base_dir);
 }  // namespace
 
 SystemConfig parse_system_config(const std::string& yaml_text, const std::string& source_name,
                                  const std::filesystem::path& base_dir) {
-  try {
-    return parse_checked(yaml_text, source_name, base_dir);
-  } catch (const YAML::Exception& e) {
-    // The reader checks node types before using them; this net catches what it missed.
-    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  SystemConfig config;
+  parse_yaml_checked(yaml_text, source_name,
+                     [&](const YAML::Node& root) { config = parse_root(root, source_name, base_dir); });
+  return config;
 }
 
 namespace {
-SystemConfig parse_checked(const std::string& yaml_text, const std::string& source_name,
-                           const std::filesystem::path& base_dir) {
+SystemConfig parse_root(const YAML::Node& root, const std::string& source_name,
+                        const std::filesystem::path& base_dir) {
   SystemConfig config;
   config.source = source_name;
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
   const Reader r(source_name, config.warnings);
   if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
   r.check_keys(root, "", {"sound_speed_mps", "array", "installation", "transponders", "pings", "processing"});
@@ -217,7 +117,7 @@ SystemConfig parse_checked(const std::string& yaml_text, const std::string& sour
       r.fail(t["id"], key + ".id", "'" + tc.id + "' must be non-empty, without commas or spaces");
     }
     if (config.transponder_index(tc.id)) r.fail(t["id"], key + ".id", "duplicate transponder id '" + tc.id + "'");
-    tc.reply = parse_reply(r, r.required(t, key, "reply"), key + ".reply");
+    tc.reply = r.reply(r.required(t, key, "reply"), key + ".reply");
     const YAML::Node turnaround = r.required(t, key, "turnaround_s");
     tc.turnaround_s = r.number(turnaround, key + ".turnaround_s");
     if (tc.turnaround_s < 0.0) r.fail(turnaround, key + ".turnaround_s", "must be >= 0, got " + turnaround.Scalar());

@@ -4,6 +4,7 @@
 #include <usbl/positioning/atomic_file.hpp>
 #include <usbl/positioning/navigation.hpp>
 #include <usbl/positioning/rotations.hpp>
+#include <usbl/positioning/yaml_reader.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -17,126 +18,7 @@ namespace {
 
 using positioning::InputError;
 
-// Turns every problem into "file:line: key: reason" (same style as positioning/src/config.cpp).
-class Reader {
- public:
-  Reader(std::string source, std::vector<std::string>& warnings) : source_(std::move(source)), warnings_(warnings) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& reason) const {
-    std::string where = source_;
-    if (node.IsDefined() && node.Mark().line >= 0) where += ":" + std::to_string(node.Mark().line + 1);
-    throw InputError(where + ": " + key + ": " + reason);
-  }
-
-  void check_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
-    if (!map.IsMap()) fail(map, key, "expected a mapping");
-    for (const auto& item : map) {
-      const auto name = item.first.as<std::string>();
-      if (!known.count(name)) {
-        warnings_.push_back(source_ + ":" + std::to_string(item.first.Mark().line + 1) + ": unknown key '" +
-                            (key.empty() ? name : key + "." + name) + "' ignored");
-      }
-    }
-  }
-
-  static bool present(const YAML::Node& map, const std::string& name) {
-    const YAML::Node child = map[name];
-    return child.IsDefined() && !child.IsNull();
-  }
-
-  YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) const {
-    const YAML::Node child = map[name];
-    if (!child.IsDefined() || child.IsNull()) fail(map, join(parent, name), "missing required key");
-    return child;
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a number");
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, key, "'" + node.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(value)) fail(node, key, "must be finite, got " + node.Scalar());
-    return value;
-  }
-
-  double number_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback) const {
-    if (!present(map, name)) return fallback;
-    return number(map[name], join(parent, name));
-  }
-
-  // A number checked against a lower bound (strict or not); the message prints the value.
-  double bounded_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback,
-                    double lower, bool strict) const {
-    const double value = number_or(map, parent, name, fallback);
-    if (strict ? !(value > lower) : !(value >= lower)) {
-      std::ostringstream msg;
-      msg << "must be " << (strict ? "> " : ">= ") << lower << ", got " << value;
-      fail(present(map, name) ? map[name] : map, join(parent, name), msg.str());
-    }
-    return value;
-  }
-
-  bool boolean_or(const YAML::Node& map, const std::string& parent, const std::string& name, bool fallback) const {
-    if (!present(map, name)) return fallback;
-    const YAML::Node node = map[name];
-    bool value = false;
-    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, value)) {
-      fail(node, join(parent, name), "expected true or false, got '" + (node.IsScalar() ? node.Scalar() : "?") + "'");
-    }
-    return value;
-  }
-
-  std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a string");
-    return node.Scalar();
-  }
-
-  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 3) fail(node, key, "expected a list of 3 numbers");
-    return {number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]")};
-  }
-
-  Eigen::Vector2d vector2(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 2) fail(node, key, "expected a list of 2 numbers [east, north]");
-    return {number(node[0], key + "[0]"), number(node[1], key + "[1]")};
-  }
-
-  static std::string join(const std::string& parent, const std::string& name) {
-    return parent.empty() ? name : parent + "." + name;
-  }
-
- private:
-  std::string source_;
-  std::vector<std::string>& warnings_;
-};
-
-dsp::ReplySpec parse_reply(const Reader& r, const YAML::Node& node, const std::string& key) {
-  dsp::ReplySpec reply;
-  const std::string type = r.text(r.required(node, key, "type"), key + ".type");
-  if (type == "lfm") {
-    reply.type = dsp::ReplyType::lfm;
-    r.check_keys(node, key, {"type", "f_start_hz", "f_end_hz", "duration_s", "taper_fraction"});
-    reply.f_start_hz = r.number(r.required(node, key, "f_start_hz"), key + ".f_start_hz");
-    reply.f_end_hz = r.number(r.required(node, key, "f_end_hz"), key + ".f_end_hz");
-  } else if (type == "cw") {
-    reply.type = dsp::ReplyType::cw;
-    r.check_keys(node, key, {"type", "f_hz", "duration_s", "taper_fraction"});
-    reply.f_hz = r.number(r.required(node, key, "f_hz"), key + ".f_hz");
-  } else {
-    r.fail(node["type"], key + ".type", "'" + type + "' is not a reply type (lfm or cw)");
-  }
-  reply.duration_s = r.number(r.required(node, key, "duration_s"), key + ".duration_s");
-  reply.taper_fraction = r.number_or(node, key, "taper_fraction", reply.taper_fraction);
-  try {
-    reply.validate();
-  } catch (const std::invalid_argument& e) {
-    r.fail(node, key, e.what());
-  }
-  return reply;
-}
+using Reader = positioning::YamlReader;
 
 void parse_array(const Reader& r, const YAML::Node& node, Scenario& s) {
   r.check_keys(node, "array", {"elements_m", "cross_spacing_m"});
@@ -178,7 +60,7 @@ void parse_transponders(const Reader& r, const YAML::Node& node, Scenario& s) {
     for (const auto& other : s.transponders) {
       if (other.id == tc.id) r.fail(t["id"], key + ".id", "duplicate transponder id '" + tc.id + "'");
     }
-    tc.reply = parse_reply(r, r.required(t, key, "reply"), key + ".reply");
+    tc.reply = r.reply(r.required(t, key, "reply"), key + ".reply");
     tc.turnaround_s = r.bounded_or(t, key, "turnaround_s", 0.0, 0.0, false);
     if (!Reader::present(t, "turnaround_s")) r.fail(t, key + ".turnaround_s", "missing required key");
     tc.position_local_m = r.vector3(r.required(t, key, "position_enu_m"), key + ".position_enu_m");
@@ -430,12 +312,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   Scenario s;
   s.source = source_name;
   s.yaml_text = yaml_text;
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  // Any yaml-cpp exception the checks miss still becomes an InputError naming the line.
+  positioning::parse_yaml_checked(yaml_text, source_name, [&](const YAML::Node& root) {
   const Reader r(source_name, s.warnings);
   if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
   r.check_keys(root, "",
@@ -488,6 +366,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
                  "' band top " + std::to_string(s.transponders[k].reply.band_high_hz()) + " Hz");
     }
   }
+  });
   return s;
 }
 

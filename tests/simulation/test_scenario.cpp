@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 using namespace usbl::simulation;
 using usbl::simulation::test::kScenario;
@@ -86,5 +88,24 @@ TEST(Scenario, CommittedScenariosLoad) {
     if (!std::filesystem::exists(path)) continue;
     const auto s = load_scenario(path);
     EXPECT_TRUE(s.warnings.empty()) << path << ": " << (s.warnings.empty() ? "" : s.warnings.front());
+  }
+}
+
+TEST(Scenario, ScalarWhereAMappingBelongsIsAnInputErrorWithTheLine) {
+  // The shared YAML reader checks node kinds before indexing (a fuzz finding in the
+  // configuration parser, whose reader the scenario parser now shares).
+  std::ifstream in(std::filesystem::path(USBL_SOURCE_DIR) / "samples/sample_scenario.yaml");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string text = buffer.str();
+  const std::string from = "reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "reply: 3");
+  try {
+    (void)usbl::simulation::parse_scenario(text, "s.yaml");
+    FAIL() << "a scalar reply was accepted";
+  } catch (const usbl::positioning::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.yaml:16: transponders[0].reply: expected a mapping"), std::string::npos)
+        << e.what();
   }
 }

@@ -140,7 +140,10 @@ void recommend(StudyResult& result, const RecommendationSpec& rule) {
       const double expected = rule.max_wrong_cycle_probability * b.trials;
       c.monte_carlo_contradicts = b.wrong_cycle > expected + 3.0 * std::sqrt(expected) + 1.0;
     }
-    c.eligible = c.worst_wrong_cycle_at_design <= rule.max_wrong_cycle_probability && !c.monte_carlo_contradicts;
+    const bool model_ok = c.worst_wrong_cycle_at_design <= rule.max_wrong_cycle_probability;
+    // Only a disagreement is a contradiction: a candidate the model already rejects stays rejected.
+    c.monte_carlo_contradicts = c.monte_carlo_contradicts && model_ok;
+    c.eligible = model_ok && !c.monte_carlo_contradicts;
     if (!safest || c.worst_wrong_cycle_at_design < result.candidates[*safest].worst_wrong_cycle_at_design) safest = i;
     if (c.eligible && (!result.recommended ||
                        c.at_design_snr.front().bearing_std_budget_deg <

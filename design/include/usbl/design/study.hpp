@@ -42,8 +42,8 @@ struct CandidateResult {
   std::vector<std::vector<MonteCarloAtTarget>> monte_carlo_at_target;    ///< [target][mc snr]
   double worst_wrong_cycle_at_design = 0.0;  ///< max over targets of the analytic wrong_best
   bool eligible = false;                     ///< within the limit by the model and, if run there, the Monte Carlo
-  /// The Monte Carlo ran at the design SNR and found more wrong cycles (margin 0) than the limit
-  /// allows within its counting error: the real chain overrules the model.
+  /// The model accepts the candidate, but the Monte Carlo at the design SNR found more wrong
+  /// cycles (margin 0) than the limit allows within its counting error: the chain overrules it.
   bool monte_carlo_contradicts = false;
 };
 

@@ -1,6 +1,8 @@
 // `usbl process`: a recording becomes one fix per ping and transponder (issue 3,
-// docs/front-end.md). Errors are one line on stderr naming the file; progress is shown only
-// when stderr is a terminal.
+// docs/front-end.md). Several recordings (files or folders) are processed by `--jobs N`
+// threads from a shared queue, one fixes file per recording (issue 7, docs/formats.md).
+// Errors are one line on stderr naming the file; progress is shown only when stderr is a
+// terminal and a single recording is processed.
 #include "commands.hpp"
 
 #include <usbl/dsp/wav_io.hpp>
@@ -10,74 +12,203 @@
 #include <usbl/positioning/ping_processor.hpp>
 
 #include <unistd.h>
+#include <algorithm>
+#include <atomic>
+#include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace usbl::app {
 namespace {
 
 struct ProcessOptions {
   std::string config_path;
-  std::string wav_path;
+  std::vector<std::string> wav_paths;
   std::string nav_path;
   std::string out_path;
+  int jobs = 1;
 };
+
+/// \brief One recording and the fixes file it is written to.
+struct Job {
+  std::filesystem::path wav_path;
+  std::filesystem::path out_path;
+};
+
+bool is_recording_extension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".wav" || ext == ".w64" || ext == ".rf64" || ext == ".flac";
+}
+
+/// Files named on the command line are taken as they are; a folder contributes its
+/// .wav/.w64/.rf64/.flac files (not recursively), sorted so the job order is reproducible.
+std::vector<std::filesystem::path> expand_inputs(const std::vector<std::string>& inputs) {
+  std::vector<std::filesystem::path> recordings;
+  for (const auto& input : inputs) {
+    const std::filesystem::path path(input);
+    if (!std::filesystem::is_directory(path)) {
+      recordings.push_back(path);
+      continue;
+    }
+    std::vector<std::filesystem::path> in_folder;
+    for (const auto& entry : std::filesystem::directory_iterator(path)) {
+      if (entry.is_regular_file() && is_recording_extension(entry.path())) in_folder.push_back(entry.path());
+    }
+    if (in_folder.empty()) throw std::runtime_error(input + ": folder holds no .wav/.w64/.rf64/.flac recording");
+    std::sort(in_folder.begin(), in_folder.end());
+    recordings.insert(recordings.end(), in_folder.begin(), in_folder.end());
+  }
+  return recordings;
+}
+
+/// With one recording file `--out` is the fixes file (the original form); otherwise it is
+/// a folder and recording `<dir>/<stem>.<ext>` gives `<out>/<stem>.fixes.csv`.
+std::vector<Job> plan_jobs(const ProcessOptions& o) {
+  const bool single = o.wav_paths.size() == 1 && !std::filesystem::is_directory(o.wav_paths.front());
+  if (single) return {Job{o.wav_paths.front(), o.out_path}};
+  const std::filesystem::path out_dir(o.out_path);
+  if (std::filesystem::exists(out_dir) && !std::filesystem::is_directory(out_dir)) {
+    throw std::runtime_error(o.out_path + ": with several recordings --out must be a folder");
+  }
+  std::vector<Job> jobs;
+  std::map<std::string, std::filesystem::path> by_output;
+  for (const auto& wav : expand_inputs(o.wav_paths)) {
+    const std::string output_name = wav.stem().string() + ".fixes.csv";
+    const auto [it, inserted] = by_output.emplace(output_name, wav);
+    if (!inserted) {
+      throw std::runtime_error(wav.string() + " and " + it->second.string() + " would both write " +
+                               (out_dir / output_name).string());
+    }
+    jobs.push_back(Job{wav, out_dir / output_name});
+  }
+  return jobs;
+}
+
+/// Processes one recording; returns the summary line ("wrote N fixes to ... (counts)").
+std::string process_one(const positioning::SystemConfig& config, const std::string& config_path,
+                        const positioning::Navigation* navigation, const Job& job, bool show_progress) {
+  const char* const name = "usbl process: ";
+  dsp::WavReader reader(job.wav_path.string());
+  int last_percent = -1;
+  auto progress = [&](double fraction) {
+    const int percent = static_cast<int>(fraction * 100.0);
+    if (!show_progress || percent == last_percent) return;
+    last_percent = percent;
+    std::cerr << "\r" << name << job.wav_path.string() << " " << percent << "%" << std::flush;
+  };
+  std::vector<positioning::Fix> fixes;
+  try {
+    fixes = positioning::process_recording(config, reader, navigation, progress);
+  } catch (const std::invalid_argument& e) {
+    // Settings that only fail against this recording (rate, length): name both files.
+    throw std::runtime_error(config_path + " with " + job.wav_path.string() + ": " + e.what());
+  }
+  if (show_progress) std::cerr << "\n";
+  positioning::write_fixes_csv(job.out_path, fixes);
+  std::map<std::string, int> counts;
+  for (const auto& f : fixes) ++counts[std::string(positioning::to_string(f.status))];
+  std::ostringstream summary;
+  summary << "wrote " << fixes.size() << " fixes to " << job.out_path.string() << " (";
+  bool first = true;
+  for (const auto& [status, count] : counts) {
+    summary << (first ? "" : ", ") << count << " " << status;
+    first = false;
+  }
+  summary << ")";
+  return summary.str();
+}
 
 int run_process(const ProcessOptions& o) {
   const char* const name = "usbl process: ";
+  std::vector<Job> jobs;
+  std::optional<positioning::SystemConfig> config;
+  std::optional<positioning::Navigation> navigation;
   try {
-    const positioning::SystemConfig config = positioning::load_system_config(o.config_path);
-    for (const auto& warning : config.warnings) std::cerr << name << "warning: " << warning << "\n";
-    std::optional<positioning::Navigation> navigation;
+    if (o.jobs < 1) throw std::runtime_error("--jobs must be at least 1, got " + std::to_string(o.jobs));
+    config = positioning::load_system_config(o.config_path);
+    for (const auto& warning : config->warnings) std::cerr << name << "warning: " << warning << "\n";
     if (!o.nav_path.empty()) navigation = positioning::read_navigation_csv(o.nav_path);
-    dsp::WavReader reader(o.wav_path);
-    const bool show_progress = ::isatty(::fileno(stderr)) != 0;
-    int last_percent = -1;
-    auto progress = [&](double fraction) {
-      const int percent = static_cast<int>(fraction * 100.0);
-      if (!show_progress || percent == last_percent) return;
-      last_percent = percent;
-      std::cerr << "\r" << name << o.wav_path << " " << percent << "%" << std::flush;
-    };
-    std::vector<positioning::Fix> fixes;
-    try {
-      fixes = positioning::process_recording(config, reader, navigation ? &*navigation : nullptr, progress);
-    } catch (const std::invalid_argument& e) {
-      // Settings that only fail against this recording (rate, length): name both files.
-      throw std::runtime_error(o.config_path + " with " + o.wav_path + ": " + e.what());
+    jobs = plan_jobs(o);
+    if (jobs.size() > 1 || std::filesystem::is_directory(o.wav_paths.front())) {
+      std::filesystem::create_directories(o.out_path);
     }
-    if (show_progress) std::cerr << "\n";
-    positioning::write_fixes_csv(o.out_path, fixes);
-    std::map<std::string, int> counts;
-    for (const auto& f : fixes) ++counts[std::string(positioning::to_string(f.status))];
-    std::cerr << name << "wrote " << fixes.size() << " fixes to " << o.out_path << " (";
-    bool first = true;
-    for (const auto& [status, count] : counts) {
-      std::cerr << (first ? "" : ", ") << count << " " << status;
-      first = false;
-    }
-    std::cerr << ")\n";
-    return 0;
   } catch (const std::exception& e) {
     std::cerr << name << e.what() << "\n";
     return 1;
   }
+  if (jobs.size() == 1 && o.wav_paths.size() == 1 && !std::filesystem::is_directory(o.wav_paths.front())) {
+    // The original single-recording form: same messages, progress on a terminal.
+    try {
+      const bool show_progress = ::isatty(::fileno(stderr)) != 0;
+      std::cerr << name << process_one(*config, o.config_path, navigation ? &*navigation : nullptr, jobs.front(),
+                                       show_progress)
+                << "\n";
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << name << e.what() << "\n";
+      return 1;
+    }
+  }
+  // Work queue: each thread takes the next recording index; the configuration and the
+  // navigation are shared read-only, every recording has its own reader and processor.
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> failed{0};
+  std::mutex message_mutex;
+  auto worker = [&] {
+    for (std::size_t i = next.fetch_add(1); i < jobs.size(); i = next.fetch_add(1)) {
+      std::string line;
+      try {
+        line = process_one(*config, o.config_path, navigation ? &*navigation : nullptr, jobs[i], false);
+      } catch (const std::exception& e) {
+        ++failed;
+        // Errors from the reader already start with the file name; others get it here.
+        const std::string what = e.what();
+        const std::string wav = jobs[i].wav_path.string();
+        line = what.find(wav) == std::string::npos ? wav + ": " + what : what;
+      }
+      const std::lock_guard lock(message_mutex);
+      std::cerr << name << line << "\n";
+    }
+  };
+  const std::size_t thread_count = std::min<std::size_t>(static_cast<std::size_t>(o.jobs), jobs.size());
+  std::vector<std::thread> threads;
+  for (std::size_t t = 1; t < thread_count; ++t) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  if (failed > 0) {
+    std::cerr << name << failed << " of " << jobs.size() << " recordings failed\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace
 
 void register_process(CLI::App& app, Action& action) {
   auto options = std::make_shared<ProcessOptions>();
-  auto* sub = app.add_subcommand("process", "Turn a multichannel recording into one fix per ping and transponder");
+  auto* sub = app.add_subcommand("process", "Turn multichannel recordings into one fix per ping and transponder");
   sub->add_option("--config", options->config_path, "system configuration (YAML)")->required();
-  sub->add_option("--wav", options->wav_path, "recording, one channel per array element (any libsndfile format)")
+  sub->add_option("--wav", options->wav_paths,
+                  "recording(s), one channel per array element (any libsndfile format), or folders of "
+                  ".wav/.w64/.rf64/.flac files; repeat or list several")
       ->required();
   sub->add_option("--nav", options->nav_path, "navigation CSV: adds east_m,north_m,up_m to every fix");
-  sub->add_option("--out", options->out_path, "fixes CSV to write (atomically)")->required();
+  sub->add_option("--out", options->out_path,
+                  "fixes CSV to write (atomically); with several recordings or a folder, the output folder "
+                  "(one <stem>.fixes.csv per recording)")
+      ->required();
+  sub->add_option("--jobs", options->jobs, "recordings processed at once (threads), default 1");
   sub->callback([options, &action] { action = [options] { return run_process(*options); }; });
 }
 

@@ -3,6 +3,7 @@
 #include <usbl/array/geometry.hpp>
 #include <usbl/positioning/navigation.hpp>
 
+#include <usbl/positioning/yaml_reader.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -23,49 +24,10 @@ std::string number_text(double value) {
   return out.str();
 }
 
-// Turns every problem into "file:line: key: reason" (the style of positioning/config.cpp).
-class Reader {
+// The shared checked reader, plus the design file's own list and limit helpers.
+class Reader : public positioning::YamlReader {
  public:
-  Reader(std::string source, std::vector<std::string>& warnings) : source_(std::move(source)), warnings_(warnings) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& reason) const {
-    std::string where = source_;
-    if (node.IsDefined() && node.Mark().line >= 0) where += ":" + std::to_string(node.Mark().line + 1);
-    throw positioning::InputError(where + ": " + key + ": " + reason);
-  }
-
-  void check_keys(const YAML::Node& map, const std::string& key, const std::set<std::string>& known) const {
-    if (!map.IsMap()) fail(map, key, "expected a mapping");
-    for (const auto& item : map) {
-      const auto name = item.first.as<std::string>();
-      if (!known.count(name)) {
-        warnings_.push_back(source_ + ":" + std::to_string(item.first.Mark().line + 1) + ": unknown key '" +
-                            (key.empty() ? name : key + "." + name) + "' ignored");
-      }
-    }
-  }
-
-  static bool present(const YAML::Node& map, const std::string& name) {
-    const YAML::Node child = map[name];
-    return child.IsDefined() && !child.IsNull();
-  }
-
-  YAML::Node required(const YAML::Node& map, const std::string& parent, const std::string& name) const {
-    if (!present(map, name)) fail(map, join(parent, name), "missing required key");
-    return map[name];
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a number");
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, key, "'" + node.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(value)) fail(node, key, "must be finite, got " + node.Scalar());
-    return value;
-  }
+  using YamlReader::YamlReader;
 
   // A number with a lower limit (strict or not), or the fallback when absent.
   double bounded_or(const YAML::Node& map, const std::string& parent, const std::string& name, double fallback,
@@ -79,11 +41,6 @@ class Reader {
                map[name].Scalar());
     }
     return value;
-  }
-
-  std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a string");
-    return node.Scalar();
   }
 
   bool boolean(const YAML::Node& node, const std::string& key) const {
@@ -102,14 +59,6 @@ class Reader {
       values.push_back(number(node[i], key + "[" + std::to_string(i) + "]"));
     return values;
   }
-
-  static std::string join(const std::string& parent, const std::string& name) {
-    return parent.empty() ? name : parent + "." + name;
-  }
-
- private:
-  std::string source_;
-  std::vector<std::string>& warnings_;
 };
 
 std::string spacing_name(double spacing_m) {

@@ -37,6 +37,10 @@ LeastSquaresEstimator::LeastSquaresEstimator(LeastSquaresConfig config) : config
     throw std::invalid_argument("LeastSquaresConfig.max_iterations must be >= 1, got " +
                                 std::to_string(config_.max_iterations));
   }
+  if (!(config_.horizon_margin_sigmas >= 0.0) || !std::isfinite(config_.horizon_margin_sigmas)) {
+    throw std::invalid_argument("LeastSquaresConfig.horizon_margin_sigmas must be finite and >= 0, got " +
+                                std::to_string(config_.horizon_margin_sigmas));
+  }
   if (!(config_.step_tolerance > 0.0)) {
     throw std::invalid_argument("LeastSquaresConfig.step_tolerance must be > 0, got " +
                                 std::to_string(config_.step_tolerance));
@@ -417,6 +421,32 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   used.erase(std::remove_if(used.begin(), used.end(),
                             [&](std::size_t i) { return !state.positions[set.observations[i].transponder_index]; }),
              used.end());
+  // Near the array plane the front end loses the fixes whose noise pushes cx^2 + cy^2 past 1
+  // (1 - |c|^2 = s^2 against a radial noise of sigma(cos): lost when it exceeds s^2 / 2), so
+  // the fixes it keeps there are biased toward the vertical. Leave that band out, chosen from
+  // the prediction at the starting point, never from the fix's own noisy cosines.
+  std::size_t near_horizon = 0;
+  if (config_.horizon_margin_sigmas > 0.0 && config_.noise.direction_cosine_sigma > 0.0) {
+    const double s_min = std::sqrt(2.0 * config_.horizon_margin_sigmas * config_.noise.direction_cosine_sigma);
+    const Eigen::Matrix3d C = positioning::C_array_from_vessel(state.angles);
+    const auto before = used.size();
+    used.erase(std::remove_if(used.begin(), used.end(),
+                              [&](std::size_t i) {
+                                const FixModel m = model_fix(set.observations[i], state, C);
+                                return -m.v.z() / m.range_m < s_min;
+                              }),
+               used.end());
+    near_horizon = before - used.size();
+    if (used.size() < geometry.min_fixes || 3 * used.size() < static_cast<std::size_t>(layout.n_params) + 3) {
+      result.status = CalibrationStatus::too_few_fixes;
+      std::ostringstream m;
+      m << "too few fixes: " << used.size() << " of " << set.observations.size() << " are more than "
+        << positioning::rad_to_deg(std::asin(std::min(1.0, s_min)))
+        << " deg below the array plane (closer, the front end loses fixes to direction noise selectively)";
+      result.message = m.str();
+      return result;
+    }
+  }
 
   auto info = information_matrices(set, used, state, config_.noise);
   std::vector<double> weight(used.size(), 1.0);
@@ -485,6 +515,7 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
     result.fixes_used += inlier[j] ? 1U : 0U;
   }
   result.fixes_rejected = set.observations.size() - result.fixes_used;
+  result.fixes_near_horizon = near_horizon;
   result.robust_scale = scale;
   const double dof = 3.0 * static_cast<double>(result.fixes_used) - layout.n_params;
   result.posterior_variance_factor = dof > 0.0 ? normal.cost / dof : 1.0;
@@ -539,6 +570,12 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
               << "% correlated: the track barely separates them; ";
       }
     }
+  }
+  if (near_horizon > 0) {
+    notes << near_horizon << " fixes predicted within "
+          << positioning::rad_to_deg(std::asin(std::min(
+                 1.0, std::sqrt(2.0 * config_.horizon_margin_sigmas * config_.noise.direction_cosine_sigma))))
+          << " deg of the array plane left out (the front end loses fixes there to noise selectively); ";
   }
   if (!converged) {
     result.status = CalibrationStatus::not_converged;

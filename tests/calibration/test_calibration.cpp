@@ -68,7 +68,10 @@ TEST(CalibrationNoiseFree, EveryMethodRecoversTheTruth) {
   const auto lsq = LeastSquaresEstimator(lsq_config).estimate(set);
   ASSERT_EQ(lsq.status, CalibrationStatus::ok) << lsq.message;
   expect_angles_near(lsq.angles, scenario.true_angles, kNoiseFreeToleranceRad, "least squares, zero residuals");
-  EXPECT_EQ(lsq.fixes_rejected, 0U) << "noise-free data has no outliers";
+  EXPECT_EQ(lsq.fixes_rejected, lsq.fixes_near_horizon)
+      << "noise-free data has no outliers; only the band near the array plane is left out";
+  EXPECT_LT(lsq.fixes_near_horizon, set.observations.size() / 20)
+      << "the band below sqrt(2 * 3 * 2e-4) = 2.0 deg holds few of this track's fixes";
 
   // The paper's stopping thresholds (1e-5 deg) stop about 1e-7 rad from the fixed point; to
   // show the fixed point itself is the truth the thresholds are set far below 1e-9 rad.
@@ -449,6 +452,14 @@ TEST(CalibrationConfig, BadSettingsAreRejectedWithTheValue) {
   lsq = {};
   lsq.noise = {0.0, 0.0, 0.0, 0.0};
   EXPECT_THROW({ LeastSquaresEstimator e(lsq); }, std::invalid_argument);
+  lsq = {};
+  lsq.horizon_margin_sigmas = -2.5;
+  try {
+    LeastSquaresEstimator e(lsq);
+    FAIL() << "negative horizon margin accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("-2.5"), std::string::npos) << "message prints the value: " << e.what();
+  }
 
   WahbaConfig wahba;
   wahba.geometry.min_fixes = 1;

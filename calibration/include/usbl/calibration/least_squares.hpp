@@ -49,6 +49,11 @@ struct LeastSquaresConfig {
   RobustLoss loss = RobustLoss::huber;
   double robust_threshold = 3.0;      ///< loss corner, in robust sigmas of the whitened norm
   double rejection_threshold = 5.0;   ///< fixes beyond this many robust sigmas are rejected
+  /// Fixes predicted so close to the array plane that noise can push the measured cosines past
+  /// the unit circle (where the front end reports no fix) are left out: the front end's loss
+  /// there is one-sided and would bias the rest. Kept: `s = -u_z >= sqrt(2 m sigma(cos))` of the
+  /// prediction, m this many direction sigmas (0: keep all).
+  double horizon_margin_sigmas = 3.0;
   int max_iterations = 100;
   double step_tolerance = 1e-12;      ///< stop when every scaled step is below this
   std::optional<positioning::InstallationAngles> initial_angles;  ///< default: closed form
@@ -74,6 +79,7 @@ struct LeastSquaresResult {
   std::vector<bool> inlier;                  ///< per observation
   std::size_t fixes_used = 0;
   std::size_t fixes_rejected = 0;
+  std::size_t fixes_near_horizon = 0;        ///< of the rejected: left out by horizon_margin_sigmas
   int iterations = 0;
 };
 

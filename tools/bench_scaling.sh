@@ -5,7 +5,7 @@
 #
 # For each length, simulates a recording of 4 channels at 192 kHz, PCM16, with the two
 # transponders of samples/sample_scenario.yaml replying to one ping per second, under
-# ${BENCH_DIR:-/tmp/usbl_bench_scaling} (never in the repository; 60 min is ~2.8 GB), runs
+# ${BENCH_DIR:-/tmp/usbl_bench_scaling} (never in the repository; 60 min is 5.5 GB of PCM16, RF64), runs
 # BUILD_DIR/tools/process_benchmark on it and prints one JSON line per length (also
 # appended to $BENCH_DIR/results.jsonl). Recordings are deleted after their run unless
 # KEEP_RECORDINGS=1.

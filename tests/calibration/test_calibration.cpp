@@ -249,6 +249,7 @@ TEST(CalibrationNoisy, NoBiasAtFrontEndDirectionNoiseAndShallowDepression) {
   // cosines), is off by many of its standard errors on some axis. Without this the test above
   // could not fail.
   EXPECT_GT(wahba_largest_bias_in_se, 5.0) << "the closed form on unit P^U should show the second-order z bias";
+  RecordProperty("closed_form_largest_bias_in_standard_errors", std::to_string(wahba_largest_bias_in_se));
   // Sigma honesty: rms error over the reported sigma, pooled over 120 errors (relative standard
   // error of an rms from 120 values: 1/sqrt(240) = 6.5 %); 0.75..1.3 is about 4 of those.
   const double ratio = std::sqrt(pooled_sq / pooled_sigma_sq);

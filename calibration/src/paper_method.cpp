@@ -149,48 +149,39 @@ PaperMethodResult PaperMethod::estimate(const ObservationSet& set) const {
   };
   for (int iteration = 0; iteration < config_.max_iterations; ++iteration) {
     PaperIteration row;
-    // Roll (Eq. 58-59): x-z plane angle from the predicted to the corrected pair difference.
-    {
-      const Eigen::Matrix3d C_inv = positioning::C_array_from_vessel(angles).transpose();
+    // Each increment is the single-axis angle, in the plane of axes (u, v), that turns the
+    // predicted vectors p onto the corrected observations q: atan2(sum p_v q_u - p_u q_v, sum p_u q_u + p_v q_v).
+    auto plane_angle_rad = [](int u, int v, const auto& for_each_pair_pq) {
       double cross = 0.0;
       double dot = 0.0;
+      for_each_pair_pq([&](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+        cross += p(v) * q(u) - p(u) * q(v);
+        dot += p(u) * q(u) + p(v) * q(v);
+      });
+      return std::atan2(cross, dot);
+    };
+    auto over_single = [&](const Eigen::Matrix3d& C_inv) {
+      return [&, C_inv](const auto& add) {
+        for (const std::size_t i : single) add(set.observations[i].p_vessel_m, corrected(C_inv, i));
+      };
+    };
+    // Roll (Eq. 58-59): x-z plane, from the predicted to the corrected pair difference.
+    row.roll_increment_rad = plane_angle_rad(0, 2, [&](const auto& add) {
+      const Eigen::Matrix3d C_inv = positioning::C_array_from_vessel(angles).transpose();
       for (const auto& pair : pairs) {
-        const Eigen::Vector3d dq = corrected(C_inv, pair.upper) - corrected(C_inv, pair.lower);
-        const Eigen::Vector3d dp = set.observations[pair.upper].p_vessel_m - set.observations[pair.lower].p_vessel_m;
-        cross += dp.z() * dq.x() - dp.x() * dq.z();
-        dot += dp.x() * dq.x() + dp.z() * dq.z();
+        add(Eigen::Vector3d(set.observations[pair.upper].p_vessel_m - set.observations[pair.lower].p_vessel_m),
+            Eigen::Vector3d(corrected(C_inv, pair.upper) - corrected(C_inv, pair.lower)));
       }
-      row.roll_increment_rad = std::atan2(cross, dot);
-      angles.roll_rad += row.roll_increment_rad;
-    }
-    // Pitch (Eq. 63): y-z plane angle; C_B^U(beta) turns +y toward +z, i.e. rot_x(-beta).
-    {
-      const Eigen::Matrix3d C_inv = positioning::C_array_from_vessel(angles).transpose();
-      double cross = 0.0;
-      double dot = 0.0;
-      for (const std::size_t i : single) {
-        const Eigen::Vector3d q = corrected(C_inv, i);
-        const Eigen::Vector3d& p = set.observations[i].p_vessel_m;
-        cross += p.z() * q.y() - p.y() * q.z();
-        dot += p.y() * q.y() + p.z() * q.z();
-      }
-      row.pitch_increment_rad = std::atan2(cross, dot);
-      angles.pitch_rad += row.pitch_increment_rad;
-    }
-    // Heading (Eq. 67): x-y plane angle; C_B^U(alpha) = rot_z(-alpha).
-    {
-      const Eigen::Matrix3d C_inv = positioning::C_array_from_vessel(angles).transpose();
-      double cross = 0.0;
-      double dot = 0.0;
-      for (const std::size_t i : single) {
-        const Eigen::Vector3d q = corrected(C_inv, i);
-        const Eigen::Vector3d& p = set.observations[i].p_vessel_m;
-        cross += p.y() * q.x() - p.x() * q.y();
-        dot += p.x() * q.x() + p.y() * q.y();
-      }
-      row.heading_increment_rad = std::atan2(cross, dot);
-      angles.heading_rad += row.heading_increment_rad;
-    }
+    });
+    angles.roll_rad += row.roll_increment_rad;
+    // Pitch (Eq. 63): y-z plane; C_B^U(beta) turns +y toward +z, i.e. rot_x(-beta).
+    row.pitch_increment_rad =
+        plane_angle_rad(1, 2, over_single(positioning::C_array_from_vessel(angles).transpose()));
+    angles.pitch_rad += row.pitch_increment_rad;
+    // Heading (Eq. 67): x-y plane; C_B^U(alpha) = rot_z(-alpha).
+    row.heading_increment_rad =
+        plane_angle_rad(0, 1, over_single(positioning::C_array_from_vessel(angles).transpose()));
+    angles.heading_rad += row.heading_increment_rad;
     result.iterations.push_back(row);
     if (std::abs(row.roll_increment_rad) < roll_threshold_rad && std::abs(row.pitch_increment_rad) < pitch_threshold_rad &&
         std::abs(row.heading_increment_rad) < heading_threshold_rad) {

@@ -58,13 +58,12 @@ void register_soundspeed(CLI::App& app, Action& action) {
   sub->add_option("--latitude-deg", o->latitude_deg, "latitude for the depth/pressure conversion (Saunders 1981)")
       ->check(CLI::Range(-90.0, 90.0))
       ->capture_default_str();
-  sub->callback([o, depth, pressure, sub, &action] {
+  sub->callback([o, depth, pressure, &action] {
     o->has_depth = depth->count() > 0;
     o->has_pressure = pressure->count() > 0;
     if (!o->has_depth && !o->has_pressure) {
       throw CLI::ValidationError("--depth-m/--pressure-dbar", "give one of --depth-m or --pressure-dbar");
     }
-    (void)sub;
     action = [o] { return run_soundspeed(*o); };
   });
 }

@@ -61,7 +61,8 @@ double fft_only_pass_s(const std::string& wav_path, std::size_t fft_size, std::s
   fftwf_destroy_plan(plan);
   fftwf_free(in);
   fftwf_free(out);
-  if (checksum == 1e300) std::cerr << "";  // keep the transforms observable
+  volatile double sink = checksum;  // keeps the transforms from being optimised away
+  (void)sink;
   return elapsed_s;
 }
 

@@ -172,7 +172,8 @@ int run_validate(const ValidateOptions& o) {
   // The same with the two effects of a moving platform taken out (docs/simulator.md): the LFM
   // range-Doppler coupling -f_d T / B of the arrival time, and the TDOA compression
   // 1 + v.u/c of the direction (cosines against those of the true element arrival times).
-  std::map<std::string, std::vector<double>> trx_err_decoupled, cosx_err_plane, cosy_err_plane;
+  std::map<std::string, std::vector<double>> trx_err_decoupled, cosx_err_plane, cosy_err_plane, range_at_rx_err;
+  const bool motion_corrected = config.processing.motion_correction;
   std::map<std::pair<int, std::string>, const simulation::TruthRow*> truth_by_key;
   for (const auto& row : truth) truth_by_key[{row.ping, row.transponder}] = &row;
   const auto cross_pairs = config.geometry().cross_pairs();
@@ -181,7 +182,9 @@ int run_validate(const ValidateOptions& o) {
     if (c.status != positioning::FixStatus::ok) continue;
     const auto& row = *truth_by_key.at({c.ping, c.transponder});
     const auto& reply = config.transponders[*config.transponder_index(c.transponder)].reply;
-    if (c.t_rx_error_s) {
+    if (fixes[k].p_array_m) range_at_rx_err[c.transponder].push_back(fixes[k].p_array_m->norm() - row.range_at_rx_m);
+    // The decoupled rows describe the uncorrected matched filter.
+    if (!motion_corrected && c.t_rx_error_s) {
       double coupling_s = 0.0;
       if (reply.type == dsp::ReplyType::lfm) {
         coupling_s = -reply.centre_frequency_hz() * (row.doppler_factor - 1.0) * reply.duration_s /
@@ -189,7 +192,7 @@ int run_validate(const ValidateOptions& o) {
       }
       trx_err_decoupled[c.transponder].push_back(*c.t_rx_error_s - coupling_s);
     }
-    if (cross_pairs && fixes[k].cos_x && fixes[k].cos_y) {
+    if (!motion_corrected && cross_pairs && fixes[k].cos_x && fixes[k].cos_y) {
       const auto t = [&](int e) { return row.t_rx_element_s[static_cast<std::size_t>(e)]; };
       const double c_mps = config.sound_speed_mps;
       cosx_err_plane[c.transponder].push_back(
@@ -380,9 +383,15 @@ int run_validate(const ValidateOptions& o) {
   md << "Errors are fix minus truth. The truth slant range is Eq. 10 from the true times; bearing is the "
         "horizontal azimuth atan2(cos_y, cos_x) in U against the true direction at t_rx. Two effects of the moving "
         "platform are physics, not front-end error (docs/simulator.md): the LFM range-Doppler coupling shifts t_rx "
-        "by -f_d T / B (rows 'less LFM coupling' remove it), and a moving array sees TDOAs compressed by "
-        "1 + v.u/c (rows 'vs true TDOAs' compare with the cosines a plane-wave fit of the true element arrival "
-        "times gives). What remains in those rows is the front end's own error.\n\n";
+        "by -f_d T / B, and a moving array sees TDOAs compressed by 1 + v.u/c. ";
+  if (motion_corrected) {
+    md << "The front end corrected both (processing.motion_correction, docs/front-end.md), so the rows compare "
+          "with the geometric truth directly; 'range at t_rx' is |P^U| against the true return-leg range.\n\n";
+  } else {
+    md << "Motion correction was off: rows 'less LFM coupling' remove the coupling, rows 'vs true TDOAs' compare "
+          "with the cosines a plane-wave fit of the true element arrival times gives. What remains in those rows "
+          "is the front end's own error.\n\n";
+  }
   md << "| quantity | n | mean | RMS | 95th | 99th | max |\n|---|---|---|---|---|---|---|\n";
   for (const auto& t : scenario.transponders) {
     md << stats_row(t.id + " t_rx (us)", simulation::error_stats(trx_err[t.id]), 1e6, 2);
@@ -390,6 +399,8 @@ int run_validate(const ValidateOptions& o) {
     md << stats_row(t.id + " bearing (deg)", simulation::error_stats(bearing_err[t.id]), 1.0, 4);
     md << stats_row(t.id + " cos_x (1e-3)", simulation::error_stats(cosx_err[t.id]), 1e3, 3);
     md << stats_row(t.id + " cos_y (1e-3)", simulation::error_stats(cosy_err[t.id]), 1e3, 3);
+    md << stats_row(t.id + " range at t_rx (mm)", simulation::error_stats(range_at_rx_err[t.id]), 1e3, 2);
+    if (motion_corrected) continue;
     md << stats_row(t.id + " t_rx less LFM coupling (us)", simulation::error_stats(trx_err_decoupled[t.id]), 1e6, 2);
     if (cross_pairs) {
       md << stats_row(t.id + " cos_x vs true TDOAs (1e-3)", simulation::error_stats(cosx_err_plane[t.id]), 1e3, 3);
@@ -472,9 +483,13 @@ int run_validate(const ValidateOptions& o) {
        << ", \"bearing_deg\": " << stats_json(simulation::error_stats(bearing_err[t.id]))
        << ", \"cos_x\": " << stats_json(simulation::error_stats(cosx_err[t.id]))
        << ", \"cos_y\": " << stats_json(simulation::error_stats(cosy_err[t.id]))
-       << ", \"t_rx_less_lfm_coupling_s\": " << stats_json(simulation::error_stats(trx_err_decoupled[t.id]))
-       << ", \"cos_x_vs_true_tdoa\": " << stats_json(simulation::error_stats(cosx_err_plane[t.id]))
-       << ", \"cos_y_vs_true_tdoa\": " << stats_json(simulation::error_stats(cosy_err_plane[t.id])) << "}";
+       << ", \"range_at_rx_m\": " << stats_json(simulation::error_stats(range_at_rx_err[t.id]));
+    if (!motion_corrected) {
+      js << ", \"t_rx_less_lfm_coupling_s\": " << stats_json(simulation::error_stats(trx_err_decoupled[t.id]))
+         << ", \"cos_x_vs_true_tdoa\": " << stats_json(simulation::error_stats(cosx_err_plane[t.id]))
+         << ", \"cos_y_vs_true_tdoa\": " << stats_json(simulation::error_stats(cosy_err_plane[t.id]));
+    }
+    js << "}";
     first = false;
   }
   js << "\n  },\n  \"installations\": [";

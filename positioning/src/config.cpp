@@ -157,7 +157,7 @@ SystemConfig parse_root(const YAML::Node& root, const std::string& source_name,
   if (const YAML::Node proc = root["processing"]; proc.IsDefined() && !proc.IsNull()) {
     r.check_keys(proc, "processing", {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s",
                                       "fft_size", "coarse_sigma_factor", "cycle_decision_margin",
-                                      "doppler_from_navigation", "first_arrival_db"});
+                                      "motion_correction", "first_arrival_db"});
     auto& p = config.processing;
     p.detection_threshold_db = r.number_or(proc, "processing", "detection_threshold_db", p.detection_threshold_db);
     p.min_snr_db = r.number_or(proc, "processing", "min_snr_db", p.min_snr_db);
@@ -187,12 +187,12 @@ SystemConfig parse_root(const YAML::Node& root, const std::string& source_name,
         r.fail(n, "processing.cycle_decision_margin", "must be >= 0, got " + n.Scalar());
       }
     }
-    if (const YAML::Node n = proc["doppler_from_navigation"]; n.IsDefined() && !n.IsNull()) {
-      const std::string v = r.text(n, "processing.doppler_from_navigation");
+    if (const YAML::Node n = proc["motion_correction"]; n.IsDefined() && !n.IsNull()) {
+      const std::string v = r.text(n, "processing.motion_correction");
       if (v != "true" && v != "false") {
-        r.fail(n, "processing.doppler_from_navigation", "must be true or false, got " + v);
+        r.fail(n, "processing.motion_correction", "must be true or false, got " + v);
       }
-      p.doppler_from_navigation = v == "true";
+      p.motion_correction = v == "true";
     }
     if (const YAML::Node n = proc["first_arrival_db"]; n.IsDefined() && !n.IsNull()) {
       p.first_arrival_db = r.number(n, "processing.first_arrival_db");
@@ -270,7 +270,7 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   if (p.fft_size) out << YAML::Key << "fft_size" << YAML::Value << *p.fft_size;
   if (p.coarse_sigma_factor) out << YAML::Key << "coarse_sigma_factor" << YAML::Value << *p.coarse_sigma_factor;
   if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;
-  if (p.doppler_from_navigation) out << YAML::Key << "doppler_from_navigation" << YAML::Value << true;
+  if (!p.motion_correction) out << YAML::Key << "motion_correction" << YAML::Value << false;
   if (p.first_arrival_db) out << YAML::Key << "first_arrival_db" << YAML::Value << *p.first_arrival_db;
   out << YAML::EndMap;
   out << YAML::EndMap;

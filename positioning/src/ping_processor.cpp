@@ -1,3 +1,4 @@
+#include <usbl/positioning/motion_correction.hpp>
 #include <usbl/positioning/ping_processor.hpp>
 
 #include <usbl/array/plane_wave.hpp>
@@ -93,7 +94,6 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
     replica_length_.push_back(dsp::replica_length_samples(t.reply, sample_rate_hz));
     longest = std::max(longest, replica_length_.back());
     rms_bandwidth_hz_.push_back(dsp::waveform_moments(t.reply).rms_bandwidth_hz);
-    doppler_coupling_s_.push_back(config.processing.doppler_from_navigation ? dsp::doppler_coupling_s(t.reply) : 0.0);
     resolvers_.emplace_back(geometry_, t.reply.centre_frequency_hz(), config.sound_speed_mps, options.cycles);
   }
   // Element arrivals spread by at most 2 max|p|/c around the combined peak; +4 samples for
@@ -497,45 +497,6 @@ Fix PingProcessor::finalise(Window& w) const {
   return f;
 }
 
-void PingProcessor::correct_doppler(Fix& f, const Navigation& navigation, const VesselPose& pose) const {
-  const std::size_t k = *config_.transponder_index(f.transponder);
-  if (!f.cos_x || !f.cos_y || !f.t_rx_s) return;
-  // Velocity in G of the acoustic centre (vessel motion plus the lever arm swung by the
-  // attitude rates) by a central difference over +-50 ms (one-sided at the ends).
-  constexpr double kHalfStep_s = 0.05;
-  const double t = *f.t_rx_s;
-  const double t_a = std::max(navigation.first_time_s(), t - kHalfStep_s);
-  const double t_b = std::min(navigation.last_time_s(), t + kHalfStep_s);
-  const auto pose_a = navigation.pose_at(t_a), pose_b = navigation.pose_at(t_b);
-  if (!pose_a || !pose_b || !(t_b > t_a)) return;
-  const Eigen::Vector3d centre_a = p_local_from_array(*pose_a, config_.installation, Eigen::Vector3d::Zero());
-  const Eigen::Vector3d centre_b = p_local_from_array(*pose_b, config_.installation, Eigen::Vector3d::Zero());
-  const Eigen::Vector3d velocity_local_mps = (centre_b - centre_a) / (t_b - t_a);
-  const auto u_array = array::direction_from_cosines(*f.cos_x, *f.cos_y);
-  if (!u_array) return;
-  const Eigen::Vector3d u_local = p_local_from_array(pose, config_.installation, *u_array) -
-                                  p_local_from_array(pose, config_.installation, Eigen::Vector3d::Zero());
-  // Receiver moving toward a static source at v.u: the reply arrives time-scaled by
-  // eta = 1 + v.u/c. (1) The matched-filter peak moves by coupling * (eta - 1)
-  // (dsp::doppler_coupling_s). (2) The wave crosses the moving aperture at c + v.u, so the
-  // measured TDOAs and phase differences (each element at its own peak) are 1/eta of the
-  // geometric ones: the direction cosines are eta x the measured. slant_range_m keeps the
-  // Eq. 10 meaning (mean of the two legs) with the corrected t_rx.
-  const double eta = 1.0 + velocity_local_mps.dot(u_local) / config_.sound_speed_mps;
-  f.t_rx_s = t - doppler_coupling_s_[k] * (eta - 1.0);
-  f.cos_x = eta * *f.cos_x;
-  f.cos_y = eta * *f.cos_y;
-  f.slant_range_m = slant_range_m(config_.sound_speed_mps, f.t_tx_s, *f.t_rx_s, config_.transponders[k].turnaround_s);
-  // (3) Eq. 10 gives the mean of the outbound and return legs; the position at t_rx needs
-  // the return leg, longer by range_rate x (t_rx - t_tx) / 2 (range_rate = -v.u).
-  const double range_at_rx_m = *f.slant_range_m - velocity_local_mps.dot(u_local) * (*f.t_rx_s - f.t_tx_s) / 2.0;
-  if (const auto p = position_array_m(range_at_rx_m, *f.cos_x, *f.cos_y)) {
-    f.p_array_m = *p;
-  } else {
-    f.status = FixStatus::degenerate_geometry;
-  }
-}
-
 std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
   // Silence after the last frame until every lag of the recording has been filtered.
   while (block_start_ < frame_count_ || next_waiting_ < waiting_.size() || !active_.empty()) {
@@ -556,15 +517,15 @@ std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
     return *config_.transponder_index(a.transponder) < *config_.transponder_index(b.transponder);
   });
   if (navigation != nullptr) {
+    if (config_.processing.motion_correction) {
+      (void)MotionCorrector(config_).apply(fixes_, *navigation, config_.processing.max_nav_gap_s);
+    }
     for (auto& f : fixes_) {
       if (!f.p_array_m || !f.t_rx_s) continue;
       const auto pose = navigation->pose_at(*f.t_rx_s, config_.processing.max_nav_gap_s);
       if (!pose) {
         if (f.status == FixStatus::ok) f.status = FixStatus::no_navigation;
         continue;
-      }
-      if (config_.processing.doppler_from_navigation && f.status == FixStatus::ok) {
-        correct_doppler(f, *navigation, *pose);
       }
       if (f.p_array_m) f.p_local_m = p_local_from_array(*pose, config_.installation, *f.p_array_m);
     }

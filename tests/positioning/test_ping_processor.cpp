@@ -493,7 +493,7 @@ double solve_arrival_s(const Eigen::Vector3d& s, const Eigen::Vector3d& x0, cons
   return t;
 }
 
-TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
+TEST(PingProcessor, MotionCorrectionRemovesMotionBiases) {
   auto config = make_config(config_yaml());
   const MovingCase mc{Eigen::Vector3d(0.0, 2.5, 0.0),
                       {Eigen::Vector3d(20.0, 45.0, -50.0), Eigen::Vector3d(-30.0, -25.0, -40.0)}};
@@ -533,7 +533,7 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
   const Navigation nav({NavRecord{0.0, Eigen::Vector3d::Zero(), 0.0, 0.0, 0.0},
                         NavRecord{duration_s, mc.velocity_local_mps * duration_s, 0.0, 0.0, 0.0}});
   auto run = [&](bool correct) {
-    config.processing.doppler_from_navigation = correct;
+    config.processing.motion_correction = correct;
     PingProcessor processor(config, rate_hz, 4, frames);
     processor.push(samples);
     return processor.finish(&nav);
@@ -546,17 +546,17 @@ TEST(PingProcessor, DopplerFromNavigationRemovesMotionBiases) {
     const auto& t = truth[j];
     worst_raw_range = std::max(worst_raw_range, std::abs(*raw[j].slant_range_m - t.range_m));
     worst_raw_cos = std::max(worst_raw_cos, std::abs(*raw[j].cos_x - t.u.x()));
-    // Noise-free: range is left with float rounding and interpolation bias (< 0.1 mm; 0.5 mm
-    // allowed). The cosines keep a residual of about 5 % of v/c (8e-5 measured at 2.5 m/s,
-    // along the velocity: the LFM's Doppler-dependent correlation phase at each element's own
-    // peak, not modelled); 1.2e-4 = 7 % of v/c.
+    // Noise-free: range is left with float rounding, interpolation bias and the range-rate
+    // fit (0.14 mm measured; 0.5 mm allowed). The cosines keep 1.6e-5 (1 % of v/c; before the
+    // direction was moved from the reply's energy centroid to t_rx it was 8e-5, the array's
+    // 5.6 mm of travel during half the reply seen from 60 m); 4e-5 = 2.4 % of v/c allowed.
     EXPECT_NEAR(*corrected[j].slant_range_m, t.range_m, 5e-4)
         << corrected[j].transponder << " ping " << corrected[j].ping;
-    EXPECT_NEAR(*corrected[j].cos_x, t.u.x(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
-    EXPECT_NEAR(*corrected[j].cos_y, t.u.y(), 1.2e-4) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_NEAR(*corrected[j].cos_x, t.u.x(), 4e-5) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_NEAR(*corrected[j].cos_y, t.u.y(), 4e-5) << corrected[j].transponder << " ping " << corrected[j].ping;
     // Position at t_rx uses the return leg (Eq. 10 averages both legs, ~8 cm apart here):
-    // left with the cosine residual, R x 1.2e-4 per axis, up to 2x in z for 30-60 deg depression.
-    const double tol_m = 3.0 * t.p_array_m.norm() * 1.2e-4 + 1e-3;
+    // left with the cosine residual, R x 4e-5 per axis, up to 2x in z for 30-60 deg depression.
+    const double tol_m = 3.0 * t.p_array_m.norm() * 4e-5 + 1e-3;
     EXPECT_LT((*corrected[j].p_array_m - t.p_array_m).norm(), tol_m)
         << corrected[j].transponder << " ping " << corrected[j].ping;
     EXPECT_GT((*raw[j].p_array_m - t.p_array_m).norm(), 2.0 * tol_m) << "the uncorrected position is visibly off";

@@ -22,7 +22,10 @@ TEST(CommittedSample, FixesAgreeWithTheTruthWithinThePhysicsBounds) {
   const auto config = pos::load_system_config(dir / "system.yaml");
   const auto navigation = pos::read_navigation_csv(dir / "nav.csv");
   usbl::dsp::WavReader reader(dir / "recording.wav");
-  const auto fixes = pos::process_recording(config, reader, &navigation);
+  // The matched filter's own measurements, before the moving-array corrections.
+  auto raw_config = config;
+  raw_config.processing.motion_correction = false;
+  const auto fixes = pos::process_recording(raw_config, reader, &navigation);
   const auto truth = usbl::simulation::read_truth_csv(dir / "truth.csv");
   ASSERT_EQ(fixes.size(), truth.size()) << "one fix per ping and transponder";
   std::map<std::pair<int, std::string>, const usbl::simulation::TruthRow*> by_key;
@@ -74,4 +77,49 @@ TEST(CommittedSample, FixesAgreeWithTheTruthWithinThePhysicsBounds) {
   // margin of many sigma (coarse timing ~ 1 us against a 35-45 us carrier period).
   EXPECT_GE(static_cast<double>(ok), 0.95 * static_cast<double>(fixes.size()))
       << ok << " of " << fixes.size() << " fixes ok at >= 28 dB per element";
+}
+
+TEST(CommittedSample, MotionCorrectedFixesMatchTheGeometricTruth) {
+  // The default processing corrects for the vessel's motion (3 m/s circling with roll, pitch
+  // and heave): then t_rx, the range at t_rx and the direction at t_rx are the simulator's
+  // geometric truth, up to the noise alone.
+  const std::filesystem::path dir = std::filesystem::path(USBL_SOURCE_DIR) / "samples" / "sample";
+  const auto config = pos::load_system_config(dir / "system.yaml");
+  ASSERT_TRUE(config.processing.motion_correction) << "motion correction is the default";
+  const auto navigation = pos::read_navigation_csv(dir / "nav.csv");
+  usbl::dsp::WavReader reader(dir / "recording.wav");
+  const auto fixes = pos::process_recording(config, reader, &navigation);
+  const auto truth = usbl::simulation::read_truth_csv(dir / "truth.csv");
+  ASSERT_EQ(fixes.size(), truth.size());
+  std::map<std::pair<int, std::string>, const usbl::simulation::TruthRow*> by_key;
+  for (const auto& row : truth) by_key[{row.ping, row.transponder}] = &row;
+  const double c_mps = config.sound_speed_mps;
+  const double d_m = 0.3;
+  std::size_t ok = 0;
+  for (const auto& fix : fixes) {
+    if (fix.status != pos::FixStatus::ok) continue;
+    ++ok;
+    const auto* row = by_key.at({fix.ping, fix.transponder});
+    const auto& reply = config.transponders[*config.transponder_index(fix.transponder)].reply;
+    const double snr = std::pow(10.0, row->expected_snr_db / 10.0);
+    const double b_rms_hz = usbl::dsp::waveform_moments(reply).rms_bandwidth_hz;
+    const double sigma_t_s = 1.0 / (2.0 * std::numbers::pi * b_rms_hz * std::sqrt(2.0 * snr)) / 2.0;
+    const double lambda_m = c_mps / reply.centre_frequency_hz();
+    const double sigma_cos = lambda_m / (2.0 * std::numbers::pi * d_m) * std::sqrt(2.0) / std::sqrt(2.0 * snr);
+    ASSERT_TRUE(fix.t_rx_s && fix.cos_x && fix.cos_y && fix.p_array_m);
+    // The coupling (28-37 us here) is gone: 6 sigma of envelope timing, 0.5 us of
+    // interpolation bias, and 1 us for the radial speed's error times the 19 ms coupling.
+    EXPECT_NEAR(*fix.t_rx_s, row->t_rx_s, 6.0 * sigma_t_s + 1.5e-6)
+        << fix.transponder << " ping " << fix.ping << ": corrected t_rx against the true arrival";
+    // Direction at t_rx: carrier-phase noise plus 1e-4 for what the navigation's attitude
+    // (0.02-0.05 deg noise in this sample) does to the epoch shift and the radial speed.
+    EXPECT_NEAR(*fix.cos_x, row->cos_x, 5.0 * sigma_cos + 1e-4)
+        << fix.transponder << " ping " << fix.ping << ": cos_x against the geometric direction at t_rx";
+    EXPECT_NEAR(*fix.cos_y, row->cos_y, 5.0 * sigma_cos + 1e-4)
+        << fix.transponder << " ping " << fix.ping << ": cos_y, same bound";
+    // Range at t_rx (the return leg): timing noise and the same 1.5 us.
+    EXPECT_NEAR(fix.p_array_m->norm(), row->range_at_rx_m, c_mps * (6.0 * sigma_t_s + 1.5e-6) / 2.0)
+        << fix.transponder << " ping " << fix.ping << ": |P^U| against the range at t_rx";
+  }
+  EXPECT_GE(static_cast<double>(ok), 0.95 * static_cast<double>(fixes.size()));
 }

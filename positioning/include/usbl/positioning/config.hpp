@@ -45,9 +45,10 @@ struct ProcessingConfig {
   std::optional<double> fft_size;             ///< matched-filter FFT size (power of two)
   std::optional<double> coarse_sigma_factor;  ///< safety factor on the envelope-timing sigma (>= 1)
   std::optional<double> cycle_decision_margin;  ///< chi-square gap best vs second-best cycle (>= 0)
-  /// With navigation, remove the LFM range-Doppler coupling using the vessel velocity
-  /// (transponders assumed static). Off by default.
-  bool doppler_from_navigation = false;
+  /// With navigation, correct ok fixes for the array's motion (positioning::MotionCorrector:
+  /// range-Doppler coupling, aperture compression, return leg, direction epoch; transponders
+  /// assumed static). On by default; false keeps the fixes as the matched filter measured them.
+  bool motion_correction = true;
   /// Report the earliest arrival within this many dB of the strongest instead of the
   /// strongest (multipath); unset = strongest.
   std::optional<double> first_arrival_db;

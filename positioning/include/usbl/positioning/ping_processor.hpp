@@ -68,10 +68,10 @@ class PingProcessor {
   void push(std::span<const float> interleaved);
   /// \brief Completes the stream (missing frames count as silence) and returns one fix per
   /// ping and transponder, ping-major. With navigation, fixes get p_local_m at t_rx (or status
-  /// no_navigation when the navigation does not cover t_rx), and with
-  /// `processing.doppler_from_navigation` ok fixes are corrected for the acoustic centre's
-  /// radial speed (transponders static): the range-Doppler coupling of the matched-filter
-  /// peak is removed from t_rx and the moving-aperture scaling 1/eta from the cosines.
+  /// no_navigation when the navigation does not cover t_rx), and unless
+  /// `processing.motion_correction` is false ok fixes are corrected for the array's motion
+  /// (MotionCorrector: range-Doppler coupling, aperture compression, return leg, direction
+  /// epoch; transponders static).
   [[nodiscard]] std::vector<Fix> finish(const Navigation* navigation = nullptr);
 
   [[nodiscard]] std::size_t fft_size() const;
@@ -86,7 +86,6 @@ class PingProcessor {
   void run_block();
   void update_window(Window& w, std::size_t transponder, std::int64_t block_start);
   Fix finalise(Window& w) const;
-  void correct_doppler(Fix& f, const Navigation& navigation, const VesselPose& pose) const;
   void activate_windows(std::int64_t upto_lag);
 
   SystemConfig config_;
@@ -98,7 +97,6 @@ class PingProcessor {
   std::unique_ptr<dsp::MatchedFilterBank> bank_;
   std::vector<array::CycleResolver> resolvers_;
   std::vector<double> rms_bandwidth_hz_;
-  std::vector<double> doppler_coupling_s_;                  // per transponder, when doppler_from_navigation
   std::vector<std::int64_t> first_arrival_region_samples_;  // per transponder; 0 = strongest peak only
   std::vector<std::size_t> replica_length_;
   std::vector<double> pings_;        // t_tx per ping

@@ -1,0 +1,87 @@
+#pragma once
+/// \file
+/// \brief Moving-array corrections of the front end's fixes (issue 9; docs/front-end.md,
+/// "Moving array").
+///
+/// A receiver moving toward a static transponder at radial speed s_closing_mps hears the
+/// reply time-scaled by eta = 1 + s_closing / c. Four effects follow, all removed here:
+///  1. the LFM matched-filter peak moves by coupling x (eta - 1) (dsp::doppler_coupling_s);
+///  2. the wave crosses the moving aperture at c + s, so TDOAs and phase differences are
+///     1/eta of the geometric ones: the cosines come out divided by eta;
+///  3. Eq. 10 gives the mean of the outbound and return legs, the position at t_rx needs
+///     the return leg (longer by range_rate x (t_rx - t_tx) / 2);
+///  4. the phase differences average over the reply, so the direction is the one at the
+///     reply's energy centroid t_rx + epoch (2.5 ms for a 5 ms chirp), while the fix is
+///     time-tagged t_rx: a turning vessel (0.05 rad/s) turns 0.007 deg in between. The
+///     direction is moved from the attitude and position at t_rx + epoch to those at t_rx
+///     with the navigation (the installation cancels to first order).
+///
+/// The radial speed comes from the fixes themselves where they allow (range rate: a straight
+/// line fitted to the same transponder's Eq. 10 ranges within +-window/2 of the fix, outliers
+/// removed; independent of the installation and of navigation noise), otherwise from the
+/// navigation (acoustic-centre velocity by a straight-line fit over +-window/2, dotted with the
+/// measured direction rotated into G by the configured installation). Transponders are assumed
+/// static.
+
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/fixes.hpp>
+#include <usbl/positioning/navigation.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+namespace usbl::positioning {
+
+/// \brief Where a fix's radial speed came from.
+enum class RadialSpeedSource { range_rate, navigation };
+
+/// \brief Tuning of the moving-array corrections.
+struct MotionCorrectionSettings {
+  /// Span of the same transponder's fixes fitted for the range rate (s, centred on the fix).
+  double range_rate_window_s = 2.0;
+  /// Fewest fixes (the fix itself included) in that span for a range-rate estimate.
+  std::size_t min_range_rate_fixes = 3;
+  /// Ranges further than this from the first fitted line are dropped before the refit (m).
+  double range_rate_outlier_m = 0.05;
+  /// Span of navigation fitted for the acoustic-centre velocity (s, centred on the fix).
+  double navigation_velocity_window_s = 1.0;
+};
+
+/// \brief The corrections one fix received (for tests and reports).
+struct MotionCorrectionRecord {
+  double eta = 1.0;                  ///< 1 + closing speed / c
+  RadialSpeedSource source = RadialSpeedSource::navigation;
+  double epoch_s = 0.0;              ///< direction epoch after t_rx
+};
+
+/// \brief Applies the corrections above to ok fixes; set up once per configuration.
+class MotionCorrector {
+ public:
+  /// \brief Throws std::invalid_argument for non-positive windows or fewer than 2 range-rate fixes.
+  explicit MotionCorrector(const SystemConfig& config, MotionCorrectionSettings settings = {});
+
+  /// \brief Corrects every ok fix whose t_rx (and t_rx + epoch) the navigation covers within
+  /// `max_gap_s`; other fixes are left as they are. `fixes` in any order. Returns one record
+  /// per fix (empty where nothing was done).
+  std::vector<std::optional<MotionCorrectionRecord>> apply(std::vector<Fix>& fixes, const Navigation& navigation,
+                                                           std::optional<double> max_gap_s = std::nullopt) const;
+
+  /// \brief Energy centroid of transponder k's reply after its first sample (s).
+  [[nodiscard]] double epoch_s(std::size_t transponder) const { return epoch_s_[transponder]; }
+  /// \brief Peak shift per unit (eta - 1) of transponder k's reply (s).
+  [[nodiscard]] double coupling_s(std::size_t transponder) const { return coupling_s_[transponder]; }
+
+ private:
+  [[nodiscard]] std::optional<double> range_rate_mps(const std::vector<const Fix*>& same_transponder,
+                                                     std::size_t index) const;
+  [[nodiscard]] std::optional<Eigen::Vector3d> centre_velocity_local_mps(const Navigation& navigation,
+                                                                         double t_s) const;
+
+  SystemConfig config_;
+  MotionCorrectionSettings settings_;
+  std::vector<double> coupling_s_;
+  std::vector<double> epoch_s_;
+};
+
+}  // namespace usbl::positioning

@@ -1,0 +1,235 @@
+#include <usbl/array/plane_wave.hpp>
+#include <usbl/dsp/replica.hpp>
+#include <usbl/positioning/fix_geometry.hpp>
+#include <usbl/positioning/frames.hpp>
+#include <usbl/positioning/motion_correction.hpp>
+
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace usbl::positioning {
+namespace {
+
+/// Energy centroid of the reply waveform after its first sample, by a 1 us quadrature: the
+/// instant whose geometry the matched filter's phase differences describe.
+double energy_centroid_s(const dsp::ReplySpec& spec) {
+  constexpr double kStep_s = 1e-6;
+  double weighted = 0.0, energy = 0.0;
+  for (double tau_s = 0.5 * kStep_s; tau_s < spec.duration_s; tau_s += kStep_s) {
+    const double s = dsp::reply_real(spec, tau_s);
+    weighted += tau_s * s * s;
+    energy += s * s;
+  }
+  return energy > 0.0 ? weighted / energy : 0.5 * spec.duration_s;
+}
+
+struct Line {
+  double slope = 0.0;      // at dt = 0
+  double intercept = 0.0;  // at dt = 0
+  double curvature = 0.0;  // half the second derivative (quadratic fits)
+  [[nodiscard]] double at(double dt) const { return intercept + (slope + curvature * dt) * dt; }
+};
+
+// Least-squares polynomial (degree 1, or 2 when `quadratic`) through (dt, y), reported as the
+// value and slope at dt = 0; empty when the times do not spread. The quadratic term keeps
+// the slope unbiased at the ends of a track, where the window is one-sided and the range
+// rate changes (0.1 m/s^2 on a 50 m pass at 2.5 m/s would bias a line by 0.05 m/s).
+std::optional<Line> fit_line(const std::vector<double>& dt_s, const std::vector<double>& y, bool quadratic = false) {
+  const int terms = quadratic ? 3 : 2;
+  if (dt_s.size() < static_cast<std::size_t>(terms)) return std::nullopt;
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(dt_s.size()), terms);
+  Eigen::VectorXd b(static_cast<Eigen::Index>(dt_s.size()));
+  for (std::size_t i = 0; i < dt_s.size(); ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    A(r, 0) = 1.0;
+    A(r, 1) = dt_s[i];
+    if (quadratic) A(r, 2) = dt_s[i] * dt_s[i];
+    b(r) = y[i];
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  if (qr.rank() < terms) return std::nullopt;
+  const Eigen::VectorXd x = qr.solve(b);
+  return Line{x(1), x(0), quadratic ? x(2) : 0.0};
+}
+
+}  // namespace
+
+MotionCorrector::MotionCorrector(const SystemConfig& config, MotionCorrectionSettings settings)
+    : config_(config), settings_(settings) {
+  if (!(settings.range_rate_window_s > 0.0)) {
+    throw std::invalid_argument("range_rate_window_s must be positive, got " +
+                                std::to_string(settings.range_rate_window_s));
+  }
+  if (!(settings.navigation_velocity_window_s > 0.0)) {
+    throw std::invalid_argument("navigation_velocity_window_s must be positive, got " +
+                                std::to_string(settings.navigation_velocity_window_s));
+  }
+  if (settings.min_range_rate_fixes < 2) {
+    throw std::invalid_argument("min_range_rate_fixes must be at least 2, got " +
+                                std::to_string(settings.min_range_rate_fixes));
+  }
+  if (!(settings.range_rate_outlier_m > 0.0)) {
+    throw std::invalid_argument("range_rate_outlier_m must be positive, got " +
+                                std::to_string(settings.range_rate_outlier_m));
+  }
+  for (const auto& t : config.transponders) {
+    t.reply.validate();
+    coupling_s_.push_back(dsp::doppler_coupling_s(t.reply));
+    epoch_s_.push_back(energy_centroid_s(t.reply));
+  }
+}
+
+std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const Fix*>& same_transponder,
+                                                      std::size_t index) const {
+  const double t_ref = *same_transponder[index]->t_rx_s;
+  const double half = 0.5 * settings_.range_rate_window_s;
+  std::vector<double> dt_s, range_m;
+  // The list is sorted by t_rx: walk outwards from the fix.
+  for (std::size_t j = index + 1; j-- > 0;) {
+    const double dt = *same_transponder[j]->t_rx_s - t_ref;
+    if (dt < -half) break;
+    dt_s.push_back(dt);
+    range_m.push_back(*same_transponder[j]->slant_range_m);
+  }
+  for (std::size_t j = index + 1; j < same_transponder.size(); ++j) {
+    const double dt = *same_transponder[j]->t_rx_s - t_ref;
+    if (dt > half) break;
+    dt_s.push_back(dt);
+    range_m.push_back(*same_transponder[j]->slant_range_m);
+  }
+  if (dt_s.size() < settings_.min_range_rate_fixes) return std::nullopt;
+  auto line = fit_line(dt_s, range_m, dt_s.size() >= 4);
+  if (!line) return std::nullopt;
+  // One pass of outlier removal (a wrong detection is metres off, the noise millimetres).
+  std::vector<double> kept_dt, kept_range;
+  for (std::size_t i = 0; i < dt_s.size(); ++i) {
+    if (std::abs(range_m[i] - line->at(dt_s[i])) <= settings_.range_rate_outlier_m) {
+      kept_dt.push_back(dt_s[i]);
+      kept_range.push_back(range_m[i]);
+    }
+  }
+  if (kept_dt.size() < settings_.min_range_rate_fixes) return std::nullopt;
+  line = fit_line(kept_dt, kept_range, kept_dt.size() >= 4);
+  if (!line) return std::nullopt;
+  // A vessel does not close on a transponder at 20 m/s: such a slope is a bad fit.
+  constexpr double kMaxPlausibleRangeRate_mps = 20.0;
+  if (std::abs(line->slope) > kMaxPlausibleRangeRate_mps) return std::nullopt;
+  return line->slope;
+}
+
+std::optional<Eigen::Vector3d> MotionCorrector::centre_velocity_local_mps(const Navigation& navigation,
+                                                                          double t_s) const {
+  constexpr int kHalfSamples = 10;
+  const double half = 0.5 * settings_.navigation_velocity_window_s;
+  const double step = half / kHalfSamples;
+  std::vector<double> dt_s;
+  std::vector<Eigen::Vector3d> centre_m;
+  for (int j = -kHalfSamples; j <= kHalfSamples; ++j) {
+    const double t = t_s + j * step;
+    if (t < navigation.first_time_s() || t > navigation.last_time_s()) continue;
+    const auto pose = navigation.pose_at(t);
+    if (!pose) continue;
+    dt_s.push_back(t - t_s);
+    centre_m.push_back(p_local_from_array(*pose, config_.installation, Eigen::Vector3d::Zero()));
+  }
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> y;
+    y.reserve(centre_m.size());
+    for (const auto& c : centre_m) y.push_back(c(axis));
+    const auto line = fit_line(dt_s, y);
+    if (!line) return std::nullopt;
+    v(axis) = line->slope;
+  }
+  return v;
+}
+
+std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::vector<Fix>& fixes,
+                                                                          const Navigation& navigation,
+                                                                          std::optional<double> max_gap_s) const {
+  const double c_mps = config_.sound_speed_mps;
+  const std::size_t transponders = config_.transponders.size();
+  // Per transponder, its ok fixes with a range, sorted by t_rx, as they were measured.
+  std::vector<std::vector<std::size_t>> order(transponders);
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    const Fix& f = fixes[i];
+    if (f.status != FixStatus::ok || !f.t_rx_s || !f.slant_range_m || !f.cos_x || !f.cos_y) continue;
+    const auto k = config_.transponder_index(f.transponder);
+    if (k) order[*k].push_back(i);
+  }
+  std::vector<std::optional<double>> range_rate(fixes.size());
+  for (auto& list : order) {
+    std::sort(list.begin(), list.end(), [&](std::size_t a, std::size_t b) { return *fixes[a].t_rx_s < *fixes[b].t_rx_s; });
+    std::vector<const Fix*> same;
+    same.reserve(list.size());
+    for (std::size_t i : list) same.push_back(&fixes[i]);
+    for (std::size_t j = 0; j < list.size(); ++j) range_rate[list[j]] = range_rate_mps(same, j);
+  }
+
+  std::vector<std::optional<MotionCorrectionRecord>> records(fixes.size());
+  for (std::size_t k = 0; k < transponders; ++k) {
+    const auto& transponder = config_.transponders[k];
+    for (std::size_t i : order[k]) {
+      Fix& f = fixes[i];
+      const double t_rx_measured_s = *f.t_rx_s;
+      const auto u_array = array::direction_from_cosines(*f.cos_x, *f.cos_y);
+      const auto pose_measured = navigation.pose_at(t_rx_measured_s, max_gap_s);
+      if (!u_array || !pose_measured) continue;
+      MotionCorrectionRecord record;
+      double closing_mps = 0.0;
+      if (range_rate[i]) {
+        closing_mps = -*range_rate[i];
+        record.source = RadialSpeedSource::range_rate;
+      } else {
+        const auto v_local = centre_velocity_local_mps(navigation, t_rx_measured_s);
+        if (!v_local) continue;
+        const Eigen::Vector3d u_local =
+            p_local_from_array(*pose_measured, config_.installation, *u_array) -
+            p_local_from_array(*pose_measured, config_.installation, Eigen::Vector3d::Zero());
+        closing_mps = v_local->dot(u_local);
+        record.source = RadialSpeedSource::navigation;
+      }
+      record.eta = 1.0 + closing_mps / c_mps;
+      record.epoch_s = epoch_s_[k];
+      const double range_rate_mps = -closing_mps;
+      // (1) The peak moved by coupling x (eta - 1).
+      const double t_rx_s = t_rx_measured_s - coupling_s_[k] * (record.eta - 1.0);
+      // (2) Cosines at the epoch, undoing the aperture compression.
+      const double cos_x_epoch = record.eta * *f.cos_x;
+      const double cos_y_epoch = record.eta * *f.cos_y;
+      // (3) Eq. 10 with the corrected t_rx is the mean of the legs; the return leg at t_rx
+      // is longer by range_rate (t_rx - t_tx) / 2, and at the epoch by range_rate x epoch more.
+      const double slant_m = slant_range_m(c_mps, f.t_tx_s, t_rx_s, transponder.turnaround_s);
+      const double range_at_rx_m = slant_m + range_rate_mps * (t_rx_s - f.t_tx_s) / 2.0;
+      const double range_at_epoch_m = range_at_rx_m + range_rate_mps * record.epoch_s;
+      const auto p_epoch = position_array_m(range_at_epoch_m, cos_x_epoch, cos_y_epoch);
+      f.t_rx_s = t_rx_s;
+      f.slant_range_m = slant_m;
+      if (!p_epoch) {
+        f.status = FixStatus::degenerate_geometry;
+        f.p_array_m.reset();
+        records[i] = record;
+        continue;
+      }
+      // (4) From the pose at the epoch to the pose at t_rx.
+      Eigen::Vector3d p_array_at_rx_m = *p_epoch;
+      const auto pose_rx = navigation.pose_at(t_rx_s, max_gap_s);
+      const auto pose_epoch = navigation.pose_at(t_rx_s + record.epoch_s, max_gap_s);
+      if (pose_rx && pose_epoch) {
+        p_array_at_rx_m = p_array_from_local(*pose_rx, config_.installation,
+                                             p_local_from_array(*pose_epoch, config_.installation, *p_epoch));
+      }
+      const double range_m = p_array_at_rx_m.norm();
+      f.p_array_m = p_array_at_rx_m;
+      f.cos_x = p_array_at_rx_m.x() / range_m;
+      f.cos_y = p_array_at_rx_m.y() / range_m;
+      records[i] = record;
+    }
+  }
+  return records;
+}
+
+}  // namespace usbl::positioning

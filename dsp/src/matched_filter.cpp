@@ -4,7 +4,9 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <cmath>
 #include <mutex>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +23,23 @@ bool is_power_of_two(std::size_t n) {
   return n >= 2 && (n & (n - 1)) == 0;
 }
 
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && (a < 0) != (b < 0)) ? q - 1 : q;
+}
+
+std::int64_t positive_mod(std::int64_t a, std::int64_t n) {
+  const std::int64_t r = a % n;
+  return r < 0 ? r + n : r;
+}
+
+// exp(i sign 2 pi k0 m / n) with the phase reduced exactly in integers, so it does not lose
+// precision however far into the recording m is.
+std::complex<double> bin_rotation(std::int64_t k0, std::int64_t m, std::int64_t n, double sign) {
+  const std::int64_t p = positive_mod(positive_mod(k0, n) * positive_mod(m, n), n);
+  return std::polar(1.0, sign * 2.0 * std::numbers::pi * static_cast<double>(p) / static_cast<double>(n));
+}
+
 }  // namespace
 
 struct MatchedFilterBank::Plans {
@@ -32,6 +51,24 @@ struct MatchedFilterBank::Plans {
   fftwf_plan forward = nullptr;
   fftwf_plan inverse = nullptr;
   std::vector<std::vector<std::complex<float>>> conj_replica_spectra;  // already divided by n
+  // Baseband mode, per replica: W-point inverse of the kept bins shifted to zero frequency.
+  std::vector<fftwf_complex*> small_in, small_out;
+  std::vector<fftwf_plan> small_inverse;
+
+  void add_small(std::size_t w) {
+    std::lock_guard lock(planner_mutex());
+    fftwf_complex* in = fftwf_alloc_complex(w);
+    fftwf_complex* out = fftwf_alloc_complex(w);
+    if (!in || !out) {
+      fftwf_free(in);
+      fftwf_free(out);
+      throw std::bad_alloc();
+    }
+    std::fill_n(&in[0][0], 2 * w, 0.0f);  // unkept slots stay zero
+    small_in.push_back(in);
+    small_out.push_back(out);
+    small_inverse.push_back(fftwf_plan_dft_1d(static_cast<int>(w), in, out, FFTW_BACKWARD, FFTW_ESTIMATE));
+  }
 
   explicit Plans(std::size_t size) : n(size) {
     std::lock_guard lock(planner_mutex());
@@ -55,6 +92,12 @@ struct MatchedFilterBank::Plans {
   Plans& operator=(const Plans&) = delete;
 
   void release() {
+    for (auto plan : small_inverse) fftwf_destroy_plan(plan);
+    for (auto b : small_in) fftwf_free(b);
+    for (auto b : small_out) fftwf_free(b);
+    small_inverse.clear();
+    small_in.clear();
+    small_out.clear();
     if (forward) fftwf_destroy_plan(forward);
     if (inverse) fftwf_destroy_plan(inverse);
     fftwf_free(time);
@@ -74,7 +117,7 @@ std::size_t MatchedFilterBank::suggested_fft_size(std::size_t replica_length, st
 }
 
 MatchedFilterBank::MatchedFilterBank(const std::vector<ReplySpec>& replies, double sample_rate_hz,
-                                     std::size_t fft_size) {
+                                     std::size_t fft_size, std::optional<BasebandSettings> baseband) {
   if (replies.empty()) throw std::invalid_argument("matched filter bank needs at least one reply, got 0");
   if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
     throw std::invalid_argument("matched filter sample rate must be positive, got " + std::to_string(sample_rate_hz));
@@ -90,18 +133,24 @@ MatchedFilterBank::MatchedFilterBank(const std::vector<ReplySpec>& replies, doub
     }
     replicas_.push_back(make_replica(replies[r], sample_rate_hz));
   }
-  build(fft_size);
+  build(fft_size, baseband);
 }
 
-MatchedFilterBank::MatchedFilterBank(std::vector<std::vector<std::complex<float>>> replicas, std::size_t fft_size)
+MatchedFilterBank::MatchedFilterBank(std::vector<std::vector<std::complex<float>>> replicas, std::size_t fft_size,
+                                     std::optional<BasebandSettings> baseband)
     : replicas_(std::move(replicas)) {
   if (replicas_.empty()) throw std::invalid_argument("matched filter bank needs at least one replica, got 0");
-  build(fft_size);
+  build(fft_size, baseband);
 }
 
 MatchedFilterBank::~MatchedFilterBank() = default;
 
-void MatchedFilterBank::build(std::size_t fft_size) {
+void MatchedFilterBank::build(std::size_t fft_size, std::optional<BasebandSettings> baseband) {
+  if (baseband && !(baseband->out_of_band_energy > 0.0 && baseband->out_of_band_energy <= 0.01)) {
+    throw std::invalid_argument("matched filter baseband out_of_band_energy must be in (0, 0.01], got " +
+                                std::to_string(baseband->out_of_band_energy));
+  }
+  baseband_ = baseband.has_value();
   for (std::size_t r = 0; r < replicas_.size(); ++r) {
     if (replicas_[r].empty()) throw std::invalid_argument("replica " + std::to_string(r) + " has 0 samples");
     max_replica_length_ = std::max(max_replica_length_, replicas_[r].size());
@@ -145,9 +194,62 @@ void MatchedFilterBank::build(std::size_t fft_size) {
   }
   fftwf_free(scratch_in);
   fftwf_free(scratch_out);
+
+  bands_.assign(replicas_.size(), Band{});
+  if (!baseband_) return;
+  const auto n = static_cast<std::int64_t>(fft_size_);
+  std::size_t max_decimation = 1;
+  for (std::size_t r = 0; r < replicas_.size(); ++r) {
+    // Smallest contiguous (circular) bin range holding all but out_of_band_energy of the
+    // replica's energy, grown from the strongest bin toward the stronger neighbour.
+    const auto& h = plans_->conj_replica_spectra[r];
+    std::vector<double> power(fft_size_);
+    double total = 0.0;
+    for (std::size_t k = 0; k < fft_size_; ++k) total += power[k] = std::norm(std::complex<double>(h[k]));
+    const auto peak = static_cast<std::int64_t>(std::max_element(power.begin(), power.end()) - power.begin());
+    std::int64_t lo = peak, hi = peak;
+    double inside = power[static_cast<std::size_t>(peak)];
+    auto at = [&](std::int64_t k) { return power[static_cast<std::size_t>(positive_mod(k, n))]; };
+    while (total - inside > baseband->out_of_band_energy * total && hi - lo + 1 < n) {
+      if (at(lo - 1) >= at(hi + 1)) inside += at(--lo);
+      else inside += at(++hi);
+    }
+    const std::int64_t kept = hi - lo + 1;
+    if (2 * kept > n) {
+      throw std::invalid_argument("replica " + std::to_string(r) + " needs " + std::to_string(kept) + " of " +
+                                  std::to_string(n) + " bins for the baseband output; more than half the band");
+    }
+    // Largest D with W = n / D >= 2 x the kept bins (the interpolator's passband is W / 2)
+    // and W >= 64, so the kernel and the bookkeeping stay small against a block.
+    std::size_t d = 1;
+    while (fft_size_ / (2 * d) >= 64 && static_cast<std::int64_t>(fft_size_ / (2 * d)) >= 2 * kept) d *= 2;
+    Band& band = bands_[r];
+    band.decimation = d;
+    band.centre_bin = positive_mod(lo + kept / 2, n);
+    // Polyphase windowed-sinc kernel: phase p interpolates at grid position j0 + p / D.
+    constexpr double kBeta = 10.0;
+    const double norm = std::cyl_bessel_i(0.0, kBeta);
+    band.kernel.resize(d * 2 * static_cast<std::size_t>(kHalfTaps));
+    for (std::size_t phase = 0; phase < d; ++phase) {
+      const double frac = static_cast<double>(phase) / static_cast<double>(d);
+      for (std::int64_t t = -kHalfTaps + 1; t <= kHalfTaps; ++t) {
+        const double x = static_cast<double>(t) - frac;
+        const double sinc = x == 0.0 ? 1.0 : std::sin(std::numbers::pi * x) / (std::numbers::pi * x);
+        const double u = x / static_cast<double>(kHalfTaps);
+        const double window = std::cyl_bessel_i(0.0, kBeta * std::sqrt(std::max(0.0, 1.0 - u * u))) / norm;
+        band.kernel[phase * 2 * kHalfTaps + static_cast<std::size_t>(t + kHalfTaps - 1)] =
+            static_cast<float>(sinc * window);
+      }
+    }
+    plans_->add_small(fft_size_ / d);
+    max_decimation = std::max(max_decimation, d);
+  }
+  // Every replica's decimated grid must land on the next block's grid.
+  hop_samples_ -= hop_samples_ % max_decimation;
 }
 
-void MatchedFilterBank::process(std::span<const float> input, std::span<const std::span<std::complex<float>>> outputs) {
+void MatchedFilterBank::process(std::span<const float> input, std::span<const std::span<std::complex<float>>> outputs,
+                                std::int64_t first_lag) {
   if (input.size() != fft_size_) {
     throw std::invalid_argument("MatchedFilterBank::process: input must hold fft_size = " + std::to_string(fft_size_) +
                                 " samples, got " + std::to_string(input.size()));
@@ -156,10 +258,15 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
     throw std::invalid_argument("MatchedFilterBank::process: " + std::to_string(replicas_.size()) +
                                 " outputs needed, got " + std::to_string(outputs.size()));
   }
-  for (const auto& out : outputs) {
-    if (out.size() < hop_samples_) {
-      throw std::invalid_argument("MatchedFilterBank::process: each output needs " + std::to_string(hop_samples_) +
-                                  " lags, got " + std::to_string(out.size()));
+  for (std::size_t r = 0; r < outputs.size(); ++r) {
+    if (outputs[r].size() < output_samples(r)) {
+      throw std::invalid_argument("MatchedFilterBank::process: output " + std::to_string(r) + " needs " +
+                                  std::to_string(output_samples(r)) + " values, got " +
+                                  std::to_string(outputs[r].size()));
+    }
+    if (baseband_ && first_lag % static_cast<std::int64_t>(bands_[r].decimation) != 0) {
+      throw std::invalid_argument("MatchedFilterBank::process: first_lag " + std::to_string(first_lag) +
+                                  " is not a multiple of the decimation " + std::to_string(bands_[r].decimation));
     }
   }
   Plans& p = *plans_;
@@ -167,6 +274,33 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
   fftwf_execute(p.forward);
   const std::size_t n = fft_size_;
   const std::size_t half = n / 2;
+  if (baseband_) {
+    const auto n_int = static_cast<std::int64_t>(n);
+    for (std::size_t r = 0; r < replicas_.size(); ++r) {
+      const Band& band = bands_[r];
+      const auto w = static_cast<std::int64_t>(n / band.decimation);
+      const auto& h = p.conj_replica_spectra[r];
+      fftwf_complex* small = p.small_in[r];
+      // Kept bins k0 - W/4 .. k0 + W/4 - 1 into slots (k - k0) mod W.
+      for (std::int64_t q = -w / 4; q < w / 4; ++q) {
+        const auto k = static_cast<std::size_t>(positive_mod(band.centre_bin + q, n_int));
+        const std::complex<float> x = k <= half ? std::complex<float>(p.half_spectrum[k][0], p.half_spectrum[k][1])
+                                                : std::complex<float>(p.half_spectrum[n - k][0], -p.half_spectrum[n - k][1]);
+        const std::complex<float> y = x * h[k];
+        const auto slot = static_cast<std::size_t>(positive_mod(q, w));
+        small[slot][0] = y.real();
+        small[slot][1] = y.imag();
+      }
+      fftwf_execute(p.small_inverse[r]);
+      // The W-point inverse demodulates by the block's own lag; refer it to the absolute lag.
+      const auto rotation = std::complex<float>(bin_rotation(band.centre_bin, first_lag, n_int, -1.0));
+      const fftwf_complex* z = p.small_out[r];
+      auto out = outputs[r];
+      const std::size_t count = output_samples(r);
+      for (std::size_t j = 0; j < count; ++j) out[j] = std::complex<float>(z[j][0], z[j][1]) * rotation;
+    }
+    return;
+  }
   for (std::size_t r = 0; r < replicas_.size(); ++r) {
     const auto& h = p.conj_replica_spectra[r];
     // Bins 0..n/2 from the r2c output, n/2+1..n-1 from Hermitian symmetry X(n-k) = conj X(k).
@@ -186,6 +320,34 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
     auto out = outputs[r];
     for (std::size_t m = 0; m < hop_samples_; ++m) out[m] = {p.correlation[m][0], p.correlation[m][1]};
   }
+}
+
+std::complex<float> MatchedFilterBank::interpolate(std::size_t index, std::span<const std::complex<float>> z,
+                                                   std::int64_t z_first, std::int64_t lag) const {
+  if (!baseband_) throw std::invalid_argument("MatchedFilterBank::interpolate needs the baseband mode");
+  if (index >= bands_.size()) {
+    throw std::invalid_argument("MatchedFilterBank::interpolate: replica " + std::to_string(index) + " of " +
+                                std::to_string(bands_.size()));
+  }
+  const Band& band = bands_[index];
+  const auto d = static_cast<std::int64_t>(band.decimation);
+  const std::int64_t j0 = floor_div(lag, d);
+  const std::int64_t first = j0 - kHalfTaps + 1 - z_first;
+  if (first < 0 || first + 2 * kHalfTaps > static_cast<std::int64_t>(z.size())) {
+    throw std::invalid_argument("MatchedFilterBank::interpolate: lag " + std::to_string(lag) +
+                                " needs grid samples " + std::to_string(j0 - kHalfTaps + 1) + " .. " +
+                                std::to_string(j0 + kHalfTaps) + ", have " + std::to_string(z_first) + " .. " +
+                                std::to_string(z_first + static_cast<std::int64_t>(z.size()) - 1));
+  }
+  const float* taps = band.kernel.data() + static_cast<std::size_t>(lag - j0 * d) * 2 * kHalfTaps;
+  float re = 0.0f, im = 0.0f;
+  for (std::int64_t t = 0; t < 2 * kHalfTaps; ++t) {
+    const std::complex<float> v = z[static_cast<std::size_t>(first + t)];
+    re += taps[t] * v.real();
+    im += taps[t] * v.imag();
+  }
+  const std::complex<double> carrier = bin_rotation(band.centre_bin, lag, static_cast<std::int64_t>(fft_size_), 1.0);
+  return std::complex<float>(std::complex<double>(re, im) * carrier);
 }
 
 }  // namespace usbl::dsp

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -195,6 +196,148 @@ TEST(MatchedFilter, BadConfigurationIsRejected) {
   std::vector<cf> out(bank.hop_samples());
   std::vector<std::span<cf>> spans{out};
   EXPECT_THROW(bank.process(wrong, spans), std::invalid_argument);
+}
+
+// Baseband mode over a whole signal (same framing as correlate_all): per replica the
+// decimated samples z(j) of lags j D, 0 <= j D <= size - L_max.
+std::vector<std::vector<cf>> baseband_all(MatchedFilterBank& bank, const std::vector<float>& x) {
+  const std::size_t n = bank.fft_size(), hop = bank.hop_samples();
+  const std::size_t lags = x.size() - bank.max_replica_length_samples() + 1;
+  std::vector<std::vector<cf>> out(bank.replica_count());
+  for (std::size_t r = 0; r < out.size(); ++r) out[r].resize(lags / bank.decimation(r) + hop);
+  std::vector<float> frame(n);
+  for (std::size_t start = 0; start < lags; start += hop) {
+    for (std::size_t k = 0; k < n; ++k) frame[k] = start + k < x.size() ? x[start + k] : 0.0f;
+    std::vector<std::span<cf>> spans;
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      spans.emplace_back(out[r].data() + start / bank.decimation(r), bank.output_samples(r));
+    }
+    bank.process(frame, spans, static_cast<std::int64_t>(start));
+  }
+  for (std::size_t r = 0; r < out.size(); ++r) out[r].resize((lags - 1) / bank.decimation(r) + 1);
+  return out;
+}
+
+struct BasebandCase {
+  ReplySpec spec;
+  double rate_hz;
+  std::size_t fft_size;
+};
+
+// Largest |difference| and rms of the differences between the baseband path (grid samples
+// restored to the carrier, and interpolated full-rate lags in [from, to]) and the full-rate
+// path, plus the full-rate output's peak and rms.
+struct Comparison {
+  double grid_max = 0.0, grid_rms = 0.0, interp_max = 0.0, peak = 0.0, rms = 0.0;
+};
+
+Comparison compare_paths(MatchedFilterBank& full, MatchedFilterBank& base, const std::vector<float>& x,
+                         std::int64_t from, std::int64_t to) {
+  const auto y = correlate_all(full, x)[0];
+  const auto z = baseband_all(base, x)[0];
+  const auto d = static_cast<std::int64_t>(base.decimation(0));
+  const auto n = static_cast<std::int64_t>(base.fft_size());
+  Comparison c;
+  for (const auto& v : y) {
+    c.peak = std::max(c.peak, static_cast<double>(std::abs(v)));
+    c.rms += std::norm(std::complex<double>(v)) / static_cast<double>(y.size());
+  }
+  c.rms = std::sqrt(c.rms);
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    const auto m = static_cast<std::int64_t>(j) * d;
+    const double angle =
+        2.0 * std::numbers::pi * static_cast<double>((base.centre_bin(0) * (m % n)) % n) / static_cast<double>(n);
+    const double e = std::abs(std::complex<double>(z[j]) * std::polar(1.0, angle) -
+                              std::complex<double>(y[static_cast<std::size_t>(m)]));
+    c.grid_max = std::max(c.grid_max, e);
+    c.grid_rms += e * e / static_cast<double>(z.size());
+  }
+  c.grid_rms = std::sqrt(c.grid_rms);
+  for (std::int64_t m = from; m <= to; ++m) {
+    const std::complex<double> v(base.interpolate(0, z, 0, m));
+    c.interp_max = std::max(c.interp_max, std::abs(v - std::complex<double>(y[static_cast<std::size_t>(m)])));
+  }
+  return c;
+}
+
+class Baseband : public ::testing::TestWithParam<BasebandCase> {};
+
+// The decimated baseband output, and the full-rate values interpolated from it, against the
+// full-rate path, over several blocks: a reply alone (accuracy at the peak) and noise alone
+// (what the kept band drops).
+TEST_P(Baseband, MatchesFullRateCorrelation) {
+  const auto& [spec, rate_hz, fft_size] = GetParam();
+  MatchedFilterBank full({spec}, rate_hz, fft_size);
+  MatchedFilterBank base({spec}, rate_hz, fft_size, usbl::dsp::BasebandSettings{});
+  const auto d = static_cast<std::int64_t>(base.decimation(0));
+  EXPECT_EQ(base.hop_samples() % base.decimation(0), 0u) << "hop must keep the decimated grid aligned across blocks";
+  std::vector<float> reply(6 * fft_size), noise(6 * fft_size);
+  const double delay = 2.5 * static_cast<double>(fft_size) + 0.37;  // straddles block boundaries
+  for (std::size_t k = 0; k < reply.size(); ++k) {
+    reply[k] = static_cast<float>(usbl::dsp::reply_real(spec, (static_cast<double>(k) - delay) / rate_hz));
+  }
+  std::mt19937 rng(5);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  for (auto& v : noise) v = normal(rng);
+  const auto centre = static_cast<std::int64_t>(delay);
+  const auto signal = compare_paths(full, base, reply, centre - 3 * d - 40, centre + 40);
+  // The reply's correlation loses the replica energy outside the W/2 kept bins (<= 1e-5 of E,
+  // so <= 1e-5 of the peak) plus float rounding of the two transform chains (~1e-6); the
+  // 16-tap Kaiser sinc (beta 10) adds a ripple and image leak near 1e-5. 1e-4 of the peak is
+  // 0.1 mrad of carrier phase, 1/70 of the phase noise at 40 dB.
+  EXPECT_LT(signal.grid_max / signal.peak, 1e-4)
+      << "baseband grid samples against the full-rate lags, relative to the peak; D = " << d;
+  EXPECT_LT(signal.interp_max / signal.peak, 1e-4) << "interpolated full-rate lags, relative to the peak; D = " << d;
+  const auto only_noise = compare_paths(full, base, noise, centre - 3 * d - 40, centre + 40);
+  // White noise through the filter: the kept band drops the same <= 1e-5 of the output noise
+  // power, an rms difference <= 3e-3 of the output rms; 1e-2 leaves room for the rounding.
+  EXPECT_LT(only_noise.grid_rms / only_noise.rms, 1e-2) << "noise the baseband path drops, rms re output rms";
+  EXPECT_LT(only_noise.interp_max / only_noise.rms, 5e-2) << "interpolated noise lags, max re output rms";
+}
+
+INSTANTIATE_TEST_SUITE_P(ReplyTypesAndRates, Baseband,
+                         ::testing::Values(BasebandCase{lfm(20000.0, 24000.0, 0.004, 0.2), 192000.0, 8192},
+                                           BasebandCase{lfm(27000.0, 31000.0, 0.004, 0.2), 192000.0, 8192},
+                                           BasebandCase{lfm(20000.0, 24000.0, 0.004, 0.2), 96000.0, 8192},
+                                           BasebandCase{lfm(24000.0, 20000.0, 0.006, 0.3), 192000.0, 16384},
+                                           BasebandCase{cw(28000.0, 0.004, 0.2), 96000.0, 8192}));
+
+TEST(MatchedFilter, BasebandDecimatesANarrowBand) {
+  // 4 kHz LFM at 192 kHz: the kept band is a few kHz, so D must be well above 1 (the point of
+  // the mode) while W / 2 kept bins still cover the nominal band.
+  const auto spec = lfm(20000.0, 24000.0, 0.004, 0.2);
+  MatchedFilterBank bank({spec}, 192000.0, 8192, usbl::dsp::BasebandSettings{});
+  const std::size_t d = bank.decimation(0);
+  EXPECT_GE(d, 8u) << "decimation for a 4 kHz band at 192 kHz";
+  const double bin_hz = 192000.0 / 8192.0;
+  const double kept_hz = 0.5 * static_cast<double>(8192 / d) * bin_hz;
+  EXPECT_GT(kept_hz, 4000.0) << "kept bandwidth must hold the 4 kHz sweep";
+  const double centre_hz = static_cast<double>(bank.centre_bin(0)) * bin_hz;
+  EXPECT_NEAR(centre_hz, 22000.0, 0.25 * kept_hz - 2000.0 + bin_hz) << "centre of the kept band, Hz";
+  EXPECT_EQ(bank.output_samples(0) * d, bank.hop_samples());
+}
+
+TEST(MatchedFilter, BadBasebandConfigurationIsRejected) {
+  const auto spec = lfm(20000.0, 24000.0, 0.004, 0.2);
+  for (const double bad : {0.0, -1e-5, 0.5, std::nan("")}) {
+    try {
+      MatchedFilterBank bank({spec}, 96000.0, 4096, usbl::dsp::BasebandSettings{bad});
+      FAIL() << "out_of_band_energy " << bad << " must be rejected";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("out_of_band_energy"), std::string::npos) << e.what();
+    }
+  }
+  MatchedFilterBank bank({spec}, 96000.0, 4096, usbl::dsp::BasebandSettings{});
+  ASSERT_GT(bank.decimation(0), 1u);
+  std::vector<float> input(bank.fft_size());
+  std::vector<cf> out(bank.output_samples(0));
+  std::vector<std::span<cf>> spans{out};
+  EXPECT_THROW(bank.process(input, spans, 1), std::invalid_argument) << "first_lag off the decimated grid";
+  std::vector<cf> short_z(4);
+  EXPECT_THROW((void)bank.interpolate(0, short_z, 0, 8), std::invalid_argument) << "kernel outside the samples";
+  MatchedFilterBank full({spec}, 96000.0, 4096);
+  std::vector<cf> z(64);
+  EXPECT_THROW((void)full.interpolate(0, z, 0, 100), std::invalid_argument) << "interpolation needs baseband mode";
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 // FFT-only pass over the same file (read + the same-size r2c forward transform per channel
 // and hop, with the same FFTW flags), their ratio, the real-time factor, samples per second
 // and the peak resident memory of the process. Single-threaded.
+#include <usbl/dsp/matched_filter.hpp>
 #include <usbl/dsp/replica.hpp>
 #include <usbl/dsp/wav_io.hpp>
 #include <usbl/positioning/config.hpp>
@@ -14,6 +15,7 @@
 
 #include <fftw3.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,8 +36,40 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// CPU time of this thread: on a shared machine the wall time includes the time other
+// processes held the core; the CPU time is the work itself (both are reported).
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+struct Timing {
+  double wall_s = 1e300;
+  double cpu_s = 1e300;
+  void keep_best(double wall, double cpu) {
+    wall_s = std::min(wall_s, wall);
+    cpu_s = std::min(cpu_s, cpu);
+  }
+};
+
+// Part of the bound: reading and converting the samples only (no transform).
+Timing read_only_pass(const std::string& wav_path, std::size_t hop_samples) {
+  usbl::dsp::WavReader reader(wav_path);
+  std::vector<float> interleaved(static_cast<std::size_t>(reader.channel_count()) * hop_samples);
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_s();
+  double checksum = 0.0;
+  while (reader.read(interleaved) > 0) checksum += interleaved[0];
+  Timing t;
+  t.keep_best(seconds_since(start), thread_cpu_s() - cpu0);
+  volatile double sink = checksum;
+  (void)sink;
+  return t;
+}
+
 // The unavoidable work: read every sample and forward-transform it once per hop.
-double fft_only_pass_s(const std::string& wav_path, std::size_t fft_size, std::size_t hop_samples) {
+Timing fft_only_pass(const std::string& wav_path, std::size_t fft_size, std::size_t hop_samples) {
   usbl::dsp::WavReader reader(wav_path);
   const auto channels = static_cast<std::size_t>(reader.channel_count());
   std::vector<float> interleaved(channels * hop_samples);
@@ -44,6 +78,7 @@ double fft_only_pass_s(const std::string& wav_path, std::size_t fft_size, std::s
   fftwf_plan plan = fftwf_plan_dft_r2c_1d(static_cast<int>(fft_size), in, out, FFTW_ESTIMATE);
   std::vector<std::vector<float>> history(channels, std::vector<float>(fft_size, 0.0f));
   const auto start = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_s();
   double checksum = 0.0;
   while (true) {
     const auto frames = static_cast<std::size_t>(reader.read(interleaved));
@@ -57,13 +92,14 @@ double fft_only_pass_s(const std::string& wav_path, std::size_t fft_size, std::s
       checksum += out[1][0];
     }
   }
-  const double elapsed_s = seconds_since(start);
+  Timing t;
+  t.keep_best(seconds_since(start), thread_cpu_s() - cpu0);
   fftwf_destroy_plan(plan);
   fftwf_free(in);
   fftwf_free(out);
   volatile double sink = checksum;  // keeps the transforms from being optimised away
   (void)sink;
-  return elapsed_s;
+  return t;
 }
 
 }  // namespace
@@ -83,7 +119,7 @@ int main(int argc, char** argv) {
   }
   try {
     const auto config = usbl::positioning::load_system_config(config_path);
-    double best_process_s = 1e300, best_fft_s = 1e300;
+    Timing process, fft_only, read_only;
     std::size_t fixes = 0, ok = 0, fft_size = 0, hop = 0;
     double duration_s = 0.0, sample_rate_hz = 0.0;
     int channels = 0;
@@ -93,8 +129,9 @@ int main(int argc, char** argv) {
       sample_rate_hz = reader.sample_rate_hz();
       channels = reader.channel_count();
       const auto start = std::chrono::steady_clock::now();
+      const double cpu0 = thread_cpu_s();
       const auto result = usbl::positioning::process_recording(config, reader, nullptr);
-      best_process_s = std::min(best_process_s, seconds_since(start));
+      process.keep_best(seconds_since(start), thread_cpu_s() - cpu0);
       fixes = result.size();
       ok = static_cast<std::size_t>(std::count_if(result.begin(), result.end(), [](const auto& f) {
         return f.status == usbl::positioning::FixStatus::ok;
@@ -104,22 +141,29 @@ int main(int argc, char** argv) {
                                                    reader.frame_count(),
                                                    usbl::positioning::front_end_options(config.processing));
       fft_size = probe.fft_size();
-      std::size_t longest = 0;
-      for (const auto& t : config.transponders) {
-        longest = std::max(longest, usbl::dsp::replica_length_samples(t.reply, reader.sample_rate_hz()));
-      }
-      hop = fft_size - longest + 1;
-      best_fft_s = std::min(best_fft_s, fft_only_pass_s(wav_path, fft_size, hop));
+      // The hop of the front end's bank (baseband mode: rounded down to the decimation).
+      std::vector<usbl::dsp::ReplySpec> replies;
+      for (const auto& t : config.transponders) replies.push_back(t.reply);
+      const usbl::dsp::MatchedFilterBank bank(replies, reader.sample_rate_hz(), fft_size,
+                                              usbl::dsp::BasebandSettings{});
+      hop = bank.hop_samples();
+      const Timing f = fft_only_pass(wav_path, fft_size, hop);
+      fft_only.keep_best(f.wall_s, f.cpu_s);
+      const Timing rd = read_only_pass(wav_path, hop);
+      read_only.keep_best(rd.wall_s, rd.cpu_s);
     }
     const double samples = duration_s * sample_rate_hz * channels;
     std::printf(
         "{\"recording_s\": %.3f, \"sample_rate_hz\": %.0f, \"channels\": %d, \"transponders\": %zu, "
         "\"fixes\": %zu, \"fixes_ok\": %zu, \"fft_size\": %zu, \"hop_samples\": %zu, "
-        "\"process_s\": %.4f, \"fft_only_s\": %.4f, \"ratio_to_fft_bound\": %.3f, "
-        "\"realtime_factor\": %.1f, \"samples_per_s\": %.4g, \"peak_rss_mb\": %.1f}\n",
-        duration_s, sample_rate_hz, channels, config.transponders.size(), fixes, ok, fft_size, hop, best_process_s,
-        best_fft_s, best_process_s / best_fft_s, duration_s / best_process_s, samples / best_process_s,
-        peak_rss_mb());
+        "\"process_s\": %.4f, \"fft_only_s\": %.4f, \"read_only_s\": %.4f, \"ratio_to_fft_bound\": %.3f, "
+        "\"realtime_factor\": %.1f, \"samples_per_s\": %.4g, "
+        "\"process_cpu_s\": %.4f, \"fft_only_cpu_s\": %.4f, \"read_only_cpu_s\": %.4f, "
+        "\"ratio_to_fft_bound_cpu\": %.3f, \"realtime_factor_cpu\": %.1f, \"peak_rss_mb\": %.1f}\n",
+        duration_s, sample_rate_hz, channels, config.transponders.size(), fixes, ok, fft_size, hop, process.wall_s,
+        fft_only.wall_s, read_only.wall_s, process.wall_s / fft_only.wall_s, duration_s / process.wall_s,
+        samples / process.wall_s, process.cpu_s, fft_only.cpu_s, read_only.cpu_s, process.cpu_s / fft_only.cpu_s,
+        duration_s / process.cpu_s, peak_rss_mb());
   } catch (const std::exception& e) {
     std::cerr << "process_benchmark: " << e.what() << "\n";
     return 1;

@@ -281,15 +281,35 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
       const auto w = static_cast<std::int64_t>(n / band.decimation);
       const auto& h = p.conj_replica_spectra[r];
       fftwf_complex* small = p.small_in[r];
-      // Kept bins k0 - W/4 .. k0 + W/4 - 1 into slots (k - k0) mod W.
-      for (std::int64_t q = -w / 4; q < w / 4; ++q) {
+      // Kept bins k0 - W/4 .. k0 + W/4 - 1 into slots (k - k0) mod W. Products written out in
+      // reals: std::complex<float> operator* checks for NaN/inf (C99 Annex G) and is not
+      // vectorised.
+      const auto product = [&](std::int64_t q, const std::complex<float>& x) {
         const auto k = static_cast<std::size_t>(positive_mod(band.centre_bin + q, n_int));
-        const std::complex<float> x = k <= half ? std::complex<float>(p.half_spectrum[k][0], p.half_spectrum[k][1])
-                                                : std::complex<float>(p.half_spectrum[n - k][0], -p.half_spectrum[n - k][1]);
-        const std::complex<float> y = x * h[k];
+        const float hr = h[k].real(), hi = h[k].imag();
         const auto slot = static_cast<std::size_t>(positive_mod(q, w));
-        small[slot][0] = y.real();
-        small[slot][1] = y.imag();
+        small[slot][0] = x.real() * hr - x.imag() * hi;
+        small[slot][1] = x.real() * hi + x.imag() * hr;
+      };
+      const std::int64_t k_first = band.centre_bin - w / 4, k_last = band.centre_bin + w / 4 - 1;
+      if (k_first >= 0 && k_last <= static_cast<std::int64_t>(half)) {
+        // The usual case, a band inside the positive half: bins straight from the r2c output.
+        const fftwf_complex* x = p.half_spectrum;
+        const std::complex<float>* hk = h.data();
+        for (std::int64_t k = k_first; k <= k_last; ++k) {
+          const auto slot = static_cast<std::size_t>(k - band.centre_bin < 0 ? k - band.centre_bin + w
+                                                                             : k - band.centre_bin);
+          const auto kk = static_cast<std::size_t>(k);
+          const float xr = x[kk][0], xi = x[kk][1], hr = hk[kk].real(), hi = hk[kk].imag();
+          small[slot][0] = xr * hr - xi * hi;
+          small[slot][1] = xr * hi + xi * hr;
+        }
+      } else {
+        for (std::int64_t q = -w / 4; q < w / 4; ++q) {
+          const auto k = static_cast<std::size_t>(positive_mod(band.centre_bin + q, n_int));
+          product(q, k <= half ? std::complex<float>(p.half_spectrum[k][0], p.half_spectrum[k][1])
+                               : std::complex<float>(p.half_spectrum[n - k][0], -p.half_spectrum[n - k][1]));
+        }
       }
       fftwf_execute(p.small_inverse[r]);
       // The W-point inverse demodulates by the block's own lag; refer it to the absolute lag.
@@ -297,7 +317,10 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
       const fftwf_complex* z = p.small_out[r];
       auto out = outputs[r];
       const std::size_t count = output_samples(r);
-      for (std::size_t j = 0; j < count; ++j) out[j] = std::complex<float>(z[j][0], z[j][1]) * rotation;
+      const float rr = rotation.real(), ri = rotation.imag();
+      for (std::size_t j = 0; j < count; ++j) {
+        out[j] = std::complex<float>(z[j][0] * rr - z[j][1] * ri, z[j][0] * ri + z[j][1] * rr);
+      }
     }
     return;
   }
@@ -322,8 +345,23 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
   }
 }
 
+std::complex<float> MatchedFilterBank::carrier(std::size_t index, std::int64_t lag) const {
+  if (index >= bands_.size()) {
+    throw std::invalid_argument("MatchedFilterBank::carrier: replica " + std::to_string(index) + " of " +
+                                std::to_string(bands_.size()));
+  }
+  return std::complex<float>(
+      bin_rotation(bands_[index].centre_bin, lag, static_cast<std::int64_t>(fft_size_), 1.0));
+}
+
 std::complex<float> MatchedFilterBank::interpolate(std::size_t index, std::span<const std::complex<float>> z,
                                                    std::int64_t z_first, std::int64_t lag) const {
+  const std::complex<float> value = interpolate_baseband(index, z, z_first, lag);
+  return std::complex<float>(std::complex<double>(value) * std::complex<double>(carrier(index, lag)));
+}
+
+std::complex<float> MatchedFilterBank::interpolate_baseband(std::size_t index, std::span<const std::complex<float>> z,
+                                                            std::int64_t z_first, std::int64_t lag) const {
   if (!baseband_) throw std::invalid_argument("MatchedFilterBank::interpolate needs the baseband mode");
   if (index >= bands_.size()) {
     throw std::invalid_argument("MatchedFilterBank::interpolate: replica " + std::to_string(index) + " of " +
@@ -346,8 +384,7 @@ std::complex<float> MatchedFilterBank::interpolate(std::size_t index, std::span<
     re += taps[t] * v.real();
     im += taps[t] * v.imag();
   }
-  const std::complex<double> carrier = bin_rotation(band.centre_bin, lag, static_cast<std::int64_t>(fft_size_), 1.0);
-  return std::complex<float>(std::complex<double>(re, im) * carrier);
+  return {re, im};
 }
 
 }  // namespace usbl::dsp

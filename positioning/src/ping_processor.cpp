@@ -21,6 +21,15 @@ constexpr std::size_t kNoiseSampleCap = 16384;  // per channel; halved (decimate
 constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags are correlated anyway
 constexpr std::size_t kMaxCandidates = 8;       // regional maxima kept per window (first-arrival mode)
 
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  const std::int64_t q = a / b;
+  return (a % b != 0 && (a < 0) != (b < 0)) ? q - 1 : q;
+}
+
+std::int64_t ceil_div(std::int64_t a, std::int64_t b) {
+  return -floor_div(-a, b);
+}
+
 std::vector<double> ping_times(const PingSchedule& schedule, double duration_s) {
   std::vector<double> times;
   if (!schedule.times_s.empty()) return schedule.times_s;
@@ -44,6 +53,12 @@ struct PingProcessor::Candidate {
   bool clipped = false;
   std::vector<std::complex<float>> capture;  // (2K+1) x channels around lag
   std::vector<unsigned char> have;           // (2K+1)
+  // Baseband grid samples the capture is interpolated from: [channel][grid index - grid_first].
+  std::int64_t grid_first = 0;
+  std::vector<std::complex<float>> baseband;
+  std::vector<unsigned char> baseband_have;
+  bool ready = false;  // capture interpolated (every grid sample it needs has been seen)
+  bool fresh = false;  // started in this block; grid samples and clipping not yet taken
 };
 
 struct PingProcessor::Window {
@@ -105,6 +120,32 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
   spread_samples_ = static_cast<std::int64_t>(std::ceil(
                         dsp::seconds_to_samples(2.0 * max_radius_m / config.sound_speed_mps, sample_rate_hz))) +
                     4;
+  std::size_t fft_size = options.fft_size;
+  if (fft_size == 0) fft_size = dsp::MatchedFilterBank::suggested_fft_size(2 * longest, 8192);
+  // Decimated baseband outputs (docs/throughput.md): detection runs on the grid of every D-th
+  // lag and the captures are interpolated back to full rate, so the grid maximum may sit up to
+  // D lags from the per-element peaks: K grows by D.
+  bank_ = std::make_unique<dsp::MatchedFilterBank>(replies, sample_rate_hz, fft_size, dsp::BasebandSettings{});
+  std::int64_t max_decimation = 1;
+  for (std::size_t k = 0; k < config.transponders.size(); ++k) {
+    decimation_.push_back(static_cast<std::int64_t>(bank_->decimation(k)));
+    max_decimation = std::max(max_decimation, decimation_.back());
+  }
+  spread_samples_ += max_decimation;
+  if (static_cast<std::int64_t>(bank_->hop_samples()) <= spread_samples_) {
+    throw std::invalid_argument("fft_size " + std::to_string(fft_size) + " leaves a hop of " +
+                                std::to_string(bank_->hop_samples()) + " samples, not more than the element spread " +
+                                std::to_string(spread_samples_));
+  }
+  for (std::size_t k = 0; k < config.transponders.size(); ++k) {
+    const std::int64_t d = decimation_[k];
+    tail_grid_.push_back(ceil_div(spread_samples_, d) + dsp::MatchedFilterBank::interpolation_half_width());
+    if (tail_grid_.back() > static_cast<std::int64_t>(bank_->output_samples(k))) {
+      throw std::invalid_argument("fft_size " + std::to_string(fft_size) + " leaves " +
+                                  std::to_string(bank_->output_samples(k)) + " baseband samples per block, fewer than the " +
+                                  std::to_string(tail_grid_.back()) + " a capture needs");
+    }
+  }
   // First-arrival mode: a regional maximum is separated from the next by the lag beyond
   // which the replica's own autocorrelation stays below first_arrival_db, so a reply's own
   // sidelobes and slopes can never win over its peak.
@@ -129,15 +170,6 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
     }
     first_arrival_region_samples_.push_back(region);
   }
-  std::size_t fft_size = options.fft_size;
-  if (fft_size == 0) fft_size = dsp::MatchedFilterBank::suggested_fft_size(2 * longest, 8192);
-  bank_ = std::make_unique<dsp::MatchedFilterBank>(replies, sample_rate_hz, fft_size);
-  if (static_cast<std::int64_t>(bank_->hop_samples()) <= spread_samples_) {
-    throw std::invalid_argument("fft_size " + std::to_string(fft_size) + " leaves a hop of " +
-                                std::to_string(bank_->hop_samples()) + " samples, not more than the element spread " +
-                                std::to_string(spread_samples_));
-  }
-
   const double duration_s = dsp::samples_to_seconds(static_cast<double>(frame_count), sample_rate_hz);
   pings_ = ping_times(config.pings, duration_s);
   const std::size_t n_tr = config.transponders.size();
@@ -162,6 +194,7 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
       w->lag_begin = std::max<std::int64_t>(0, dsp::first_sample_at_or_after(start_s, sample_rate_hz));
       w->lag_end = std::min(dsp::first_sample_at_or_after(end_s, sample_rate_hz), last_full_lag + 1);
       w->outside = w->lag_begin >= w->lag_end;
+      w->noise_step = std::max(kNoiseInitialStep, decimation_[k]);  // a multiple of D (powers of two)
       waiting_.push_back(std::move(w));
     }
   }
@@ -170,12 +203,13 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
 
   pending_.assign(static_cast<std::size_t>(channels_), {});
   for (auto& p : pending_) p.reserve(bank_->fft_size() * 2);
-  outputs_.assign(
-      n_tr, std::vector<std::vector<std::complex<float>>>(static_cast<std::size_t>(channels_),
-                                                          std::vector<std::complex<float>>(bank_->hop_samples())));
-  tails_.assign(n_tr, std::vector<std::vector<std::complex<float>>>(
-                          static_cast<std::size_t>(channels_),
-                          std::vector<std::complex<float>>(static_cast<std::size_t>(spread_samples_))));
+  outputs_.resize(n_tr);
+  tails_.resize(n_tr);
+  for (std::size_t k = 0; k < n_tr; ++k) {
+    outputs_[k].assign(static_cast<std::size_t>(channels_), std::vector<std::complex<float>>(bank_->output_samples(k)));
+    tails_[k].assign(static_cast<std::size_t>(channels_),
+                     std::vector<std::complex<float>>(static_cast<std::size_t>(tail_grid_[k])));
+  }
 }
 
 PingProcessor::~PingProcessor() = default;
@@ -189,9 +223,16 @@ std::size_t PingProcessor::memory_bound_bytes() const {
   const std::size_t t = config_.transponders.size(), k = static_cast<std::size_t>(spread_samples_);
   const std::size_t fft_bytes =
       n * 4 + (n / 2 + 1) * 8 + 2 * n * 8 + t * n * 8 + t * n * 8;  // buffers, spectra, replicas
-  const std::size_t stream_bytes = 2 * n * c * 4 + t * c * (hop + k) * 8;
+  std::size_t stream_bytes = 2 * n * c * 4;
+  std::size_t grid_bytes = 0;  // a candidate's baseband samples, largest over transponders
+  for (std::size_t j = 0; j < t; ++j) {
+    const auto d = static_cast<std::size_t>(decimation_[j]);
+    stream_bytes += c * (hop / d + static_cast<std::size_t>(tail_grid_[j])) * 8 + 2 * (n / d) * 8;
+    grid_bytes = std::max(grid_bytes, (2 * k / d + 2 + 2 * dsp::MatchedFilterBank::interpolation_half_width()) * (c * 8 + 1));
+  }
   const std::size_t candidates = config_.processing.first_arrival_db ? kMaxCandidates + 2 : 1;
-  const std::size_t window_bytes = 2 * t * (candidates * (2 * k + 1) * (c * 8 + 1) + 2 * kNoiseSampleCap * c * 4);
+  const std::size_t window_bytes =
+      2 * t * (candidates * ((2 * k + 1) * (c * 8 + 1) + grid_bytes) + 2 * kNoiseSampleCap * c * 4);
   return fft_bytes + stream_bytes + window_bytes;
 }
 
@@ -207,9 +248,18 @@ void PingProcessor::push(std::span<const float> interleaved) {
   std::size_t offset = 0;
   while (offset < frames) {
     const std::size_t take = std::min(frames - offset, bank_->fft_size());
+    // Deinterleave in one pass over the frames (push_back per sample and channel was ~10 %
+    // of a whole run, issue 7).
+    std::vector<float*> dst(c);
     for (std::size_t ch = 0; ch < c; ++ch) {
       auto& p = pending_[ch];
-      for (std::size_t f = offset; f < offset + take; ++f) p.push_back(interleaved[f * c + ch]);
+      const std::size_t before = p.size();
+      p.resize(before + take);
+      dst[ch] = p.data() + before;
+    }
+    const float* src = interleaved.data() + offset * c;
+    for (std::size_t f = 0; f < take; ++f, src += c) {
+      for (std::size_t ch = 0; ch < c; ++ch) dst[ch][f] = src[ch];
     }
     offset += take;
     frames_seen_ += static_cast<std::int64_t>(take);
@@ -238,7 +288,7 @@ void PingProcessor::run_block() {
   std::vector<std::span<std::complex<float>>> spans(n_tr);
   for (std::size_t ch = 0; ch < static_cast<std::size_t>(channels_); ++ch) {
     for (std::size_t k = 0; k < n_tr; ++k) spans[k] = outputs_[k][ch];
-    bank_->process(std::span<const float>(pending_[ch].data(), n), spans);
+    bank_->process(std::span<const float>(pending_[ch].data(), n), spans, block_start_);
   }
   const std::int64_t s = block_start_;
   activate_windows(s + static_cast<std::int64_t>(hop));
@@ -247,8 +297,8 @@ void PingProcessor::run_block() {
     update_window(w, w.transponder, s);
     const std::int64_t block_end = s + static_cast<std::int64_t>(hop);
     const bool scanned = block_end >= w.lag_end;
-    bool captured = w.pending.lag < 0 || block_end > w.pending.lag + spread_samples_;
-    for (const auto& cand : w.confirmed) captured = captured && block_end > cand.lag + spread_samples_;
+    bool captured = w.pending.lag < 0 || w.pending.ready;
+    for (const auto& cand : w.confirmed) captured = captured && cand.ready;
     if (scanned && captured) {
       fixes_.push_back(finalise(w));
       it = active_.erase(it);
@@ -256,8 +306,8 @@ void PingProcessor::run_block() {
       ++it;
     }
   }
-  const auto k_tail = static_cast<std::size_t>(spread_samples_);
   for (std::size_t k = 0; k < n_tr; ++k) {
+    const auto k_tail = static_cast<std::size_t>(tail_grid_[k]);
     for (std::size_t ch = 0; ch < static_cast<std::size_t>(channels_); ++ch) {
       std::copy(outputs_[k][ch].end() - static_cast<std::ptrdiff_t>(k_tail), outputs_[k][ch].end(),
                 tails_[k][ch].begin());
@@ -270,33 +320,73 @@ void PingProcessor::run_block() {
 void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   const auto hop = static_cast<std::int64_t>(bank_->hop_samples());
   const std::int64_t K = spread_samples_;
+  const std::int64_t D = decimation_[k];
+  const std::int64_t T = dsp::MatchedFilterBank::interpolation_half_width();
   const auto c = static_cast<std::size_t>(channels_);
-  const auto& out = outputs_[k];
-  const auto& tail = tails_[k];
-  // Copies lags [from, to] (clipped to what this block and the previous tail hold) into a
-  // candidate's capture.
-  auto fill = [&](Candidate& cand, std::int64_t from, std::int64_t to) {
-    from = std::max({from, cand.lag - K, s - K, std::int64_t{0}});
-    to = std::min({to, cand.lag + K, s + hop - 1});
-    for (std::int64_t m = from; m <= to; ++m) {
-      const auto slot = static_cast<std::size_t>(m - (cand.lag - K));
+  const auto& out = outputs_[k];  // grid index g_block + j = lag s + j D
+  const auto& tail = tails_[k];   // grid indices g_tail .. g_block - 1
+  const std::int64_t g_block = s / D, g_end = (s + hop) / D, g_tail = g_block - tail_grid_[k];
+  // Copies the grid samples a candidate needs that this block and the previous tail hold.
+  auto fill = [&](Candidate& cand) {
+    const auto count = static_cast<std::int64_t>(cand.baseband_have.size());
+    const std::int64_t from = std::max({cand.grid_first, g_tail, std::int64_t{0}});
+    const std::int64_t to = std::min(cand.grid_first + count - 1, g_end - 1);
+    for (std::int64_t g = from; g <= to; ++g) {
+      const auto slot = static_cast<std::size_t>(g - cand.grid_first);
       for (std::size_t ch = 0; ch < c; ++ch) {
-        cand.capture[slot * c + ch] =
-            m >= s ? out[ch][static_cast<std::size_t>(m - s)] : tail[ch][static_cast<std::size_t>(m - (s - K))];
+        cand.baseband[ch * static_cast<std::size_t>(count) + slot] =
+            g >= g_block ? out[ch][static_cast<std::size_t>(g - g_block)] : tail[ch][static_cast<std::size_t>(g - g_tail)];
       }
-      cand.have[slot] = 1;
+      cand.baseband_have[slot] = 1;
     }
   };
-  // Starts a candidate at lag m (in this block): capture from the tail and the block, and
-  // check the raw samples of the reply for clipping. They are still in the pending buffer
-  // (m < s + hop, so m + L <= s + fft_size).
+  // Once the last grid sample has gone by: the full-rate capture lag - K .. lag + K by
+  // band-limited interpolation (carrier restored), so finalise() sees full-rate lags.
+  auto convert = [&](Candidate& cand) {
+    const auto count = static_cast<std::int64_t>(cand.baseband_have.size());
+    if (cand.lag < 0 || cand.ready || cand.grid_first + count > g_end) return;
+    for (std::int64_t slot = 0; slot <= 2 * K; ++slot) {
+      const std::int64_t m = cand.lag - K + slot;
+      const std::int64_t first = floor_div(m, D) - T + 1 - cand.grid_first;
+      bool complete = true;
+      for (std::int64_t t = 0; t < 2 * T && complete; ++t) complete = cand.baseband_have[static_cast<std::size_t>(first + t)] != 0;
+      cand.have[static_cast<std::size_t>(slot)] = complete ? 1 : 0;
+      if (!complete) continue;
+      const std::complex<float> carrier = bank_->carrier(k, m);
+      for (std::size_t ch = 0; ch < c; ++ch) {
+        const std::span<const std::complex<float>> z(cand.baseband.data() + ch * static_cast<std::size_t>(count),
+                                                     static_cast<std::size_t>(count));
+        cand.capture[static_cast<std::size_t>(slot) * c + ch] =
+            carrier * bank_->interpolate_baseband(k, z, cand.grid_first, m);
+      }
+    }
+    cand.ready = true;
+  };
+  // Starts a candidate at grid lag m (in this block). On a rising slope the maximum moves
+  // lag by lag, so the copying and the clipping check wait for settle() at the end of the
+  // block (or before the candidate is confirmed).
   auto start = [&](Candidate& cand, std::int64_t m, double power) {
     cand.lag = m;
     cand.power = power;
+    cand.ready = false;
+    cand.fresh = true;
+  };
+  // A candidate started in this block: grid samples from the tail and the block, and a check
+  // of the raw samples of the reply for clipping. They are still in the pending buffer
+  // (lag < s + hop, so lag + L <= s + fft_size); widened by D, as the grid lag is within D of
+  // the peaks.
+  auto settle = [&](Candidate& cand) {
+    if (cand.lag < 0 || !cand.fresh) return;
+    cand.fresh = false;
+    const std::int64_t m = cand.lag;
+    cand.grid_first = floor_div(m - K, D) - T + 1;
+    const auto count = static_cast<std::size_t>(floor_div(m + K, D) + T - cand.grid_first + 1);
+    cand.baseband.resize(count * c);
+    cand.baseband_have.assign(count, 0);
     std::fill(cand.have.begin(), cand.have.end(), 0);
-    fill(cand, m - K, m + K);
-    const auto first = static_cast<std::size_t>(m - s);
-    const std::size_t last = std::min(first + replica_length_[k], pending_[0].size());
+    fill(cand);
+    const auto first = static_cast<std::size_t>(std::max<std::int64_t>(0, m - D - s));
+    const std::size_t last = std::min(static_cast<std::size_t>(m - s + D) + replica_length_[k], pending_[0].size());
     cand.clipped = false;
     for (std::size_t ch = 0; ch < c && !cand.clipped; ++ch) {
       for (std::size_t j = first; j < last; ++j) {
@@ -307,18 +397,24 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
       }
     }
   };
-  if (w.pending.lag >= 0) fill(w.pending, s, s + hop - 1);
-  for (auto& cand : w.confirmed) fill(cand, s, s + hop - 1);
+  if (w.pending.lag >= 0 && !w.pending.ready) fill(w.pending);
+  for (auto& cand : w.confirmed) {
+    if (!cand.ready) fill(cand);
+  }
 
   // Without first-arrival mode the region never ends: pending is the window's maximum.
+  // Detection and the noise samples run on the grid lags (multiples of D); noise samples
+  // every noise_step (a multiple of D) from the first grid lag of the window.
   const std::int64_t region = first_arrival_region_samples_[k];
   const std::int64_t lo = std::max(s, w.lag_begin), hi = std::min(s + hop, w.lag_end);
-  for (std::int64_t m = lo; m < hi; ++m) {
-    const auto idx = static_cast<std::size_t>(m - s);
+  const std::int64_t noise_origin = ceil_div(w.lag_begin, D) * D;
+  for (std::int64_t m = ceil_div(lo, D) * D; m < hi; m += D) {
+    const auto idx = static_cast<std::size_t>((m - s) / D);
     double power = 0.0;
     for (std::size_t ch = 0; ch < c; ++ch) power += std::norm(out[ch][idx]);
     if (region > 0 && w.pending.lag >= 0 && m - w.pending.lag > region) {
       // No stronger lag within `region` after the pending peak: it is a regional maximum.
+      settle(w.pending);
       w.confirmed.push_back(w.pending);
       if (w.confirmed.size() > kMaxCandidates) {
         const auto weakest = std::min_element(w.confirmed.begin(), w.confirmed.end(),
@@ -328,7 +424,7 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
       w.pending.lag = -1;
     }
     if (w.pending.lag < 0 || power > w.pending.power) start(w.pending, m, power);
-    if ((m - w.lag_begin) % w.noise_step == 0) {
+    if ((m - noise_origin) % w.noise_step == 0) {
       for (std::size_t ch = 0; ch < c; ++ch) w.noise[ch].push_back(std::norm(out[ch][idx]));
       if (w.noise[0].size() >= kNoiseSampleCap) {
         // Bounded memory for long windows: keep every other sample, double the step.
@@ -339,6 +435,13 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
         w.noise_step *= 2;
       }
     }
+  }
+  settle(w.pending);
+  // Interpolate only once the window is scanned: until then a stronger lag may replace the
+  // candidate, and a capture costs (2K+1) x channels x 16 taps.
+  if (s + hop >= w.lag_end) {
+    convert(w.pending);
+    for (auto& cand : w.confirmed) convert(cand);
   }
 }
 

@@ -101,6 +101,11 @@ class MatchedFilterBank {
   /// std::invalid_argument when z does not cover the kernel (interpolation_half_width()).
   [[nodiscard]] std::complex<float> interpolate(std::size_t index, std::span<const std::complex<float>> z,
                                                 std::int64_t z_first, std::int64_t lag) const;
+  /// \brief interpolate() without the carrier: z_r at a full-rate lag (same checks).
+  [[nodiscard]] std::complex<float> interpolate_baseband(std::size_t index, std::span<const std::complex<float>> z,
+                                                         std::int64_t z_first, std::int64_t lag) const;
+  /// \brief exp(i 2 pi k0 lag / fft_size): y_r(lag) = carrier x z_r(lag) (1 in full-rate mode).
+  [[nodiscard]] std::complex<float> carrier(std::size_t index, std::int64_t lag) const;
 
   /// \brief Smallest power of two >= 2 * replica_length and >= minimum.
   [[nodiscard]] static std::size_t suggested_fft_size(std::size_t replica_length, std::size_t minimum = 4096);

@@ -11,7 +11,8 @@
 /// recording are excluded; a window with no such lag is `outside_recording`.
 ///
 /// Memory: the recording is streamed in blocks of `fft_size` frames. The state is
-/// O(fft_size x channels x (1 + 2 x transponders)) samples for the filter bank, plus per open
+/// O(fft_size x (channels + 2 x transponders)) samples for the filter bank (its outputs are
+/// decimated baseband, hop / D per channel and transponder), plus per open
 /// window (at most two per transponder) a (2K+1) x channels capture around the best peak
 /// (around up to 10 regional peaks with `processing.first_arrival_db`)
 /// (K = element spread in samples) and at most 2 x 16384 noise-power samples per channel; it does
@@ -103,12 +104,16 @@ class PingProcessor {
   std::vector<std::size_t> replica_length_;
   std::vector<double> pings_;        // t_tx per ping
   std::int64_t spread_samples_ = 0;  // K
+  // Baseband matched filter (docs/throughput.md): per transponder the decimation D and the
+  // grid samples kept from the previous block (enough for a capture at its first lag).
+  std::vector<std::int64_t> decimation_;
+  std::vector<std::int64_t> tail_grid_;
   // Streaming state.
   std::vector<std::vector<float>> pending_;  // per channel, samples from block_start_
   std::int64_t block_start_ = 0;
   std::int64_t frames_seen_ = 0;
-  std::vector<std::vector<std::vector<std::complex<float>>>> outputs_;  // [transponder][channel][lag]
-  std::vector<std::vector<std::vector<std::complex<float>>>> tails_;    // last K lags of previous block
+  std::vector<std::vector<std::vector<std::complex<float>>>> outputs_;  // [transponder][channel][grid lag]
+  std::vector<std::vector<std::vector<std::complex<float>>>> tails_;    // last tail_grid_ of previous block
   std::deque<std::pair<std::int64_t, std::int64_t>> clipped_runs_;      // [first, last] sample index
   std::vector<std::unique_ptr<Window>> waiting_;                        // sorted by start lag
   std::size_t next_waiting_ = 0;

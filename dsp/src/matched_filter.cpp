@@ -270,8 +270,16 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
     }
   }
   Plans& p = *plans_;
-  std::copy(input.begin(), input.end(), p.time);
-  fftwf_execute(p.forward);
+  // FFTW may run a plan on other arrays of the same SIMD alignment; an out-of-place r2c keeps
+  // its input (FFTW_PRESERVE_INPUT is the default), so aligned input is transformed in place
+  // of a copy, with the same result bit for bit.
+  float* source = const_cast<float*>(input.data());  // NOLINT: read only, see above
+  if (fftwf_alignment_of(source) == fftwf_alignment_of(p.time)) {
+    fftwf_execute_dft_r2c(p.forward, source, p.half_spectrum);
+  } else {
+    std::copy(input.begin(), input.end(), p.time);
+    fftwf_execute(p.forward);
+  }
   const std::size_t n = fft_size_;
   const std::size_t half = n / 2;
   if (baseband_) {

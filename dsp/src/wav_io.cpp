@@ -55,6 +55,7 @@ WavReader::WavReader(const std::filesystem::path& path) : path_(path) {
   const int subtype = info.format & SF_FORMAT_SUBMASK;
   integer_pcm_ = subtype == SF_FORMAT_PCM_16 || subtype == SF_FORMAT_PCM_24 || subtype == SF_FORMAT_PCM_32 ||
                  subtype == SF_FORMAT_PCM_S8 || subtype == SF_FORMAT_PCM_U8;
+  pcm16_ = subtype == SF_FORMAT_PCM_16;
   std::string problem;
   if (channel_count_ <= 0)
     problem = "no channels";
@@ -79,7 +80,9 @@ WavReader::WavReader(WavReader&& other) noexcept
       sample_rate_hz_(other.sample_rate_hz_),
       channel_count_(other.channel_count_),
       frame_count_(other.frame_count_),
-      integer_pcm_(other.integer_pcm_) {}
+      integer_pcm_(other.integer_pcm_),
+      pcm16_(other.pcm16_),
+      pcm16_buffer_(std::move(other.pcm16_buffer_)) {}
 
 WavReader& WavReader::operator=(WavReader&& other) noexcept {
   if (this != &other) {
@@ -90,6 +93,8 @@ WavReader& WavReader::operator=(WavReader&& other) noexcept {
     channel_count_ = other.channel_count_;
     frame_count_ = other.frame_count_;
     integer_pcm_ = other.integer_pcm_;
+    pcm16_ = other.pcm16_;
+    pcm16_buffer_ = std::move(other.pcm16_buffer_);
   }
   return *this;
 }
@@ -97,7 +102,20 @@ WavReader& WavReader::operator=(WavReader&& other) noexcept {
 std::int64_t WavReader::read(std::span<float> interleaved) {
   const auto frames = static_cast<sf_count_t>(interleaved.size() / static_cast<std::size_t>(channel_count_));
   if (frames == 0) return 0;
-  const sf_count_t got = sf_readf_float(file_, interleaved.data(), frames);
+  sf_count_t got = 0;
+  if (pcm16_) {
+    const auto count = static_cast<std::size_t>(frames) * static_cast<std::size_t>(channel_count_);
+    if (pcm16_buffer_.size() < count) pcm16_buffer_.resize(count);
+    got = sf_readf_short(file_, pcm16_buffer_.data(), frames);
+    // libsndfile's float read of PCM16 is value x (1 / 0x8000) in float; the same here.
+    constexpr float kScale = 1.0f / 32768.0f;
+    const short* src = pcm16_buffer_.data();
+    float* dst = interleaved.data();
+    const auto n = static_cast<std::size_t>(got) * static_cast<std::size_t>(channel_count_);
+    for (std::size_t i = 0; i < n; ++i) dst[i] = static_cast<float>(src[i]) * kScale;
+  } else {
+    got = sf_readf_float(file_, interleaved.data(), frames);
+  }
   if (got < frames && sf_error(file_) != SF_ERR_NO_ERROR) {
     throw WavError(quoted(path_) + ": read error: " + sf_strerror(file_));
   }

@@ -1,8 +1,10 @@
 #include <usbl/dsp/wav_io.hpp>
 
 #include <gtest/gtest.h>
+#include <sndfile.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -102,6 +104,46 @@ INSTANTIATE_TEST_SUITE_P(FormatsAndContainers, WavRoundTrip,
                                            RoundTrip{SampleFormat::float32, Container::rf64, 96000.0},
                                            RoundTrip{SampleFormat::pcm16, Container::flac, 96000.0},
                                            RoundTrip{SampleFormat::pcm24, Container::flac, 192000.0}));
+
+TEST(WavReader, Pcm16ReadsTheSameFloatsAsLibsndfile) {
+  // The reader converts PCM16 itself (issue 7); every code from -32768 to 32767 must give
+  // libsndfile's float value bit for bit, so results do not depend on the read path.
+  const auto path = temp_path("pcm16_codes.wav");
+  {
+    SF_INFO info{};
+    info.samplerate = 8000;
+    info.channels = 2;
+    info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+    SNDFILE* file = sf_open(path.string().c_str(), SFM_WRITE, &info);
+    ASSERT_NE(file, nullptr);
+    std::vector<short> codes(65536);
+    for (std::size_t i = 0; i < codes.size(); ++i) codes[i] = static_cast<short>(static_cast<int>(i) - 32768);
+    ASSERT_EQ(sf_write_short(file, codes.data(), static_cast<sf_count_t>(codes.size())), 65536);
+    sf_close(file);
+  }
+  std::vector<float> expected(65536);
+  {
+    SF_INFO info{};
+    SNDFILE* file = sf_open(path.string().c_str(), SFM_READ, &info);
+    ASSERT_NE(file, nullptr);
+    ASSERT_EQ(sf_readf_float(file, expected.data(), 32768), 32768);
+    sf_close(file);
+  }
+  WavReader reader(path);
+  std::vector<float> got(65536);
+  std::int64_t frames = 0;
+  while (frames < 32768) {
+    // Uneven block sizes, as process_recording's last block is.
+    const std::size_t want = std::min<std::size_t>(2 * 1001, got.size() - 2 * static_cast<std::size_t>(frames));
+    const auto n = reader.read(std::span<float>(got.data() + 2 * frames, want));
+    ASSERT_GT(n, 0);
+    frames += n;
+  }
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i], expected[i]) << "code " << static_cast<int>(i) - 32768;
+  }
+  std::filesystem::remove(path);
+}
 
 TEST(WavReader, SeekThenReadGivesTheSameFrames) {
   const auto path = temp_path("seek.wav");

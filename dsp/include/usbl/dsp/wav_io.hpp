@@ -11,6 +11,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 struct sf_private_tag;  // libsndfile's SNDFILE, kept out of the header
 
@@ -61,6 +62,10 @@ class WavReader {
   int channel_count_ = 0;
   std::int64_t frame_count_ = 0;
   bool integer_pcm_ = false;
+  // PCM16: read as shorts and scaled here (libsndfile's own short-to-float loop is scalar and
+  // was ~10 % of a whole `usbl process` run, issue 7); same values bit for bit.
+  bool pcm16_ = false;
+  std::vector<short> pcm16_buffer_;
 };
 
 /// \brief Writer for test signals and the simulator. Clipping is enabled for PCM so

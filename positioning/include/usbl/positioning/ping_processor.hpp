@@ -32,7 +32,9 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <new>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace usbl::positioning {
@@ -108,8 +110,28 @@ class PingProcessor {
   // grid samples kept from the previous block (enough for a capture at its first lag).
   std::vector<std::int64_t> decimation_;
   std::vector<std::int64_t> tail_grid_;
+  // Sample buffers: resize() leaves the floats uninitialised (push() overwrites them) and
+  // 64-byte alignment lets the filter bank transform them without a copy (issue 7).
+  template <class T>
+  struct SampleAllocator {
+    using value_type = T;
+    SampleAllocator() = default;
+    template <class U>
+    explicit SampleAllocator(const SampleAllocator<U>& /*other*/) {}
+    T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+    void deallocate(T* p, std::size_t /*n*/) { ::operator delete(p, std::align_val_t{64}); }
+    template <class U>
+    void construct(U* p) noexcept {
+      ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+      ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    bool operator==(const SampleAllocator& /*other*/) const { return true; }
+  };
   // Streaming state.
-  std::vector<std::vector<float>> pending_;  // per channel, samples from block_start_
+  std::vector<std::vector<float, SampleAllocator<float>>> pending_;  // per channel, samples from block_start_
   std::int64_t block_start_ = 0;
   std::int64_t frames_seen_ = 0;
   std::vector<std::vector<std::vector<std::complex<float>>>> outputs_;  // [transponder][channel][grid lag]

@@ -8,7 +8,7 @@
 # ${BENCH_DIR:-/tmp/usbl_bench_scaling} (never in the repository; 60 min is 5.5 GB of PCM16, RF64), runs
 # BUILD_DIR/tools/process_benchmark on it and prints one JSON line per length (also
 # appended to $BENCH_DIR/results.jsonl). Recordings are deleted after their run unless
-# KEEP_RECORDINGS=1.
+# KEEP_RECORDINGS=1. REPEAT=N makes each time the best of N runs (default 1).
 set -euo pipefail
 build_dir=${1:?usage: bench_scaling.sh BUILD_DIR [MINUTES...]}
 shift
@@ -56,7 +56,7 @@ YAML
   echo "bench_scaling.sh: simulating ${minutes} min into $out" >&2
   "$usbl" simulate --scenario "$scenario" --out "$out" >&2
   echo "bench_scaling.sh: benchmarking ${minutes} min" >&2
-  line=$("$bench" --config "$out/system.yaml" --wav "$out/recording.wav")
+  line=$("$bench" --config "$out/system.yaml" --wav "$out/recording.wav" --repeat "${REPEAT:-1}")
   echo "{\"minutes\": ${minutes}, \"result\": ${line}}" | tee -a "$results"
   [ "${KEEP_RECORDINGS:-0}" = 1 ] || rm -rf "$out"
 done

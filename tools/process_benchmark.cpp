@@ -109,9 +109,12 @@ int main(int argc, char** argv) {
   int repeat = 1;
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string key = argv[k];
-    if (key == "--config") config_path = argv[k + 1];
-    else if (key == "--wav") wav_path = argv[k + 1];
-    else if (key == "--repeat") repeat = std::max(1, std::stoi(argv[k + 1]));
+    if (key == "--config")
+      config_path = argv[k + 1];
+    else if (key == "--wav")
+      wav_path = argv[k + 1];
+    else if (key == "--repeat")
+      repeat = std::max(1, std::stoi(argv[k + 1]));
   }
   if (config_path.empty() || wav_path.empty()) {
     std::cerr << "usage: process_benchmark --config system.yaml --wav recording.wav [--repeat N]\n";
@@ -133,9 +136,8 @@ int main(int argc, char** argv) {
       const auto result = usbl::positioning::process_recording(config, reader, nullptr);
       process.keep_best(seconds_since(start), thread_cpu_s() - cpu0);
       fixes = result.size();
-      ok = static_cast<std::size_t>(std::count_if(result.begin(), result.end(), [](const auto& f) {
-        return f.status == usbl::positioning::FixStatus::ok;
-      }));
+      ok = static_cast<std::size_t>(std::count_if(
+          result.begin(), result.end(), [](const auto& f) { return f.status == usbl::positioning::FixStatus::ok; }));
       // Same FFT size and hop as the front end used.
       const usbl::positioning::PingProcessor probe(config, reader.sample_rate_hz(), reader.channel_count(),
                                                    reader.frame_count(),

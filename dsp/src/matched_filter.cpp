@@ -116,8 +116,8 @@ std::size_t MatchedFilterBank::suggested_fft_size(std::size_t replica_length, st
   return n;
 }
 
-MatchedFilterBank::MatchedFilterBank(const std::vector<ReplySpec>& replies, double sample_rate_hz,
-                                     std::size_t fft_size, std::optional<BasebandSettings> baseband) {
+MatchedFilterBank::MatchedFilterBank(const std::vector<ReplySpec>& replies, double sample_rate_hz, std::size_t fft_size,
+                                     std::optional<BasebandSettings> baseband) {
   if (replies.empty()) throw std::invalid_argument("matched filter bank needs at least one reply, got 0");
   if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
     throw std::invalid_argument("matched filter sample rate must be positive, got " + std::to_string(sample_rate_hz));
@@ -211,8 +211,10 @@ void MatchedFilterBank::build(std::size_t fft_size, std::optional<BasebandSettin
     double inside = power[static_cast<std::size_t>(peak)];
     auto at = [&](std::int64_t k) { return power[static_cast<std::size_t>(positive_mod(k, n))]; };
     while (total - inside > baseband->out_of_band_energy * total && hi - lo + 1 < n) {
-      if (at(lo - 1) >= at(hi + 1)) inside += at(--lo);
-      else inside += at(++hi);
+      if (at(lo - 1) >= at(hi + 1))
+        inside += at(--lo);
+      else
+        inside += at(++hi);
     }
     const std::int64_t kept = hi - lo + 1;
     if (2 * kept > n) {
@@ -305,8 +307,8 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
         const fftwf_complex* x = p.half_spectrum;
         const std::complex<float>* hk = h.data();
         for (std::int64_t k = k_first; k <= k_last; ++k) {
-          const auto slot = static_cast<std::size_t>(k - band.centre_bin < 0 ? k - band.centre_bin + w
-                                                                             : k - band.centre_bin);
+          const auto slot =
+              static_cast<std::size_t>(k - band.centre_bin < 0 ? k - band.centre_bin + w : k - band.centre_bin);
           const auto kk = static_cast<std::size_t>(k);
           const float xr = x[kk][0], xi = x[kk][1], hr = hk[kk].real(), hi = hk[kk].imag();
           small[slot][0] = xr * hr - xi * hi;
@@ -358,8 +360,7 @@ std::complex<float> MatchedFilterBank::carrier(std::size_t index, std::int64_t l
     throw std::invalid_argument("MatchedFilterBank::carrier: replica " + std::to_string(index) + " of " +
                                 std::to_string(bands_.size()));
   }
-  return std::complex<float>(
-      bin_rotation(bands_[index].centre_bin, lag, static_cast<std::int64_t>(fft_size_), 1.0));
+  return std::complex<float>(bin_rotation(bands_[index].centre_bin, lag, static_cast<std::int64_t>(fft_size_), 1.0));
 }
 
 std::complex<float> MatchedFilterBank::interpolate(std::size_t index, std::span<const std::complex<float>> z,
@@ -380,9 +381,9 @@ std::complex<float> MatchedFilterBank::interpolate_baseband(std::size_t index, s
   const std::int64_t j0 = floor_div(lag, d);
   const std::int64_t first = j0 - kHalfTaps + 1 - z_first;
   if (first < 0 || first + 2 * kHalfTaps > static_cast<std::int64_t>(z.size())) {
-    throw std::invalid_argument("MatchedFilterBank::interpolate: lag " + std::to_string(lag) +
-                                " needs grid samples " + std::to_string(j0 - kHalfTaps + 1) + " .. " +
-                                std::to_string(j0 + kHalfTaps) + ", have " + std::to_string(z_first) + " .. " +
+    throw std::invalid_argument("MatchedFilterBank::interpolate: lag " + std::to_string(lag) + " needs grid samples " +
+                                std::to_string(j0 - kHalfTaps + 1) + " .. " + std::to_string(j0 + kHalfTaps) +
+                                ", have " + std::to_string(z_first) + " .. " +
                                 std::to_string(z_first + static_cast<std::int64_t>(z.size()) - 1));
   }
   const float* taps = band.kernel.data() + static_cast<std::size_t>(lag - j0 * d) * 2 * kHalfTaps;

@@ -141,9 +141,9 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
     const std::int64_t d = decimation_[k];
     tail_grid_.push_back(ceil_div(spread_samples_, d) + dsp::MatchedFilterBank::interpolation_half_width());
     if (tail_grid_.back() > static_cast<std::int64_t>(bank_->output_samples(k))) {
-      throw std::invalid_argument("fft_size " + std::to_string(fft_size) + " leaves " +
-                                  std::to_string(bank_->output_samples(k)) + " baseband samples per block, fewer than the " +
-                                  std::to_string(tail_grid_.back()) + " a capture needs");
+      throw std::invalid_argument(
+          "fft_size " + std::to_string(fft_size) + " leaves " + std::to_string(bank_->output_samples(k)) +
+          " baseband samples per block, fewer than the " + std::to_string(tail_grid_.back()) + " a capture needs");
     }
   }
   // First-arrival mode: a regional maximum is separated from the next by the lag beyond
@@ -228,7 +228,8 @@ std::size_t PingProcessor::memory_bound_bytes() const {
   for (std::size_t j = 0; j < t; ++j) {
     const auto d = static_cast<std::size_t>(decimation_[j]);
     stream_bytes += c * (hop / d + static_cast<std::size_t>(tail_grid_[j])) * 8 + 2 * (n / d) * 8;
-    grid_bytes = std::max(grid_bytes, (2 * k / d + 2 + 2 * dsp::MatchedFilterBank::interpolation_half_width()) * (c * 8 + 1));
+    grid_bytes =
+        std::max(grid_bytes, (2 * k / d + 2 + 2 * dsp::MatchedFilterBank::interpolation_half_width()) * (c * 8 + 1));
   }
   const std::size_t candidates = config_.processing.first_arrival_db ? kMaxCandidates + 2 : 1;
   const std::size_t window_bytes =
@@ -335,7 +336,8 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
       const auto slot = static_cast<std::size_t>(g - cand.grid_first);
       for (std::size_t ch = 0; ch < c; ++ch) {
         cand.baseband[ch * static_cast<std::size_t>(count) + slot] =
-            g >= g_block ? out[ch][static_cast<std::size_t>(g - g_block)] : tail[ch][static_cast<std::size_t>(g - g_tail)];
+            g >= g_block ? out[ch][static_cast<std::size_t>(g - g_block)]
+                         : tail[ch][static_cast<std::size_t>(g - g_tail)];
       }
       cand.baseband_have[slot] = 1;
     }
@@ -349,7 +351,8 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
       const std::int64_t m = cand.lag - K + slot;
       const std::int64_t first = floor_div(m, D) - T + 1 - cand.grid_first;
       bool complete = true;
-      for (std::int64_t t = 0; t < 2 * T && complete; ++t) complete = cand.baseband_have[static_cast<std::size_t>(first + t)] != 0;
+      for (std::int64_t t = 0; t < 2 * T && complete; ++t)
+        complete = cand.baseband_have[static_cast<std::size_t>(first + t)] != 0;
       cand.have[static_cast<std::size_t>(slot)] = complete ? 1 : 0;
       if (!complete) continue;
       const std::complex<float> carrier = bank_->carrier(k, m);

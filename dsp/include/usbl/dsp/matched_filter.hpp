@@ -77,9 +77,7 @@ class MatchedFilterBank {
   /// \brief k0 of replica `index`: the bin shifted to zero frequency (0 in full-rate mode).
   [[nodiscard]] std::int64_t centre_bin(std::size_t index) const { return bands_[index].centre_bin; }
   /// \brief Output samples per call for replica `index`: hop_samples() / decimation(index).
-  [[nodiscard]] std::size_t output_samples(std::size_t index) const {
-    return hop_samples_ / bands_[index].decimation;
-  }
+  [[nodiscard]] std::size_t output_samples(std::size_t index) const { return hop_samples_ / bands_[index].decimation; }
   /// \brief Baseband samples each side of a lag that interpolate() reads: it needs grid
   /// indices floor(lag / D) - half_width + 1 .. floor(lag / D) + half_width.
   [[nodiscard]] static constexpr std::int64_t interpolation_half_width() { return kHalfTaps; }

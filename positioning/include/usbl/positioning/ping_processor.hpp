@@ -11,7 +11,8 @@
 /// recording are excluded; a window with no such lag is `outside_recording`.
 ///
 /// Memory: the recording is streamed in blocks of `fft_size` frames. The state is
-/// O(fft_size x channels x (1 + 2 x transponders)) samples for the filter bank, plus per open
+/// O(fft_size x (channels + 2 x transponders)) samples for the filter bank (its outputs are
+/// decimated baseband, hop / D per channel and transponder), plus per open
 /// window (at most two per transponder) a (2K+1) x channels capture around the best peak
 /// (around up to 10 regional peaks with `processing.first_arrival_db`)
 /// (K = element spread in samples) and at most 2 x 16384 noise-power samples per channel; it does
@@ -31,7 +32,9 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <new>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace usbl::positioning {
@@ -101,12 +104,36 @@ class PingProcessor {
   std::vector<std::size_t> replica_length_;
   std::vector<double> pings_;        // t_tx per ping
   std::int64_t spread_samples_ = 0;  // K
+  // Baseband matched filter (docs/throughput.md): per transponder the decimation D and the
+  // grid samples kept from the previous block (enough for a capture at its first lag).
+  std::vector<std::int64_t> decimation_;
+  std::vector<std::int64_t> tail_grid_;
+  // Sample buffers: resize() leaves the floats uninitialised (push() overwrites them) and
+  // 64-byte alignment lets the filter bank transform them without a copy (issue 7).
+  template <class T>
+  struct SampleAllocator {
+    using value_type = T;
+    SampleAllocator() = default;
+    template <class U>
+    explicit SampleAllocator(const SampleAllocator<U>& /*other*/) {}
+    T* allocate(std::size_t n) { return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{64})); }
+    void deallocate(T* p, std::size_t /*n*/) { ::operator delete (p, std::align_val_t{64}); }
+    template <class U>
+    void construct(U* p) noexcept {
+      ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+      ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    bool operator==(const SampleAllocator& /*other*/) const { return true; }
+  };
   // Streaming state.
-  std::vector<std::vector<float>> pending_;  // per channel, samples from block_start_
+  std::vector<std::vector<float, SampleAllocator<float>>> pending_;  // per channel, samples from block_start_
   std::int64_t block_start_ = 0;
   std::int64_t frames_seen_ = 0;
-  std::vector<std::vector<std::vector<std::complex<float>>>> outputs_;  // [transponder][channel][lag]
-  std::vector<std::vector<std::vector<std::complex<float>>>> tails_;    // last K lags of previous block
+  std::vector<std::vector<std::vector<std::complex<float>>>> outputs_;  // [transponder][channel][grid lag]
+  std::vector<std::vector<std::vector<std::complex<float>>>> tails_;    // last tail_grid_ of previous block
   std::deque<std::pair<std::int64_t, std::int64_t>> clipped_runs_;      // [first, last] sample index
   std::vector<std::unique_ptr<Window>> waiting_;                        // sorted by start lag
   std::size_t next_waiting_ = 0;

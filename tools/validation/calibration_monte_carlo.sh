@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# End-to-end Monte Carlo of the calibration (issue 5): the paper Section V scenario simulated
+# with N seeds (noise, RTK errors and motion phases differ), each recording processed by the
+# front end and calibrated by least squares. Prints per-run errors and sigmas (CSV) and a
+# summary: RMS error, largest error, runs within 0.003 deg, errors within 2 sigma.
+#   bash tools/validation/calibration_monte_carlo.sh [BUILD_DIR] [OUT_DIR] [RUNS] [FIRST_SEED]
+# Defaults: build, out/calibration_mc, 50 runs, seed 1. About 20 s per run on 2 cores.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="${1:-$root/build}"
+out="${2:-$root/out/calibration_mc}"
+runs="${3:-50}"
+first="${4:-1}"
+usbl="$build/apps/usbl"
+[ -x "$usbl" ] || { echo "calibration_monte_carlo: $usbl not found (build first)" >&2; exit 1; }
+scenario="${USBL_MC_SCENARIO:-$root/scenarios/paper_section_v.yaml}"
+mkdir -p "$out"
+csv="$out/runs.csv"
+echo "seed,method,err_heading_deg,err_pitch_deg,err_roll_deg,sigma_heading_deg,sigma_pitch_deg,sigma_roll_deg,h_after_rms_m" > "$csv"
+for ((i = 0; i < runs; ++i)); do
+  seed=$((first + i))
+  dir="$out/seed$seed"
+  mkdir -p "$dir"
+  sed "s/^seed: .*/seed: $seed/" "$scenario" > "$dir/scenario.yaml"
+  "$usbl" simulate --scenario "$dir/scenario.yaml" --out "$dir/sim" > "$dir/simulate.log" 2>&1
+  "$usbl" process --config "$dir/sim/system.yaml" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
+    --out "$dir/fixes.csv" > "$dir/process.log" 2>&1
+  rm -f "$dir/sim/recording.wav"
+  "$usbl" calibrate --config "$dir/sim/system.yaml" --fixes "$dir/fixes.csv" --nav "$dir/sim/nav.csv" \
+    --method lsq --direction-sigma 1.5e-4 --range-sigma 0.002 --report "$dir/calib.json" > "$dir/calibrate.log" 2>&1
+  python3 - "$dir/calib.json" "$dir/sim/truth.json" "$seed" >> "$csv" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+truth = json.load(open(sys.argv[2]))
+t = truth.get("installation", truth)
+true = [t.get(k, 2.0) for k in ("heading_deg", "pitch_deg", "roll_deg")]
+for name, m in d["methods"].items():
+    if m.get("status") != "ok":
+        continue
+    e = [m[k] - v for k, v in zip(("heading_deg", "pitch_deg", "roll_deg"), true)]
+    s = [m["sigma_" + k] for k in ("heading_deg", "pitch_deg", "roll_deg")]
+    print(",".join([sys.argv[3], name] + ["%.7f" % v for v in e + s] + ["%.5f" % m.get("horizontal_error_after_rms_m", float("nan"))]))
+PY
+  echo "calibration_monte_carlo: run $((i + 1))/$runs (seed $seed) done" >&2
+done
+python3 - "$csv" <<'PY'
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for method in sorted({r["method"] for r in rows}):
+    rs = [r for r in rows if r["method"] == method]
+    n = len(rs)
+    axes = ("heading", "pitch", "roll")
+    rms = [math.sqrt(sum(float(r["err_%s_deg" % a]) ** 2 for r in rs) / n) for a in axes]
+    worst = [max(abs(float(r["err_%s_deg" % a])) for r in rs) for a in axes]
+    mean = [sum(float(r["err_%s_deg" % a]) for r in rs) / n for a in axes]
+    within2 = [sum(abs(float(r["err_%s_deg" % a])) <= 2 * float(r["sigma_%s_deg" % a]) for r in rs) for a in axes]
+    all3 = sum(all(abs(float(r["err_%s_deg" % a])) <= 0.003 for a in axes) for r in rs)
+    print("%s: %d runs; mean error h/p/r %s deg; rms %s deg; largest %s deg; every angle within 0.003 deg in %d/%d runs; "
+          "within 2 sigma h/p/r %s of %d (%.1f %% in all)" % (
+              method, n, " / ".join("%.5f" % v for v in mean), " / ".join("%.5f" % v for v in rms),
+              " / ".join("%.5f" % v for v in worst), all3, n, " / ".join(str(v) for v in within2), n,
+              100.0 * sum(within2) / (3 * n)))
+PY

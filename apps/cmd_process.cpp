@@ -126,6 +126,21 @@ std::string process_one(const positioning::SystemConfig& config, const std::stri
     first = false;
   }
   summary << ")";
+  // With a profile: the equivalent (harmonic-mean) speed of the ray-traced ok fixes.
+  std::vector<double> speeds_mps;
+  for (const auto& f : fixes) {
+    if (f.harmonic_mean_speed_mps) speeds_mps.push_back(*f.harmonic_mean_speed_mps);
+  }
+  if (config.sound_velocity) {
+    summary << "; ray-traced through " << config.sound_velocity->profile_csv;
+    if (!speeds_mps.empty()) {
+      std::sort(speeds_mps.begin(), speeds_mps.end());
+      summary.setf(std::ios::fixed);
+      summary.precision(2);
+      summary << ", harmonic-mean sound speed " << speeds_mps.front() << " / " << speeds_mps[speeds_mps.size() / 2]
+              << " / " << speeds_mps.back() << " m/s (min / median / max of " << speeds_mps.size() << " fixes)";
+    }
+  }
   return summary.str();
 }
 
@@ -139,6 +154,11 @@ int run_process(const ProcessOptions& o) {
     config = positioning::load_system_config(o.config_path);
     for (const auto& warning : config->warnings) std::cerr << name << "warning: " << warning << "\n";
     if (!o.nav_path.empty()) navigation = positioning::read_navigation_csv(o.nav_path);
+    if (config->sound_velocity && !config->sound_velocity->array_depth_m && o.nav_path.empty()) {
+      throw std::runtime_error(o.config_path +
+                               ": sound_velocity: without array_depth_m the array depth comes from the navigation; "
+                               "give --nav or sound_velocity.array_depth_m");
+    }
     jobs = plan_jobs(o);
     if (jobs.size() > 1 || std::filesystem::is_directory(o.wav_paths.front())) {
       std::filesystem::create_directories(o.out_path);

@@ -31,6 +31,46 @@ std::vector<double> read_ping_times(const std::filesystem::path& path) {
   return times_s;
 }
 
+// The `sound_velocity:` block: the profile file is read and checked here, so that a bad
+// profile is reported against the configuration line that names it.
+SoundVelocityConfig parse_sound_velocity(const YamlReader& r, const YAML::Node& sv, const std::filesystem::path& base_dir) {
+  r.check_keys(sv, "sound_velocity", {"profile_csv", "equation", "latitude_deg", "array_depth_m"});
+  SoundVelocityConfig out;
+  const YAML::Node csv = r.required(sv, "sound_velocity", "profile_csv");
+  out.profile_csv = r.text(csv, "sound_velocity.profile_csv");
+  if (const YAML::Node n = sv["equation"]; n.IsDefined() && !n.IsNull()) {
+    const std::string name = r.text(n, "sound_velocity.equation");
+    out.equation = sound_speed_equation_from_string(name);
+    if (!out.equation) r.fail(n, "sound_velocity.equation", "must be mackenzie, unesco or delgrosso, got '" + name + "'");
+  }
+  if (const YAML::Node n = sv["latitude_deg"]; n.IsDefined() && !n.IsNull()) {
+    out.latitude_deg = r.number(n, "sound_velocity.latitude_deg");
+    if (!(*out.latitude_deg >= -90.0 && *out.latitude_deg <= 90.0)) {
+      r.fail(n, "sound_velocity.latitude_deg", "must be within -90..90 deg, got " + n.Scalar());
+    }
+  }
+  const std::filesystem::path csv_path = std::filesystem::path(out.profile_csv).is_absolute()
+                                             ? std::filesystem::path(out.profile_csv)
+                                             : base_dir / out.profile_csv;
+  try {
+    out.profile = read_sound_speed_profile_csv(csv_path, out.equation.value_or(SoundSpeedEquation::unesco),
+                                               out.latitude_deg.value_or(45.0));
+  } catch (const InputError& e) {
+    r.fail(csv, "sound_velocity.profile_csv", e.what());
+  }
+  if (const YAML::Node n = sv["array_depth_m"]; n.IsDefined() && !n.IsNull()) {
+    out.array_depth_m = r.number(n, "sound_velocity.array_depth_m");
+    const double top_m = out.profile->points().front().depth_m, bottom_m = out.profile->points().back().depth_m;
+    if (!(*out.array_depth_m >= top_m && *out.array_depth_m <= bottom_m)) {
+      std::ostringstream msg;
+      msg << "array depth " << n.Scalar() << " m is outside the profile (" << top_m << " .. " << bottom_m << " m in "
+          << out.profile_csv << ")";
+      r.fail(n, "sound_velocity.array_depth_m", msg.str());
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::optional<double> PingSchedule::time_of_ping_s(std::size_t index) const {
@@ -68,7 +108,8 @@ SystemConfig parse_root(const YAML::Node& root, const std::string& source_name,
   config.source = source_name;
   const Reader r(source_name, config.warnings);
   if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
-  r.check_keys(root, "", {"sound_speed_mps", "array", "installation", "transponders", "pings", "processing"});
+  r.check_keys(root, "",
+               {"sound_speed_mps", "array", "installation", "transponders", "pings", "processing", "sound_velocity"});
 
   const YAML::Node c_node = r.required(root, "", "sound_speed_mps");
   config.sound_speed_mps = r.number(c_node, "sound_speed_mps");
@@ -201,6 +242,9 @@ SystemConfig parse_root(const YAML::Node& root, const std::string& source_name,
       }
     }
   }
+  if (const YAML::Node sv = root["sound_velocity"]; sv.IsDefined() && !sv.IsNull()) {
+    config.sound_velocity = parse_sound_velocity(r, sv, base_dir);
+  }
   return config;
 }
 }  // namespace
@@ -273,6 +317,14 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   if (p.doppler_from_navigation) out << YAML::Key << "doppler_from_navigation" << YAML::Value << true;
   if (p.first_arrival_db) out << YAML::Key << "first_arrival_db" << YAML::Value << *p.first_arrival_db;
   out << YAML::EndMap;
+  if (const auto& sv = config.sound_velocity) {
+    out << YAML::Key << "sound_velocity" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "profile_csv" << YAML::Value << sv->profile_csv;
+    if (sv->equation) out << YAML::Key << "equation" << YAML::Value << std::string(to_string(*sv->equation));
+    if (sv->latitude_deg) out << YAML::Key << "latitude_deg" << YAML::Value << *sv->latitude_deg;
+    if (sv->array_depth_m) out << YAML::Key << "array_depth_m" << YAML::Value << *sv->array_depth_m;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

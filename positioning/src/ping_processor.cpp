@@ -569,6 +569,35 @@ std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
       if (f.p_array_m) f.p_local_m = p_local_from_array(*pose, config_.installation, *f.p_array_m);
     }
   }
+  if (config_.sound_velocity) {
+    // Layered water: the straight-line position above only carries the arrival direction
+    // and the one-way time (|p| / c); the position comes from tracing that ray through the
+    // profile. Without navigation the vessel is taken as level (only the vertical matters).
+    if (navigation == nullptr && !config_.sound_velocity->array_depth_m) {
+      throw std::invalid_argument("sound_velocity.array_depth_m is needed when no navigation is given");
+    }
+    for (auto& f : fixes_) {
+      if (f.status != FixStatus::ok || !f.p_array_m || !f.t_rx_s) continue;
+      VesselPose pose;
+      if (navigation != nullptr) {
+        const auto at_rx = navigation->pose_at(*f.t_rx_s, config_.processing.max_nav_gap_s);
+        if (!at_rx) continue;
+        pose = *at_rx;
+      }
+      const double range_m = f.p_array_m->norm();
+      const auto traced = ray_traced_position(*config_.sound_velocity, pose, config_.installation,
+                                              *f.p_array_m / range_m, range_m / config_.sound_speed_mps);
+      if (!traced) {
+        f.status = FixStatus::degenerate_geometry;  // the ray turns before the time is used
+        f.p_array_m.reset();
+        f.p_local_m.reset();
+        continue;
+      }
+      f.p_array_m = traced->p_array_m;
+      if (navigation != nullptr) f.p_local_m = traced->p_local_m;
+      f.harmonic_mean_speed_mps = traced->harmonic_mean_speed_mps;
+    }
+  }
   return std::move(fixes_);
 }
 

@@ -1,5 +1,6 @@
 #include <usbl/positioning/csv.hpp>
 #include <usbl/positioning/navigation.hpp>
+#include <usbl/positioning/rotations.hpp>
 #include <usbl/positioning/sound_profile.hpp>
 
 #include <algorithm>
@@ -237,6 +238,128 @@ SoundSpeedProfile read_sound_speed_profile_csv(const std::filesystem::path& path
     }
     throw InputError(path.string() + (line ? ":" + std::to_string(line) : std::string()) + ": " + what);
   }
+}
+
+
+std::optional<ArcEigenray> solve_eigenray(const SoundSpeedProfile& profile, double shallow_depth_m,
+                                          double deep_depth_m, double horizontal_m, double tolerance_m) {
+  if (!(deep_depth_m > shallow_depth_m) || !(horizontal_m >= 0.0) || !std::isfinite(horizontal_m)) {
+    throw std::invalid_argument("eigenray needs deep depth > shallow depth and horizontal >= 0, got " +
+                                std::to_string(shallow_depth_m) + " m, " + std::to_string(deep_depth_m) + " m, " +
+                                std::to_string(horizontal_m) + " m");
+  }
+  if (!(tolerance_m > 0.0)) throw std::invalid_argument("eigenray tolerance must be > 0, got " + std::to_string(tolerance_m));
+  auto shoot = [&](double angle_rad) { return trace_ray_to_depth(profile, shallow_depth_m, angle_rad, deep_depth_m); };
+  if (horizontal_m == 0.0) {
+    const auto vertical = shoot(0.0);
+    return ArcEigenray{0.0, vertical->travel_time_s, 0.0};
+  }
+  // The steepest angle that still reaches the deep end: a c_max < 1 over the path.
+  const double c_start = profile.speed_at_mps(shallow_depth_m);
+  double c_max = std::max(c_start, profile.speed_at_mps(deep_depth_m));
+  for (const double z : profile.boundaries_between(shallow_depth_m, deep_depth_m)) {
+    c_max = std::max(c_max, profile.speed_at_mps(z));
+  }
+  double lo_rad = 0.0;
+  double hi_rad = std::asin(std::min(1.0, c_start / c_max)) * (1.0 - 1e-12);
+  const auto at_hi = shoot(hi_rad);
+  if (!at_hi || at_hi->horizontal_m < horizontal_m) return std::nullopt;
+  // Bisection: x(angle) at the fixed end depth grows monotonically until the ray turns.
+  RayToDepth best = *at_hi;
+  double best_rad = hi_rad;
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const double mid_rad = 0.5 * (lo_rad + hi_rad);
+    const auto at_mid = shoot(mid_rad);
+    if (at_mid && at_mid->horizontal_m < horizontal_m) {
+      lo_rad = mid_rad;
+    } else {
+      hi_rad = mid_rad;
+    }
+    if (at_mid) {
+      best = *at_mid;
+      best_rad = mid_rad;
+      if (std::abs(at_mid->horizontal_m - horizontal_m) <= tolerance_m) break;
+    }
+    if (hi_rad - lo_rad <= 1e-16) break;
+  }
+  return ArcEigenray{best_rad, best.travel_time_s, best.horizontal_m};
+}
+
+double acoustic_centre_depth_m(const SoundVelocityConfig& sound_velocity,
+                               const Eigen::Ref<const Eigen::Vector3d>& centre_local_m) {
+  return sound_velocity.array_depth_m ? *sound_velocity.array_depth_m : -centre_local_m.z();
+}
+
+namespace {
+const SoundSpeedProfile& checked_profile(const SoundVelocityConfig& sound_velocity) {
+  if (!sound_velocity.profile) throw std::invalid_argument("sound_velocity has no loaded profile");
+  return *sound_velocity.profile;
+}
+Eigen::Matrix3d local_from_array(const VesselPose& pose, const Installation& installation) {
+  return C_local_from_vessel(pose.attitude) * C_array_from_vessel(installation.angles).transpose();
+}
+}  // namespace
+
+std::optional<RayTracedPosition> ray_traced_position(const SoundVelocityConfig& sound_velocity,
+                                                     const VesselPose& pose, const Installation& installation,
+                                                     const Eigen::Ref<const Eigen::Vector3d>& u_array,
+                                                     double one_way_time_s, double profile_scale) {
+  const SoundSpeedProfile& profile = checked_profile(sound_velocity);
+  if (!(profile_scale > 0.0)) throw std::invalid_argument("profile scale must be > 0, got " + std::to_string(profile_scale));
+  const Eigen::Matrix3d C = local_from_array(pose, installation);
+  const Eigen::Vector3d centre_local_m = p_local_from_array(pose, installation, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d u_local = C * u_array;
+  const double depth_m = acoustic_centre_depth_m(sound_velocity, centre_local_m);
+  // Speeds x s: same paths, times / s; so trace the unscaled profile for s x t.
+  const auto fix = refracted_fix(profile, depth_m, u_local, one_way_time_s * profile_scale);
+  if (!fix) return std::nullopt;
+  RayTracedPosition out;
+  out.p_local_m = centre_local_m + fix->offset_local_m;
+  out.p_array_m = C.transpose() * fix->offset_local_m;
+  out.harmonic_mean_speed_mps = profile_scale * fix->harmonic_mean_speed_mps;
+  return out;
+}
+
+std::optional<RayTime> ray_time_to_position(const SoundVelocityConfig& sound_velocity, const VesselPose& pose,
+                                            const Installation& installation,
+                                            const Eigen::Ref<const Eigen::Vector3d>& u_array,
+                                            const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
+  const SoundSpeedProfile& profile = checked_profile(sound_velocity);
+  const Eigen::Matrix3d C = local_from_array(pose, installation);
+  const Eigen::Vector3d centre_local_m = p_local_from_array(pose, installation, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d offset_local_m = C * p_array_m;
+  const double norm = u_array.norm();
+  if (!(norm > 0.0)) return std::nullopt;
+  const Eigen::Vector3d u_local = C * u_array / norm;
+  if (!(u_local.z() < 0.0) || !(offset_local_m.z() < 0.0)) return std::nullopt;
+  const double launch_angle_rad = std::acos(std::clamp(-u_local.z(), -1.0, 1.0));
+  if (!(launch_angle_rad < std::numbers::pi / 2)) return std::nullopt;
+  const double depth_m = acoustic_centre_depth_m(sound_velocity, centre_local_m);
+  const auto ray = trace_ray_to_depth(profile, depth_m, launch_angle_rad, depth_m - offset_local_m.z());
+  if (!ray) return std::nullopt;
+  const double horizontal_norm = u_local.head<2>().norm();
+  const Eigen::Vector2d end_xy = horizontal_norm > 0.0 ? Eigen::Vector2d(ray->horizontal_m * u_local.head<2>() / horizontal_norm)
+                                                       : Eigen::Vector2d::Zero();
+  return RayTime{ray->travel_time_s, (end_xy - offset_local_m.head<2>()).norm()};
+}
+
+std::optional<RayPrediction> predict_arrival(const SoundVelocityConfig& sound_velocity,
+                                             const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
+                                             const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m) {
+  const SoundSpeedProfile& profile = checked_profile(sound_velocity);
+  const Eigen::Vector3d d = transponder_local_m - centre_local_m;
+  const double array_depth_m = acoustic_centre_depth_m(sound_velocity, centre_local_m);
+  const double transponder_depth_m = array_depth_m - d.z();
+  if (!(transponder_depth_m > array_depth_m)) return std::nullopt;
+  const double horizontal_m = d.head<2>().norm();
+  const auto ray = solve_eigenray(profile, array_depth_m, transponder_depth_m, horizontal_m);
+  if (!ray) return std::nullopt;
+  RayPrediction out;
+  out.one_way_time_s = ray->travel_time_s;
+  const double s = std::sin(ray->launch_angle_rad);
+  out.u_arrival_local.z() = -std::cos(ray->launch_angle_rad);
+  if (horizontal_m > 0.0) out.u_arrival_local.head<2>() = s * d.head<2>() / horizontal_m;
+  return out;
 }
 
 }  // namespace usbl::positioning

@@ -146,3 +146,112 @@ TEST(Config, ScalarWhereAMappingBelongsIsAnError) {
   const std::string message = error_of(replace(kGood, "reply: {type: cw, f_hz: 28000, duration_s: 0.004}", "reply: 1.0"));
   EXPECT_NE(message.find("transponders[1].reply: expected a mapping"), std::string::npos) << message;
 }
+
+namespace {
+
+// A folder holding a configuration with a `sound_velocity:` block and its profile CSV.
+struct ProfileFolder {
+  std::filesystem::path dir;
+  explicit ProfileFolder(const std::string& name) : dir(std::filesystem::temp_directory_path() / name) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir / "ctd");
+  }
+  ~ProfileFolder() { std::filesystem::remove_all(dir); }
+  std::filesystem::path write(const std::string& profile_csv, const std::string& block) const {
+    std::ofstream(dir / "ctd" / "svp.csv") << profile_csv;
+    std::ofstream(dir / "system.yaml") << kGood << block;
+    return dir / "system.yaml";
+  }
+};
+
+const char* kSpeedProfile = "depth_m,speed_mps\n0,1535\n30,1505\n60,1490\n200,1492\n";
+
+std::string load_error(const std::filesystem::path& path) {
+  try {
+    (void)load_system_config(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Config, SoundVelocityBlockReadsTheProfileRelativeToTheConfigFolder) {
+  const ProfileFolder folder("usbl_test_config_svp");
+  const auto c = load_system_config(
+      folder.write(kSpeedProfile, "sound_velocity: {profile_csv: ctd/svp.csv, array_depth_m: 4.0}\n"));
+  ASSERT_TRUE(c.sound_velocity.has_value());
+  ASSERT_TRUE(c.sound_velocity->profile.has_value());
+  EXPECT_EQ(c.sound_velocity->profile->points().size(), 4u);
+  EXPECT_DOUBLE_EQ(c.sound_velocity->profile->speed_at_mps(45.0), 1497.5) << "linear between 30 m and 60 m";
+  EXPECT_DOUBLE_EQ(*c.sound_velocity->array_depth_m, 4.0);
+  EXPECT_FALSE(c.sound_velocity->equation.has_value());
+  EXPECT_TRUE(c.warnings.empty());
+  // Without the block the configuration stays uniform water.
+  EXPECT_FALSE(parse_system_config(kGood, "system.yaml").sound_velocity.has_value());
+}
+
+TEST(Config, SoundVelocityFromTemperatureAndSalinityUsesTheNamedEquation) {
+  const ProfileFolder folder("usbl_test_config_svp_ts");
+  const auto path = folder.write("depth_m,temperature_c,salinity_ppt\n0,25,35\n1000,25,35\n",
+                                 "sound_velocity:\n  profile_csv: ctd/svp.csv\n  equation: mackenzie\n"
+                                 "  latitude_deg: 30\n");
+  const auto c = load_system_config(path);
+  ASSERT_TRUE(c.sound_velocity && c.sound_velocity->profile);
+  // Mackenzie's published check value: 25 degC, 35 ppt, 1000 m -> 1550.744 m/s.
+  EXPECT_NEAR(c.sound_velocity->profile->speed_at_mps(1000.0), 1550.744, 5e-4);
+  EXPECT_EQ(*c.sound_velocity->equation, SoundSpeedEquation::mackenzie);
+  EXPECT_DOUBLE_EQ(*c.sound_velocity->latitude_deg, 30.0);
+  EXPECT_FALSE(c.sound_velocity->array_depth_m) << "unset: the depth comes from the navigation";
+}
+
+TEST(Config, SoundVelocityRoundTripsThroughWriteSystemConfig) {
+  const ProfileFolder folder("usbl_test_config_svp_rt");
+  const auto c = load_system_config(folder.write(
+      kSpeedProfile, "sound_velocity: {profile_csv: ctd/svp.csv, equation: delgrosso, latitude_deg: -12.5, "
+                     "array_depth_m: 7.25}\n"));
+  const auto written = folder.dir / "written.yaml";
+  write_system_config(written, c);
+  const auto back = load_system_config(written);
+  ASSERT_TRUE(back.sound_velocity.has_value());
+  EXPECT_EQ(back.sound_velocity->profile_csv, "ctd/svp.csv");
+  EXPECT_EQ(*back.sound_velocity->equation, SoundSpeedEquation::del_grosso);
+  EXPECT_DOUBLE_EQ(*back.sound_velocity->latitude_deg, -12.5);
+  EXPECT_DOUBLE_EQ(*back.sound_velocity->array_depth_m, 7.25);
+  ASSERT_EQ(back.sound_velocity->profile->points().size(), c.sound_velocity->profile->points().size());
+  EXPECT_DOUBLE_EQ(back.sound_velocity->profile->points()[2].speed_mps, 1490.0);
+  // And a configuration without the block writes none.
+  EXPECT_EQ(system_config_to_yaml(parse_system_config(kGood, "system.yaml")).find("sound_velocity"), std::string::npos);
+}
+
+TEST(Config, SoundVelocityErrorsNameFileLineAndKey) {
+  const ProfileFolder folder("usbl_test_config_svp_err");
+  struct Case {
+    std::string profile, block, expect;
+  };
+  // kGood has 23 lines, so the block starts on line 24.
+  const std::vector<Case> cases{
+      {kSpeedProfile, "sound_velocity: {profile_csv: ctd/missing.csv}\n",
+       "system.yaml:24: sound_velocity.profile_csv: "},
+      {kSpeedProfile, "sound_velocity: {profile_csv: ctd/missing.csv}\n", "cannot open"},
+      {"depth_m,speed_mps\n0,1535\n30,1505\n20,1490\n", "sound_velocity: {profile_csv: ctd/svp.csv}\n",
+       "svp.csv:4: profile point 3: depth 20"},
+      {"depth_m,speed_mps\n0,1535\n30,1505\n20,1490\n", "sound_velocity: {profile_csv: ctd/svp.csv}\n",
+       "system.yaml:24: sound_velocity.profile_csv"},
+      {"depth_m,speed_mps\n0,1535\n30,150.5\n", "sound_velocity: {profile_csv: ctd/svp.csv}\n",
+       "svp.csv:3: profile point 2: speed 150.5"},
+      {kSpeedProfile, "sound_velocity: {profile_csv: ctd/svp.csv, array_depth_m: 250}\n",
+       "system.yaml:24: sound_velocity.array_depth_m: array depth 250 m is outside the profile (0 .. 200 m"},
+      {kSpeedProfile, "sound_velocity: {profile_csv: ctd/svp.csv, equation: chen}\n",
+       "sound_velocity.equation: must be mackenzie, unesco or delgrosso, got 'chen'"},
+      {kSpeedProfile, "sound_velocity:\n  profile_csv: ctd/svp.csv\n  latitude_deg: 95\n",
+       "system.yaml:26: sound_velocity.latitude_deg"},
+      {kSpeedProfile, "sound_velocity: {array_depth_m: 4}\n", "sound_velocity.profile_csv: missing"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = load_error(folder.write(c.profile, c.block));
+    EXPECT_NE(message.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << message;
+    EXPECT_NE(message.find("system.yaml"), std::string::npos) << "the message must name the configuration: " << message;
+  }
+}

@@ -5,6 +5,7 @@
 #include <usbl/array/geometry.hpp>
 #include <usbl/dsp/reply.hpp>
 #include <usbl/positioning/frames.hpp>
+#include <usbl/positioning/sound_profile.hpp>
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -61,6 +62,10 @@ struct SystemConfig {
   std::vector<TransponderConfig> transponders;
   PingSchedule pings;
   ProcessingConfig processing;
+  /// Optional measured sound-velocity profile (project extension, key `sound_velocity:`):
+  /// `usbl process` ray-traces the fixes through it and `usbl calibrate` predicts with its
+  /// eigenrays (docs/sound-velocity.md). Unset: uniform water at sound_speed_mps.
+  std::optional<SoundVelocityConfig> sound_velocity;
   std::vector<std::string> warnings;  ///< unknown keys and other non-fatal remarks
   std::string source;                 ///< file it came from, for messages
 

@@ -7,11 +7,13 @@
 /// is an arc of a circle (straight where g = 0). Ray angles are measured from the vertical
 /// (0 = straight down); Snell's law keeps `a = sin(angle) / c` constant along a ray.
 
+#include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/sound_speed.hpp>
 
 #include <Eigen/Core>
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace usbl::positioning {
@@ -87,5 +89,84 @@ struct RefractedFix {
 [[nodiscard]] std::optional<RefractedFix> refracted_fix(const SoundSpeedProfile& profile, double array_depth_m,
                                                         const Eigen::Ref<const Eigen::Vector3d>& u_arrival_local,
                                                         double one_way_time_s);
+
+/// \brief The eigenray found by the arc tracer (shooting on the launch angle).
+struct ArcEigenray {
+  double launch_angle_rad = 0.0;  ///< at the shallow end, from the vertical (0 = down)
+  double travel_time_s = 0.0;     ///< one way
+  double horizontal_m = 0.0;      ///< as reached (the requested distance to tolerance)
+};
+
+/// \brief The downward ray from `shallow_depth_m` that reaches `deep_depth_m` at horizontal
+/// distance `horizontal_m`, by bisection on the launch angle with trace_ray_to_depth() (the
+/// horizontal distance at a fixed end depth grows monotonically with the angle). Empty when
+/// no downward ray reaches the point. Throws std::invalid_argument unless
+/// deep > shallow and horizontal >= 0.
+[[nodiscard]] std::optional<ArcEigenray> solve_eigenray(const SoundSpeedProfile& profile, double shallow_depth_m,
+                                                        double deep_depth_m, double horizontal_m,
+                                                        double tolerance_m = 1e-7);
+
+/// \brief The optional `sound_velocity:` block of the system configuration (project
+/// extension, docs/formats.md): a measured profile, and where the array sits in it.
+struct SoundVelocityConfig {
+  std::string profile_csv;                     ///< as written (relative to the configuration's folder)
+  std::optional<SoundSpeedEquation> equation;  ///< for depth,temperature,salinity profiles (default unesco)
+  std::optional<double> latitude_deg;          ///< for the depth -> pressure conversion (default 45)
+  /// Depth of the array's acoustic centre below the surface. Unset: taken from the
+  /// navigation, `-up` of the acoustic centre in G (G's up = 0 at the sea surface).
+  std::optional<double> array_depth_m;
+  std::optional<SoundSpeedProfile> profile;    ///< the loaded, checked profile (always set once parsed)
+};
+
+/// \brief Depth of the acoustic centre: the configured one, else `-centre_local_m.z()`.
+[[nodiscard]] double acoustic_centre_depth_m(const SoundVelocityConfig& sound_velocity,
+                                             const Eigen::Ref<const Eigen::Vector3d>& centre_local_m);
+
+/// \brief A fix placed by ray tracing, in both frames.
+struct RayTracedPosition {
+  Eigen::Vector3d p_array_m = Eigen::Vector3d::Zero();  ///< transponder in U
+  Eigen::Vector3d p_local_m = Eigen::Vector3d::Zero();  ///< transponder in G
+  double harmonic_mean_speed_mps = 0.0;                 ///< vertical-path equivalent speed, array to transponder depth
+};
+
+/// \brief Where the transponder is when the reply arrives from `u_array` (unit, in U, z < 0
+/// below) after `one_way_time_s`: the arrival direction is rotated to G with the installation
+/// and the pose, traced through the profile from the acoustic centre's depth, and the end
+/// point mapped back to U. `profile_scale` multiplies every speed of the profile (a
+/// sound-speed scale factor; tracing the scaled profile for t equals tracing the profile for
+/// scale x t, the paths are the same). Empty when the ray turns before the time is used or
+/// the direction is not downward in G. Throws std::invalid_argument without a profile.
+[[nodiscard]] std::optional<RayTracedPosition> ray_traced_position(const SoundVelocityConfig& sound_velocity,
+                                                                   const VesselPose& pose,
+                                                                   const Installation& installation,
+                                                                   const Eigen::Ref<const Eigen::Vector3d>& u_array,
+                                                                   double one_way_time_s, double profile_scale = 1.0);
+
+/// \brief Inverse of ray_traced_position() for the time: the one-way time of the ray leaving
+/// along `u_array` (rotated to G as there) that reaches the depth of `p_array_m`. With
+/// `horizontal_miss_m` the horizontal distance between where that ray ends and p_array_m
+/// (zero when p_array_m came from ray_traced_position() with the same inputs). Empty when the
+/// ray turns first or p_array_m is not below the array.
+struct RayTime {
+  double one_way_time_s = 0.0;
+  double horizontal_miss_m = 0.0;
+};
+[[nodiscard]] std::optional<RayTime> ray_time_to_position(const SoundVelocityConfig& sound_velocity,
+                                                          const VesselPose& pose, const Installation& installation,
+                                                          const Eigen::Ref<const Eigen::Vector3d>& u_array,
+                                                          const Eigen::Ref<const Eigen::Vector3d>& p_array_m);
+
+/// \brief What the array should measure for a transponder at a known place: the arrival
+/// direction of the eigenray in G (unit, pointing from the acoustic centre back along the
+/// arriving ray, z < 0) and its one-way travel time. Depths: the centre's from
+/// acoustic_centre_depth_m(), the transponder's that plus the height difference in G. Empty
+/// when the transponder is not below the array or no downward ray reaches it.
+struct RayPrediction {
+  Eigen::Vector3d u_arrival_local = Eigen::Vector3d(0.0, 0.0, -1.0);
+  double one_way_time_s = 0.0;
+};
+[[nodiscard]] std::optional<RayPrediction> predict_arrival(const SoundVelocityConfig& sound_velocity,
+                                                           const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
+                                                           const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m);
 
 }  // namespace usbl::positioning

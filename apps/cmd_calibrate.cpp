@@ -181,6 +181,11 @@ int run_calibrate(const CalibrateOptions& o) {
   const auto config = positioning::load_system_config(o.config_path);
   const auto navigation = positioning::read_navigation_csv(o.nav_path);
   const auto fixes = positioning::read_fixes_csv(o.fixes_path);
+  if (config.sound_velocity && (o.estimate_transponder || o.estimate_lever_arm)) {
+    return fail(o.config_path, "sound_velocity: with a profile the predictions are ray-traced to the surveyed "
+                               "transponders and held; --estimate-transponder and --estimate-lever-arm are not "
+                               "available (--estimate-range-scale is: it scales the whole profile)");
+  }
 
   calibration::ObservationOptions observation_options;
   observation_options.min_fixes = o.min_fixes;
@@ -276,6 +281,11 @@ int run_calibrate(const CalibrateOptions& o) {
      << ",\n  \"fixes_used\": " << used_count << ",\n  \"fixes_rejected\": " << (set.fixes_total - used_count)
      << ",\n  \"horizontal_error_m\": {\"before_rms\": " << num(before_rms_m) << ", \"after_rms\": "
      << num(chosen->after_rms_m) << ", \"reference\": " << quoted(any_surveyed ? "surveyed" : "estimated") << "},\n";
+  if (set.sound_velocity) {
+    js << "  \"sound_velocity\": {\"profile_csv\": " << quoted(set.sound_velocity->profile_csv)
+       << ", \"predictions\": \"eigenrays through the profile\", \"fixes_without_eigenray\": "
+       << set.fixes_without_eigenray << "},\n";
+  }
   js << "  \"fixes_total\": " << set.fixes_total << ", \"fixes_not_ok\": " << set.fixes_not_ok
      << ", \"fixes_outside_navigation\": " << set.fixes_outside_navigation << ",\n";
   js << "  \"conventions\": \"angles in degrees; heading alpha, pitch beta, roll gamma of the array (U) relative to "
@@ -351,8 +361,16 @@ int run_calibrate(const CalibrateOptions& o) {
       const auto& ob = set.observations[i];
       out << ob.ping << ',' << set.transponder_ids[ob.transponder_index] << ',' << ob.t_rx_s << ','
           << (chosen->used[i] ? 1 : 0) << ',';
-      // The residual P^U - k C_B^U P^B against the reference position.
-      if (reference[ob.transponder_index]) {
+      // The residual P^U - k C_B^U P^B against the reference position (with a profile: the
+      // held ray-traced prediction, both in straight-equivalent form).
+      if (set.sound_velocity) {
+        if (const auto r = calibration::residual_array_m(ob, set.installation, chosen->installation,
+                                                         chosen->range_scale)) {
+          out << r->x() << ',' << r->y() << ',' << r->z() << ',';
+        } else {
+          out << ",,,";
+        }
+      } else if (reference[ob.transponder_index]) {
         const Eigen::Vector3d p_vessel_m =
             calibration::predicted_p_vessel_m(ob.C_local_from_vessel, ob.origin_local_m,
                                               *reference[ob.transponder_index], chosen->installation.lever_arm_vessel_m);
@@ -370,6 +388,13 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!o.write_config_path.empty()) {
     auto updated = config;
     updated.installation = chosen->installation;
+    if (updated.sound_velocity && !std::filesystem::path(updated.sound_velocity->profile_csv).is_absolute()) {
+      // Keep the profile reachable from where the new configuration is written.
+      const auto profile = std::filesystem::absolute(std::filesystem::path(o.config_path).parent_path() /
+                                                     updated.sound_velocity->profile_csv);
+      const auto new_dir = std::filesystem::absolute(std::filesystem::path(o.write_config_path)).parent_path();
+      updated.sound_velocity->profile_csv = profile.lexically_normal().lexically_relative(new_dir).string();
+    }
     new_config = std::make_unique<positioning::AtomicOutputFile>(o.write_config_path);
     new_config->stream() << positioning::system_config_to_yaml(updated);
   }

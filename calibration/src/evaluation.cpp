@@ -13,6 +13,17 @@ std::vector<std::optional<double>> horizontal_errors_m(
   for (std::size_t i = 0; i < set.observations.size(); ++i) {
     const auto& o = set.observations[i];
     if (o.transponder_index >= positions.size() || !positions[o.transponder_index]) continue;
+    if (set.sound_velocity) {
+      // Straight-equivalent P^U (observations.hpp): its direction and |P^U| / c are the arrival
+      // direction and the one-way time; the position comes from the ray through the profile,
+      // scaled by 1/k (k = 1/s for a profile scaled by s).
+      const double range_m = o.p_array_m.norm();
+      const auto traced = positioning::ray_traced_position(
+          *set.sound_velocity, positioning::VesselPose{o.origin_local_m, o.attitude}, installation,
+          o.p_array_m / range_m, range_m / set.sound_speed_mps, 1.0 / range_scale);
+      if (traced) out[i] = (traced->p_local_m - *positions[o.transponder_index]).head<2>().norm();
+      continue;
+    }
     const Eigen::Vector3d p_vessel_m = C_vessel_from_array * o.p_array_m / range_scale + installation.lever_arm_vessel_m;
     const Eigen::Vector3d p_local_m = o.origin_local_m + o.C_local_from_vessel * p_vessel_m;
     out[i] = (p_local_m - *positions[o.transponder_index]).head<2>().norm();

@@ -74,6 +74,9 @@ struct State {
   std::vector<std::optional<Eigen::Vector3d>> positions;
   double range_scale = 1.0;
   Eigen::Vector3d lever_arm_vessel_m = Eigen::Vector3d::Zero();
+  // With a sound-velocity profile each observation carries its ray-traced prediction
+  // (observations.hpp), used as it is instead of recomputing P^B from the position.
+  bool predictions_held = false;
 };
 
 State apply_step(const State& s, const Layout& layout, const Eigen::VectorXd& step) {
@@ -106,8 +109,10 @@ struct FixModel {
 
 FixModel model_fix(const Observation& o, const State& s, const Eigen::Matrix3d& C) {
   FixModel m;
-  m.p_vessel_m =
-      o.C_local_from_vessel.transpose() * (*s.positions[o.transponder_index] - o.origin_local_m) - s.lever_arm_vessel_m;
+  m.p_vessel_m = s.predictions_held ? o.p_vessel_m
+                                    : Eigen::Vector3d(o.C_local_from_vessel.transpose() *
+                                                          (*s.positions[o.transponder_index] - o.origin_local_m) -
+                                                      s.lever_arm_vessel_m);
   m.v = C * m.p_vessel_m;
   // A transponder at the array's centre has no direction; the floor only keeps the numbers finite.
   m.range_m = std::max(m.p_vessel_m.norm(), 1e-9);
@@ -355,19 +360,31 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
     if (o.transponder_index < n_transponders) ++fix_count[o.transponder_index];
   }
   bool any_surveyed_used = false;
+  const bool held = set.sound_velocity.has_value();
+  std::ostringstream held_notes;
   for (std::size_t t = 0; t < n_transponders; ++t) {
     if (fix_count[t] == 0) continue;
     const bool surveyed = set.transponder_positions_local_m[t].has_value();
     any_surveyed_used = any_surveyed_used || surveyed;
+    if (held) continue;  // ray-traced predictions: positions held, unsurveyed transponders unused
     if (!surveyed || config_.estimate_transponder_positions) {
       layout.transponder_offset[t] = layout.n_params;
       layout.n_params += 3;
     }
   }
   if (config_.estimate_range_scale) layout.scale_index = layout.n_params++;
-  if (config_.estimate_horizontal_lever_arm) {
+  if (config_.estimate_horizontal_lever_arm && !held) {
     layout.lever_index = layout.n_params;
     layout.n_params += 2;
+  }
+  if (held && (config_.estimate_transponder_positions || config_.estimate_horizontal_lever_arm)) {
+    held_notes << "with a sound-velocity profile the transponder positions and the lever arm are held at their "
+                  "surveyed and configured values (not estimated); ";
+  }
+  if (held && !any_surveyed_used) {
+    result.status = CalibrationStatus::no_surveyed_transponder;
+    result.message = "with a sound-velocity profile the predictions need a surveyed transponder";
+    return result;
   }
   result.parameter_names = parameter_names(set, layout);
 
@@ -393,6 +410,7 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   State state;
   state.angles = set.installation.angles;
   state.lever_arm_vessel_m = set.installation.lever_arm_vessel_m;
+  state.predictions_held = held;
   if (config_.initial_angles) {
     state.angles = *config_.initial_angles;
   } else if (any_surveyed_used) {
@@ -419,7 +437,10 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
     }
   }
   used.erase(std::remove_if(used.begin(), used.end(),
-                            [&](std::size_t i) { return !state.positions[set.observations[i].transponder_index]; }),
+                            [&](std::size_t i) {
+                              const auto& o = set.observations[i];
+                              return held ? !o.has_prediction : !state.positions[o.transponder_index];
+                            }),
              used.end());
   // Near the array plane the front end loses the fixes whose noise pushes cx^2 + cy^2 past 1
   // (1 - |c|^2 = s^2 against a radial noise of sigma(cos): lost when it exceeds s^2 / 2), so
@@ -523,6 +544,7 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   // Observability of the information matrix, normalised to unit diagonal.
   const Eigen::VectorXd diag = normal.H.diagonal();
   std::ostringstream notes;
+  notes << held_notes.str();
   if ((diag.array() <= 0.0).any()) {
     result.status = CalibrationStatus::unobservable;
     for (int a = 0; a < layout.n_params; ++a) {
@@ -593,6 +615,7 @@ std::optional<InstallationAngles> angle_sigmas_at(const ObservationSet& set, con
   state.angles = angles;
   state.positions = set.transponder_positions_local_m;
   state.lever_arm_vessel_m = set.installation.lever_arm_vessel_m;
+  state.predictions_held = set.sound_velocity.has_value();
   std::vector<std::size_t> used;
   for (std::size_t i = 0; i < set.observations.size(); ++i) {
     if (set.observations[i].has_prediction) used.push_back(i);

@@ -261,8 +261,14 @@ std::optional<ArcEigenray> solve_eigenray(const SoundSpeedProfile& profile, doub
     c_max = std::max(c_max, profile.speed_at_mps(z));
   }
   double lo_rad = 0.0;
-  double hi_rad = std::asin(std::min(1.0, c_start / c_max)) * (1.0 - 1e-12);
-  const auto at_hi = shoot(hi_rad);
+  // Just inside the limit; step back while rounding still makes the ray graze (a c = 1).
+  const double limit_rad = std::asin(std::min(1.0, c_start / c_max));
+  double hi_rad = limit_rad;
+  std::optional<RayToDepth> at_hi;
+  for (double back_rad = 1e-9; back_rad < 1e-2 && !at_hi; back_rad *= 10.0) {
+    hi_rad = limit_rad - back_rad;
+    at_hi = shoot(hi_rad);
+  }
   if (!at_hi || at_hi->horizontal_m < horizontal_m) return std::nullopt;
   // Bisection: x(angle) at the fixed end depth grows monotonically until the ray turns.
   RayToDepth best = *at_hi;

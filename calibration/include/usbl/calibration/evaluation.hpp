@@ -12,7 +12,9 @@ namespace usbl::calibration {
 
 /// \brief Per observation: `|(P^G - P_T^G)_xy|` with `P^G = p^G + C_B^G (C_U^B P^U / k + l^B)`
 /// (k: range scale; 1 for none), against the surveyed position, or the given positions
-/// (estimated ones); empty for a transponder without a position.
+/// (estimated ones); empty for a transponder without a position. With a sound-velocity
+/// profile in the set, P^G is the fix ray-traced again through the profile (scaled by 1/k)
+/// with this installation.
 [[nodiscard]] std::vector<std::optional<double>> horizontal_errors_m(
     const ObservationSet& set, const positioning::Installation& installation, double range_scale = 1.0,
     const std::vector<std::optional<Eigen::Vector3d>>* transponder_positions_local_m = nullptr);

@@ -7,6 +7,17 @@
 /// the range |P^U|), with the vessel pose at `t_rx` and, when the
 /// transponder is surveyed, the prediction `P^B = C_G^B (P_T^G - p_vessel^G) - l^B`
 /// (conventions.md, last section). With the true installation, `P^U = C_B^U P^B`.
+///
+/// With a sound-velocity profile in the configuration (`sound_velocity:`) the sound does not
+/// travel along the straight line, and both sides are put in "straight-equivalent" form: the
+/// observed `P^U` is the measured arrival direction times `c` x the one-way travel time (the
+/// time recovered from the fix's ray-traced position by tracing its ray again), and the
+/// predicted `P^B` is the arrival direction of the eigenray from the acoustic centre to the
+/// surveyed transponder (rotated to B) times `c` x the eigenray's travel time. The relation
+/// `P^U = C_B^U P^B` then holds exactly again, so every estimator works unchanged, and a
+/// range scale k stands for the profile scaled by 1/k (a scaled profile has the same ray
+/// paths and times divided by the scale). The predictions are then held fixed: the
+/// transponder positions and the lever arm are not estimated.
 
 #include <usbl/positioning/config.hpp>
 #include <usbl/positioning/fixes.hpp>
@@ -44,6 +55,7 @@ struct Observation {
   std::optional<AcousticMeasurement> measured;
   Eigen::Matrix3d C_local_from_vessel = Eigen::Matrix3d::Identity();  ///< C_B^G at t_rx
   Eigen::Vector3d origin_local_m = Eigen::Vector3d::Zero();           ///< p_vessel^G at t_rx
+  positioning::VesselAttitude attitude;  ///< at t_rx (C_local_from_vessel is made from it)
   bool has_prediction = false;                  ///< the transponder is surveyed
   Eigen::Vector3d p_vessel_m = Eigen::Vector3d::Zero();  ///< predicted P^B (configured lever arm)
 };
@@ -60,6 +72,11 @@ struct ObservationSet {
   std::size_t fixes_total = 0;             ///< rows in the fixes file
   std::size_t fixes_not_ok = 0;            ///< rows whose status is not ok
   std::size_t fixes_outside_navigation = 0;///< ok rows whose t_rx has no navigation
+  /// Set when the configuration has a profile: observations and predictions are in the
+  /// straight-equivalent form (file comment) and the predictions are held.
+  std::optional<positioning::SoundVelocityConfig> sound_velocity;
+  double sound_speed_mps = 1500.0;          ///< the configuration's c (the fixes' ranges use it)
+  std::size_t fixes_without_eigenray = 0;   ///< surveyed, but no downward ray reaches the transponder
 
   /// \brief Number of observations that carry a prediction (surveyed transponder).
   [[nodiscard]] std::size_t predicted_count() const;
@@ -82,6 +99,7 @@ enum class ObservationStatus {
   ok,
   unknown_transponder,  ///< a fix names a transponder the configuration does not have
   too_few_fixes,        ///< fewer usable fixes than ObservationOptions::min_fixes
+  not_ray_traced,       ///< with a profile: a fix's position is not the ray traced through it
 };
 
 /// \brief Result of build_observations(); `message` says what is wrong (or notes skipped fixes).

@@ -1,6 +1,8 @@
 // Calibration through a layered water column (issue 9, item 5): fixes made along eigenrays
 // found by the simulator's independent solver (simulation::find_eigenray, Simpson quadrature)
 // and placed by `usbl process`'s ray tracer, then calibrated with and without the profile.
+#include "../apps/run_program.hpp"
+
 #include <usbl/calibration/evaluation.hpp>
 #include <usbl/calibration/least_squares.hpp>
 #include <usbl/calibration/observations.hpp>
@@ -15,6 +17,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 namespace usbl::calibration {
 namespace {
@@ -179,6 +185,45 @@ TEST(CalibrationSoundVelocity, RangeScaleEstimatesTheProfileScale) {
   EXPECT_LT(after_m, 1e-5);
   const double unscaled_m = rms(horizontal_errors_m(built.set, {lsq.angles, scenario.lever_arm_vessel_m}, 1.0));
   EXPECT_GT(unscaled_m, 100.0 * after_m) << "the scale must matter for the positions";
+}
+
+TEST(CalibrationSoundVelocity, UsblCalibrateUsesTheConfiguredProfile) {
+  namespace fs = std::filesystem;
+  const double s = 1.002;
+  const auto scenario = deep_scenario();
+  auto layered = make_layered(scenario, thermocline(s), thermocline());
+  const fs::path dir = fs::temp_directory_path() / ("usbl_calibrate_svp_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "out");
+  {
+    std::ofstream csv(dir / "thermocline.csv");
+    csv << "depth_m,speed_mps\n0,1535\n30,1505\n60,1490\n400,1490\n";
+  }
+  positioning::write_system_config(dir / "system.yaml", layered.config);
+  positioning::write_fixes_csv(dir / "fixes.csv", layered.ray_traced);
+  // The navigation records of the scenario (regenerated: the same seed gives the same track).
+  positioning::write_navigation_csv(dir / "nav.csv", SyntheticScenario(scenario).generate(1).navigation);
+  const std::string common = "calibrate --config " + (dir / "system.yaml").string() + " --fixes " +
+                             (dir / "fixes.csv").string() + " --nav " + (dir / "nav.csv").string() + " --report " +
+                             (dir / "calib.json").string();
+  const auto r = test::run_usbl(common + " --estimate-range-scale --write-config " + (dir / "out" / "new.yaml").string());
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const std::string json = test::read_file(dir / "calib.json");
+  EXPECT_NE(json.find("\"sound_velocity\": {\"profile_csv\": \"thermocline.csv\""), std::string::npos) << json;
+  // The written configuration keeps the profile, reachable from its own folder.
+  const auto updated = positioning::load_system_config(dir / "out" / "new.yaml");
+  ASSERT_TRUE(updated.sound_velocity);
+  EXPECT_EQ(updated.sound_velocity->profile_csv, "../thermocline.csv");
+  // The fixes file holds 15 digits: the angles survive it to well below 1e-6 deg.
+  EXPECT_NEAR(rad_to_deg(updated.installation.angles.heading_rad), 2.0, 1e-6);
+  EXPECT_NEAR(rad_to_deg(updated.installation.angles.pitch_rad), -1.3, 1e-6);
+  EXPECT_NEAR(rad_to_deg(updated.installation.angles.roll_rad), 0.7, 1e-6);
+  EXPECT_NE(json.find("\"range_scale\": 0.998003992"), std::string::npos) << "k = 1/1.002: " << json;
+  // Estimating the lever arm or the transponder needs straight-line predictions: refused in one line.
+  const auto refused = test::run_usbl(common + " --estimate-lever-arm");
+  EXPECT_NE(refused.exit_status, 0);
+  EXPECT_NE(refused.err.find("sound_velocity"), std::string::npos) << refused.err;
+  EXPECT_EQ(refused.err.find('\n'), refused.err.size() - 1) << "one line: " << refused.err;
+  if (std::getenv("USBL_KEEP_TEST_FILES") == nullptr) fs::remove_all(dir);
 }
 
 }  // namespace

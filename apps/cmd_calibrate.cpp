@@ -139,10 +139,9 @@ int draw_plots(const std::filesystem::path& dir, const calibration::ObservationS
     if (reference[t]) target = t;
   }
   if (!target) return failures == 0 ? 0 : 1;
-  const auto position = [](const calibration::Observation& ob, const positioning::Installation& inst, double k) {
-    const Eigen::Vector3d p_vessel_m =
-        positioning::C_array_from_vessel(inst.angles).transpose() * ob.p_array_m / k + inst.lever_arm_vessel_m;
-    return Eigen::Vector3d(ob.origin_local_m + ob.C_local_from_vessel * p_vessel_m);
+  // Re-positioned as the report's horizontal errors are (ray-traced again with a profile).
+  const auto position = [&set](const calibration::Observation& ob, const positioning::Installation& inst, double k) {
+    return calibration::repositioned_local_m(set, ob, inst, k);
   };
   const std::string id = set.transponder_ids[*target];
   PlotSpec horizontal{"Transponder " + id + ": horizontal position about its reference (Fig. 23)", "east (m)",
@@ -153,8 +152,11 @@ int draw_plots(const std::filesystem::path& dir, const calibration::ObservationS
   std::size_t n = 0;
   for (const auto& ob : set.observations) {
     if (ob.transponder_index != *target) continue;
-    const Eigen::Vector3d before = position(ob, set.installation, 1.0) - *reference[*target];
-    const Eigen::Vector3d after = position(ob, chosen.installation, chosen.range_scale) - *reference[*target];
+    const auto before_local = position(ob, set.installation, 1.0);
+    const auto after_local = position(ob, chosen.installation, chosen.range_scale);
+    if (!before_local || !after_local) continue;
+    const Eigen::Vector3d before = *before_local - *reference[*target];
+    const Eigen::Vector3d after = *after_local - *reference[*target];
     h_before.x.push_back(before.x());
     h_before.y.push_back(before.y());
     h_after.x.push_back(after.x());

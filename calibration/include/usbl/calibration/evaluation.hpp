@@ -19,6 +19,13 @@ namespace usbl::calibration {
     const ObservationSet& set, const positioning::Installation& installation, double range_scale = 1.0,
     const std::vector<std::optional<Eigen::Vector3d>>* transponder_positions_local_m = nullptr);
 
+/// \brief The observed transponder re-positioned in G with an installation and range scale:
+/// `p^G + C_B^G (C_U^B P^U / k + l^B)`, or with a profile in the set the fix's ray traced
+/// again through the profile scaled by 1/k. Empty when that ray turns.
+[[nodiscard]] std::optional<Eigen::Vector3d> repositioned_local_m(const ObservationSet& set, const Observation& observation,
+                                                                  const positioning::Installation& installation,
+                                                                  double range_scale = 1.0);
+
 /// \brief Root mean square of the non-empty values (0 when none).
 [[nodiscard]] double rms(const std::vector<std::optional<double>>& values);
 

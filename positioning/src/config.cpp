@@ -244,6 +244,18 @@ SystemConfig parse_root(const YAML::Node& root, const std::string& source_name,
   }
   if (const YAML::Node sv = root["sound_velocity"]; sv.IsDefined() && !sv.IsNull()) {
     config.sound_velocity = parse_sound_velocity(r, sv, base_dir);
+    // The array turns time differences into direction cosines with sound_speed_mps: it must be
+    // the speed at the array, or every cosine is scaled by the ratio.
+    if (const auto& depth = config.sound_velocity->array_depth_m) {
+      const double at_array_mps = config.sound_velocity->profile->speed_at_mps(*depth);
+      if (std::abs(at_array_mps - config.sound_speed_mps) > 1.0) {
+        std::ostringstream msg;
+        msg << source_name << ": sound_speed_mps " << config.sound_speed_mps << " m/s differs from the profile's "
+            << at_array_mps << " m/s at the array depth " << *depth
+            << " m; the array's direction cosines use sound_speed_mps, so it should be the speed at the array";
+        config.warnings.push_back(msg.str());
+      }
+    }
   }
   return config;
 }

@@ -187,7 +187,10 @@ TEST(Config, SoundVelocityBlockReadsTheProfileRelativeToTheConfigFolder) {
   EXPECT_DOUBLE_EQ(c.sound_velocity->profile->speed_at_mps(45.0), 1497.5) << "linear between 30 m and 60 m";
   EXPECT_DOUBLE_EQ(*c.sound_velocity->array_depth_m, 4.0);
   EXPECT_FALSE(c.sound_velocity->equation.has_value());
-  EXPECT_TRUE(c.warnings.empty());
+  // 1500 m/s in the configuration against 1531 m/s at 4 m: the cosines would be scaled by 2 %.
+  ASSERT_EQ(c.warnings.size(), 1u);
+  EXPECT_NE(c.warnings[0].find("differs from the profile's 1531 m/s at the array depth 4 m"), std::string::npos)
+      << c.warnings[0];
   // Without the block the configuration stays uniform water.
   EXPECT_FALSE(parse_system_config(kGood, "system.yaml").sound_velocity.has_value());
 }

@@ -128,8 +128,18 @@ std::string process_one(const positioning::SystemConfig& config, const std::stri
   summary << ")";
   // With a profile: the equivalent (harmonic-mean) speed of the ray-traced ok fixes.
   std::vector<double> speeds_mps;
-  for (const auto& f : fixes) {
-    if (f.harmonic_mean_speed_mps) speeds_mps.push_back(*f.harmonic_mean_speed_mps);
+  if (config.sound_velocity) {
+    for (const auto& f : fixes) {
+      if (f.status != positioning::FixStatus::ok || !f.p_array_m || !f.t_rx_s) continue;
+      positioning::VesselPose pose;  // level, as the processor assumes without navigation
+      if (navigation != nullptr) {
+        const auto at_rx = navigation->pose_at(*f.t_rx_s, config.processing.max_nav_gap_s);
+        if (!at_rx) continue;
+        pose = *at_rx;
+      }
+      speeds_mps.push_back(
+          positioning::fix_harmonic_mean_speed_mps(*config.sound_velocity, pose, config.installation, *f.p_array_m));
+    }
   }
   if (config.sound_velocity) {
     summary << "; ray-traced through " << config.sound_velocity->profile_csv;

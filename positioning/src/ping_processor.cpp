@@ -572,7 +572,8 @@ std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
   if (config_.sound_velocity) {
     // Layered water: the straight-line position above only carries the arrival direction
     // and the one-way time (|p| / c); the position comes from tracing that ray through the
-    // profile. Without navigation the vessel is taken as level (only the vertical matters).
+    // profile (docs/sound-velocity.md). Without navigation the vessel is taken as level (only
+    // the vertical matters), and the array depth must be configured.
     if (navigation == nullptr && !config_.sound_velocity->array_depth_m) {
       throw std::invalid_argument("sound_velocity.array_depth_m is needed when no navigation is given");
     }
@@ -595,7 +596,6 @@ std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
       }
       f.p_array_m = traced->p_array_m;
       if (navigation != nullptr) f.p_local_m = traced->p_local_m;
-      f.harmonic_mean_speed_mps = traced->harmonic_mean_speed_mps;
     }
   }
   return std::move(fixes_);

@@ -326,6 +326,15 @@ std::optional<RayTracedPosition> ray_traced_position(const SoundVelocityConfig& 
   return out;
 }
 
+double fix_harmonic_mean_speed_mps(const SoundVelocityConfig& sound_velocity, const VesselPose& pose,
+                                   const Installation& installation, const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
+  const SoundSpeedProfile& profile = checked_profile(sound_velocity);
+  const Eigen::Vector3d centre_local_m = p_local_from_array(pose, installation, Eigen::Vector3d::Zero());
+  const double depth_m = acoustic_centre_depth_m(sound_velocity, centre_local_m);
+  const Eigen::Vector3d offset_local_m = local_from_array(pose, installation) * p_array_m;
+  return profile.harmonic_mean_speed_mps(depth_m, depth_m - offset_local_m.z());
+}
+
 std::optional<RayTime> ray_time_to_position(const SoundVelocityConfig& sound_velocity, const VesselPose& pose,
                                             const Installation& installation,
                                             const Eigen::Ref<const Eigen::Vector3d>& u_array,

@@ -318,12 +318,11 @@ TEST(SoundProfile, PingProcessorPlacesFixesAlongTheRayNotTheChord) {
     if (cases[p].launch_deg >= 25.0) {
       EXPECT_GT(known_straight_miss_m, 3.0 * tol_m) << "case " << p << ": the test must be able to tell them apart";
     }
-    ASSERT_TRUE(bent[p].harmonic_mean_speed_mps);
-    // Its depth is right to tol_m, and the speed changes by at most 1.5 (m/s)/m in this profile.
-    EXPECT_NEAR(*bent[p].harmonic_mean_speed_mps, thermocline().harmonic_mean_speed_mps(array_depth_m, cases[p].depth_m),
-                1.5 * tol_m)
+    // The reported equivalent speed: its depth is right to tol_m, and the speed changes by at
+    // most 1.5 (m/s)/m in this profile.
+    EXPECT_NEAR(fix_harmonic_mean_speed_mps(*layered.sound_velocity, VesselPose{}, layered.installation, *bent[p].p_array_m),
+                thermocline().harmonic_mean_speed_mps(array_depth_m, cases[p].depth_m), 1.5 * tol_m)
         << "case " << p << ": equivalent speed of the vertical path to the fix's depth";
-    EXPECT_FALSE(straight[p].harmonic_mean_speed_mps) << "uniform water reports none";
     // The measured quantities are the same either way; only the position differs.
     EXPECT_EQ(*bent[p].cos_x, *straight[p].cos_x);
     EXPECT_EQ(*bent[p].slant_range_m, *straight[p].slant_range_m);

@@ -46,9 +46,6 @@ struct Fix {
   std::optional<double> cos_y;
   std::optional<Eigen::Vector3d> p_array_m;  ///< x_u_m, y_u_m, z_u_m
   std::optional<Eigen::Vector3d> p_local_m;  ///< east_m, north_m, up_m
-  /// With a sound-velocity profile: the harmonic-mean speed between the array and the
-  /// transponder depth (reported in the `usbl process` summary, not written to the file).
-  std::optional<double> harmonic_mean_speed_mps;
 };
 
 /// \brief The column names, in order (formats.md).

@@ -72,9 +72,6 @@ class PingProcessor {
   /// `processing.doppler_from_navigation` ok fixes are corrected for the acoustic centre's
   /// radial speed (transponders static): the range-Doppler coupling of the matched-filter
   /// peak is removed from t_rx and the moving-aperture scaling 1/eta from the cosines.
-  /// With `sound_velocity` in the configuration ok fixes are then placed by ray tracing
-  /// (docs/sound-velocity.md); without navigation that needs `sound_velocity.array_depth_m`
-  /// (else std::invalid_argument).
   [[nodiscard]] std::vector<Fix> finish(const Navigation* navigation = nullptr);
 
   [[nodiscard]] std::size_t fft_size() const;

@@ -142,6 +142,13 @@ struct RayTracedPosition {
                                                                    const Eigen::Ref<const Eigen::Vector3d>& u_array,
                                                                    double one_way_time_s, double profile_scale = 1.0);
 
+/// \brief Harmonic-mean speed of the vertical path from the acoustic centre's depth to the
+/// depth of a fix at `p_array_m` (rotated to G with the installation and the pose): the
+/// equivalent speed `usbl process` reports for a ray-traced fix.
+[[nodiscard]] double fix_harmonic_mean_speed_mps(const SoundVelocityConfig& sound_velocity, const VesselPose& pose,
+                                                 const Installation& installation,
+                                                 const Eigen::Ref<const Eigen::Vector3d>& p_array_m);
+
 /// \brief Inverse of ray_traced_position() for the time: the one-way time of the ray leaving
 /// along `u_array` (rotated to G as there) that reaches the depth of `p_array_m`. With
 /// `horizontal_miss_m` the horizontal distance between where that ray ends and p_array_m

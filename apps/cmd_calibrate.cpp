@@ -184,9 +184,10 @@ int run_calibrate(const CalibrateOptions& o) {
   const auto navigation = positioning::read_navigation_csv(o.nav_path);
   const auto fixes = positioning::read_fixes_csv(o.fixes_path);
   if (config.sound_velocity && (o.estimate_transponder || o.estimate_lever_arm)) {
-    return fail(o.config_path, "sound_velocity: with a profile the predictions are ray-traced to the surveyed "
-                               "transponders and held; --estimate-transponder and --estimate-lever-arm are not "
-                               "available (--estimate-range-scale is: it scales the whole profile)");
+    return fail(o.config_path,
+                "sound_velocity: with a profile the predictions are ray-traced to the surveyed "
+                "transponders and held; --estimate-transponder and --estimate-lever-arm are not "
+                "available (--estimate-range-scale is: it scales the whole profile)");
   }
 
   calibration::ObservationOptions observation_options;
@@ -366,8 +367,8 @@ int run_calibrate(const CalibrateOptions& o) {
       // The residual P^U - k C_B^U P^B against the reference position (with a profile: the
       // held ray-traced prediction, both in straight-equivalent form).
       if (set.sound_velocity) {
-        if (const auto r = calibration::residual_array_m(ob, set.installation, chosen->installation,
-                                                         chosen->range_scale)) {
+        if (const auto r =
+                calibration::residual_array_m(ob, set.installation, chosen->installation, chosen->range_scale)) {
           out << r->x() << ',' << r->y() << ',' << r->z() << ',';
         } else {
           out << ",,,";

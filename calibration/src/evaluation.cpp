@@ -5,16 +5,15 @@
 namespace usbl::calibration {
 
 std::optional<Eigen::Vector3d> repositioned_local_m(const ObservationSet& set, const Observation& o,
-                                                    const positioning::Installation& installation,
-                                                    double range_scale) {
+                                                    const positioning::Installation& installation, double range_scale) {
   if (set.sound_velocity) {
     // Straight-equivalent P^U (observations.hpp): its direction and |P^U| / c are the arrival
     // direction and the one-way time; the position comes from the ray through the profile,
     // scaled by 1/k (k = 1/s for a profile scaled by s).
     const double range_m = o.p_array_m.norm();
     const auto traced = positioning::ray_traced_position(
-        *set.sound_velocity, positioning::VesselPose{o.origin_local_m, o.attitude}, installation,
-        o.p_array_m / range_m, range_m / set.sound_speed_mps, 1.0 / range_scale);
+        *set.sound_velocity, positioning::VesselPose{o.origin_local_m, o.attitude}, installation, o.p_array_m / range_m,
+        range_m / set.sound_speed_mps, 1.0 / range_scale);
     if (!traced) return std::nullopt;
     return traced->p_local_m;
   }
@@ -26,7 +25,8 @@ std::optional<Eigen::Vector3d> repositioned_local_m(const ObservationSet& set, c
 std::vector<std::optional<double>> horizontal_errors_m(
     const ObservationSet& set, const positioning::Installation& installation, double range_scale,
     const std::vector<std::optional<Eigen::Vector3d>>* transponder_positions_local_m) {
-  const auto& positions = transponder_positions_local_m ? *transponder_positions_local_m : set.transponder_positions_local_m;
+  const auto& positions =
+      transponder_positions_local_m ? *transponder_positions_local_m : set.transponder_positions_local_m;
   std::vector<std::optional<double>> out(set.observations.size());
   for (std::size_t i = 0; i < set.observations.size(); ++i) {
     const auto& o = set.observations[i];

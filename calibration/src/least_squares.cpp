@@ -109,10 +109,11 @@ struct FixModel {
 
 FixModel model_fix(const Observation& o, const State& s, const Eigen::Matrix3d& C) {
   FixModel m;
-  m.p_vessel_m = s.predictions_held ? o.p_vessel_m
-                                    : Eigen::Vector3d(o.C_local_from_vessel.transpose() *
-                                                          (*s.positions[o.transponder_index] - o.origin_local_m) -
-                                                      s.lever_arm_vessel_m);
+  m.p_vessel_m =
+      s.predictions_held
+          ? o.p_vessel_m
+          : Eigen::Vector3d(o.C_local_from_vessel.transpose() * (*s.positions[o.transponder_index] - o.origin_local_m) -
+                            s.lever_arm_vessel_m);
   m.v = C * m.p_vessel_m;
   // A transponder at the array's centre has no direction; the floor only keeps the numbers finite.
   m.range_m = std::max(m.p_vessel_m.norm(), 1e-9);

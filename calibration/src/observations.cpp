@@ -95,8 +95,8 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
       // as `usbl process` did. A miss means the fix was not made through this profile.
       const double horizontal_sq = measured.cos_x * measured.cos_x + measured.cos_y * measured.cos_y;
       const Eigen::Vector3d u_array(measured.cos_x, measured.cos_y, -std::sqrt(std::max(0.0, 1.0 - horizontal_sq)));
-      const auto ray = positioning::ray_time_to_position(*set.sound_velocity, *pose, config.installation, u_array,
-                                                         o.p_array_m);
+      const auto ray =
+          positioning::ray_time_to_position(*set.sound_velocity, *pose, config.installation, u_array, o.p_array_m);
       const double range_m = o.p_array_m.norm();
       // The fixes file holds positions to about 1e-9 relative; 1 mm + 1e-5 R is far above that
       // and far below any bending that matters (metres at a few hundred metres).
@@ -121,7 +121,8 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
         const auto predicted = positioning::predict_arrival(*set.sound_velocity, centre_local_m, *surveyed);
         if (predicted) {
           o.has_prediction = true;
-          o.p_vessel_m = o.C_local_from_vessel.transpose() * predicted->u_arrival_local * (c_mps * predicted->one_way_time_s);
+          o.p_vessel_m =
+              o.C_local_from_vessel.transpose() * predicted->u_arrival_local * (c_mps * predicted->one_way_time_s);
         } else {
           ++set.fixes_without_eigenray;
         }

@@ -33,7 +33,8 @@ std::vector<double> read_ping_times(const std::filesystem::path& path) {
 
 // The `sound_velocity:` block: the profile file is read and checked here, so that a bad
 // profile is reported against the configuration line that names it.
-SoundVelocityConfig parse_sound_velocity(const YamlReader& r, const YAML::Node& sv, const std::filesystem::path& base_dir) {
+SoundVelocityConfig parse_sound_velocity(const YamlReader& r, const YAML::Node& sv,
+                                         const std::filesystem::path& base_dir) {
   r.check_keys(sv, "sound_velocity", {"profile_csv", "equation", "latitude_deg", "array_depth_m"});
   SoundVelocityConfig out;
   const YAML::Node csv = r.required(sv, "sound_velocity", "profile_csv");
@@ -41,7 +42,9 @@ SoundVelocityConfig parse_sound_velocity(const YamlReader& r, const YAML::Node& 
   if (const YAML::Node n = sv["equation"]; n.IsDefined() && !n.IsNull()) {
     const std::string name = r.text(n, "sound_velocity.equation");
     out.equation = sound_speed_equation_from_string(name);
-    if (!out.equation) r.fail(n, "sound_velocity.equation", "must be mackenzie, unesco or delgrosso, got '" + name + "'");
+    if (!out.equation) {
+      r.fail(n, "sound_velocity.equation", "must be mackenzie, unesco or delgrosso, got '" + name + "'");
+    }
   }
   if (const YAML::Node n = sv["latitude_deg"]; n.IsDefined() && !n.IsNull()) {
     out.latitude_deg = r.number(n, "sound_velocity.latitude_deg");

@@ -240,15 +240,15 @@ SoundSpeedProfile read_sound_speed_profile_csv(const std::filesystem::path& path
   }
 }
 
-
-std::optional<ArcEigenray> solve_eigenray(const SoundSpeedProfile& profile, double shallow_depth_m,
-                                          double deep_depth_m, double horizontal_m, double tolerance_m) {
+std::optional<ArcEigenray> solve_eigenray(const SoundSpeedProfile& profile, double shallow_depth_m, double deep_depth_m,
+                                          double horizontal_m, double tolerance_m) {
   if (!(deep_depth_m > shallow_depth_m) || !(horizontal_m >= 0.0) || !std::isfinite(horizontal_m)) {
     throw std::invalid_argument("eigenray needs deep depth > shallow depth and horizontal >= 0, got " +
                                 std::to_string(shallow_depth_m) + " m, " + std::to_string(deep_depth_m) + " m, " +
                                 std::to_string(horizontal_m) + " m");
   }
-  if (!(tolerance_m > 0.0)) throw std::invalid_argument("eigenray tolerance must be > 0, got " + std::to_string(tolerance_m));
+  if (!(tolerance_m > 0.0))
+    throw std::invalid_argument("eigenray tolerance must be > 0, got " + std::to_string(tolerance_m));
   auto shoot = [&](double angle_rad) { return trace_ray_to_depth(profile, shallow_depth_m, angle_rad, deep_depth_m); };
   if (horizontal_m == 0.0) {
     const auto vertical = shoot(0.0);
@@ -306,12 +306,13 @@ Eigen::Matrix3d local_from_array(const VesselPose& pose, const Installation& ins
 }
 }  // namespace
 
-std::optional<RayTracedPosition> ray_traced_position(const SoundVelocityConfig& sound_velocity,
-                                                     const VesselPose& pose, const Installation& installation,
+std::optional<RayTracedPosition> ray_traced_position(const SoundVelocityConfig& sound_velocity, const VesselPose& pose,
+                                                     const Installation& installation,
                                                      const Eigen::Ref<const Eigen::Vector3d>& u_array,
                                                      double one_way_time_s, double profile_scale) {
   const SoundSpeedProfile& profile = checked_profile(sound_velocity);
-  if (!(profile_scale > 0.0)) throw std::invalid_argument("profile scale must be > 0, got " + std::to_string(profile_scale));
+  if (!(profile_scale > 0.0))
+    throw std::invalid_argument("profile scale must be > 0, got " + std::to_string(profile_scale));
   const Eigen::Matrix3d C = local_from_array(pose, installation);
   const Eigen::Vector3d centre_local_m = p_local_from_array(pose, installation, Eigen::Vector3d::Zero());
   const Eigen::Vector3d u_local = C * u_array;
@@ -327,7 +328,8 @@ std::optional<RayTracedPosition> ray_traced_position(const SoundVelocityConfig& 
 }
 
 double fix_harmonic_mean_speed_mps(const SoundVelocityConfig& sound_velocity, const VesselPose& pose,
-                                   const Installation& installation, const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
+                                   const Installation& installation,
+                                   const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
   const SoundSpeedProfile& profile = checked_profile(sound_velocity);
   const Eigen::Vector3d centre_local_m = p_local_from_array(pose, installation, Eigen::Vector3d::Zero());
   const double depth_m = acoustic_centre_depth_m(sound_velocity, centre_local_m);
@@ -353,8 +355,9 @@ std::optional<RayTime> ray_time_to_position(const SoundVelocityConfig& sound_vel
   const auto ray = trace_ray_to_depth(profile, depth_m, launch_angle_rad, depth_m - offset_local_m.z());
   if (!ray) return std::nullopt;
   const double horizontal_norm = u_local.head<2>().norm();
-  const Eigen::Vector2d end_xy = horizontal_norm > 0.0 ? Eigen::Vector2d(ray->horizontal_m * u_local.head<2>() / horizontal_norm)
-                                                       : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d end_xy = horizontal_norm > 0.0
+                                     ? Eigen::Vector2d(ray->horizontal_m * u_local.head<2>() / horizontal_norm)
+                                     : Eigen::Vector2d::Zero();
   return RayTime{ray->travel_time_s, (end_xy - offset_local_m.head<2>()).norm()};
 }
 

@@ -15,12 +15,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 namespace usbl::calibration {
 namespace {
@@ -33,7 +33,8 @@ using positioning::SoundSpeedProfile;
 // The strong thermocline of docs/sound-velocity.md: 1535 m/s at the surface, 1505 at 30 m,
 // 1490 below 60 m.
 SoundSpeedProfile thermocline(double scale = 1.0) {
-  return SoundSpeedProfile({{0.0, 1535.0 * scale}, {30.0, 1505.0 * scale}, {60.0, 1490.0 * scale}, {400.0, 1490.0 * scale}});
+  return SoundSpeedProfile(
+      {{0.0, 1535.0 * scale}, {30.0, 1505.0 * scale}, {60.0, 1490.0 * scale}, {400.0, 1490.0 * scale}});
 }
 
 // A 150 m deep transponder, lines out to 3x the depth, noise free.
@@ -62,8 +63,8 @@ positioning::SoundVelocityConfig sound_velocity(const SoundSpeedProfile& profile
 }
 
 struct Layered {
-  positioning::SystemConfig config;  // with the profile
-  positioning::SystemConfig uniform; // the same without it
+  positioning::SystemConfig config;   // with the profile
+  positioning::SystemConfig uniform;  // the same without it
   positioning::Navigation navigation;
   std::vector<positioning::Fix> ray_traced;  // as `usbl process` writes them with the profile
   std::vector<positioning::Fix> straight;    // as it writes them without
@@ -181,7 +182,8 @@ TEST(CalibrationSoundVelocity, RangeScaleEstimatesTheProfileScale) {
   EXPECT_NEAR(lsq.range_scale, 1.0 / s, 1e-9) << "k = 1/s";
   EXPECT_LT(worst_angle_error_rad(lsq.angles, scenario.true_angles), kToleranceRad);
   // And the re-positioned fixes use the scaled profile.
-  const double after_m = rms(horizontal_errors_m(built.set, {lsq.angles, scenario.lever_arm_vessel_m}, lsq.range_scale));
+  const double after_m =
+      rms(horizontal_errors_m(built.set, {lsq.angles, scenario.lever_arm_vessel_m}, lsq.range_scale));
   EXPECT_LT(after_m, 1e-5);
   const double unscaled_m = rms(horizontal_errors_m(built.set, {lsq.angles, scenario.lever_arm_vessel_m}, 1.0));
   EXPECT_GT(unscaled_m, 100.0 * after_m) << "the scale must matter for the positions";
@@ -205,7 +207,8 @@ TEST(CalibrationSoundVelocity, UsblCalibrateUsesTheConfiguredProfile) {
   const std::string common = "calibrate --config " + (dir / "system.yaml").string() + " --fixes " +
                              (dir / "fixes.csv").string() + " --nav " + (dir / "nav.csv").string() + " --report " +
                              (dir / "calib.json").string();
-  const auto r = test::run_usbl(common + " --estimate-range-scale --write-config " + (dir / "out" / "new.yaml").string());
+  const auto r =
+      test::run_usbl(common + " --estimate-range-scale --write-config " + (dir / "out" / "new.yaml").string());
   ASSERT_EQ(r.exit_status, 0) << r.err;
   const std::string json = test::read_file(dir / "calib.json");
   EXPECT_NE(json.find("\"sound_velocity\": {\"profile_csv\": \"thermocline.csv\""), std::string::npos) << json;

@@ -211,9 +211,10 @@ TEST(Config, SoundVelocityFromTemperatureAndSalinityUsesTheNamedEquation) {
 
 TEST(Config, SoundVelocityRoundTripsThroughWriteSystemConfig) {
   const ProfileFolder folder("usbl_test_config_svp_rt");
-  const auto c = load_system_config(folder.write(
-      kSpeedProfile, "sound_velocity: {profile_csv: ctd/svp.csv, equation: delgrosso, latitude_deg: -12.5, "
-                     "array_depth_m: 7.25}\n"));
+  const auto c = load_system_config(
+      folder.write(kSpeedProfile,
+                   "sound_velocity: {profile_csv: ctd/svp.csv, equation: delgrosso, latitude_deg: -12.5, "
+                   "array_depth_m: 7.25}\n"));
   const auto written = folder.dir / "written.yaml";
   write_system_config(written, c);
   const auto back = load_system_config(written);

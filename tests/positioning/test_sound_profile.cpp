@@ -180,7 +180,8 @@ TEST(SoundProfile, EigenraySolverAgreesWithNumericalRayIntegration) {
     ASSERT_TRUE(ray) << angle_deg;
     const double h = 1e-6;
     const double dx_dangle = (trace_ray_to_depth(profile, start_m, angle + h, end_m)->horizontal_m -
-                              trace_ray_to_depth(profile, start_m, angle, end_m)->horizontal_m) / h;
+                              trace_ray_to_depth(profile, start_m, angle, end_m)->horizontal_m) /
+                             h;
     EXPECT_NEAR(ray->launch_angle_rad, angle, 2e-3 / dx_dangle + 1e-12) << "launch " << angle_deg << " deg";
     EXPECT_NEAR(ray->travel_time_s, numeric.t_s, 2e-6) << "launch " << angle_deg << " deg";
     EXPECT_NEAR(ray->horizontal_m, numeric.x_m, 1e-6) << "solver tolerance is 1e-7 m";
@@ -268,7 +269,8 @@ TEST(SoundProfile, PingProcessorPlacesFixesAlongTheRayNotTheChord) {
     const double th = cases[p].launch_deg * std::numbers::pi / 180, az = cases[p].azimuth_deg * std::numbers::pi / 180;
     const auto ray = integrate_ray(thermocline(), array_depth_m, th, cases[p].depth_m);
     const Eigen::Vector3d u_local(std::sin(th) * std::cos(az), std::sin(th) * std::sin(az), -std::cos(th));
-    const Eigen::Vector3d end_local(ray.x_m * std::cos(az), ray.x_m * std::sin(az), -(cases[p].depth_m - array_depth_m));
+    const Eigen::Vector3d end_local(ray.x_m * std::cos(az), ray.x_m * std::sin(az),
+                                    -(cases[p].depth_m - array_depth_m));
     usbl::test::SynthReply r;
     r.t_tx_s = *uniform.pings.time_of_ping_s(p);
     // The synthesiser makes a plane wave from p's direction arriving after 2 |p| / c: the
@@ -280,8 +282,8 @@ TEST(SoundProfile, PingProcessorPlacesFixesAlongTheRayNotTheChord) {
     straight_array_m.push_back(r.p_array_m);
   }
   const double rate_hz = 96000.0, sigma = 0.002;
-  const auto rec = usbl::test::synthesise(uniform, rate_hz, 0.05 + 0.7 * static_cast<double>(cases.size()), replies,
-                                          sigma, 7);
+  const auto rec =
+      usbl::test::synthesise(uniform, rate_hz, 0.05 + 0.7 * static_cast<double>(cases.size()), replies, sigma, 7);
   auto run = [&](const SystemConfig& config) {
     PingProcessor processor(config, rate_hz, 4, rec.frames);
     processor.push(rec.interleaved);
@@ -298,11 +300,13 @@ TEST(SoundProfile, PingProcessorPlacesFixesAlongTheRayNotTheChord) {
   const auto& spec = uniform.transponders[0].reply;
   const double snr = usbl::test::expected_snr(spec, rate_hz, 0.1, sigma);
   const auto moments = usbl::dsp::waveform_moments(spec);
-  const double cos_tol = 6.0 * std::sqrt(usbl::array::direction_cosine_crb(uniform.geometry(), snr,
-                                                                           moments.rms_frequency_hz, c_mps)
-                                                    .maxCoeff()) +
-                         1e-4;
-  const double range_tol_m = 6.0 * 0.5 * c_mps / (2.0 * M_PI * moments.rms_bandwidth_hz * std::sqrt(8.0 * snr)) * 1.5 + 2e-4;
+  const double cos_tol =
+      6.0 *
+          std::sqrt(
+              usbl::array::direction_cosine_crb(uniform.geometry(), snr, moments.rms_frequency_hz, c_mps).maxCoeff()) +
+      1e-4;
+  const double range_tol_m =
+      6.0 * 0.5 * c_mps / (2.0 * M_PI * moments.rms_bandwidth_hz * std::sqrt(8.0 * snr)) * 1.5 + 2e-4;
   for (std::size_t p = 0; p < cases.size(); ++p) {
     ASSERT_EQ(bent[p].status, FixStatus::ok) << "case " << p;
     ASSERT_EQ(straight[p].status, FixStatus::ok) << "case " << p;
@@ -320,8 +324,9 @@ TEST(SoundProfile, PingProcessorPlacesFixesAlongTheRayNotTheChord) {
     }
     // The reported equivalent speed: its depth is right to tol_m, and the speed changes by at
     // most 1.5 (m/s)/m in this profile.
-    EXPECT_NEAR(fix_harmonic_mean_speed_mps(*layered.sound_velocity, VesselPose{}, layered.installation, *bent[p].p_array_m),
-                thermocline().harmonic_mean_speed_mps(array_depth_m, cases[p].depth_m), 1.5 * tol_m)
+    EXPECT_NEAR(
+        fix_harmonic_mean_speed_mps(*layered.sound_velocity, VesselPose{}, layered.installation, *bent[p].p_array_m),
+        thermocline().harmonic_mean_speed_mps(array_depth_m, cases[p].depth_m), 1.5 * tol_m)
         << "case " << p << ": equivalent speed of the vertical path to the fix's depth";
     // The measured quantities are the same either way; only the position differs.
     EXPECT_EQ(*bent[p].cos_x, *straight[p].cos_x);

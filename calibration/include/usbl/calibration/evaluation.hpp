@@ -22,7 +22,8 @@ namespace usbl::calibration {
 /// \brief The observed transponder re-positioned in G with an installation and range scale:
 /// `p^G + C_B^G (C_U^B P^U / k + l^B)`, or with a profile in the set the fix's ray traced
 /// again through the profile scaled by 1/k. Empty when that ray turns.
-[[nodiscard]] std::optional<Eigen::Vector3d> repositioned_local_m(const ObservationSet& set, const Observation& observation,
+[[nodiscard]] std::optional<Eigen::Vector3d> repositioned_local_m(const ObservationSet& set,
+                                                                  const Observation& observation,
                                                                   const positioning::Installation& installation,
                                                                   double range_scale = 1.0);
 

@@ -55,7 +55,7 @@ struct Observation {
   std::optional<AcousticMeasurement> measured;
   Eigen::Matrix3d C_local_from_vessel = Eigen::Matrix3d::Identity();  ///< C_B^G at t_rx
   Eigen::Vector3d origin_local_m = Eigen::Vector3d::Zero();           ///< p_vessel^G at t_rx
-  positioning::VesselAttitude attitude;  ///< at t_rx (C_local_from_vessel is made from it)
+  positioning::VesselAttitude attitude;                               ///< at t_rx (C_local_from_vessel is made from it)
   bool has_prediction = false;                  ///< the transponder is surveyed
   Eigen::Vector3d p_vessel_m = Eigen::Vector3d::Zero();  ///< predicted P^B (configured lever arm)
 };
@@ -75,8 +75,8 @@ struct ObservationSet {
   /// Set when the configuration has a profile: observations and predictions are in the
   /// straight-equivalent form (file comment) and the predictions are held.
   std::optional<positioning::SoundVelocityConfig> sound_velocity;
-  double sound_speed_mps = 1500.0;          ///< the configuration's c (the fixes' ranges use it)
-  std::size_t fixes_without_eigenray = 0;   ///< surveyed, but no downward ray reaches the transponder
+  double sound_speed_mps = 1500.0;         ///< the configuration's c (the fixes' ranges use it)
+  std::size_t fixes_without_eigenray = 0;  ///< surveyed, but no downward ray reaches the transponder
 
   /// \brief Number of observations that carry a prediction (surveyed transponder).
   [[nodiscard]] std::size_t predicted_count() const;

@@ -115,7 +115,7 @@ struct SoundVelocityConfig {
   /// Depth of the array's acoustic centre below the surface. Unset: taken from the
   /// navigation, `-up` of the acoustic centre in G (G's up = 0 at the sea surface).
   std::optional<double> array_depth_m;
-  std::optional<SoundSpeedProfile> profile;    ///< the loaded, checked profile (always set once parsed)
+  std::optional<SoundSpeedProfile> profile;  ///< the loaded, checked profile (always set once parsed)
 };
 
 /// \brief Depth of the acoustic centre: the configured one, else `-centre_local_m.z()`.
@@ -172,8 +172,8 @@ struct RayPrediction {
   Eigen::Vector3d u_arrival_local = Eigen::Vector3d(0.0, 0.0, -1.0);
   double one_way_time_s = 0.0;
 };
-[[nodiscard]] std::optional<RayPrediction> predict_arrival(const SoundVelocityConfig& sound_velocity,
-                                                           const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
-                                                           const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m);
+[[nodiscard]] std::optional<RayPrediction> predict_arrival(
+    const SoundVelocityConfig& sound_velocity, const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
+    const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m);
 
 }  // namespace usbl::positioning

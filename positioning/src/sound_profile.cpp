@@ -247,8 +247,9 @@ std::optional<ArcEigenray> solve_eigenray(const SoundSpeedProfile& profile, doub
                                 std::to_string(shallow_depth_m) + " m, " + std::to_string(deep_depth_m) + " m, " +
                                 std::to_string(horizontal_m) + " m");
   }
-  if (!(tolerance_m > 0.0))
+  if (!(tolerance_m > 0.0)) {
     throw std::invalid_argument("eigenray tolerance must be > 0, got " + std::to_string(tolerance_m));
+  }
   auto shoot = [&](double angle_rad) { return trace_ray_to_depth(profile, shallow_depth_m, angle_rad, deep_depth_m); };
   if (horizontal_m == 0.0) {
     const auto vertical = shoot(0.0);
@@ -311,8 +312,9 @@ std::optional<RayTracedPosition> ray_traced_position(const SoundVelocityConfig& 
                                                      const Eigen::Ref<const Eigen::Vector3d>& u_array,
                                                      double one_way_time_s, double profile_scale) {
   const SoundSpeedProfile& profile = checked_profile(sound_velocity);
-  if (!(profile_scale > 0.0))
+  if (!(profile_scale > 0.0)) {
     throw std::invalid_argument("profile scale must be > 0, got " + std::to_string(profile_scale));
+  }
   const Eigen::Matrix3d C = local_from_array(pose, installation);
   const Eigen::Vector3d centre_local_m = p_local_from_array(pose, installation, Eigen::Vector3d::Zero());
   const Eigen::Vector3d u_local = C * u_array;

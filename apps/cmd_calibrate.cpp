@@ -139,10 +139,9 @@ int draw_plots(const std::filesystem::path& dir, const calibration::ObservationS
     if (reference[t]) target = t;
   }
   if (!target) return failures == 0 ? 0 : 1;
-  const auto position = [](const calibration::Observation& ob, const positioning::Installation& inst, double k) {
-    const Eigen::Vector3d p_vessel_m =
-        positioning::C_array_from_vessel(inst.angles).transpose() * ob.p_array_m / k + inst.lever_arm_vessel_m;
-    return Eigen::Vector3d(ob.origin_local_m + ob.C_local_from_vessel * p_vessel_m);
+  // Re-positioned as the report's horizontal errors are (ray-traced again with a profile).
+  const auto position = [&set](const calibration::Observation& ob, const positioning::Installation& inst, double k) {
+    return calibration::repositioned_local_m(set, ob, inst, k);
   };
   const std::string id = set.transponder_ids[*target];
   PlotSpec horizontal{"Transponder " + id + ": horizontal position about its reference (Fig. 23)", "east (m)",
@@ -153,8 +152,11 @@ int draw_plots(const std::filesystem::path& dir, const calibration::ObservationS
   std::size_t n = 0;
   for (const auto& ob : set.observations) {
     if (ob.transponder_index != *target) continue;
-    const Eigen::Vector3d before = position(ob, set.installation, 1.0) - *reference[*target];
-    const Eigen::Vector3d after = position(ob, chosen.installation, chosen.range_scale) - *reference[*target];
+    const auto before_local = position(ob, set.installation, 1.0);
+    const auto after_local = position(ob, chosen.installation, chosen.range_scale);
+    if (!before_local || !after_local) continue;
+    const Eigen::Vector3d before = *before_local - *reference[*target];
+    const Eigen::Vector3d after = *after_local - *reference[*target];
     h_before.x.push_back(before.x());
     h_before.y.push_back(before.y());
     h_after.x.push_back(after.x());
@@ -181,6 +183,12 @@ int run_calibrate(const CalibrateOptions& o) {
   const auto config = positioning::load_system_config(o.config_path);
   const auto navigation = positioning::read_navigation_csv(o.nav_path);
   const auto fixes = positioning::read_fixes_csv(o.fixes_path);
+  if (config.sound_velocity && (o.estimate_transponder || o.estimate_lever_arm)) {
+    return fail(o.config_path,
+                "sound_velocity: with a profile the predictions are ray-traced to the surveyed "
+                "transponders and held; --estimate-transponder and --estimate-lever-arm are not "
+                "available (--estimate-range-scale is: it scales the whole profile)");
+  }
 
   calibration::ObservationOptions observation_options;
   observation_options.min_fixes = o.min_fixes;
@@ -276,6 +284,11 @@ int run_calibrate(const CalibrateOptions& o) {
      << ",\n  \"fixes_used\": " << used_count << ",\n  \"fixes_rejected\": " << (set.fixes_total - used_count)
      << ",\n  \"horizontal_error_m\": {\"before_rms\": " << num(before_rms_m) << ", \"after_rms\": "
      << num(chosen->after_rms_m) << ", \"reference\": " << quoted(any_surveyed ? "surveyed" : "estimated") << "},\n";
+  if (set.sound_velocity) {
+    js << "  \"sound_velocity\": {\"profile_csv\": " << quoted(set.sound_velocity->profile_csv)
+       << ", \"predictions\": \"eigenrays through the profile\", \"fixes_without_eigenray\": "
+       << set.fixes_without_eigenray << "},\n";
+  }
   js << "  \"fixes_total\": " << set.fixes_total << ", \"fixes_not_ok\": " << set.fixes_not_ok
      << ", \"fixes_outside_navigation\": " << set.fixes_outside_navigation << ",\n";
   js << "  \"conventions\": \"angles in degrees; heading alpha, pitch beta, roll gamma of the array (U) relative to "
@@ -351,8 +364,16 @@ int run_calibrate(const CalibrateOptions& o) {
       const auto& ob = set.observations[i];
       out << ob.ping << ',' << set.transponder_ids[ob.transponder_index] << ',' << ob.t_rx_s << ','
           << (chosen->used[i] ? 1 : 0) << ',';
-      // The residual P^U - k C_B^U P^B against the reference position.
-      if (reference[ob.transponder_index]) {
+      // The residual P^U - k C_B^U P^B against the reference position (with a profile: the
+      // held ray-traced prediction, both in straight-equivalent form).
+      if (set.sound_velocity) {
+        if (const auto r =
+                calibration::residual_array_m(ob, set.installation, chosen->installation, chosen->range_scale)) {
+          out << r->x() << ',' << r->y() << ',' << r->z() << ',';
+        } else {
+          out << ",,,";
+        }
+      } else if (reference[ob.transponder_index]) {
         const Eigen::Vector3d p_vessel_m =
             calibration::predicted_p_vessel_m(ob.C_local_from_vessel, ob.origin_local_m,
                                               *reference[ob.transponder_index], chosen->installation.lever_arm_vessel_m);
@@ -370,6 +391,13 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!o.write_config_path.empty()) {
     auto updated = config;
     updated.installation = chosen->installation;
+    if (updated.sound_velocity && !std::filesystem::path(updated.sound_velocity->profile_csv).is_absolute()) {
+      // Keep the profile reachable from where the new configuration is written.
+      const auto profile = std::filesystem::absolute(std::filesystem::path(o.config_path).parent_path() /
+                                                     updated.sound_velocity->profile_csv);
+      const auto new_dir = std::filesystem::absolute(std::filesystem::path(o.write_config_path)).parent_path();
+      updated.sound_velocity->profile_csv = profile.lexically_normal().lexically_relative(new_dir).string();
+    }
     new_config = std::make_unique<positioning::AtomicOutputFile>(o.write_config_path);
     new_config->stream() << positioning::system_config_to_yaml(updated);
   }

@@ -1,0 +1,149 @@
+#include <usbl/dsp/channel_health.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace usbl::dsp {
+
+std::string_view to_string(ChannelFault fault) {
+  switch (fault) {
+    case ChannelFault::dropout:
+      return "dropout";
+    case ChannelFault::stuck:
+      return "stuck";
+    case ChannelFault::dc_offset:
+      return "dc_offset";
+    case ChannelFault::dead:
+      return "dead";
+  }
+  return "unknown";
+}
+
+void ChannelHealthSettings::validate() const {
+  if (min_zero_run_samples < 2) {
+    throw std::invalid_argument("min_zero_run_samples must be >= 2, got " + std::to_string(min_zero_run_samples));
+  }
+  if (min_stuck_run_samples < 2) {
+    throw std::invalid_argument("min_stuck_run_samples must be >= 2, got " + std::to_string(min_stuck_run_samples));
+  }
+  if (window_samples < 16) {
+    throw std::invalid_argument("window_samples must be >= 16, got " + std::to_string(window_samples));
+  }
+  if (!(dc_limit > 0.0) || !std::isfinite(dc_limit)) {
+    throw std::invalid_argument("dc_limit must be positive, got " + std::to_string(dc_limit));
+  }
+  if (!(dead_ratio > 0.0 && dead_ratio < 1.0)) {
+    throw std::invalid_argument("dead_ratio must be in (0, 1), got " + std::to_string(dead_ratio));
+  }
+}
+
+ChannelHealthMonitor::ChannelHealthMonitor(int channel_count, ChannelHealthSettings settings)
+    : channels_(channel_count), settings_(settings) {
+  if (channel_count < 1) throw std::invalid_argument("channel count must be >= 1, got " + std::to_string(channel_count));
+  settings_.validate();
+  runs_.assign(static_cast<std::size_t>(channels_), {});
+  sum_.assign(static_cast<std::size_t>(channels_), 0.0);
+  sum_squares_.assign(static_cast<std::size_t>(channels_), 0.0);
+}
+
+void ChannelHealthMonitor::record(ChannelFault fault, int channel, std::int64_t first, std::int64_t last) {
+  // Window faults of consecutive windows merge; look back over the few faults the last
+  // window can have added (at most two per channel).
+  const std::size_t look_back = std::min<std::size_t>(faults_.size(), 4 * static_cast<std::size_t>(channels_));
+  for (std::size_t k = 0; k < look_back; ++k) {
+    FaultSpan& f = faults_[faults_.size() - 1 - k];
+    if (f.fault == fault && f.channel == channel && f.last + 1 >= first) {
+      f.last = std::max(f.last, last);
+      return;
+    }
+  }
+  faults_.push_back({fault, channel, first, last});
+}
+
+void ChannelHealthMonitor::close_run(int channel, std::int64_t end_exclusive) {
+  Run& run = runs_[static_cast<std::size_t>(channel)];
+  if (run.start < 0) return;
+  const std::int64_t length = end_exclusive - run.start;
+  if (run.value == 0.0f) {
+    if (length >= settings_.min_zero_run_samples) record(ChannelFault::dropout, channel, run.start, end_exclusive - 1);
+  } else if (length >= settings_.min_stuck_run_samples) {
+    record(ChannelFault::stuck, channel, run.start, end_exclusive - 1);
+  }
+}
+
+void ChannelHealthMonitor::close_window(std::int64_t end_exclusive) {
+  const auto n = static_cast<double>(end_exclusive - window_start_);
+  std::vector<double> rms(static_cast<std::size_t>(channels_));
+  for (int ch = 0; ch < channels_; ++ch) {
+    const auto c = static_cast<std::size_t>(ch);
+    const double mean = sum_[c] / n;
+    // rms about the mean: a DC offset is reported as such, not as a live channel.
+    rms[c] = std::sqrt(std::max(0.0, sum_squares_[c] / n - mean * mean));
+    if (std::abs(mean) > settings_.dc_limit) record(ChannelFault::dc_offset, ch, window_start_, end_exclusive - 1);
+  }
+  if (channels_ >= 3) {
+    // Dead: far below the median of the others (a median, so one loud channel does not
+    // make the rest look dead). Needs at least two others to compare with.
+    for (int ch = 0; ch < channels_; ++ch) {
+      std::vector<double> others;
+      for (int j = 0; j < channels_; ++j) {
+        if (j != ch) others.push_back(rms[static_cast<std::size_t>(j)]);
+      }
+      const auto mid = others.begin() + static_cast<std::ptrdiff_t>(others.size() / 2);
+      std::nth_element(others.begin(), mid, others.end());
+      double median = *mid;
+      if (others.size() % 2 == 0) median = 0.5 * (median + *std::max_element(others.begin(), mid));
+      if (median > 0.0 && rms[static_cast<std::size_t>(ch)] < settings_.dead_ratio * median) {
+        record(ChannelFault::dead, ch, window_start_, end_exclusive - 1);
+      }
+    }
+  }
+  std::fill(sum_.begin(), sum_.end(), 0.0);
+  std::fill(sum_squares_.begin(), sum_squares_.end(), 0.0);
+  window_start_ = end_exclusive;
+}
+
+void ChannelHealthMonitor::push(std::span<const float> interleaved) {
+  if (finished_) throw std::logic_error("ChannelHealthMonitor::push after finish");
+  const auto c = static_cast<std::size_t>(channels_);
+  if (interleaved.size() % c != 0) {
+    throw std::invalid_argument("ChannelHealthMonitor::push: " + std::to_string(interleaved.size()) +
+                                " samples is not a whole number of " + std::to_string(c) + "-channel frames");
+  }
+  const std::size_t frames = interleaved.size() / c;
+  for (std::size_t f = 0; f < frames; ++f) {
+    const std::int64_t n = frames_seen_ + static_cast<std::int64_t>(f);
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      const float v = interleaved[f * c + ch];
+      Run& run = runs_[ch];
+      if (run.start < 0 || v != run.value) {
+        close_run(static_cast<int>(ch), n);
+        run.start = n;
+        run.value = v;
+      }
+      sum_[ch] += v;
+      sum_squares_[ch] += static_cast<double>(v) * v;
+    }
+    if (n + 1 - window_start_ >= settings_.window_samples) close_window(n + 1);
+  }
+  frames_seen_ += static_cast<std::int64_t>(frames);
+}
+
+void ChannelHealthMonitor::finish() {
+  if (finished_) return;
+  finished_ = true;
+  for (int ch = 0; ch < channels_; ++ch) close_run(ch, frames_seen_);
+  if (2 * (frames_seen_ - window_start_) >= settings_.window_samples) close_window(frames_seen_);
+}
+
+std::vector<FaultSpan> ChannelHealthMonitor::faults_in(std::int64_t first, std::int64_t last, int channel) const {
+  std::vector<FaultSpan> found;
+  for (const auto& f : faults_) {
+    if ((channel < 0 || f.channel == channel) && f.first <= last && f.last >= first) found.push_back(f);
+  }
+  return found;
+}
+
+}  // namespace usbl::dsp

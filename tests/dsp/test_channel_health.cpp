@@ -1,0 +1,152 @@
+// ChannelHealthMonitor: each fault is found where it was put, on its channel only, and
+// clean noise gives none (so a test of a fault cannot pass by flagging everything).
+#include <usbl/dsp/channel_health.hpp>
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+using usbl::dsp::ChannelFault;
+using usbl::dsp::ChannelHealthMonitor;
+using usbl::dsp::ChannelHealthSettings;
+
+namespace {
+
+constexpr int kChannels = 4;
+
+// Interleaved Gaussian noise, sigma 0.01 full scale, quantised to 16 bits as a PCM file is.
+std::vector<float> noise(std::int64_t frames, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 0.01);
+  std::vector<float> x(static_cast<std::size_t>(frames) * kChannels);
+  for (auto& v : x) v = static_cast<float>(std::round(normal(rng) * 32768.0) / 32768.0);
+  return x;
+}
+
+float& at(std::vector<float>& x, std::int64_t frame, int channel) {
+  return x[static_cast<std::size_t>(frame) * kChannels + static_cast<std::size_t>(channel)];
+}
+
+// Feeds in uneven blocks so faults straddle push() boundaries.
+ChannelHealthMonitor run(const std::vector<float>& x, ChannelHealthSettings settings = {}) {
+  ChannelHealthMonitor monitor(kChannels, settings);
+  std::size_t offset = 0, block = 999;
+  while (offset < x.size()) {
+    const std::size_t take = std::min(block * kChannels, x.size() - offset);
+    monitor.push(std::span<const float>(x.data() + offset, take));
+    offset += take;
+    block = block == 999 ? 4097 : 999;
+  }
+  monitor.finish();
+  return monitor;
+}
+
+TEST(ChannelHealth, CleanNoiseHasNoFault) {
+  const auto monitor = run(noise(96000, 1));
+  EXPECT_TRUE(monitor.faults().empty()) << "sigma 0.01 PCM16 noise: runs of 16 equal values have probability ~1e-30, "
+                                           "its window mean ~2e-4 << 0.01, and every channel has the same rms";
+  EXPECT_EQ(monitor.frames_seen(), 96000);
+}
+
+TEST(ChannelHealth, ZeroRunIsADropoutOnItsChannelOnly) {
+  auto x = noise(20000, 2);
+  for (std::int64_t n = 5000; n < 5100; ++n) at(x, n, 2) = 0.0f;
+  const auto monitor = run(x);
+  ASSERT_EQ(monitor.faults().size(), 1u);
+  const auto& f = monitor.faults().front();
+  EXPECT_EQ(f.fault, ChannelFault::dropout);
+  EXPECT_EQ(f.channel, 2);
+  // A noise sample is exactly zero with probability ~1/(0.01*32768*sqrt(2 pi)) = 1/820, so
+  // the run may grow by a sample at either end, rarely more.
+  EXPECT_NEAR(static_cast<double>(f.first), 5000.0, 2.0);
+  EXPECT_NEAR(static_cast<double>(f.last), 5099.0, 2.0);
+  EXPECT_EQ(monitor.faults_in(5050, 5050, 2).size(), 1u);
+  EXPECT_TRUE(monitor.faults_in(5050, 5050, 1).empty()) << "other channels are healthy";
+  EXPECT_TRUE(monitor.faults_in(0, 4990).empty()) << "nothing before the dropout";
+  EXPECT_TRUE(monitor.faults_in(5110, 19999).empty()) << "nothing after it";
+}
+
+TEST(ChannelHealth, ShortZeroRunIsNotADropout) {
+  auto x = noise(20000, 3);
+  for (std::int64_t n = 7000; n < 7010; ++n) at(x, n, 0) = 0.0f;  // 10 < 16 samples
+  EXPECT_TRUE(run(x).faults().empty());
+}
+
+TEST(ChannelHealth, RepeatedValueIsStuck) {
+  auto x = noise(20000, 4);
+  for (std::int64_t n = 3000; n < 3500; ++n) at(x, n, 1) = 0.004f;  // small: no DC or dead window
+  const auto monitor = run(x);
+  const auto found = monitor.faults_in(3000, 3499, 1);
+  ASSERT_FALSE(found.empty());
+  EXPECT_EQ(found.front().fault, ChannelFault::stuck);
+  for (const auto& f : monitor.faults()) EXPECT_EQ(f.channel, 1) << "fault on a healthy channel";
+}
+
+TEST(ChannelHealth, DcLevelIsReportedPerWindowAndMerged) {
+  auto x = noise(20480, 5);
+  // Channel 3 offset by +0.05 over windows 4..6 (2048 samples each).
+  for (std::int64_t n = 4 * 2048; n < 7 * 2048; ++n) at(x, n, 3) += 0.05f;
+  const auto monitor = run(x);
+  ASSERT_EQ(monitor.faults().size(), 1u) << "three adjacent windows merge into one span";
+  const auto& f = monitor.faults().front();
+  EXPECT_EQ(f.fault, ChannelFault::dc_offset);
+  EXPECT_EQ(f.channel, 3);
+  EXPECT_EQ(f.first, 4 * 2048);
+  EXPECT_EQ(f.last, 7 * 2048 - 1);
+}
+
+TEST(ChannelHealth, QuietChannelIsDead) {
+  auto x = noise(20480, 6);
+  // Channel 0 at 1/100 of the others' noise (-40 dB), not zero and not constant.
+  for (std::int64_t n = 0; n < 20480; ++n) at(x, n, 0) *= 0.01f;
+  const auto monitor = run(x);
+  bool dead = false;
+  for (const auto& f : monitor.faults()) {
+    EXPECT_EQ(f.channel, 0);
+    if (f.fault == ChannelFault::dead) {
+      dead = true;
+      EXPECT_EQ(f.first, 0);
+      EXPECT_EQ(f.last, 20479) << "every window, merged";
+    }
+  }
+  EXPECT_TRUE(dead);
+}
+
+TEST(ChannelHealth, ChannelSixDbDownIsNotDead) {
+  auto x = noise(20480, 7);
+  for (std::int64_t n = 0; n < 20480; ++n) at(x, n, 0) *= 0.5f;  // a weak element, -6 dB, not dead
+  EXPECT_TRUE(run(x).faults().empty());
+}
+
+TEST(ChannelHealth, DigitalSilenceEverywhereIsADropoutNotDead) {
+  // Noise-free simulations: all channels silent. Nothing to compare with, so not dead.
+  const std::vector<float> x(4096 * kChannels, 0.0f);
+  const auto monitor = run(x);
+  ASSERT_EQ(monitor.faults().size(), 4u);
+  for (const auto& f : monitor.faults()) EXPECT_EQ(f.fault, ChannelFault::dropout);
+}
+
+TEST(ChannelHealth, BadSettingsThrowWithTheValue) {
+  ChannelHealthSettings s;
+  s.window_samples = 4;
+  try {
+    ChannelHealthMonitor m(4, s);
+    FAIL() << "window of 4 samples accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("got 4"), std::string::npos) << e.what();
+  }
+  s = {};
+  s.dead_ratio = 1.5;
+  EXPECT_THROW(ChannelHealthMonitor(4, s), std::invalid_argument);
+  s = {};
+  s.dc_limit = -1.0;
+  EXPECT_THROW(ChannelHealthMonitor(4, s), std::invalid_argument);
+  EXPECT_THROW(ChannelHealthMonitor(0), std::invalid_argument);
+  ChannelHealthMonitor m(4);
+  const std::vector<float> three(3, 0.0f);
+  EXPECT_THROW(m.push(three), std::invalid_argument) << "not a whole frame";
+}
+
+}  // namespace

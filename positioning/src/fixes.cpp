@@ -10,7 +10,7 @@
 namespace usbl::positioning {
 namespace {
 
-constexpr std::array<std::pair<FixStatus, std::string_view>, 8> kStatusNames{{
+constexpr std::array<std::pair<FixStatus, std::string_view>, 12> kStatusNames{{
     {FixStatus::ok, "ok"},
     {FixStatus::no_detection, "no_detection"},
     {FixStatus::low_snr, "low_snr"},
@@ -19,6 +19,10 @@ constexpr std::array<std::pair<FixStatus, std::string_view>, 8> kStatusNames{{
     {FixStatus::outside_recording, "outside_recording"},
     {FixStatus::degenerate_geometry, "degenerate_geometry"},
     {FixStatus::no_navigation, "no_navigation"},
+    {FixStatus::dead_channel, "dead_channel"},
+    {FixStatus::stuck_channel, "stuck_channel"},
+    {FixStatus::dropout, "dropout"},
+    {FixStatus::reply_overlap, "reply_overlap"},
 }};
 
 void put(std::ostream& out, const std::optional<double>& value) {
@@ -56,7 +60,7 @@ void write_fixes_csv(const std::filesystem::path& path, const std::vector<Fix>& 
   out.precision(15);
   const auto& columns = fixes_csv_columns();
   for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << columns[k];
-  out << '\n';
+  out << ",flags\n";
   for (const auto& f : fixes) {
     out << f.ping << ',' << f.transponder << ',' << to_string(f.status) << ',' << f.t_tx_s;
     put(out, f.t_rx_s);
@@ -70,7 +74,7 @@ void write_fixes_csv(const std::filesystem::path& path, const std::vector<Fix>& 
     put(out, f.cos_y);
     for (int k = 0; k < 3; ++k) put(out, f.p_array_m ? std::optional<double>((*f.p_array_m)(k)) : std::nullopt);
     for (int k = 0; k < 3; ++k) put(out, f.p_local_m ? std::optional<double>((*f.p_local_m)(k)) : std::nullopt);
-    out << '\n';
+    out << ',' << f.flags << '\n';
   }
   file.commit();
 }
@@ -81,6 +85,7 @@ std::vector<Fix> fixes_from_table(const CsvTable& table) {
   std::vector<Fix> fixes;
   fixes.reserve(table.row_count());
   const std::string& source = table.source();
+  const bool has_flags = table.has_column("flags");
   for (std::size_t row = 0; row < table.row_count(); ++row) {
     const std::string where = source + ":" + std::to_string(table.line_of(row)) + ": ";
     Fix f;
@@ -110,6 +115,7 @@ std::vector<Fix> fixes_from_table(const CsvTable& table) {
     const auto e = table.optional_number(row, "east_m"), n = table.optional_number(row, "north_m"),
                u = table.optional_number(row, "up_m");
     if (e && n && u) f.p_local_m = Eigen::Vector3d(*e, *n, *u);
+    if (has_flags) f.flags = table.text(row, "flags");
     if (f.status == FixStatus::ok && (!f.t_rx_s || !f.slant_range_m || !f.p_array_m)) {
       throw InputError(where + "status ok but t_rx_s, slant_range_m or x_u_m/y_u_m/z_u_m is empty");
     }

@@ -66,7 +66,8 @@ PingProcessor::PingProcessor(const SystemConfig& config, double sample_rate_hz, 
       sample_rate_hz_(sample_rate_hz),
       channels_(channel_count),
       frame_count_(frame_count),
-      options_(options) {
+      options_(options),
+      health_(channel_count, options.health) {
   if (channel_count != geometry_.element_count()) {
     throw std::invalid_argument("recording has " + std::to_string(channel_count) + " channels but the array has " +
                                 std::to_string(geometry_.element_count()) + " elements");
@@ -211,6 +212,8 @@ void PingProcessor::push(std::span<const float> interleaved) {
       auto& p = pending_[ch];
       for (std::size_t f = offset; f < offset + take; ++f) p.push_back(interleaved[f * c + ch]);
     }
+    // Before run_block(): every sample a finalised reply can span has been seen.
+    health_.push(interleaved.subspan(offset * c, take * c));
     offset += take;
     frames_seen_ += static_cast<std::int64_t>(take);
     while (pending_[0].size() >= bank_->fft_size()) run_block();
@@ -342,7 +345,7 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   }
 }
 
-Fix PingProcessor::finalise(Window& w) const {
+Fix PingProcessor::finalise(Window& w) {
   const auto& tr = config_.transponders[w.transponder];
   Fix f;
   f.ping = w.ping;
@@ -420,6 +423,21 @@ Fix PingProcessor::finalise(Window& w) const {
   if (!peaks_ok) {
     f.status = FixStatus::no_detection;  // peak at the edge of what the recording holds
     return f;
+  }
+  {
+    // Where the reply lies on each channel, for the sample-health check in finish(): the
+    // untapered middle, so the near-zero samples of the taper next to digital silence
+    // (noise-free simulations) never count as part of it.
+    const double rise_s = 0.5 * tr.reply.taper_fraction * tr.reply.duration_s;
+    ReplySpan span;
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      const auto first = static_cast<std::int64_t>(std::ceil((arrival_s[ch] + rise_s) * fs)) + 2;
+      const auto last = static_cast<std::int64_t>(std::floor((arrival_s[ch] + tr.reply.duration_s - rise_s) * fs)) - 2;
+      span.samples.emplace_back(first, std::max(first, last));
+    }
+    reply_spans_.emplace_back(static_cast<std::int64_t>(w.ping) * static_cast<std::int64_t>(config_.transponders.size()) +
+                                  static_cast<std::int64_t>(w.transponder),
+                              std::move(span));
   }
   const double snr_linear = std::max(mean_ratio - 1.0, 1e-3);
   f.snr_db = 10.0 * std::log10(snr_linear);
@@ -555,6 +573,8 @@ std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
     if (a.ping != b.ping) return a.ping < b.ping;
     return *config_.transponder_index(a.transponder) < *config_.transponder_index(b.transponder);
   });
+  health_.finish();
+  apply_health(fixes_);
   if (navigation != nullptr) {
     for (auto& f : fixes_) {
       if (!f.p_array_m || !f.t_rx_s) continue;
@@ -570,6 +590,69 @@ std::vector<Fix> PingProcessor::finish(const Navigation* navigation) {
     }
   }
   return std::move(fixes_);
+}
+
+void PingProcessor::apply_health(std::vector<Fix>& fixes) {
+  // A data fault is the reason a detection is unusable, so it replaces the statuses that
+  // follow from the estimate (ok, low_snr, ambiguous, degenerate_geometry). no_detection,
+  // clipped and outside_recording stay: without a detection there is no reply to damage
+  // (and digital silence where a transponder did not reply is not a fault).
+  auto replaceable = [](FixStatus s) {
+    return s == FixStatus::ok || s == FixStatus::low_snr || s == FixStatus::ambiguous ||
+           s == FixStatus::degenerate_geometry;
+  };
+  std::sort(reply_spans_.begin(), reply_spans_.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  const auto n_tr = static_cast<std::int64_t>(config_.transponders.size());
+  for (auto& f : fixes) {
+    const std::size_t k = *config_.transponder_index(f.transponder);
+    const std::int64_t key = static_cast<std::int64_t>(f.ping) * n_tr + static_cast<std::int64_t>(k);
+    const auto it = std::lower_bound(reply_spans_.begin(), reply_spans_.end(), key,
+                                     [](const auto& entry, std::int64_t v) { return entry.first < v; });
+    if (it == reply_spans_.end() || it->first != key) continue;
+    bool dead = false, stuck = false, dropout = false, dc = false;
+    for (std::size_t ch = 0; ch < it->second.samples.size(); ++ch) {
+      const auto [first, last] = it->second.samples[ch];
+      for (const auto& fault : health_.faults_in(first, last, static_cast<int>(ch))) {
+        dead = dead || fault.fault == dsp::ChannelFault::dead;
+        stuck = stuck || fault.fault == dsp::ChannelFault::stuck;
+        dropout = dropout || fault.fault == dsp::ChannelFault::dropout;
+        dc = dc || fault.fault == dsp::ChannelFault::dc_offset;
+      }
+    }
+    // The matched filter is band-pass (its replica has no DC), so an offset leaves the fix
+    // as it is; it is noted because it eats headroom and often comes with other faults.
+    if (dc) f.flags = "dc_offset";
+    if (!replaceable(f.status)) continue;
+    // Most specific first: a zero run or a stuck value also makes the window rms look dead.
+    if (stuck) {
+      f.status = FixStatus::stuck_channel;
+    } else if (dropout) {
+      f.status = FixStatus::dropout;
+    } else if (dead) {
+      f.status = FixStatus::dead_channel;
+    }
+  }
+  // A reply that runs into the next ping's search window (or over its interrogation) cannot
+  // be told from an early reply to that ping; both fixes are marked.
+  const double spread_s = dsp::samples_to_seconds(static_cast<double>(spread_samples_), sample_rate_hz_);
+  std::vector<const Fix*> previous(config_.transponders.size(), nullptr);
+  for (auto& f : fixes) {
+    const std::size_t k = *config_.transponder_index(f.transponder);
+    const auto& tr = config_.transponders[k];
+    const Fix* before = previous[k];
+    previous[k] = &f;
+    if (!f.t_rx_s || !replaceable(f.status)) continue;
+    const double reply_end_s = *f.t_rx_s + tr.reply.duration_s + spread_s;
+    bool overlap = false;
+    if (const auto next_tx = config_.pings.time_of_ping_s(static_cast<std::size_t>(f.ping) + 1)) {
+      overlap = reply_end_s > *next_tx + tr.turnaround_s || (*f.t_rx_s - spread_s <= *next_tx && reply_end_s >= *next_tx);
+    }
+    if (before != nullptr && before->t_rx_s && before->ping + 1 == f.ping && before->status != FixStatus::no_detection) {
+      overlap = overlap || *f.t_rx_s - spread_s < *before->t_rx_s + tr.reply.duration_s + spread_s;
+    }
+    if (overlap) f.status = FixStatus::reply_overlap;
+  }
 }
 
 FrontEndOptions front_end_options(const ProcessingConfig& processing) {
@@ -595,11 +678,34 @@ std::vector<Fix> process_recording(const SystemConfig& config, dsp::WavReader& r
                        t.id + "'s band edge " + std::to_string(t.reply.band_high_hz()) + " Hz at or above Nyquist");
     }
   }
+  // Pings: a schedule with no interrogation inside the recording is a configuration that
+  // does not belong to this recording (an error); single pings outside it are statuses.
+  const double duration_s = dsp::samples_to_seconds(static_cast<double>(reader.frame_count()), reader.sample_rate_hz());
+  const auto inside = [&](double t_s) { return t_s >= 0.0 && t_s < duration_s; };
+  const bool any_inside = config.pings.times_s.empty()
+                              ? inside(config.pings.first_s)
+                              : std::any_of(config.pings.times_s.begin(), config.pings.times_s.end(), inside);
+  if (!any_inside) {
+    const std::string key = config.pings.times_s.empty() ? "pings.first_s" : "pings.times_csv";
+    throw InputError(config.source + ": " + key + ": no ping inside the recording " + file + " (0 to " +
+                     std::to_string(duration_s) + " s)");
+  }
   PingProcessor processor(config, reader.sample_rate_hz(), reader.channel_count(), reader.frame_count(), options);
   constexpr std::size_t kBlockFrames = 65536;
-  std::vector<float> block(kBlockFrames * static_cast<std::size_t>(reader.channel_count()));
+  const auto channels = static_cast<std::size_t>(reader.channel_count());
+  std::vector<float> block(kBlockFrames * channels);
   std::int64_t done = 0;
   while (const std::int64_t got = reader.read(block)) {
+    // NaN or Inf (float recordings only) would poison every FFT block they touch: refuse
+    // the file, naming the first bad sample.
+    const std::size_t n = static_cast<std::size_t>(got) * channels;
+    for (std::size_t j = 0; j < n; ++j) {
+      if (!std::isfinite(block[j])) {
+        throw InputError(file + ": frame " + std::to_string(done + static_cast<std::int64_t>(j / channels)) +
+                         ", channel " + std::to_string(j % channels + 1) + ": sample is " +
+                         (std::isnan(block[j]) ? "NaN" : "infinite") + "; a recording must hold finite samples");
+      }
+    }
     processor.push(std::span<const float>(block.data(), static_cast<std::size_t>(got * reader.channel_count())));
     done += got;
     if (progress) progress(static_cast<double>(done) / static_cast<double>(reader.frame_count()));

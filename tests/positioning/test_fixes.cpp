@@ -77,3 +77,32 @@ TEST(Fixes, HugePingNumberIsAnInputErrorNotAnOverflow) {
     EXPECT_NE(std::string(e.what()).find("huge.csv:2: ping must be a whole number"), std::string::npos) << e.what();
   }
 }
+
+TEST(Fixes, FlagsColumnRoundTripsAndIsOptionalOnRead) {
+  // The extension column `flags` (issue 8: dc_offset) is written last; files without it
+  // (written before it existed, or by other tools) still read, with empty flags.
+  Fix f;
+  f.ping = 1;
+  f.transponder = "T1";
+  f.status = FixStatus::dropout;
+  f.t_tx_s = 0.3;
+  f.t_rx_s = 0.36;
+  f.flags = "dc_offset";
+  const auto path = std::filesystem::temp_directory_path() / "usbl_test_fixes_flags.csv";
+  write_fixes_csv(path, {f});
+  const auto back = read_fixes_csv(path);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].flags, "dc_offset");
+  EXPECT_EQ(back[0].status, FixStatus::dropout);
+  std::filesystem::remove(path);
+
+  std::string text;
+  const auto& columns = fixes_csv_columns();
+  for (std::size_t k = 0; k < columns.size(); ++k) text += (k ? "," : "") + columns[k];
+  text += "\n0,T1,reply_overlap,0.05" + std::string(15, ',') + "\n";
+  std::istringstream in(text);
+  const auto old = read_fixes_csv(in, "old.csv");
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_TRUE(old[0].flags.empty());
+  EXPECT_EQ(old[0].status, FixStatus::reply_overlap);
+}

@@ -21,7 +21,11 @@ enum class FixStatus {
   clipped,             ///< samples at full scale inside the reply
   outside_recording,   ///< the search window is not inside the recording
   degenerate_geometry, ///< direction cosines describe no real direction
-  no_navigation,       ///< navigation asked for but not available at t_rx
+  no_navigation,       ///< navigation asked for but not available at t_rx (or in a gap over max_nav_gap_s)
+  dead_channel,        ///< a channel's rms is far below the others' where the reply is
+  stuck_channel,       ///< a channel repeats one non-zero value where the reply is
+  dropout,             ///< a run of exact zeros on a channel where the reply is
+  reply_overlap,       ///< the reply runs into the next ping's window, or the previous reply into it
 };
 
 [[nodiscard]] std::string_view to_string(FixStatus status);
@@ -46,9 +50,12 @@ struct Fix {
   std::optional<double> cos_y;
   std::optional<Eigen::Vector3d> p_array_m;  ///< x_u_m, y_u_m, z_u_m
   std::optional<Eigen::Vector3d> p_local_m;  ///< east_m, north_m, up_m
+  /// Extension column `flags`: ';'-separated notes that leave the fix usable (`dc_offset`).
+  std::string flags;
 };
 
-/// \brief The column names, in order (formats.md).
+/// \brief The column names of formats.md, in order; the writer appends the extension
+/// column `flags`, which the reader takes when present.
 [[nodiscard]] const std::vector<std::string>& fixes_csv_columns();
 /// \brief Write all fixes atomically (temporary file renamed on success).
 void write_fixes_csv(const std::filesystem::path& path, const std::vector<Fix>& fixes);

@@ -20,6 +20,7 @@
 /// transponder) are the only thing that grows.
 
 #include <usbl/array/cycle_resolution.hpp>
+#include <usbl/dsp/channel_health.hpp>
 #include <usbl/dsp/matched_filter.hpp>
 #include <usbl/dsp/wav_io.hpp>
 #include <usbl/positioning/config.hpp>
@@ -49,6 +50,8 @@ struct FrontEndOptions {
   array::CycleResolverSettings cycles;
   /// |sample| at or above this inside a reply marks the fix `clipped`.
   double clip_level = 0.9999;
+  /// Sample-health thresholds (dropouts, stuck values, DC, dead channels; docs/robustness.md).
+  dsp::ChannelHealthSettings health;
 };
 
 /// \brief Streams a recording through the matched filters and turns each ping's search
@@ -85,7 +88,8 @@ class PingProcessor {
   struct TransponderState;
   void run_block();
   void update_window(Window& w, std::size_t transponder, std::int64_t block_start);
-  Fix finalise(Window& w) const;
+  Fix finalise(Window& w);
+  void apply_health(std::vector<Fix>& fixes);
   void correct_doppler(Fix& f, const Navigation& navigation, const VesselPose& pose) const;
   void activate_windows(std::int64_t upto_lag);
 
@@ -114,6 +118,13 @@ class PingProcessor {
   std::size_t next_waiting_ = 0;
   std::vector<std::unique_ptr<Window>> active_;
   std::vector<Fix> fixes_;
+  // Sample health (issue 8): the monitor sees every pushed frame; finalise() notes where each
+  // fix's reply lies on every channel, and finish() marks the fixes whose reply meets a fault.
+  dsp::ChannelHealthMonitor health_;
+  struct ReplySpan {
+    std::vector<std::pair<std::int64_t, std::int64_t>> samples;  // per channel, [first, last]
+  };
+  std::vector<std::pair<std::int64_t, ReplySpan>> reply_spans_;  // key ping x transponders + k
 };
 
 /// \brief The defaults, overridden by the configuration's optional `processing:` keys

@@ -49,7 +49,7 @@ struct CalibrateOptions {
   double rtk_horizontal_sigma_m = 0.01;
   double rtk_vertical_sigma_m = 0.02;
   double rejection_sigmas = 5.0;
-  double max_nav_gap_s = 0.0;
+  double max_nav_gap_s = -1.0;  // < 0: the configuration's processing.max_nav_gap_s
   std::size_t min_fixes = 10;
 };
 
@@ -179,14 +179,25 @@ int fail(const std::string& file, const std::string& message) {
 
 int run_calibrate(const CalibrateOptions& o) {
   const auto config = positioning::load_system_config(o.config_path);
+  for (const auto& warning : config.warnings) std::cerr << "usbl calibrate: warning: " << warning << "\n";
   const auto navigation = positioning::read_navigation_csv(o.nav_path);
   const auto fixes = positioning::read_fixes_csv(o.fixes_path);
 
   calibration::ObservationOptions observation_options;
   observation_options.min_fixes = o.min_fixes;
-  if (o.max_nav_gap_s > 0.0) observation_options.max_nav_gap_s = o.max_nav_gap_s;
+  if (o.max_nav_gap_s > 0.0) {
+    observation_options.max_nav_gap_s = o.max_nav_gap_s;
+  } else if (o.max_nav_gap_s < 0.0) {
+    observation_options.max_nav_gap_s = config.processing.max_nav_gap_s;
+  }
   const auto built = calibration::build_observations(config, navigation, fixes, observation_options);
-  if (built.status != calibration::ObservationStatus::ok) return fail(o.fixes_path, built.message);
+  if (built.status == calibration::ObservationStatus::unknown_transponder) {
+    return fail(o.fixes_path, built.message + " (" + o.config_path + ")");
+  }
+  if (built.status != calibration::ObservationStatus::ok) {
+    // Name the navigation file too when it is why fixes were skipped.
+    return fail(o.fixes_path, built.message + (built.set.fixes_outside_navigation > 0 ? "; navigation file " + o.nav_path : ""));
+  }
   const auto& set = built.set;
   if (!built.message.empty()) std::cerr << "usbl calibrate: " << o.fixes_path << ": note: " << built.message << "\n";
 
@@ -420,7 +431,8 @@ void register_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--rtk-vertical-sigma", o->rtk_vertical_sigma_m, "1-sigma of the vessel height (m)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_option("--max-nav-gap", o->max_nav_gap_s, "skip fixes in navigation gaps longer than this (s; 0: no limit)")
+  sub->add_option("--max-nav-gap", o->max_nav_gap_s, "skip fixes in navigation gaps longer than this (s; 0: no limit; default: the configuration's "
+                  "processing.max_nav_gap_s, 2 s unless set)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--min-fixes", o->min_fixes, "fewest usable fixes")->check(CLI::Range(2, 100000000))->capture_default_str();
   sub->callback([o, &action] { action = [o] { return run_calibrate(*o); }; });

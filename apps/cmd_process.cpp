@@ -151,9 +151,10 @@ int run_process(const ProcessOptions& o) {
     // The original single-recording form: same messages, progress on a terminal.
     try {
       const bool show_progress = ::isatty(::fileno(stderr)) != 0;
-      std::cerr << name << process_one(*config, o.config_path, navigation ? &*navigation : nullptr, jobs.front(),
-                                       show_progress)
-                << "\n";
+      // The summary first: the prefix must not be printed before an error is known.
+      const std::string summary =
+          process_one(*config, o.config_path, navigation ? &*navigation : nullptr, jobs.front(), show_progress);
+      std::cerr << name << summary << "\n";
       return 0;
     } catch (const std::exception& e) {
       std::cerr << name << e.what() << "\n";

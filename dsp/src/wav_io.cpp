@@ -2,6 +2,8 @@
 
 #include <sndfile.h>
 
+#include <cstdlib>
+#include <string>
 #include <utility>
 
 namespace usbl::dsp {
@@ -41,6 +43,24 @@ int container_code(Container container) {
   return 0;
 }
 
+// A recorder that stopped mid-file leaves a header declaring more data than the file
+// holds; libsndfile then reads what is there without an error and says so only in its log
+// ("data : <declared> (should be <present>)"). Returns the problem, or empty.
+std::string truncation(SNDFILE* file) {
+  std::string log(8192, '\0');
+  sf_command(file, SFC_GET_LOG_INFO, log.data(), static_cast<int>(log.size()));
+  const auto at = log.find("data : ");
+  if (at == std::string::npos) return {};
+  const auto line_end = log.find('\n', at);
+  const auto should = log.find("(should be ", at);
+  if (should == std::string::npos || should > line_end) return {};
+  const long long declared = std::atoll(log.c_str() + at + 7);
+  const long long present = std::atoll(log.c_str() + should + 11);
+  if (present >= declared) return {};
+  return "truncated: the header declares " + std::to_string(declared) + " data bytes but the file holds " +
+         std::to_string(present);
+}
+
 }  // namespace
 
 WavReader::WavReader(const std::filesystem::path& path) : path_(path) {
@@ -62,6 +82,8 @@ WavReader::WavReader(const std::filesystem::path& path) : path_(path) {
     problem = "sample rate " + std::to_string(info.samplerate) + " Hz";
   else if (frame_count_ <= 0)
     problem = "zero frames (empty recording)";
+  else
+    problem = truncation(file_);
   if (!problem.empty()) {
     sf_close(file_);
     file_ = nullptr;

@@ -266,7 +266,10 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   out << YAML::Key << "detection_threshold_db" << YAML::Value << p.detection_threshold_db;
   out << YAML::Key << "min_snr_db" << YAML::Value << p.min_snr_db;
   if (p.max_range_m) out << YAML::Key << "max_range_m" << YAML::Value << *p.max_range_m;
-  if (p.max_nav_gap_s) out << YAML::Key << "max_nav_gap_s" << YAML::Value << *p.max_nav_gap_s;
+  // The default is left out, so files written before the default existed read back the same.
+  if (p.max_nav_gap_s && *p.max_nav_gap_s != kDefaultMaxNavGap_s) {
+    out << YAML::Key << "max_nav_gap_s" << YAML::Value << *p.max_nav_gap_s;
+  }
   if (p.fft_size) out << YAML::Key << "fft_size" << YAML::Value << *p.fft_size;
   if (p.coarse_sigma_factor) out << YAML::Key << "coarse_sigma_factor" << YAML::Value << *p.coarse_sigma_factor;
   if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;

@@ -35,12 +35,17 @@ struct PingSchedule {
   [[nodiscard]] std::optional<double> time_of_ping_s(std::size_t index) const;
 };
 
+/// \brief Default of processing.max_nav_gap_s (s).
+inline constexpr double kDefaultMaxNavGap_s = 2.0;
+
 /// \brief Front-end settings (project extension, key `processing:`; every key optional).
 struct ProcessingConfig {
   double detection_threshold_db = 13.0;  ///< peak power over noise floor needed to detect
   double min_snr_db = 15.0;              ///< below this a detection is reported low_snr
   std::optional<double> max_range_m;     ///< narrows the search window
-  std::optional<double> max_nav_gap_s;   ///< navigation gap around t_rx beyond which no_navigation
+  /// Navigation gap around t_rx beyond which a fix is no_navigation. Default 2 s: one missing
+  /// record of 1 Hz navigation passes, a longer outage (a vessel turns at a few deg/s) does not.
+  std::optional<double> max_nav_gap_s = kDefaultMaxNavGap_s;
   // Front-end tuning (docs/front-end.md); unset keeps the PingProcessor's defaults.
   std::optional<double> fft_size;             ///< matched-filter FFT size (power of two)
   std::optional<double> coarse_sigma_factor;  ///< safety factor on the envelope-timing sigma (>= 1)

@@ -1,0 +1,166 @@
+// `usbl calibrate` faults of issue 8: too few fixes, degenerate geometry, a transponder the
+// configuration does not know, fixes outside the navigation's time span. Each must exit 1
+// with one line naming the file and the fault, and write no report (nor a temporary file).
+#include "run_program.hpp"
+
+#include <usbl/positioning/config.hpp>
+#include <usbl/positioning/fixes.hpp>
+#include <usbl/positioning/frames.hpp>
+#include <usbl/positioning/navigation.hpp>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+using usbl::test::line_count;
+using usbl::test::run_usbl;
+namespace fs = std::filesystem;
+namespace pos = usbl::positioning;
+
+namespace {
+
+const char* kConfig = R"(sound_speed_mps: 1500.0
+array:
+  elements_m: [[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]
+transponders:
+  - id: T1
+    reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}
+    turnaround_s: 0.010
+    position_enu_m: [5.0, -3.0, -60.0]
+  - id: T2
+    reply: {type: cw, f_hz: 28000, duration_s: 0.004}
+    turnaround_s: 0.010
+    position_enu_m: [-35.0, 20.0, -40.0]
+pings: {first_s: 0.05, interval_s: 1.0}
+)";
+
+struct Track {
+  bool stationary = false;  // vessel still: every fix along one line of sight
+  int pings = 60;
+  double fix_time_offset_s = 0.0;  // shifts the fixes' times away from the navigation's
+  std::vector<std::string> transponders{"T1", "T2"};
+  std::string extra_transponder;  // one more row naming this id
+};
+
+class CalibrateFaults : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("usbl_calibrate_faults_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "system.yaml") << kConfig;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Navigation at 10 Hz over the pings (a 40 m circle at 2 m/s, heading along the track,
+  // some roll and pitch) and exact fixes for the configured (zero) installation.
+  void write_inputs(const Track& t) {
+    const auto config = pos::load_system_config(path("system.yaml"));
+    std::vector<pos::NavRecord> records;
+    const double duration_s = t.pings + 1.0;
+    for (int k = 0; k <= static_cast<int>(duration_s * 10.0); ++k) {
+      pos::NavRecord r;
+      r.time_s = 0.1 * k;
+      const double a = t.stationary ? 0.0 : 2.0 * r.time_s / 40.0;
+      r.origin_local_m = {40.0 * std::cos(a), 40.0 * std::sin(a), 0.0};
+      r.heading_deg = std::fmod(360.0 + 90.0 - (a * 180.0 / M_PI + 90.0), 360.0);
+      r.pitch_deg = t.stationary ? 0.0 : 1.5 * std::sin(r.time_s / 4.5 * 2.0 * M_PI);
+      r.roll_deg = t.stationary ? 0.0 : 3.0 * std::sin(r.time_s / 6.0 * 2.0 * M_PI);
+      records.push_back(r);
+    }
+    pos::write_navigation_csv(path("nav.csv"), records);
+    const pos::Navigation nav(records);
+    std::vector<pos::Fix> fixes;
+    for (int p = 0; p < t.pings; ++p) {
+      for (const auto& id : t.transponders) {
+        const auto& tr = config.transponders[*config.transponder_index(id)];
+        pos::Fix f;
+        f.ping = p;
+        f.transponder = id;
+        f.status = pos::FixStatus::ok;
+        f.t_tx_s = 0.05 + p;
+        const double t_rx_s = f.t_tx_s + 0.1;
+        const auto pose = nav.pose_at(t_rx_s);
+        const Eigen::Vector3d p_u = pos::p_array_from_local(*pose, config.installation, *tr.position_local_m);
+        f.t_rx_s = t_rx_s + t.fix_time_offset_s;
+        f.t_tx_s += t.fix_time_offset_s;
+        f.slant_range_m = p_u.norm();
+        f.cos_x = p_u.x() / p_u.norm();
+        f.cos_y = p_u.y() / p_u.norm();
+        f.p_array_m = p_u;
+        fixes.push_back(f);
+      }
+    }
+    if (!t.extra_transponder.empty()) {
+      pos::Fix f = fixes.back();
+      f.ping = t.pings;
+      f.transponder = t.extra_transponder;
+      fixes.push_back(f);
+    }
+    pos::write_fixes_csv(path("fixes.csv"), fixes);
+  }
+
+  usbl::test::ProgramResult calibrate() const {
+    return run_usbl("calibrate --config " + path("system.yaml") + " --fixes " + path("fixes.csv") + " --nav " +
+                    path("nav.csv") + " --report " + path("calib.json") + " --write-config " + path("new.yaml"));
+  }
+
+  void expect_fault(const std::vector<std::string>& expected) const {
+    const auto r = calibrate();
+    EXPECT_EQ(r.exit_status, 1) << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << "one line:\n" << r.err;
+    EXPECT_NE(r.err.find(path("fixes.csv")), std::string::npos) << "names the fixes file: " << r.err;
+    for (const auto& e : expected) EXPECT_NE(r.err.find(e), std::string::npos) << "expected '" << e << "' in " << r.err;
+    EXPECT_FALSE(fs::exists(path("calib.json"))) << "no report on failure";
+    EXPECT_FALSE(fs::exists(path("new.yaml"))) << "no configuration on failure";
+    for (const auto& entry : fs::directory_iterator(dir_)) {
+      EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+    }
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CalibrateFaults, ControlGoodTrackCalibrates) {
+  write_inputs({});
+  const auto r = calibrate();
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(path("calib.json")));
+}
+
+TEST_F(CalibrateFaults, TooFewFixes) {
+  Track t;
+  t.pings = 3;  // 6 fixes, the default minimum is 10
+  write_inputs(t);
+  expect_fault({"too few usable fixes", "6 of 6"});
+}
+
+TEST_F(CalibrateFaults, DegenerateGeometry) {
+  Track t;
+  t.stationary = true;  // one vessel pose, one transponder: one line of sight
+  t.transponders = {"T1"};
+  write_inputs(t);
+  expect_fault({"method lsq", "single_bearing"});
+}
+
+TEST_F(CalibrateFaults, TransponderUnknownToTheConfiguration) {
+  Track t;
+  t.extra_transponder = "T9";
+  write_inputs(t);
+  expect_fault({"ping 60", "transponder 'T9' is not in the configuration", path("system.yaml")});
+}
+
+TEST_F(CalibrateFaults, FixesOutsideTheNavigationTimeSpan) {
+  Track t;
+  t.fix_time_offset_s = 1000.0;  // the navigation covers 0-61 s
+  write_inputs(t);
+  expect_fault({"too few usable fixes", "outside the navigation", "navigation file " + path("nav.csv")});
+}
+
+}  // namespace

@@ -112,23 +112,43 @@ void ChannelHealthMonitor::push(std::span<const float> interleaved) {
     throw std::invalid_argument("ChannelHealthMonitor::push: " + std::to_string(interleaved.size()) +
                                 " samples is not a whole number of " + std::to_string(c) + "-channel frames");
   }
-  const std::size_t frames = interleaved.size() / c;
-  for (std::size_t f = 0; f < frames; ++f) {
-    const std::int64_t n = frames_seen_ + static_cast<std::int64_t>(f);
+  const auto frames = static_cast<std::int64_t>(interleaved.size() / c);
+  const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
+  std::int64_t done = 0;
+  // Segments that end at a window boundary; within one, each channel in a tight loop (the
+  // run test is a rarely taken branch, so this costs little more than the two sums).
+  while (done < frames) {
+    const std::int64_t segment = std::min(frames - done, window_start_ + settings_.window_samples - frames_seen_);
     for (std::size_t ch = 0; ch < c; ++ch) {
-      const float v = interleaved[f * c + ch];
       Run& run = runs_[ch];
-      if (run.start < 0 || v != run.value) {
-        close_run(static_cast<int>(ch), n);
-        run.start = n;
-        run.value = v;
+      std::int64_t start = run.start;
+      float value = run.value;
+      double sum = 0.0, squares = 0.0;
+      const float* x = interleaved.data() + static_cast<std::size_t>(done) * c + ch;
+      for (std::int64_t f = 0; f < segment; ++f) {
+        const float v = x[static_cast<std::size_t>(f) * c];
+        if (v != value || start < 0) {
+          const std::int64_t n = frames_seen_ + f;
+          if (start >= 0 && n - start >= shortest_run) {
+            run.start = start;
+            run.value = value;
+            close_run(static_cast<int>(ch), n);
+          }
+          start = n;
+          value = v;
+        }
+        sum += v;
+        squares += static_cast<double>(v) * v;
       }
-      sum_[ch] += v;
-      sum_squares_[ch] += static_cast<double>(v) * v;
+      run.start = start;
+      run.value = value;
+      sum_[ch] += sum;
+      sum_squares_[ch] += squares;
     }
-    if (n + 1 - window_start_ >= settings_.window_samples) close_window(n + 1);
+    done += segment;
+    frames_seen_ += segment;
+    if (frames_seen_ - window_start_ >= settings_.window_samples) close_window(frames_seen_);
   }
-  frames_seen_ += static_cast<std::int64_t>(frames);
 }
 
 void ChannelHealthMonitor::finish() {

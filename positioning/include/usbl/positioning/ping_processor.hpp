@@ -75,6 +75,9 @@ class PingProcessor {
   /// `processing.doppler_from_navigation` ok fixes are corrected for the acoustic centre's
   /// radial speed (transponders static): the range-Doppler coupling of the matched-filter
   /// peak is removed from t_rx and the moving-aperture scaling 1/eta from the cosines.
+  /// Detections whose reply meets a sample fault on any channel become stuck_channel,
+  /// dropout or dead_channel, replies running into the next ping reply_overlap, and a DC
+  /// offset is noted in Fix::flags (docs/front-end.md, "Sample health").
   [[nodiscard]] std::vector<Fix> finish(const Navigation* navigation = nullptr);
 
   [[nodiscard]] std::size_t fft_size() const;

@@ -146,3 +146,20 @@ TEST(Config, ScalarWhereAMappingBelongsIsAnError) {
   const std::string message = error_of(replace(kGood, "reply: {type: cw, f_hz: 28000, duration_s: 0.004}", "reply: 1.0"));
   EXPECT_NE(message.find("transponders[1].reply: expected a mapping"), std::string::npos) << message;
 }
+
+TEST(Config, NavigationGapLimitDefaultsToTwoSecondsAndRoundTrips) {
+  // Issue 8: a gap around a ping longer than a configurable limit gives no_navigation; the
+  // limit has a default so that an outage is never interpolated over silently.
+  auto c = parse_system_config(kGood, "system.yaml");
+  ASSERT_TRUE(c.processing.max_nav_gap_s.has_value());
+  EXPECT_DOUBLE_EQ(*c.processing.max_nav_gap_s, kDefaultMaxNavGap_s);
+  EXPECT_DOUBLE_EQ(kDefaultMaxNavGap_s, 2.0);
+  EXPECT_EQ(system_config_to_yaml(c).find("max_nav_gap_s"), std::string::npos) << "the default is not written";
+  c.processing.max_nav_gap_s = 0.5;
+  const auto back = parse_system_config(system_config_to_yaml(c), "round-trip.yaml");
+  EXPECT_DOUBLE_EQ(*back.processing.max_nav_gap_s, 0.5);
+  const auto set = parse_system_config(std::string(kGood) + "processing: {max_nav_gap_s: 7}\n", "system.yaml");
+  EXPECT_DOUBLE_EQ(*set.processing.max_nav_gap_s, 7.0);
+  EXPECT_NE(error_of(std::string(kGood) + "processing: {max_nav_gap_s: 0}\n").find("processing.max_nav_gap_s: must be positive"),
+            std::string::npos);
+}

@@ -136,7 +136,9 @@ class PingProcessor {
 
 /// \brief Reads a whole recording block by block through a PingProcessor configured with
 /// front_end_options(config.processing). Throws dsp::WavError, or InputError naming the file
-/// when its channel count or sample rate does not suit the configuration. `progress`
+/// when its channel count or sample rate does not suit the configuration, when a sample is
+/// NaN or infinite (naming the frame and channel), or when no ping of the configuration's
+/// schedule lies inside the recording (naming the configuration and the key). `progress`
 /// (optional) receives the fraction done.
 [[nodiscard]] std::vector<Fix> process_recording(const SystemConfig& config, dsp::WavReader& reader,
                                                  const Navigation* navigation,

@@ -41,7 +41,8 @@ void ChannelHealthSettings::validate() const {
 
 ChannelHealthMonitor::ChannelHealthMonitor(int channel_count, ChannelHealthSettings settings)
     : channels_(channel_count), settings_(settings) {
-  if (channel_count < 1) throw std::invalid_argument("channel count must be >= 1, got " + std::to_string(channel_count));
+  if (channel_count < 1)
+    throw std::invalid_argument("channel count must be >= 1, got " + std::to_string(channel_count));
   settings_.validate();
   runs_.assign(static_cast<std::size_t>(channels_), {});
   sum_.assign(static_cast<std::size_t>(channels_), 0.0);

@@ -101,12 +101,14 @@ struct BadInput {
   std::string name;
   std::function<void(const Workspace&)> build;  // writes system.yaml, rec.wav and maybe nav.csv
   bool with_nav = false;
-  std::string file;                    // the file the message must name
-  std::vector<std::string> expected;   // the fault (and line/key) in the message
+  std::string file;                   // the file the message must name
+  std::vector<std::string> expected;  // the fault (and line/key) in the message
 };
 
 // gtest prints the parameter of a failing case: its name, not its bytes.
-void PrintTo(const BadInput& c, std::ostream* os) { *os << c.name; }
+void PrintTo(const BadInput& c, std::ostream* os) {
+  *os << c.name;
+}
 
 std::vector<BadInput> bad_inputs() {
   using usbl::dsp::SampleFormat;
@@ -139,64 +141,104 @@ std::vector<BadInput> bad_inputs() {
                      // A recorder stopped mid-file: the header still declares all the data.
                      fs::resize_file(w.path("rec.wav"), fs::file_size(w.path("rec.wav")) / 2);
                    },
-                   false, "rec.wav", {"truncated", "data bytes"}});
+                   false,
+                   "rec.wav",
+                   {"truncated", "data bytes"}});
   cases.push_back({"corrupt_wav",
                    [good_config](const Workspace& w) {
                      good_config(w);
                      w.write("rec.wav", "RIFF\x10\x00\x00\x00WAVEjunk that is not a sound file");
                    },
-                   false, "rec.wav", {"cannot read recording"}});
+                   false,
+                   "rec.wav",
+                   {"cannot read recording"}});
   cases.push_back({"wrong_channel_count",
                    [good_config](const Workspace& w) {
                      good_config(w);
                      w.recording("rec.wav", 96000.0, 2, SampleFormat::pcm24);
                    },
-                   false, "rec.wav", {"2 channels", "4 elements"}});
+                   false,
+                   "rec.wav",
+                   {"2 channels", "4 elements"}});
   cases.push_back({"zero_frames",
                    [good_config](const Workspace& w) {
                      good_config(w);
                      usbl::dsp::WavWriter empty(w.path("rec.wav"), 96000.0, 4, SampleFormat::pcm16);
                    },
-                   false, "rec.wav", {"zero frames"}});
+                   false,
+                   "rec.wav",
+                   {"zero frames"}});
   cases.push_back({"band_above_nyquist",
                    [good_config](const Workspace& w) {
                      good_config(w);
                      // 48 kHz: Nyquist 24 kHz, at T1's upper band edge (and below T2's tone).
                      w.recording("rec.wav", 48000.0, 4, SampleFormat::pcm24);
                    },
-                   false, "rec.wav", {"Nyquist", "T1", "48000"}});
+                   false,
+                   "rec.wav",
+                   {"Nyquist", "T1", "48000"}});
   cases.push_back({"nan_sample",
                    edited(SampleFormat::float32,
                           [](std::vector<float>& x) { x[1000 * 4 + 2] = std::numeric_limits<float>::quiet_NaN(); }),
-                   false, "rec.wav", {"frame 1000, channel 3", "NaN"}});
+                   false,
+                   "rec.wav",
+                   {"frame 1000, channel 3", "NaN"}});
   cases.push_back({"infinite_sample",
                    edited(SampleFormat::float32,
                           [](std::vector<float>& x) { x[50000 * 4 + 0] = -std::numeric_limits<float>::infinity(); }),
-                   false, "rec.wav", {"frame 50000, channel 1", "infinite"}});
+                   false,
+                   "rec.wav",
+                   {"frame 50000, channel 1", "infinite"}});
   // Navigation.
-  cases.push_back({"nav_missing_column", nav("time_s,east_m,north_m,up_m,heading_deg,pitch_deg\n0,0,0,0,0,0\n1,0,0,0,0,0\n"),
-                   true, "nav.csv", {"nav.csv:1:", "missing column", "roll_deg"}});
-  cases.push_back({"nav_row_with_extra_field", nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,0,0,0,0,0,7\n"), true, "nav.csv",
+  cases.push_back({"nav_missing_column",
+                   nav("time_s,east_m,north_m,up_m,heading_deg,pitch_deg\n0,0,0,0,0,0\n1,0,0,0,0,0\n"),
+                   true,
+                   "nav.csv",
+                   {"nav.csv:1:", "missing column", "roll_deg"}});
+  cases.push_back({"nav_row_with_extra_field",
+                   nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,0,0,0,0,0,7\n"),
+                   true,
+                   "nav.csv",
                    {"nav.csv:3:", "expected 7 fields", "found 8"}});
-  cases.push_back({"nav_row_with_missing_field", nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,0,0,0,0\n"), true, "nav.csv",
+  cases.push_back({"nav_row_with_missing_field",
+                   nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,0,0,0,0\n"),
+                   true,
+                   "nav.csv",
                    {"nav.csv:3:", "found 6"}});
-  cases.push_back({"nav_non_numeric", nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,x,0,0,0,0\n"), true, "nav.csv",
+  cases.push_back({"nav_non_numeric",
+                   nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,x,0,0,0,0\n"),
+                   true,
+                   "nav.csv",
                    {"nav.csv:3:", "north_m", "'x' is not a finite number"}});
-  cases.push_back({"nav_times_not_increasing", nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,0,0,0,0,0\n1,0,0,0,0,0,0\n"), true,
-                   "nav.csv", {"nav.csv:4:", "does not increase"}});
+  cases.push_back({"nav_times_not_increasing",
+                   nav(kNavHeader + "0,0,0,0,0,0,0\n1,0,0,0,0,0,0\n1,0,0,0,0,0,0\n"),
+                   true,
+                   "nav.csv",
+                   {"nav.csv:4:", "does not increase"}});
   // Configuration.
-  cases.push_back({"config_missing_key", config(kArray + kTransponders + kPings), false, "system.yaml",
+  cases.push_back({"config_missing_key",
+                   config(kArray + kTransponders + kPings),
+                   false,
+                   "system.yaml",
                    {"sound_speed_mps", "missing required key"}});
-  cases.push_back({"config_wrong_type", config("sound_speed_mps: fast\n" + kArray + kTransponders + kPings), false,
-                   "system.yaml", {"system.yaml:1:", "sound_speed_mps"}});
-  cases.push_back({"config_non_positive_ping_interval",
-                   config("sound_speed_mps: 1500.0\n" + kArray + kTransponders + "pings: {first_s: 0.05, interval_s: 0}\n"),
-                   false, "system.yaml", {"pings.interval_s", "must be positive"}});
+  cases.push_back({"config_wrong_type",
+                   config("sound_speed_mps: fast\n" + kArray + kTransponders + kPings),
+                   false,
+                   "system.yaml",
+                   {"system.yaml:1:", "sound_speed_mps"}});
+  cases.push_back(
+      {"config_non_positive_ping_interval",
+       config("sound_speed_mps: 1500.0\n" + kArray + kTransponders + "pings: {first_s: 0.05, interval_s: 0}\n"),
+       false,
+       "system.yaml",
+       {"pings.interval_s", "must be positive"}});
   cases.push_back({"config_coincident_elements",
                    config("sound_speed_mps: 1500.0\narray:\n  elements_m: [[0.15, 0, 0], [0.15, 0, 0], [-0.15, 0, 0], "
                           "[0, -0.15, 0]]\n" +
                           kTransponders + kPings),
-                   false, "system.yaml", {"system.yaml:3:", "array.elements_m"}});
+                   false,
+                   "system.yaml",
+                   {"system.yaml:3:", "array.elements_m"}});
   cases.push_back({"config_duplicate_transponder_id",
                    config("sound_speed_mps: 1500.0\n" + kArray +
                           "transponders:\n"
@@ -204,7 +246,9 @@ std::vector<BadInput> bad_inputs() {
                           "turnaround_s: 0.01}\n"
                           "  - {id: T1, reply: {type: cw, f_hz: 28000, duration_s: 0.004}, turnaround_s: 0.01}\n" +
                           kPings),
-                   false, "system.yaml", {"system.yaml:6:", "transponders[1].id", "duplicate transponder id 'T1'"}});
+                   false,
+                   "system.yaml",
+                   {"system.yaml:6:", "transponders[1].id", "duplicate transponder id 'T1'"}});
   cases.push_back({"config_overlapping_bands",
                    config("sound_speed_mps: 1500.0\n" + kArray +
                           "transponders:\n"
@@ -212,30 +256,45 @@ std::vector<BadInput> bad_inputs() {
                           "turnaround_s: 0.01}\n"
                           "  - {id: T2, reply: {type: cw, f_hz: 22000, duration_s: 0.004}, turnaround_s: 0.01}\n" +
                           kPings),
-                   false, "system.yaml", {"system.yaml:6:", "transponders[1].reply", "overlaps transponder 'T1'"}});
-  cases.push_back({"config_sound_speed_too_high", config("sound_speed_mps: 1700\n" + kArray + kTransponders + kPings),
-                   false, "system.yaml", {"system.yaml:1:", "sound_speed_mps", "1400-1600", "1700"}});
-  cases.push_back({"config_sound_speed_too_low", config("sound_speed_mps: 340\n" + kArray + kTransponders + kPings),
-                   false, "system.yaml", {"system.yaml:1:", "sound_speed_mps", "340"}});
-  cases.push_back({"config_pings_after_the_recording",
-                   config("sound_speed_mps: 1500.0\n" + kArray + kTransponders + "pings: {first_s: 10, interval_s: 1}\n"),
-                   false, "system.yaml", {"pings.first_s", "no ping inside the recording", "rec.wav"}});
+                   false,
+                   "system.yaml",
+                   {"system.yaml:6:", "transponders[1].reply", "overlaps transponder 'T1'"}});
+  cases.push_back({"config_sound_speed_too_high",
+                   config("sound_speed_mps: 1700\n" + kArray + kTransponders + kPings),
+                   false,
+                   "system.yaml",
+                   {"system.yaml:1:", "sound_speed_mps", "1400-1600", "1700"}});
+  cases.push_back({"config_sound_speed_too_low",
+                   config("sound_speed_mps: 340\n" + kArray + kTransponders + kPings),
+                   false,
+                   "system.yaml",
+                   {"system.yaml:1:", "sound_speed_mps", "340"}});
+  cases.push_back(
+      {"config_pings_after_the_recording",
+       config("sound_speed_mps: 1500.0\n" + kArray + kTransponders + "pings: {first_s: 10, interval_s: 1}\n"),
+       false,
+       "system.yaml",
+       {"pings.first_s", "no ping inside the recording", "rec.wav"}});
   cases.push_back({"config_ping_list_after_the_recording",
                    [](const Workspace& w) {
                      w.write("pings.csv", "t_tx_s\n5\n6\n");
-                     w.write("system.yaml", "sound_speed_mps: 1500.0\n" + kArray + kTransponders +
-                                                "pings: {times_csv: pings.csv}\n");
+                     w.write("system.yaml",
+                             "sound_speed_mps: 1500.0\n" + kArray + kTransponders + "pings: {times_csv: pings.csv}\n");
                      w.good_recording();
                    },
-                   false, "system.yaml", {"pings.times_csv", "no ping inside the recording"}});
+                   false,
+                   "system.yaml",
+                   {"pings.times_csv", "no ping inside the recording"}});
   cases.push_back({"config_ping_list_not_increasing",
                    [](const Workspace& w) {
                      w.write("pings.csv", "t_tx_s\n0.05\n0.30\n0.30\n");
-                     w.write("system.yaml", "sound_speed_mps: 1500.0\n" + kArray + kTransponders +
-                                                "pings: {times_csv: pings.csv}\n");
+                     w.write("system.yaml",
+                             "sound_speed_mps: 1500.0\n" + kArray + kTransponders + "pings: {times_csv: pings.csv}\n");
                      w.good_recording();
                    },
-                   false, "pings.csv", {"pings.csv:4:", "does not increase"}});
+                   false,
+                   "pings.csv",
+                   {"pings.csv:4:", "does not increase"}});
   return cases;
 }
 
@@ -252,7 +311,8 @@ TEST_P(BadInputs, ExitOneWithOneLineNamingTheFileAndNoOutput) {
   EXPECT_EQ(line_count(r.err), 1) << "exactly one line on stderr:\n" << r.err;
   EXPECT_EQ(r.err.find("usbl process: usbl process:"), std::string::npos) << "one prefix: " << r.err;
   EXPECT_NE(r.err.find(c.file), std::string::npos) << "the message names " << c.file << ": " << r.err;
-  for (const auto& e : c.expected) EXPECT_NE(r.err.find(e), std::string::npos) << "expected '" << e << "' in: " << r.err;
+  for (const auto& e : c.expected)
+    EXPECT_NE(r.err.find(e), std::string::npos) << "expected '" << e << "' in: " << r.err;
   EXPECT_EQ(usbl::test::read_file(w.path("fixes.csv")), "previous output\n") << "the previous output is untouched";
   EXPECT_TRUE(w.temporaries().empty()) << "a temporary file was left: " << w.temporaries().front();
   // And with no previous output, none appears.

@@ -163,7 +163,8 @@ TEST(SampleFaults, ReplyRunningIntoTheNextPing) {
 }
 
 TEST(SampleFaults, StatusNamesRoundTrip) {
-  for (const auto s : {FixStatus::dead_channel, FixStatus::stuck_channel, FixStatus::dropout, FixStatus::reply_overlap}) {
+  for (const auto s :
+       {FixStatus::dead_channel, FixStatus::stuck_channel, FixStatus::dropout, FixStatus::reply_overlap}) {
     const auto back = fix_status_from_string(to_string(s));
     ASSERT_TRUE(back.has_value()) << to_string(s);
     EXPECT_EQ(*back, s);

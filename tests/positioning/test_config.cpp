@@ -259,3 +259,20 @@ TEST(Config, SoundVelocityErrorsNameFileLineAndKey) {
     EXPECT_NE(message.find("system.yaml"), std::string::npos) << "the message must name the configuration: " << message;
   }
 }
+
+TEST(Config, NavigationGapLimitDefaultsToTwoSecondsAndRoundTrips) {
+  // Issue 8: a gap around a ping longer than a configurable limit gives no_navigation; the
+  // limit has a default so that an outage is never interpolated over silently.
+  auto c = parse_system_config(kGood, "system.yaml");
+  ASSERT_TRUE(c.processing.max_nav_gap_s.has_value());
+  EXPECT_DOUBLE_EQ(*c.processing.max_nav_gap_s, kDefaultMaxNavGap_s);
+  EXPECT_DOUBLE_EQ(kDefaultMaxNavGap_s, 2.0);
+  EXPECT_EQ(system_config_to_yaml(c).find("max_nav_gap_s"), std::string::npos) << "the default is not written";
+  c.processing.max_nav_gap_s = 0.5;
+  const auto back = parse_system_config(system_config_to_yaml(c), "round-trip.yaml");
+  EXPECT_DOUBLE_EQ(*back.processing.max_nav_gap_s, 0.5);
+  const auto set = parse_system_config(std::string(kGood) + "processing: {max_nav_gap_s: 7}\n", "system.yaml");
+  EXPECT_DOUBLE_EQ(*set.processing.max_nav_gap_s, 7.0);
+  EXPECT_NE(error_of(std::string(kGood) + "processing: {max_nav_gap_s: 0}\n").find("processing.max_nav_gap_s: must be positive"),
+            std::string::npos);
+}

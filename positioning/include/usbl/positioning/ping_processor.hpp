@@ -21,6 +21,7 @@
 /// transponder) are the only thing that grows.
 
 #include <usbl/array/cycle_resolution.hpp>
+#include <usbl/dsp/channel_health.hpp>
 #include <usbl/dsp/matched_filter.hpp>
 #include <usbl/dsp/wav_io.hpp>
 #include <usbl/positioning/config.hpp>
@@ -52,6 +53,8 @@ struct FrontEndOptions {
   array::CycleResolverSettings cycles;
   /// |sample| at or above this inside a reply marks the fix `clipped`.
   double clip_level = 0.9999;
+  /// Sample-health thresholds (dropouts, stuck values, DC, dead channels; docs/robustness.md).
+  dsp::ChannelHealthSettings health;
 };
 
 /// \brief Streams a recording through the matched filters and turns each ping's search
@@ -75,6 +78,9 @@ class PingProcessor {
   /// `processing.motion_correction` is false ok fixes are corrected for the array's motion
   /// (MotionCorrector: range-Doppler coupling, aperture compression, return leg, direction
   /// epoch; transponders static).
+  /// Detections whose reply meets a sample fault on any channel become stuck_channel,
+  /// dropout or dead_channel, replies running into the next ping reply_overlap, and a DC
+  /// offset is noted in Fix::flags (docs/front-end.md, "Sample health").
   [[nodiscard]] std::vector<Fix> finish(const Navigation* navigation = nullptr);
 
   [[nodiscard]] std::size_t fft_size() const;
@@ -88,7 +94,8 @@ class PingProcessor {
   struct TransponderState;
   void run_block();
   void update_window(Window& w, std::size_t transponder, std::int64_t block_start);
-  Fix finalise(Window& w) const;
+  Fix finalise(Window& w);
+  void apply_health(std::vector<Fix>& fixes);
   void activate_windows(std::int64_t upto_lag);
 
   SystemConfig config_;
@@ -139,6 +146,13 @@ class PingProcessor {
   std::size_t next_waiting_ = 0;
   std::vector<std::unique_ptr<Window>> active_;
   std::vector<Fix> fixes_;
+  // Sample health (issue 8): the monitor sees every pushed frame; finalise() notes where each
+  // fix's reply lies on every channel, and finish() marks the fixes whose reply meets a fault.
+  dsp::ChannelHealthMonitor health_;
+  struct ReplySpan {
+    std::vector<std::pair<std::int64_t, std::int64_t>> samples;  // per channel, [first, last]
+  };
+  std::vector<std::pair<std::int64_t, ReplySpan>> reply_spans_;  // key ping x transponders + k
 };
 
 /// \brief The defaults, overridden by the configuration's optional `processing:` keys
@@ -147,7 +161,9 @@ class PingProcessor {
 
 /// \brief Reads a whole recording block by block through a PingProcessor configured with
 /// front_end_options(config.processing). Throws dsp::WavError, or InputError naming the file
-/// when its channel count or sample rate does not suit the configuration. `progress`
+/// when its channel count or sample rate does not suit the configuration, when a sample is
+/// NaN or infinite (naming the frame and channel), or when no ping of the configuration's
+/// schedule lies inside the recording (naming the configuration and the key). `progress`
 /// (optional) receives the fraction done.
 [[nodiscard]] std::vector<Fix> process_recording(const SystemConfig& config, dsp::WavReader& reader,
                                                  const Navigation* navigation,

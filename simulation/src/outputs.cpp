@@ -63,6 +63,15 @@ void write_truth_json(const std::filesystem::path& path, const ScenarioSimulator
       << ", \"roll_deg\": " << json_number(positioning::rad_to_deg(s.installation.angles.roll_rad))
       << ", \"lever_arm_m\": " << json_vector(s.installation.lever_arm_vessel_m) << "},\n";
   out << "  \"sound_speed_mps\": " << json_number(s.sound_speed_mps) << ",\n";
+  if (s.sound_velocity) {
+    out << "  \"sound_velocity\": {\"profile_csv\": " << json_string(s.sound_velocity->profile_csv)
+        << ", \"array_depth_m\": " << json_number(simulator.mean_array_depth_m()) << ", \"profile\": [";
+    const auto& points = s.sound_velocity->profile.points();
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      out << (k ? ", " : "") << "[" << json_number(points[k].depth_m) << ", " << json_number(points[k].speed_mps) << "]";
+    }
+    out << "]},\n";
+  }
   out << "  \"recording\": {\"sample_rate_hz\": " << json_number(simulator.sample_rate_hz())
       << ", \"sample_format\": " << json_string(std::string(to_string(s.recording.sample_format)))
       << ", \"channels\": " << simulator.channel_count() << ", \"frames\": " << simulator.frame_count()
@@ -99,7 +108,26 @@ void write_truth_json(const std::filesystem::path& path, const ScenarioSimulator
   file.commit();
 }
 
+void write_profile_csv(const std::filesystem::path& path, const positioning::SoundSpeedProfile& profile) {
+  positioning::AtomicOutputFile file(path);
+  file.stream() << "depth_m,speed_mps\n";
+  for (const auto& p : profile.points()) file.stream() << p.depth_m << ',' << p.speed_mps << '\n';
+  file.commit();
+}
+
 }  // namespace
+
+std::string system_sound_velocity_yaml(const ScenarioSimulator& simulator, const std::string& profile_csv) {
+  const auto& sv = simulator.scenario().sound_velocity;
+  if (!sv) return {};
+  std::ostringstream out;
+  out.precision(15);
+  // Speeds are written as such (T/S profiles already converted), so the equation and
+  // latitude only document where they came from.
+  out << "sound_velocity:\n  profile_csv: " << profile_csv << "\n  equation: " << positioning::to_string(sv->equation)
+      << "\n  latitude_deg: " << sv->latitude_deg << "\n  array_depth_m: " << simulator.mean_array_depth_m() << "\n";
+  return out.str();
+}
 
 SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::filesystem::path& directory,
                                  const std::function<void(double)>& progress) {
@@ -115,7 +143,16 @@ SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::
 
   const auto& s = simulator.scenario();
   write_ping_times_csv(files.ping_times, s.pings.transmit_times_s());
-  positioning::write_system_config(files.system, system_config_for(s, files.ping_times.filename().string()));
+  if (s.sound_velocity) {
+    files.profile = directory / "svp.csv";
+    write_profile_csv(files.profile, s.sound_velocity->profile);
+    positioning::AtomicOutputFile system(files.system);
+    system.stream() << positioning::system_config_to_yaml(system_config_for(s, files.ping_times.filename().string()))
+                    << system_sound_velocity_yaml(simulator, files.profile.filename().string());
+    system.commit();
+  } else {
+    positioning::write_system_config(files.system, system_config_for(s, files.ping_times.filename().string()));
+  }
   positioning::write_navigation_csv(files.navigation, simulator.navigation_records());
   positioning::write_navigation_csv(files.navigation_true, simulator.true_navigation_records());
   write_truth_csv(files.truth_csv, simulator.truth(), simulator.channel_count());

@@ -299,6 +299,61 @@ void parse_processing(const Reader& r, const YAML::Node& node, Scenario& s) {
   }
 }
 
+// `sound_velocity: {profile_csv: file | profile: [[depth_m, speed_mps], ...], equation, latitude_deg}`.
+void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::filesystem::path& base_dir,
+                          Scenario& s) {
+  r.check_keys(node, "sound_velocity", {"profile_csv", "profile", "equation", "latitude_deg"});
+  const bool has_csv = Reader::present(node, "profile_csv");
+  const bool has_inline = Reader::present(node, "profile");
+  if (has_csv == has_inline) r.fail(node, "sound_velocity", "give exactly one of profile_csv or profile");
+  auto equation = positioning::SoundSpeedEquation::unesco;
+  if (Reader::present(node, "equation")) {
+    const std::string name = r.text(node["equation"], "sound_velocity.equation");
+    const auto parsed = positioning::sound_speed_equation_from_string(name);
+    if (!parsed) r.fail(node["equation"], "sound_velocity.equation", "'" + name + "' is not mackenzie, unesco or delgrosso");
+    equation = *parsed;
+  }
+  const double latitude_deg = r.number_or(node, "sound_velocity", "latitude_deg", 45.0);
+  if (std::abs(latitude_deg) > 90.0) {
+    r.fail(node["latitude_deg"], "sound_velocity.latitude_deg", "must be within +-90, got " + std::to_string(latitude_deg));
+  }
+  std::vector<positioning::ProfilePoint> points;
+  std::string csv;
+  if (has_csv) {
+    csv = r.text(node["profile_csv"], "sound_velocity.profile_csv");
+    std::filesystem::path path(csv);
+    if (path.is_relative()) path = base_dir / path;
+    try {
+      points = positioning::read_sound_speed_profile_csv(path, equation, latitude_deg).points();
+    } catch (const std::exception& e) {
+      r.fail(node["profile_csv"], "sound_velocity.profile_csv", e.what());
+    }
+  } else {
+    const YAML::Node list = node["profile"];
+    if (!list.IsSequence() || list.size() < 2) {
+      r.fail(list, "sound_velocity.profile", "expected a list of at least 2 points [depth_m, speed_mps]");
+    }
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const std::string key = "sound_velocity.profile[" + std::to_string(k) + "]";
+      const Eigen::Vector2d p = r.vector2(list[k], key);
+      if (p.x() < 0.0) r.fail(list[k], key, "depth must be >= 0 m, got " + std::to_string(p.x()));
+      if (!points.empty() && !(p.x() > points.back().depth_m)) {
+        r.fail(list[k], key, "depth " + std::to_string(p.x()) + " m does not increase (previous " +
+                                 std::to_string(points.back().depth_m) + " m)");
+      }
+      if (p.y() < 1350.0 || p.y() > 1750.0) {
+        r.fail(list[k], key, "speed must be within 1350-1750 m/s, got " + std::to_string(p.y()));
+      }
+      points.push_back({p.x(), p.y()});
+    }
+  }
+  try {
+    s.sound_velocity = SoundVelocitySpec{positioning::SoundSpeedProfile(std::move(points)), csv, equation, latitude_deg};
+  } catch (const std::invalid_argument& e) {
+    r.fail(node, "sound_velocity", e.what());
+  }
+}
+
 }  // namespace
 
 std::vector<double> PingSpec::transmit_times_s() const {
@@ -318,7 +373,8 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
   r.check_keys(root, "",
                {"name", "description", "seed", "sound_speed_mps", "array", "installation", "transponders", "pings",
-                "track", "motion", "recording", "noise", "propagation", "navigation", "processing"});
+                "track", "motion", "recording", "noise", "propagation", "navigation", "processing",
+                "sound_velocity"});
   if (Reader::present(root, "name")) s.name = r.text(root["name"], "name");
   if (Reader::present(root, "description")) s.description = r.text(root["description"], "description");
   const double seed = r.bounded_or(root, "", "seed", 1.0, 0.0, false);
@@ -355,6 +411,14 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   if (Reader::present(root, "propagation")) parse_propagation(r, root["propagation"], s);
   if (Reader::present(root, "navigation")) parse_navigation(r, root["navigation"], s);
   if (Reader::present(root, "processing")) parse_processing(r, root["processing"], s);
+  if (Reader::present(root, "sound_velocity")) {
+    parse_sound_velocity(r, root["sound_velocity"], std::filesystem::path(source_name).parent_path(), s);
+    // The image-source trick needs a straight-line medium; a reflected eigenray is not modelled.
+    if (s.propagation.surface_reflection) {
+      r.fail(root["propagation"]["surface_reflection"], "propagation.surface_reflection",
+             "not supported together with sound_velocity (only the direct ray is traced)");
+    }
+  }
 
   // Every reply band must lie below Nyquist, otherwise the recording cannot hold it.
   for (std::size_t k = 0; k < s.transponders.size(); ++k) {

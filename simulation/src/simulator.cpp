@@ -6,6 +6,7 @@
 #include <usbl/positioning/atomic_file.hpp>
 #include <usbl/positioning/csv.hpp>
 #include <usbl/positioning/rotations.hpp>
+#include <usbl/simulation/eigenray.hpp>
 
 #include <algorithm>
 #include <array>
@@ -94,6 +95,12 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
     amplitude_at_1m_fs_[j] = a_ref_fs / loss_at_reference;
   }
 
+  const bool layered = s.sound_velocity.has_value();
+  if (layered && s.propagation.surface_reflection) {
+    throw std::invalid_argument("surface_reflection is not supported with a sound-velocity profile");
+  }
+  double depth_sum_m = 0.0;
+
   // Every reply: interrogation, turnaround, arrival at the centre and at each element.
   const auto t_tx_list = s.pings.transmit_times_s();
   for (std::size_t k = 0; k < t_tx_list.size(); ++k) {
@@ -105,10 +112,21 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
       row.transponder = tc.id;
       row.transponder_index = j;
       row.t_tx_s = t_tx_list[k];
-      row.range_at_tx_m = (P_local_m - point_local_m(-1, row.t_tx_s)).norm();
-      row.t_interrogated_s = row.t_tx_s + row.range_at_tx_m / c_mps;
+      const Eigen::Vector3d a_tx_local_m = point_local_m(-1, row.t_tx_s);
+      row.range_at_tx_m = (P_local_m - a_tx_local_m).norm();
+      // Outbound leg: straight in uniform water, the eigenray (reciprocal path) with a profile.
+      row.t_interrogated_s = layered ? row.t_tx_s + eigen_arrival(P_local_m, a_tx_local_m).travel_time_s
+                                     : row.t_tx_s + row.range_at_tx_m / c_mps;
       row.t_reply_s = row.t_interrogated_s + tc.turnaround_s;
-      row.t_rx_s = solve_arrival_s(-1, P_local_m, row.t_reply_s);
+      RayArrival ray;
+      if (layered) {
+        auto [t_rx_s, arrival] = solve_ray_arrival_s(P_local_m, row.t_reply_s);
+        row.t_rx_s = t_rx_s;
+        ray = arrival;
+      } else {
+        row.t_rx_s = solve_arrival_s(-1, P_local_m, row.t_reply_s);
+      }
+      // With a profile this is what a straight-line front end at sound_speed_mps reports.
       row.slant_range_m = c_mps * (row.t_rx_s - row.t_tx_s - tc.turnaround_s) / 2.0;
       const auto pose = trajectory_.pose_at(row.t_rx_s);
       row.p_array_m = positioning::p_array_from_local(pose, s.installation, P_local_m);
@@ -116,12 +134,31 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
       row.cos_x = row.p_array_m.x() / row.range_at_rx_m;
       row.cos_y = row.p_array_m.y() / row.range_at_rx_m;
       row.p_local_m = P_local_m;
-      for (int e = 0; e < elements; ++e) row.t_rx_element_s.push_back(solve_arrival_s(e, P_local_m, row.t_reply_s));
-      // d tau / d t with tau = t - r(t)/c, by a central difference over +-1 ms.
+      depth_sum_m += depth_m(point_local_m(-1, row.t_rx_s));
+      if (layered) {
+        // Back along the arriving ray, rotated into U (difference of two points: rotation only).
+        const Eigen::Vector3d back_local = -ray.slowness_s_per_m.normalized();
+        const Eigen::Vector3d u_array =
+            positioning::p_array_from_local(pose, s.installation, ray.reference_local_m + back_local) -
+            positioning::p_array_from_local(pose, s.installation, ray.reference_local_m);
+        row.arrival_cos_x = u_array.x();
+        row.arrival_cos_y = u_array.y();
+      }
+      for (int e = 0; e < elements; ++e) {
+        row.t_rx_element_s.push_back(layered ? solve_plane_wave_arrival_s(e, ray, row.t_reply_s)
+                                         : solve_arrival_s(e, P_local_m, row.t_reply_s));
+      }
+      // d tau / d t with tau = t - r(t)/c (or t - s.a(t) through a profile), by a central
+      // difference over +-1 ms.
       const double h_s = 1e-3;
-      const double r_plus_m = (P_local_m - point_local_m(-1, row.t_rx_s + h_s)).norm();
-      const double r_minus_m = (P_local_m - point_local_m(-1, row.t_rx_s - h_s)).norm();
-      row.doppler_factor = 1.0 - (r_plus_m - r_minus_m) / (2.0 * h_s) / c_mps;
+      if (layered) {
+        const Eigen::Vector3d da_m = point_local_m(-1, row.t_rx_s + h_s) - point_local_m(-1, row.t_rx_s - h_s);
+        row.doppler_factor = 1.0 - ray.slowness_s_per_m.dot(da_m) / (2.0 * h_s);
+      } else {
+        const double r_plus_m = (P_local_m - point_local_m(-1, row.t_rx_s + h_s)).norm();
+        const double r_minus_m = (P_local_m - point_local_m(-1, row.t_rx_s - h_s)).norm();
+        row.doppler_factor = 1.0 - (r_plus_m - r_minus_m) / (2.0 * h_s) / c_mps;
+      }
       row.amplitude_fs = amplitude_fs(j, row.range_at_rx_m);
       const double energy = replica_window_energy(tc.reply, fs_hz);
       row.expected_snr_db = s.noise.rms_fs > 0.0
@@ -142,7 +179,13 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
         path.coefficient = coefficient;
         path.t_first_s = std::numeric_limits<double>::infinity();
         path.t_last_s = -std::numeric_limits<double>::infinity();
-        for (int e = 0; e < elements; ++e) {
+        path.has_ray = layered;
+        path.ray = ray;
+        for (int e = 0; e < elements && layered; ++e) {
+          path.t_first_s = std::min(path.t_first_s, solve_plane_wave_arrival_s(e, ray, row.t_reply_s));
+          path.t_last_s = std::max(path.t_last_s, solve_plane_wave_arrival_s(e, ray, row.t_reply_s + tc.reply.duration_s));
+        }
+        for (int e = 0; e < elements && !layered; ++e) {
           path.t_first_s = std::min(path.t_first_s, solve_arrival_s(e, source_local_m, row.t_reply_s));
           path.t_last_s =
               std::max(path.t_last_s, solve_arrival_s(e, source_local_m, row.t_reply_s + tc.reply.duration_s));
@@ -153,6 +196,7 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
     }
   }
   std::sort(paths_.begin(), paths_.end(), [](const Path& a, const Path& b) { return a.t_first_s < b.t_first_s; });
+  if (!truth_.empty()) mean_array_depth_m_ = depth_sum_m / static_cast<double>(truth_.size());
 
   // Replies that arrive after the next interrogation confuse a processor that searches each
   // ping's window up to the next ping: say so.
@@ -204,11 +248,83 @@ double ScenarioSimulator::solve_arrival_s(int element, const Eigen::Ref<const Ei
   return t_s;
 }
 
+double ScenarioSimulator::depth_m(const Eigen::Ref<const Eigen::Vector3d>& point_local_m) const {
+  return scenario_.propagation.surface_up_m - point_local_m.z();
+}
+
+ScenarioSimulator::RayArrival ScenarioSimulator::eigen_arrival(const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
+                                                               const Eigen::Ref<const Eigen::Vector3d>& point_local_m) const {
+  if (!scenario_.sound_velocity) throw std::invalid_argument("eigen_arrival: the scenario has no sound-velocity profile");
+  const auto& profile = scenario_.sound_velocity->profile;
+  const double point_depth_m = depth_m(point_local_m);
+  const double source_depth_m = depth_m(source_local_m);
+  const Eigen::Vector2d horizontal_m = (source_local_m - point_local_m).head<2>();
+  const double distance_m = horizontal_m.norm();
+  const bool source_deeper = source_depth_m > point_depth_m;
+  std::optional<Eigenray> ray;
+  if (source_depth_m != point_depth_m) {
+    ray = source_deeper ? find_eigenray(profile, point_depth_m, source_depth_m, distance_m)
+                        : find_eigenray(profile, source_depth_m, point_depth_m, distance_m);
+  }
+  if (!ray) {
+    std::ostringstream msg;
+    msg << "no direct ray through the sound-velocity profile joins depth " << source_depth_m << " m and depth "
+        << point_depth_m << " m at " << distance_m << " m horizontally";
+    throw std::invalid_argument(msg.str());
+  }
+  // The angle from the vertical at the point's end: the launch angle when the point is the
+  // shallow end, the arrival angle when it is the deep end.
+  const double angle_rad = source_deeper ? ray->launch_angle_rad : ray->arrival_angle_rad;
+  const Eigen::Vector2d toward_source = distance_m > 0.0 ? Eigen::Vector2d(horizontal_m / distance_m) : Eigen::Vector2d::Zero();
+  Eigen::Vector3d direction;  // of propagation at the point: away from the source horizontally
+  direction.head<2>() = -std::sin(angle_rad) * toward_source;
+  direction.z() = source_deeper ? std::cos(angle_rad) : -std::cos(angle_rad);
+  RayArrival out;
+  out.travel_time_s = ray->travel_time_s;
+  out.reference_local_m = point_local_m;
+  out.slowness_s_per_m = direction / profile.speed_at_mps(point_depth_m);
+  return out;
+}
+
+double ScenarioSimulator::solve_plane_wave_arrival_s(int element, const RayArrival& ray, double t_emit_s) const {
+  const auto arrival_s = [&](double t_s) {
+    return t_emit_s + ray.travel_time_s + ray.slowness_s_per_m.dot(point_local_m(element, t_s) - ray.reference_local_m);
+  };
+  double t_s = arrival_s(t_emit_s + ray.travel_time_s);
+  // The same contraction as solve_arrival_s(): factor |v.s| ~ |v|/c per step.
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    const double next_s = arrival_s(t_s);
+    const double change_s = std::abs(next_s - t_s);
+    t_s = next_s;
+    if (change_s < 1e-14 * std::max(1.0, std::abs(t_s))) break;
+  }
+  return t_s;
+}
+
+std::pair<double, ScenarioSimulator::RayArrival> ScenarioSimulator::solve_ray_arrival_s(
+    const Eigen::Ref<const Eigen::Vector3d>& source_local_m, double t_emit_s) const {
+  // Start from the straight-line guess, then alternate: eigenray to where the centre is,
+  // plane-wave arrival time from it, until the centre at that time is where the ray ends.
+  // The plane wave's error at an offset delta is ~ delta^2 / (2 R), so two or three rays do.
+  double t_s = solve_arrival_s(-1, source_local_m, t_emit_s);
+  RayArrival ray = eigen_arrival(source_local_m, point_local_m(-1, t_s));
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    t_s = solve_plane_wave_arrival_s(-1, ray, t_emit_s);
+    const Eigen::Vector3d a_local_m = point_local_m(-1, t_s);
+    if ((a_local_m - ray.reference_local_m).norm() < 1e-6) break;
+    ray = eigen_arrival(source_local_m, a_local_m);
+  }
+  return {t_s, ray};
+}
+
 double ScenarioSimulator::path_contribution(const Path& path, const Eigen::Vector3d& x_local_m, double time_s) const {
   const TruthRow& row = truth_[path.truth_index];
   const auto& spec = scenario_.transponders[row.transponder_index].reply;
   const double range_m = (x_local_m - path.source_local_m).norm();
-  const double tau_s = time_s - row.t_reply_s - range_m / scenario_.sound_speed_mps;
+  const double tau_s =
+      path.has_ray ? time_s - row.t_reply_s - path.ray.travel_time_s -
+                         path.ray.slowness_s_per_m.dot(x_local_m - path.ray.reference_local_m)
+               : time_s - row.t_reply_s - range_m / scenario_.sound_speed_mps;
   if (!(tau_s >= 0.0 && tau_s < spec.duration_s)) return 0.0;
   return path.coefficient * amplitude_fs(row.transponder_index, range_m) * dsp::reply_real(spec, tau_s);
 }
@@ -338,7 +454,10 @@ std::vector<std::string> truth_csv_columns(int element_count) {
 void write_truth_csv(const std::filesystem::path& path, const std::vector<TruthRow>& rows, int element_count) {
   positioning::AtomicOutputFile file(path);
   auto& out = file.stream();
-  const auto columns = truth_csv_columns(element_count);
+  auto columns = truth_csv_columns(element_count);
+  // Only a profile adds the arrival direction, so uniform-water files keep their old layout.
+  const bool arrival = !rows.empty() && rows.front().arrival_cos_x.has_value();
+  if (arrival) columns.insert(columns.end(), {"arrival_cos_x", "arrival_cos_y"});
   for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << columns[k];
   out << '\n';
   for (const auto& r : rows) {
@@ -349,6 +468,7 @@ void write_truth_csv(const std::filesystem::path& path, const std::vector<TruthR
         << r.amplitude_fs << ',';
     if (std::isfinite(r.expected_snr_db)) out << r.expected_snr_db;
     for (int e = 0; e < element_count; ++e) out << ',' << r.t_rx_element_s[static_cast<std::size_t>(e)];
+    if (arrival) out << ',' << r.arrival_cos_x.value_or(NAN) << ',' << r.arrival_cos_y.value_or(NAN);
     out << '\n';
   }
   file.commit();
@@ -380,6 +500,10 @@ std::vector<TruthRow> read_truth_csv(const std::filesystem::path& path) {
     r.expected_snr_db =
         table.optional_number(k, "expected_snr_db").value_or(std::numeric_limits<double>::infinity());
     for (int e = 0; e < elements; ++e) r.t_rx_element_s.push_back(table.number(k, "t_rx_e" + std::to_string(e + 1) + "_s"));
+    if (table.has_column("arrival_cos_x")) {
+      r.arrival_cos_x = table.number(k, "arrival_cos_x");
+      r.arrival_cos_y = table.number(k, "arrival_cos_y");
+    }
     rows.push_back(std::move(r));
   }
   return rows;

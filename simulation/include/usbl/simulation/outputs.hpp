@@ -19,7 +19,13 @@ struct SimulationFiles {
   std::filesystem::path ping_times;  ///< pings.csv, referenced by system.yaml
   std::filesystem::path truth_csv;   ///< truth.csv, one row per ping and transponder
   std::filesystem::path truth_json;  ///< truth.json, true angles and the scenario
+  std::filesystem::path profile;     ///< svp.csv (depth_m,speed_mps) with a profile, else empty
 };
+
+/// \brief The `sound_velocity:` block of system.yaml for a scenario with a profile (empty
+/// text without one): `{profile_csv, equation, latitude_deg, array_depth_m}`, the profile
+/// written as depth and speed to `profile_csv` beside it.
+[[nodiscard]] std::string system_sound_velocity_yaml(const ScenarioSimulator& simulator, const std::string& profile_csv);
 
 /// \brief Writes every file into `directory` (created if needed); each file appears under its
 /// name only when complete. `progress(stage, fraction)` reports the recording's progress.

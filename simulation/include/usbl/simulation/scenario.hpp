@@ -7,6 +7,7 @@
 #include <usbl/dsp/wav_io.hpp>
 #include <usbl/positioning/config.hpp>
 #include <usbl/positioning/frames.hpp>
+#include <usbl/positioning/sound_profile.hpp>
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -114,6 +115,15 @@ struct PropagationSpec {
   double surface_up_m = 0.0;                     ///< height of the sea surface in G
 };
 
+/// \brief Layered water (scenario key `sound_velocity:`): the simulator renders every arrival
+/// through this profile by eigenray search instead of straight lines at sound_speed_mps.
+struct SoundVelocitySpec {
+  positioning::SoundSpeedProfile profile;  ///< depth positive down from the sea surface (propagation.surface_up_m)
+  std::string profile_csv;                 ///< as written in the scenario (empty for an inline profile)
+  positioning::SoundSpeedEquation equation = positioning::SoundSpeedEquation::unesco;  ///< for T/S profiles
+  double latitude_deg = 45.0;              ///< for the pressure-depth conversion of T/S profiles
+};
+
 /// \brief Errors of the navigation file (the truth drives the acoustics; nav.csv carries errors).
 ///
 /// RTK accuracy `sigma = a + b * D` with D the horizontal distance from the RTK base station;
@@ -149,6 +159,9 @@ struct Scenario {
   PropagationSpec propagation;
   NavigationSpec navigation;
   positioning::ProcessingConfig processing;  ///< copied to system.yaml
+  /// Layered water; empty = uniform water at sound_speed_mps (which is then still the speed
+  /// written to system.yaml, the one a processor without ray bending uses).
+  std::optional<SoundVelocitySpec> sound_velocity;
   std::vector<std::string> warnings;         ///< unknown keys and other remarks
   std::string source;                        ///< file it came from
   std::string yaml_text;                     ///< the file's text, echoed into truth.json

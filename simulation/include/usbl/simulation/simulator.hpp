@@ -17,6 +17,13 @@
 ///   `t = t_reply + |x(t) - P_T|/c` by fixed-point iteration (a contraction, factor |v|/c).
 /// - Amplitude: `A(r) = A_1m * (1/r if spherical spreading) * 10^(-alpha r / 20000)`.
 /// - Optional surface reflection: image source mirrored in the sea surface, coefficient R.
+/// - With a sound-velocity profile (scenario key `sound_velocity:`) both legs are eigenrays
+///   (find_eigenray) between the transponder and the acoustic centre, and each element hears
+///   the local plane wave of the arriving ray: `t = t_reply + T + s.(x(t) - a_ref)`, with T
+///   the eigenray's travel time to the centre's position a_ref at t_rx and s its slowness
+///   vector there (arrival direction / local speed). The neglected wavefront curvature is
+///   about d^2/(8 R) of path over an aperture d (0.1 mm for 0.3 m at 100 m), and it is the
+///   same on both elements of a symmetric pair, so the TDOAs keep it to far less.
 
 #include <usbl/positioning/navigation.hpp>
 #include <usbl/simulation/scenario.hpp>
@@ -26,6 +33,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +59,11 @@ struct TruthRow {
   double doppler_factor = 1.0;  ///< d(emission time)/d(reception time) at the centre; > 1 closing
   double amplitude_fs = 0.0;    ///< direct-path amplitude at the centre at t_rx
   double expected_snr_db = 0.0; ///< post-matched-filter SNR of one element (E/N0); +inf without noise
+  /// With a sound-velocity profile only: direction cosines in U at t_rx of the ARRIVING ray
+  /// (pointing back along it), what an error-free front end measures; cos_x/cos_y above stay
+  /// the geometric direction to the transponder.
+  std::optional<double> arrival_cos_x;
+  std::optional<double> arrival_cos_y;
 };
 
 /// \brief Simulates one scenario. Construction solves every arrival (cheap); the recording is
@@ -86,6 +99,29 @@ class ScenarioSimulator {
   /// the moving element (or centre, -1): solves `t = t_emit + |x(t) - source|/c`.
   [[nodiscard]] double solve_arrival_s(int element, const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
                                        double t_emit_s) const;
+  /// \brief Depth below the sea surface (propagation.surface_up_m) of a point of G.
+  [[nodiscard]] double depth_m(const Eigen::Ref<const Eigen::Vector3d>& point_local_m) const;
+  /// \brief Mean depth of the acoustic centre at the replies' arrival times (the nominal
+  /// array depth written to system.yaml with a profile).
+  [[nodiscard]] double mean_array_depth_m() const { return mean_array_depth_m_; }
+
+  /// \brief A ray through the profile from a fixed source to a point, linearised there.
+  struct RayArrival {
+    double travel_time_s = 0.0;
+    Eigen::Vector3d reference_local_m = Eigen::Vector3d::Zero();  ///< where the eigenray ends
+    Eigen::Vector3d slowness_s_per_m = Eigen::Vector3d::Zero();   ///< propagation direction / c there
+  };
+  /// \brief Eigenray between `source_local_m` and `point_local_m` through the scenario's profile
+  /// (either end may be the deeper). Throws std::invalid_argument when no ray joins them.
+  [[nodiscard]] RayArrival eigen_arrival(const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
+                                         const Eigen::Ref<const Eigen::Vector3d>& point_local_m) const;
+  /// \brief Like solve_arrival_s() with a profile: the centre's arrival converged on eigenrays,
+  /// returned with the ray it ends on.
+  [[nodiscard]] std::pair<double, RayArrival> solve_ray_arrival_s(const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
+                                                                  double t_emit_s) const;
+  /// \brief Arrival at an element (or the centre, -1) of the plane wave `ray` emitted at t_emit_s.
+  [[nodiscard]] double solve_plane_wave_arrival_s(int element, const RayArrival& ray, double t_emit_s) const;
+
   /// \brief Noise-free pressure at an element at any time (sum over all replies and paths).
   [[nodiscard]] double signal_fs(int element, double time_s) const;
   /// \brief Frames of block `block_index`, interleaved (frame-major), signal plus noise when
@@ -110,6 +146,8 @@ class ScenarioSimulator {
     double coefficient = 1.0;        // 1 direct, R reflected
     double t_first_s = 0.0;          // earliest arrival at any element (reply start)
     double t_last_s = 0.0;           // latest end of the reply at any element
+    bool has_ray = false;            // with a profile: rendered as the plane wave of `ray`
+    RayArrival ray;
   };
 
   [[nodiscard]] double amplitude_fs(std::size_t transponder, double range_m) const;
@@ -125,6 +163,7 @@ class ScenarioSimulator {
   std::vector<Path> paths_;  // sorted by t_first_s
   std::vector<std::string> warnings_;
   std::int64_t frame_count_ = 0;
+  double mean_array_depth_m_ = 0.0;
 };
 
 /// \brief Thorp's absorption formula (dB/km) at a frequency: with f in kHz,

@@ -108,7 +108,10 @@ void evaluate_positions(Outcome& outcome, const std::vector<positioning::Fix>& f
     if (fix.status != positioning::FixStatus::ok) continue;
     const auto index = config.transponder_index(fix.transponder);
     if (!index || !config.transponders[*index].position_local_m) continue;
-    const auto p = simulation::reposition_local_m(fix, navigation, outcome.installation);
+    const auto p = config.sound_velocity
+                       ? simulation::reposition_refracted_local_m(fix, navigation, outcome.installation,
+                                                                  *config.sound_velocity, config.sound_speed_mps)
+                       : simulation::reposition_local_m(fix, navigation, outcome.installation);
     if (!p) continue;
     const Eigen::Vector3d error = *p - *config.transponders[*index].position_local_m;
     horizontal[fix.transponder].push_back(error.head<2>().norm());
@@ -160,6 +163,17 @@ int run_validate(const ValidateOptions& o) {
     fixes = positioning::process_recording(config, reader, &navigation, progress_for("process"));
   }
   positioning::write_fixes_csv(dir / "fixes.csv", fixes);
+  // With a profile, the same recording once more along straight lines (system.yaml without
+  // its sound_velocity block): the "without ray bending" rows of the report.
+  std::optional<positioning::SystemConfig> straight_config;
+  std::vector<positioning::Fix> straight_fixes;
+  if (config.sound_velocity) {
+    straight_config = config;
+    straight_config->sound_velocity.reset();
+    dsp::WavReader reader(files.recording);
+    straight_fixes = positioning::process_recording(*straight_config, reader, &navigation, progress_for("process straight"));
+    positioning::write_fixes_csv(dir / "fixes_straight_line.csv", straight_fixes);
+  }
   seconds["process"] = clock.lap_s();
   std::map<std::string, std::size_t> status_counts;
   for (const auto& f : fixes) ++status_counts[std::string(positioning::to_string(f.status))];
@@ -212,36 +226,42 @@ int run_validate(const ValidateOptions& o) {
   outcomes.push_back(before);
   outcomes.push_back(truth_outcome);
   std::vector<calibration::PaperIteration> paper_iterations;
-  const auto built = calibration::build_observations(config, navigation, fixes);
+  // Every estimator on one set of fixes; outcome names get `prefix`; the references (fixes
+  // rebuilt from the truth) only with `references`.
+  const auto calibrate_all = [&](const positioning::SystemConfig& run_config, const std::vector<positioning::Fix>& run_fixes,
+                                 const std::string& prefix, bool references,
+                                 std::vector<calibration::PaperIteration>& run_iterations) {
+  std::vector<Outcome> run_outcomes;
+  auto built = calibration::build_observations(run_config, navigation, run_fixes);
   if (built.status != calibration::ObservationStatus::ok) {
-    missing.push_back("calibration: " + built.message);
+    missing.push_back(prefix + "calibration: " + built.message);
   } else {
     const auto& set = built.set;
     calibration::NoiseModel noise;
     noise.horizontal_position_sigma_m = scenario.navigation.horizontal_sigma_m;
     noise.vertical_position_sigma_m = scenario.navigation.vertical_sigma_m;
     const auto paper = calibration::PaperMethod(calibration::PaperMethodConfig{}).estimate(set);
-    paper_iterations = paper.iterations;
+    run_iterations = paper.iterations;
     const auto paper_sigma = calibration::angle_sigmas_at(set, paper.angles, noise);
-    Outcome p{"paper", status_name(paper.status), paper.message, true, config.installation, paper_sigma, {}, {}, {}, {}, {}, {}};
+    Outcome p{prefix + "paper", status_name(paper.status), paper.message, true, run_config.installation, paper_sigma, {}, {}, {}, {}, {}, {}};
     p.installation.angles = paper.angles;
-    outcomes.push_back(p);
+    run_outcomes.push_back(p);
     calibration::WahbaConfig wahba_config;
     const auto wahba = calibration::WahbaEstimator(wahba_config).estimate(set);
-    Outcome w{"wahba", status_name(wahba.status), wahba.message, wahba.status == calibration::CalibrationStatus::ok,
-              config.installation, calibration::angle_sigmas_at(set, wahba.angles, noise), {}, {}, {}, {}, {}, {}};
+    Outcome w{prefix + "wahba", status_name(wahba.status), wahba.message, wahba.status == calibration::CalibrationStatus::ok,
+              run_config.installation, calibration::angle_sigmas_at(set, wahba.angles, noise), {}, {}, {}, {}, {}, {}};
     w.installation.angles = wahba.angles;
-    outcomes.push_back(w);
+    run_outcomes.push_back(w);
     calibration::LeastSquaresConfig lsq_config;
     lsq_config.noise = noise;
     const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
-    Outcome l{"lsq", status_name(lsq.status), lsq.message, lsq.status == calibration::CalibrationStatus::ok,
-              config.installation, lsq.angle_sigmas, {}, {}, {}, {}, {}, {}};
+    Outcome l{prefix + "lsq", status_name(lsq.status), lsq.message, lsq.status == calibration::CalibrationStatus::ok,
+              run_config.installation, lsq.angle_sigmas, {}, {}, {}, {}, {}, {}};
     l.installation.angles = lsq.angles;
-    outcomes.push_back(l);
+    run_outcomes.push_back(l);
 
     // References that separate the front end's errors from the physics and from the
-    // estimator: the same least squares on fixes rebuilt from the truth,
+    // estimator: the same least squares on run_fixes rebuilt from the truth,
     // (a) "lsq_truth_geometry": the true P^U at t_rx (must give the true angles up to the
     //     navigation noise), and
     // (b) "lsq_ideal_front_end": what an error-free plane-wave front end measures, direction
@@ -250,11 +270,11 @@ int run_validate(const ValidateOptions& o) {
     //     1 + v.u/c, the vessel's motion during the round trip).
     std::map<std::pair<int, std::string>, const simulation::TruthRow*> by_key;
     for (const auto& row : truth) by_key[{row.ping, row.transponder}] = &row;
-    const auto geometry = config.geometry();
+    const auto geometry = run_config.geometry();
     const auto& cross = geometry.cross_pairs();
     for (const std::string variant : {"lsq_truth_geometry", "lsq_ideal_front_end"}) {
-      if (variant == "lsq_ideal_front_end" && !cross) continue;
-      std::vector<positioning::Fix> ideal = fixes;
+      if (!references || (variant == "lsq_ideal_front_end" && !cross)) continue;
+      std::vector<positioning::Fix> ideal = run_fixes;
       for (auto& fix : ideal) {
         const auto& row = *by_key.at({fix.ping, fix.transponder});
         fix.status = positioning::FixStatus::ok;
@@ -267,25 +287,44 @@ int run_validate(const ValidateOptions& o) {
           continue;
         }
         const auto t = [&](int element) { return row.t_rx_element_s[static_cast<std::size_t>(element)]; };
-        const double cos_x = -config.sound_speed_mps * (t(cross->pair_13.i) - t(cross->pair_13.j)) / cross->baseline_13_m;
-        const double cos_y = -config.sound_speed_mps * (t(cross->pair_24.i) - t(cross->pair_24.j)) / cross->baseline_24_m;
+        const double cos_x = -run_config.sound_speed_mps * (t(cross->pair_13.i) - t(cross->pair_13.j)) / cross->baseline_13_m;
+        const double cos_y = -run_config.sound_speed_mps * (t(cross->pair_24.i) - t(cross->pair_24.j)) / cross->baseline_24_m;
         const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y);
         fix.cos_x = cos_x;
         fix.cos_y = cos_y;
         if (p_ideal) fix.p_array_m = *p_ideal; else fix.status = positioning::FixStatus::degenerate_geometry;
       }
-      const auto ideal_built = calibration::build_observations(config, navigation, ideal);
+      const auto ideal_built = calibration::build_observations(run_config, navigation, ideal);
       if (ideal_built.status != calibration::ObservationStatus::ok) continue;
       const auto r = calibration::LeastSquaresEstimator(lsq_config).estimate(ideal_built.set);
-      Outcome ref{variant, status_name(r.status), r.message, false, config.installation, r.angle_sigmas, {}, {}, {}, {}, {}, {}};
+      Outcome ref{variant, status_name(r.status), r.message, false, run_config.installation, r.angle_sigmas, {}, {}, {}, {}, {}, {}};
       ref.installation.angles = r.angles;
-      outcomes.push_back(ref);  // angles only: not used to re-position the measured fixes
+      run_outcomes.push_back(ref);  // angles only: not used to re-position the measured run_fixes
     }
+  }
+  return std::make_pair(run_outcomes, built);
+  };
+  auto [main_outcomes, built] = calibrate_all(config, fixes, "", true, paper_iterations);
+  outcomes.insert(outcomes.end(), main_outcomes.begin(), main_outcomes.end());
+  std::vector<Outcome> straight_outcomes;
+  if (straight_config) {
+    std::vector<calibration::PaperIteration> ignored;
+    Outcome straight_before = before, straight_true = truth_outcome;
+    straight_before.name = "straight_before";
+    straight_true.name = "straight_true";
+    straight_outcomes = {straight_before, straight_true};
+    const auto estimated = calibrate_all(*straight_config, straight_fixes, "straight_", false, ignored).first;
+    straight_outcomes.insert(straight_outcomes.end(), estimated.begin(), estimated.end());
   }
   seconds["calibrate"] = clock.lap_s();
   for (auto& outcome : outcomes) {
     if (outcome.has_angles) evaluate_positions(outcome, fixes, navigation, config);
   }
+  for (auto& outcome : straight_outcomes) {
+    if (outcome.has_angles) evaluate_positions(outcome, straight_fixes, navigation, *straight_config);
+  }
+  // Straight-line rows go after the main ones (plots use the main "lsq").
+  outcomes.insert(outcomes.end(), straight_outcomes.begin(), straight_outcomes.end());
   say("calibrated");
 
   // 5. Plots (paper Fig. 22-24).
@@ -405,9 +444,16 @@ int run_validate(const ValidateOptions& o) {
         "calibration chain; the difference between the second and the true angles is the bias the physics of "
         "a moving array leaves (TDOA compressed by 1 + v.u/c, motion during the round trip); the difference "
         "between `lsq` and the second is the front end's own.\n\n";
+  if (straight_config) {
+    md << "The scenario has a sound-velocity profile: `fixes.csv` and the rows without a prefix are processed and "
+          "calibrated with ray bending (system.yaml's `sound_velocity` block); the `straight_` rows come from the same "
+          "recording processed and calibrated without it (`fixes_straight_line.csv`, straight lines at sound_speed_mps "
+          "= " << std::setprecision(1) << config.sound_speed_mps << " m/s). Positions with a profile are re-traced with "
+          "each installation. `lsq_ideal_front_end` places its fixes along straight lines.\n\n";
+  }
   md << "| method | status | heading (deg) | pitch (deg) | roll (deg) | error h/p/r (deg) | 1-sigma h/p/r (deg) |\n|---|---|---|---|---|---|---|\n";
   for (const auto& outcome : outcomes) {
-    if (outcome.name == "before" || outcome.name == "true") continue;
+    if (outcome.name.ends_with("before") || outcome.name.ends_with("true")) continue;
     const auto& a = outcome.installation.angles;
     md << std::setprecision(6) << "| " << outcome.name << " | " << outcome.status << " | " << rad_to_deg(a.heading_rad)
        << " | " << rad_to_deg(a.pitch_rad) << " | " << rad_to_deg(a.roll_rad) << " | "

@@ -117,16 +117,22 @@ void write_profile_csv(const std::filesystem::path& path, const positioning::Sou
 
 }  // namespace
 
-std::string system_sound_velocity_yaml(const ScenarioSimulator& simulator, const std::string& profile_csv) {
+std::optional<positioning::SoundVelocityConfig> system_sound_velocity(const ScenarioSimulator& simulator,
+                                                                     const std::string& profile_csv) {
   const auto& sv = simulator.scenario().sound_velocity;
-  if (!sv) return {};
-  std::ostringstream out;
-  out.precision(15);
-  // Speeds are written as such (T/S profiles already converted), so the equation and
-  // latitude only document where they came from.
-  out << "sound_velocity:\n  profile_csv: " << profile_csv << "\n  equation: " << positioning::to_string(sv->equation)
-      << "\n  latitude_deg: " << sv->latitude_deg << "\n  array_depth_m: " << simulator.mean_array_depth_m() << "\n";
-  return out.str();
+  if (!sv) return std::nullopt;
+  positioning::SoundVelocityConfig out;
+  out.profile_csv = profile_csv;
+  // Speeds are written as such (T/S profiles already converted), so the equation and the
+  // latitude only record where they came from.
+  out.equation = sv->equation;
+  out.latitude_deg = sv->latitude_deg;
+  // With the surface at up = 0 the processor takes each ping's array depth from the
+  // navigation (-up of the acoustic centre), which follows heave and roll; otherwise it
+  // needs the depth given, the mean over the replies.
+  if (simulator.scenario().propagation.surface_up_m != 0.0) out.array_depth_m = simulator.mean_array_depth_m();
+  out.profile = sv->profile;
+  return out;
 }
 
 SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::filesystem::path& directory,
@@ -143,16 +149,13 @@ SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::
 
   const auto& s = simulator.scenario();
   write_ping_times_csv(files.ping_times, s.pings.transmit_times_s());
+  auto config = system_config_for(s, files.ping_times.filename().string());
   if (s.sound_velocity) {
     files.profile = directory / "svp.csv";
     write_profile_csv(files.profile, s.sound_velocity->profile);
-    positioning::AtomicOutputFile system(files.system);
-    system.stream() << positioning::system_config_to_yaml(system_config_for(s, files.ping_times.filename().string()))
-                    << system_sound_velocity_yaml(simulator, files.profile.filename().string());
-    system.commit();
-  } else {
-    positioning::write_system_config(files.system, system_config_for(s, files.ping_times.filename().string()));
+    config.sound_velocity = system_sound_velocity(simulator, files.profile.filename().string());
   }
+  positioning::write_system_config(files.system, config);
   positioning::write_navigation_csv(files.navigation, simulator.navigation_records());
   positioning::write_navigation_csv(files.navigation_true, simulator.true_navigation_records());
   write_truth_csv(files.truth_csv, simulator.truth(), simulator.channel_count());

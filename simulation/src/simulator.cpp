@@ -197,6 +197,17 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
   }
   std::sort(paths_.begin(), paths_.end(), [](const Path& a, const Path& b) { return a.t_first_s < b.t_first_s; });
   if (!truth_.empty()) mean_array_depth_m_ = depth_sum_m / static_cast<double>(truth_.size());
+  if (layered) {
+    // The processor turns TDOAs into directions with sound_speed_mps: it should be the speed
+    // at the array (what a probe at the transducer head measures).
+    const double c_array_mps = s.sound_velocity->profile.speed_at_mps(mean_array_depth_m_);
+    if (std::abs(c_array_mps - c_mps) > 0.5) {
+      std::ostringstream msg;
+      msg << "sound_speed_mps " << c_mps << " differs from the profile's " << c_array_mps << " m/s at the array depth ("
+          << mean_array_depth_m_ << " m); system.yaml's speed converts TDOAs to directions";
+      warnings_.push_back(msg.str());
+    }
+  }
 
   // Replies that arrive after the next interrogation confuse a processor that searches each
   // ping's window up to the next ping: say so.

@@ -58,11 +58,14 @@ std::vector<FixComparison> compare_fixes(const std::vector<positioning::Fix>& fi
     c.truth_depression_deg = positioning::rad_to_deg(std::asin(std::clamp(-row.p_array_m.z() / row.range_at_rx_m, -1.0, 1.0)));
     if (fix.t_rx_s) c.t_rx_error_s = *fix.t_rx_s - row.t_rx_s;
     if (fix.slant_range_m) c.slant_range_error_m = *fix.slant_range_m - row.slant_range_m;
-    if (fix.cos_x) c.cos_x_error = *fix.cos_x - row.cos_x;
-    if (fix.cos_y) c.cos_y_error = *fix.cos_y - row.cos_y;
+    // Through a profile the array measures the arriving ray's direction, not the chord's.
+    const double true_cos_x = row.arrival_cos_x.value_or(row.cos_x);
+    const double true_cos_y = row.arrival_cos_y.value_or(row.cos_y);
+    if (fix.cos_x) c.cos_x_error = *fix.cos_x - true_cos_x;
+    if (fix.cos_y) c.cos_y_error = *fix.cos_y - true_cos_y;
     if (fix.cos_x && fix.cos_y) {
       const double measured_rad = positioning::horizontal_azimuth_from_x_rad(*fix.cos_x, *fix.cos_y);
-      const double true_rad = positioning::horizontal_azimuth_from_x_rad(row.cos_x, row.cos_y);
+      const double true_rad = positioning::horizontal_azimuth_from_x_rad(true_cos_x, true_cos_y);
       c.bearing_error_deg = positioning::rad_to_deg(std::remainder(measured_rad - true_rad, 2.0 * std::numbers::pi));
     }
     out.push_back(c);
@@ -76,6 +79,23 @@ std::optional<Eigen::Vector3d> reposition_local_m(const positioning::Fix& fix, c
   const auto pose = navigation.pose_at(*fix.t_rx_s);
   if (!pose) return std::nullopt;
   return positioning::p_local_from_array(*pose, installation, *fix.p_array_m);
+}
+
+std::optional<Eigen::Vector3d> reposition_refracted_local_m(const positioning::Fix& fix,
+                                                            const positioning::Navigation& navigation,
+                                                            const positioning::Installation& installation,
+                                                            const positioning::SoundVelocityConfig& sound_velocity,
+                                                            double sound_speed_mps) {
+  if (!fix.cos_x || !fix.cos_y || !fix.slant_range_m || !fix.t_rx_s) return std::nullopt;
+  const auto pose = navigation.pose_at(*fix.t_rx_s);
+  if (!pose) return std::nullopt;
+  const double horizontal2 = *fix.cos_x * *fix.cos_x + *fix.cos_y * *fix.cos_y;
+  if (horizontal2 > 1.0) return std::nullopt;
+  const Eigen::Vector3d u_array(*fix.cos_x, *fix.cos_y, -std::sqrt(1.0 - horizontal2));
+  const auto traced = positioning::ray_traced_position(sound_velocity, *pose, installation, u_array,
+                                                       *fix.slant_range_m / sound_speed_mps);
+  if (!traced) return std::nullopt;
+  return traced->p_local_m;
 }
 
 }  // namespace usbl::simulation

@@ -210,7 +210,8 @@ TEST(LayeredSimulator, SystemYamlCarriesTheProfile) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_NE(text.str().find("sound_velocity:\n  profile_csv: svp.csv\n"), std::string::npos) << text.str();
-  EXPECT_NE(text.str().find("array_depth_m: "), std::string::npos);
+  EXPECT_EQ(text.str().find("array_depth_m: "), std::string::npos)
+      << "surface at up = 0: the processor takes the array depth from the navigation";
   EXPECT_GT(sim.mean_array_depth_m(), 0.0) << "the array is below the surface";
   const auto truth = read_truth_csv(files.truth_csv);
   ASSERT_EQ(truth.size(), sim.truth().size());
@@ -218,5 +219,14 @@ TEST(LayeredSimulator, SystemYamlCarriesTheProfile) {
   EXPECT_NEAR(*truth.front().arrival_cos_x, *sim.truth().front().arrival_cos_x, 1e-15);
   const auto config = pos::load_system_config(files.system);
   EXPECT_DOUBLE_EQ(config.sound_speed_mps, sim.scenario().sound_speed_mps) << "the straight-line speed is kept";
+  ASSERT_TRUE(config.sound_velocity && config.sound_velocity->profile) << "the processor reads the profile back";
+  EXPECT_DOUBLE_EQ(config.sound_velocity->profile->speed_at_mps(150.0), 1500.0);
+  EXPECT_TRUE(config.warnings.empty()) << "no unknown keys: " << (config.warnings.empty() ? "" : config.warnings.front());
   std::filesystem::remove_all(dir);
+  // A sea surface elsewhere in G: the mean array depth is given instead.
+  const ScenarioSimulator raised(parse_scenario(
+      replace(gradient_scenario(), "navigation:", "propagation: {surface_up_m: 1.5}\nnavigation:"), "s.yaml"));
+  const auto block = system_sound_velocity(raised, "svp.csv");
+  ASSERT_TRUE(block && block->array_depth_m);
+  EXPECT_NEAR(*block->array_depth_m, sim.mean_array_depth_m() + 1.5, 0.05) << "1.5 m more water above the array";
 }

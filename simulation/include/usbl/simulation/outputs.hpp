@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace usbl::simulation {
@@ -23,9 +24,12 @@ struct SimulationFiles {
 };
 
 /// \brief The `sound_velocity:` block of system.yaml for a scenario with a profile (empty
-/// text without one): `{profile_csv, equation, latitude_deg, array_depth_m}`, the profile
-/// written as depth and speed to `profile_csv` beside it.
-[[nodiscard]] std::string system_sound_velocity_yaml(const ScenarioSimulator& simulator, const std::string& profile_csv);
+/// without one): `{profile_csv, equation, latitude_deg}`, plus `array_depth_m` (the mean depth
+/// of the acoustic centre) only when the sea surface is not at up = 0 in G (otherwise the
+/// processor takes each ping's depth from the navigation); the profile is written as depth
+/// and speed to `profile_csv`.
+[[nodiscard]] std::optional<positioning::SoundVelocityConfig> system_sound_velocity(const ScenarioSimulator& simulator,
+                                                                                  const std::string& profile_csv);
 
 /// \brief Writes every file into `directory` (created if needed); each file appears under its
 /// name only when complete. `progress(stage, fraction)` reports the recording's progress.

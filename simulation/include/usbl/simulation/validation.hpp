@@ -5,6 +5,7 @@
 #include <usbl/positioning/fixes.hpp>
 #include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/navigation.hpp>
+#include <usbl/positioning/sound_profile.hpp>
 #include <usbl/simulation/simulator.hpp>
 
 #include <Eigen/Core>
@@ -29,6 +30,8 @@ struct ErrorStats {
 [[nodiscard]] ErrorStats error_stats(const std::vector<double>& values);
 
 /// \brief One fix against its truth row. Errors are fix minus truth; empty when the fix has no value.
+/// Cosines and bearing compare with the arriving ray's direction when the truth has it (a
+/// sound-velocity profile), else with the geometric direction.
 struct FixComparison {
   int ping = 0;
   std::string transponder;
@@ -53,5 +56,14 @@ struct FixComparison {
 [[nodiscard]] std::optional<Eigen::Vector3d> reposition_local_m(const positioning::Fix& fix,
                                                                 const positioning::Navigation& navigation,
                                                                 const positioning::Installation& installation);
+
+/// \brief The same through a sound-velocity profile: the fix's measured direction (cos_x,
+/// cos_y, below the array) is rotated into G with `installation` and the navigation at t_rx
+/// and traced for the one-way time `slant_range_m / sound_speed_mps` (the bending depends on
+/// the installation, so a recalibrated installation needs a new trace, not a rotation of P^U).
+/// Empty when the fix lacks those values, the navigation does not cover t_rx or the ray turns.
+[[nodiscard]] std::optional<Eigen::Vector3d> reposition_refracted_local_m(
+    const positioning::Fix& fix, const positioning::Navigation& navigation, const positioning::Installation& installation,
+    const positioning::SoundVelocityConfig& sound_velocity, double sound_speed_mps);
 
 }  // namespace usbl::simulation

@@ -292,9 +292,21 @@ int run_validate(const ValidateOptions& o) {
         const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y);
         fix.cos_x = cos_x;
         fix.cos_y = cos_y;
+        fix.slant_range_m = row.slant_range_m;
         if (p_ideal) fix.p_array_m = *p_ideal; else fix.status = positioning::FixStatus::degenerate_geometry;
+        if (p_ideal && run_config.sound_velocity) {
+          // Through a profile the ideal front end's fix is traced as usbl process does it.
+          const auto pose = navigation.pose_at(row.t_rx_s);
+          const auto traced = pose ? positioning::ray_traced_position(*run_config.sound_velocity, *pose,
+                                                                      run_config.installation, p_ideal->normalized(),
+                                                                      row.slant_range_m / run_config.sound_speed_mps)
+                                   : std::nullopt;
+          if (traced) fix.p_array_m = traced->p_array_m; else fix.status = positioning::FixStatus::degenerate_geometry;
+        }
       }
-      const auto ideal_built = calibration::build_observations(run_config, navigation, ideal);
+      // The true geometry is straight-line geometry (chords): with a profile, check it as such.
+      const bool chords = variant == "lsq_truth_geometry" && straight_config;
+      const auto ideal_built = calibration::build_observations(chords ? *straight_config : run_config, navigation, ideal);
       if (ideal_built.status != calibration::ObservationStatus::ok) continue;
       const auto r = calibration::LeastSquaresEstimator(lsq_config).estimate(ideal_built.set);
       Outcome ref{variant, status_name(r.status), r.message, false, run_config.installation, r.angle_sigmas, {}, {}, {}, {}, {}, {}};
@@ -449,7 +461,8 @@ int run_validate(const ValidateOptions& o) {
           "calibrated with ray bending (system.yaml's `sound_velocity` block); the `straight_` rows come from the same "
           "recording processed and calibrated without it (`fixes_straight_line.csv`, straight lines at sound_speed_mps "
           "= " << std::setprecision(1) << config.sound_speed_mps << " m/s). Positions with a profile are re-traced with "
-          "each installation. `lsq_ideal_front_end` places its fixes along straight lines.\n\n";
+          "each installation. `lsq_ideal_front_end` traces its ideal fixes through the profile; "
+          "`lsq_truth_geometry` uses the true chords with straight-line predictions.\n\n";
   }
   md << "| method | status | heading (deg) | pitch (deg) | roll (deg) | error h/p/r (deg) | 1-sigma h/p/r (deg) |\n|---|---|---|---|---|---|---|\n";
   for (const auto& outcome : outcomes) {

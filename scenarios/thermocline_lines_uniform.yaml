@@ -24,7 +24,7 @@ transponders:
 pings:
   first_s: 0.05
   interval_s: 0.6            # round trip at 330 m is 0.45 s
-  count: 1000
+  count: 2000
 track:
   type: lines
   start_enu_m: [-270.0, -180.0]
@@ -33,7 +33,7 @@ track:
   spacing_m: 180.0           # lines at east -270, -90, 90, 270 m
   count: 4
   turn_radius_m: 25.0
-  speed_mps: 4.0
+  speed_mps: 2.0
 motion:
   roll_amplitude_deg: 3.0
   roll_period_s: 8.0

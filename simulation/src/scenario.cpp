@@ -300,6 +300,13 @@ void parse_processing(const Reader& r, const YAML::Node& node, Scenario& s) {
 }
 
 // `sound_velocity: {profile_csv: file | profile: [[depth_m, speed_mps], ...], equation, latitude_deg}`.
+// A number as a user wrote it (no trailing zeros), for messages.
+std::string shortest(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
 void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::filesystem::path& base_dir,
                           Scenario& s) {
   r.check_keys(node, "sound_velocity", {"profile_csv", "profile", "equation", "latitude_deg"});
@@ -315,7 +322,7 @@ void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::fi
   }
   const double latitude_deg = r.number_or(node, "sound_velocity", "latitude_deg", 45.0);
   if (std::abs(latitude_deg) > 90.0) {
-    r.fail(node["latitude_deg"], "sound_velocity.latitude_deg", "must be within +-90, got " + std::to_string(latitude_deg));
+    r.fail(node["latitude_deg"], "sound_velocity.latitude_deg", "must be within +-90, got " + shortest(latitude_deg));
   }
   std::vector<positioning::ProfilePoint> points;
   std::string csv;
@@ -336,13 +343,13 @@ void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::fi
     for (std::size_t k = 0; k < list.size(); ++k) {
       const std::string key = "sound_velocity.profile[" + std::to_string(k) + "]";
       const Eigen::Vector2d p = r.vector2(list[k], key);
-      if (p.x() < 0.0) r.fail(list[k], key, "depth must be >= 0 m, got " + std::to_string(p.x()));
+      if (p.x() < 0.0) r.fail(list[k], key, "depth must be >= 0 m, got " + shortest(p.x()));
       if (!points.empty() && !(p.x() > points.back().depth_m)) {
-        r.fail(list[k], key, "depth " + std::to_string(p.x()) + " m does not increase (previous " +
-                                 std::to_string(points.back().depth_m) + " m)");
+        r.fail(list[k], key, "depth " + shortest(p.x()) + " m does not increase (previous " +
+                                 shortest(points.back().depth_m) + " m)");
       }
       if (p.y() < 1350.0 || p.y() > 1750.0) {
-        r.fail(list[k], key, "speed must be within 1350-1750 m/s, got " + std::to_string(p.y()));
+        r.fail(list[k], key, "speed must be within 1350-1750 m/s, got " + shortest(p.y()));
       }
       points.push_back({p.x(), p.y()});
     }

@@ -38,7 +38,12 @@ int run_simulate(const SimulateOptions& o) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::cerr << "usbl simulate: " << simulator.truth().size() << " replies, " << simulator.channel_count()
             << " channels, " << simulator.duration_s() << " s of recording written to " << o.out_dir << " in "
-            << seconds << " s\n";
+            << seconds << " s";
+  if (const auto& sv = simulator.scenario().sound_velocity) {
+    std::cerr << "; eigenrays through a " << sv->profile.points().size() << "-point sound-velocity profile (array "
+              << simulator.mean_array_depth_m() << " m deep on average), svp.csv";
+  }
+  std::cerr << "\n";
   return 0;
 }
 

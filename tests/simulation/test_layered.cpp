@@ -8,6 +8,7 @@
 #include <usbl/positioning/sound_profile.hpp>
 #include <usbl/simulation/outputs.hpp>
 #include <usbl/simulation/simulator.hpp>
+#include <usbl/simulation/validation.hpp>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -229,4 +230,80 @@ TEST(LayeredSimulator, SystemYamlCarriesTheProfile) {
   const auto block = system_sound_velocity(raised, "svp.csv");
   ASSERT_TRUE(block && block->array_depth_m);
   EXPECT_NEAR(*block->array_depth_m, sim.mean_array_depth_m() + 1.5, 0.05) << "1.5 m more water above the array";
+}
+
+TEST(LayeredSimulator, ArcTracerPlacesAnErrorFreeFixOnTheTransponder) {
+  // Through a thermocline, the simulator's eigenray arrival (its direction and half the round
+  // trip) traced back by the positioning side's arc tracer, with the true installation and
+  // navigation, must land on the transponder: two independent ray solutions meeting through
+  // the simulator's frames and timing. Stationary vessel: both legs are the same ray.
+  const std::string yaml =
+      replace(kScenario, "position_enu_m: [40.0, 25.0, -50.0]", "position_enu_m: [153.0, -4.0, -50.0]") +
+      "sound_velocity:\n  profile: [[0, 1530], [20, 1530], [40, 1490], [120, 1491.3]]\n";
+  const ScenarioSimulator sim(parse_scenario(yaml, "s.yaml"));
+  ASSERT_FALSE(sim.warnings().empty()) << "sound_speed_mps 1500 is not the profile's 1530 at the array";
+  EXPECT_NE(sim.warnings().front().find("differs from the profile"), std::string::npos) << sim.warnings().front();
+  const pos::Navigation navigation(sim.true_navigation_records());
+  pos::SoundVelocityConfig sv;
+  sv.profile_csv = "inline";
+  sv.profile = sim.scenario().sound_velocity->profile;
+  const double c_mps = sim.scenario().sound_speed_mps;
+  for (const auto& row : sim.truth()) {
+    pos::Fix fix;
+    fix.ping = row.ping;
+    fix.transponder = row.transponder;
+    fix.status = pos::FixStatus::ok;
+    fix.t_rx_s = row.t_rx_s;
+    fix.slant_range_m = row.slant_range_m;  // c x half the round trip: the tracer divides by c again
+    fix.cos_x = row.arrival_cos_x;
+    fix.cos_y = row.arrival_cos_y;
+    const auto p = reposition_refracted_local_m(fix, navigation, sim.scenario().installation, sv, c_mps);
+    ASSERT_TRUE(p) << row.transponder;
+    // The eigenray stops within 1e-6 m of the transponder horizontally and the arc tracer is
+    // exact; navigation interpolated on a stationary vessel adds nothing: 10 um is 10x that.
+    EXPECT_NEAR((*p - row.p_local_m).norm(), 0.0, 1e-5) << row.transponder << " ping " << row.ping;
+    // Along the chord the same time and direction miss by metres at 3x depth.
+    if (row.transponder == "T1") {
+      const auto straight = reposition_local_m(
+          [&] {
+            pos::Fix f = fix;
+            f.p_array_m = row.slant_range_m *
+                          Eigen::Vector3d(*row.arrival_cos_x, *row.arrival_cos_y,
+                                          -std::sqrt(1.0 - *row.arrival_cos_x * *row.arrival_cos_x -
+                                                     *row.arrival_cos_y * *row.arrival_cos_y));
+            return f;
+          }(),
+          navigation, sim.scenario().installation);
+      ASSERT_TRUE(straight);
+      EXPECT_GT((*straight - row.p_local_m).norm(), 1.0) << "a straight line through the thermocline misses";
+    }
+  }
+}
+
+TEST(LayeredSimulator, FrontEndIsComparedWithTheArrivingRay) {
+  // Through a profile an error-free front end measures the bent arrival direction; the
+  // comparison must not count the bending as front-end error.
+  const ScenarioSimulator sim(parse_scenario(gradient_scenario(), "s.yaml"));
+  std::vector<pos::Fix> fixes;
+  for (const auto& row : sim.truth()) {
+    pos::Fix fix;
+    fix.ping = row.ping;
+    fix.transponder = row.transponder;
+    fix.status = pos::FixStatus::ok;
+    fix.cos_x = row.arrival_cos_x;
+    fix.cos_y = row.arrival_cos_y;
+    fixes.push_back(fix);
+  }
+  const auto comparisons = compare_fixes(fixes, sim.truth());
+  ASSERT_EQ(comparisons.size(), fixes.size());
+  for (std::size_t k = 0; k < comparisons.size(); ++k) {
+    ASSERT_TRUE(comparisons[k].cos_x_error && comparisons[k].cos_y_error && comparisons[k].bearing_error_deg);
+    EXPECT_EQ(*comparisons[k].cos_x_error, 0.0);
+    EXPECT_EQ(*comparisons[k].cos_y_error, 0.0);
+    EXPECT_EQ(*comparisons[k].bearing_error_deg, 0.0);
+  }
+  // ... while the chord's cosines differ by the bending (T1, 3x its depth away).
+  const auto& t1 = sim.truth().front();
+  ASSERT_EQ(t1.transponder, "T1");
+  EXPECT_GT(std::hypot(*t1.arrival_cos_x - t1.cos_x, *t1.arrival_cos_y - t1.cos_y), 1e-3);
 }

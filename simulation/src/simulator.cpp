@@ -316,7 +316,7 @@ std::pair<double, ScenarioSimulator::RayArrival> ScenarioSimulator::solve_ray_ar
     const Eigen::Ref<const Eigen::Vector3d>& source_local_m, double t_emit_s) const {
   // Start from the straight-line guess, then alternate: eigenray to where the centre is,
   // plane-wave arrival time from it, until the centre at that time is where the ray ends.
-  // The plane wave's error at an offset delta is ~ delta^2 / (2 R), so two or three rays do.
+  // The plane wave's error at an offset delta is ~ delta^2 / (2 R), so two rays do (thermocline scenario).
   double t_s = solve_arrival_s(-1, source_local_m, t_emit_s);
   RayArrival ray = eigen_arrival(source_local_m, point_local_m(-1, t_s));
   for (int iteration = 0; iteration < 10; ++iteration) {

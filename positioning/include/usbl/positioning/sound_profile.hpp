@@ -115,7 +115,7 @@ struct SoundVelocityConfig {
   /// Depth of the array's acoustic centre below the surface. Unset: taken from the
   /// navigation, `-up` of the acoustic centre in G (G's up = 0 at the sea surface).
   std::optional<double> array_depth_m;
-  std::optional<SoundSpeedProfile> profile;    ///< the loaded, checked profile (always set once parsed)
+  std::optional<SoundSpeedProfile> profile;  ///< the loaded, checked profile (always set once parsed)
 };
 
 /// \brief Depth of the acoustic centre: the configured one, else `-centre_local_m.z()`.
@@ -142,6 +142,13 @@ struct RayTracedPosition {
                                                                    const Eigen::Ref<const Eigen::Vector3d>& u_array,
                                                                    double one_way_time_s, double profile_scale = 1.0);
 
+/// \brief Harmonic-mean speed of the vertical path from the acoustic centre's depth to the
+/// depth of a fix at `p_array_m` (rotated to G with the installation and the pose): the
+/// equivalent speed `usbl process` reports for a ray-traced fix.
+[[nodiscard]] double fix_harmonic_mean_speed_mps(const SoundVelocityConfig& sound_velocity, const VesselPose& pose,
+                                                 const Installation& installation,
+                                                 const Eigen::Ref<const Eigen::Vector3d>& p_array_m);
+
 /// \brief Inverse of ray_traced_position() for the time: the one-way time of the ray leaving
 /// along `u_array` (rotated to G as there) that reaches the depth of `p_array_m`. With
 /// `horizontal_miss_m` the horizontal distance between where that ray ends and p_array_m
@@ -165,8 +172,8 @@ struct RayPrediction {
   Eigen::Vector3d u_arrival_local = Eigen::Vector3d(0.0, 0.0, -1.0);
   double one_way_time_s = 0.0;
 };
-[[nodiscard]] std::optional<RayPrediction> predict_arrival(const SoundVelocityConfig& sound_velocity,
-                                                           const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
-                                                           const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m);
+[[nodiscard]] std::optional<RayPrediction> predict_arrival(
+    const SoundVelocityConfig& sound_velocity, const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
+    const Eigen::Ref<const Eigen::Vector3d>& transponder_local_m);
 
 }  // namespace usbl::positioning

@@ -171,7 +171,8 @@ int run_validate(const ValidateOptions& o) {
     straight_config = config;
     straight_config->sound_velocity.reset();
     dsp::WavReader reader(files.recording);
-    straight_fixes = positioning::process_recording(*straight_config, reader, &navigation, progress_for("process straight"));
+    straight_fixes =
+        positioning::process_recording(*straight_config, reader, &navigation, progress_for("process straight"));
     positioning::write_fixes_csv(dir / "fixes_straight_line.csv", straight_fixes);
   }
   seconds["process"] = clock.lap_s();
@@ -228,93 +229,146 @@ int run_validate(const ValidateOptions& o) {
   std::vector<calibration::PaperIteration> paper_iterations;
   // Every estimator on one set of fixes; outcome names get `prefix`; the references (fixes
   // rebuilt from the truth) only with `references`.
-  const auto calibrate_all = [&](const positioning::SystemConfig& run_config, const std::vector<positioning::Fix>& run_fixes,
-                                 const std::string& prefix, bool references,
-                                 std::vector<calibration::PaperIteration>& run_iterations) {
-  std::vector<Outcome> run_outcomes;
-  auto built = calibration::build_observations(run_config, navigation, run_fixes);
-  if (built.status != calibration::ObservationStatus::ok) {
-    missing.push_back(prefix + "calibration: " + built.message);
-  } else {
-    const auto& set = built.set;
-    calibration::NoiseModel noise;
-    noise.horizontal_position_sigma_m = scenario.navigation.horizontal_sigma_m;
-    noise.vertical_position_sigma_m = scenario.navigation.vertical_sigma_m;
-    const auto paper = calibration::PaperMethod(calibration::PaperMethodConfig{}).estimate(set);
-    run_iterations = paper.iterations;
-    const auto paper_sigma = calibration::angle_sigmas_at(set, paper.angles, noise);
-    Outcome p{prefix + "paper", status_name(paper.status), paper.message, true, run_config.installation, paper_sigma, {}, {}, {}, {}, {}, {}};
-    p.installation.angles = paper.angles;
-    run_outcomes.push_back(p);
-    calibration::WahbaConfig wahba_config;
-    const auto wahba = calibration::WahbaEstimator(wahba_config).estimate(set);
-    Outcome w{prefix + "wahba", status_name(wahba.status), wahba.message, wahba.status == calibration::CalibrationStatus::ok,
-              run_config.installation, calibration::angle_sigmas_at(set, wahba.angles, noise), {}, {}, {}, {}, {}, {}};
-    w.installation.angles = wahba.angles;
-    run_outcomes.push_back(w);
-    calibration::LeastSquaresConfig lsq_config;
-    lsq_config.noise = noise;
-    const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
-    Outcome l{prefix + "lsq", status_name(lsq.status), lsq.message, lsq.status == calibration::CalibrationStatus::ok,
-              run_config.installation, lsq.angle_sigmas, {}, {}, {}, {}, {}, {}};
-    l.installation.angles = lsq.angles;
-    run_outcomes.push_back(l);
+  const auto calibrate_all = [&](const positioning::SystemConfig& run_config,
+                                 const std::vector<positioning::Fix>& run_fixes, const std::string& prefix,
+                                 bool references, std::vector<calibration::PaperIteration>& run_iterations) {
+    std::vector<Outcome> run_outcomes;
+    auto built = calibration::build_observations(run_config, navigation, run_fixes);
+    if (built.status != calibration::ObservationStatus::ok) {
+      missing.push_back(prefix + "calibration: " + built.message);
+    } else {
+      const auto& set = built.set;
+      calibration::NoiseModel noise;
+      noise.horizontal_position_sigma_m = scenario.navigation.horizontal_sigma_m;
+      noise.vertical_position_sigma_m = scenario.navigation.vertical_sigma_m;
+      const auto paper = calibration::PaperMethod(calibration::PaperMethodConfig{}).estimate(set);
+      run_iterations = paper.iterations;
+      const auto paper_sigma = calibration::angle_sigmas_at(set, paper.angles, noise);
+      Outcome p{prefix + "paper",
+                status_name(paper.status),
+                paper.message,
+                true,
+                run_config.installation,
+                paper_sigma,
+                {},
+                {},
+                {},
+                {},
+                {},
+                {}};
+      p.installation.angles = paper.angles;
+      run_outcomes.push_back(p);
+      calibration::WahbaConfig wahba_config;
+      const auto wahba = calibration::WahbaEstimator(wahba_config).estimate(set);
+      Outcome w{prefix + "wahba",
+                status_name(wahba.status),
+                wahba.message,
+                wahba.status == calibration::CalibrationStatus::ok,
+                run_config.installation,
+                calibration::angle_sigmas_at(set, wahba.angles, noise),
+                {},
+                {},
+                {},
+                {},
+                {},
+                {}};
+      w.installation.angles = wahba.angles;
+      run_outcomes.push_back(w);
+      calibration::LeastSquaresConfig lsq_config;
+      lsq_config.noise = noise;
+      const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
+      Outcome l{prefix + "lsq",
+                status_name(lsq.status),
+                lsq.message,
+                lsq.status == calibration::CalibrationStatus::ok,
+                run_config.installation,
+                lsq.angle_sigmas,
+                {},
+                {},
+                {},
+                {},
+                {},
+                {}};
+      l.installation.angles = lsq.angles;
+      run_outcomes.push_back(l);
 
-    // References that separate the front end's errors from the physics and from the
-    // estimator: the same least squares on run_fixes rebuilt from the truth,
-    // (a) "lsq_truth_geometry": the true P^U at t_rx (must give the true angles up to the
-    //     navigation noise), and
-    // (b) "lsq_ideal_front_end": what an error-free plane-wave front end measures, direction
-    //     cosines from the true element arrival times (cross pairs) and the Eq. 10 range
-    //     from the true times; it keeps the physics of a moving array (TDOA compressed by
-    //     1 + v.u/c, the vessel's motion during the round trip).
-    std::map<std::pair<int, std::string>, const simulation::TruthRow*> by_key;
-    for (const auto& row : truth) by_key[{row.ping, row.transponder}] = &row;
-    const auto geometry = run_config.geometry();
-    const auto& cross = geometry.cross_pairs();
-    for (const std::string variant : {"lsq_truth_geometry", "lsq_ideal_front_end"}) {
-      if (!references || (variant == "lsq_ideal_front_end" && !cross)) continue;
-      std::vector<positioning::Fix> ideal = run_fixes;
-      for (auto& fix : ideal) {
-        const auto& row = *by_key.at({fix.ping, fix.transponder});
-        fix.status = positioning::FixStatus::ok;
-        fix.t_rx_s = row.t_rx_s;
-        if (variant == "lsq_truth_geometry") {
-          // The calibration forms its residuals in the cosines: they must be the true ones too.
-          fix.p_array_m = row.p_array_m;
-          fix.cos_x = row.cos_x;
-          fix.cos_y = row.cos_y;
-          continue;
+      // References that separate the front end's errors from the physics and from the
+      // estimator: the same least squares on run_fixes rebuilt from the truth,
+      // (a) "lsq_truth_geometry": the true P^U at t_rx (must give the true angles up to the
+      //     navigation noise), and
+      // (b) "lsq_ideal_front_end": what an error-free plane-wave front end measures, direction
+      //     cosines from the true element arrival times (cross pairs) and the Eq. 10 range
+      //     from the true times; it keeps the physics of a moving array (TDOA compressed by
+      //     1 + v.u/c, the vessel's motion during the round trip).
+      std::map<std::pair<int, std::string>, const simulation::TruthRow*> by_key;
+      for (const auto& row : truth) by_key[{row.ping, row.transponder}] = &row;
+      const auto geometry = run_config.geometry();
+      const auto& cross = geometry.cross_pairs();
+      for (const std::string variant : {"lsq_truth_geometry", "lsq_ideal_front_end"}) {
+        if (!references || (variant == "lsq_ideal_front_end" && !cross)) continue;
+        std::vector<positioning::Fix> ideal = run_fixes;
+        for (auto& fix : ideal) {
+          const auto& row = *by_key.at({fix.ping, fix.transponder});
+          fix.status = positioning::FixStatus::ok;
+          fix.t_rx_s = row.t_rx_s;
+          if (variant == "lsq_truth_geometry") {
+            // The calibration forms its residuals in the cosines: they must be the true ones too.
+            fix.p_array_m = row.p_array_m;
+            fix.cos_x = row.cos_x;
+            fix.cos_y = row.cos_y;
+            continue;
+          }
+          const auto t = [&](int element) { return row.t_rx_element_s[static_cast<std::size_t>(element)]; };
+          const double cos_x =
+              -run_config.sound_speed_mps * (t(cross->pair_13.i) - t(cross->pair_13.j)) / cross->baseline_13_m;
+          const double cos_y =
+              -run_config.sound_speed_mps * (t(cross->pair_24.i) - t(cross->pair_24.j)) / cross->baseline_24_m;
+          const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y);
+          fix.cos_x = cos_x;
+          fix.cos_y = cos_y;
+          fix.slant_range_m = row.slant_range_m;
+          if (p_ideal) {
+            fix.p_array_m = *p_ideal;
+          } else {
+            fix.status = positioning::FixStatus::degenerate_geometry;
+          }
+          if (p_ideal && run_config.sound_velocity) {
+            // Through a profile the ideal front end's fix is traced as usbl process does it.
+            const auto pose = navigation.pose_at(row.t_rx_s);
+            const auto traced = pose ? positioning::ray_traced_position(*run_config.sound_velocity, *pose,
+                                                                        run_config.installation, p_ideal->normalized(),
+                                                                        row.slant_range_m / run_config.sound_speed_mps)
+                                     : std::nullopt;
+            if (traced) {
+              fix.p_array_m = traced->p_array_m;
+            } else {
+              fix.status = positioning::FixStatus::degenerate_geometry;
+            }
+          }
         }
-        const auto t = [&](int element) { return row.t_rx_element_s[static_cast<std::size_t>(element)]; };
-        const double cos_x = -run_config.sound_speed_mps * (t(cross->pair_13.i) - t(cross->pair_13.j)) / cross->baseline_13_m;
-        const double cos_y = -run_config.sound_speed_mps * (t(cross->pair_24.i) - t(cross->pair_24.j)) / cross->baseline_24_m;
-        const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y);
-        fix.cos_x = cos_x;
-        fix.cos_y = cos_y;
-        fix.slant_range_m = row.slant_range_m;
-        if (p_ideal) fix.p_array_m = *p_ideal; else fix.status = positioning::FixStatus::degenerate_geometry;
-        if (p_ideal && run_config.sound_velocity) {
-          // Through a profile the ideal front end's fix is traced as usbl process does it.
-          const auto pose = navigation.pose_at(row.t_rx_s);
-          const auto traced = pose ? positioning::ray_traced_position(*run_config.sound_velocity, *pose,
-                                                                      run_config.installation, p_ideal->normalized(),
-                                                                      row.slant_range_m / run_config.sound_speed_mps)
-                                   : std::nullopt;
-          if (traced) fix.p_array_m = traced->p_array_m; else fix.status = positioning::FixStatus::degenerate_geometry;
-        }
+        // The true geometry is straight-line geometry (chords): with a profile, check it as such.
+        const bool chords = variant == "lsq_truth_geometry" && straight_config;
+        const auto ideal_built =
+            calibration::build_observations(chords ? *straight_config : run_config, navigation, ideal);
+        if (ideal_built.status != calibration::ObservationStatus::ok) continue;
+        const auto r = calibration::LeastSquaresEstimator(lsq_config).estimate(ideal_built.set);
+        Outcome ref{variant,
+                    status_name(r.status),
+                    r.message,
+                    false,
+                    run_config.installation,
+                    r.angle_sigmas,
+                    {},
+                    {},
+                    {},
+                    {},
+                    {},
+                    {}};
+        ref.installation.angles = r.angles;
+        run_outcomes.push_back(ref);  // angles only: not used to re-position the measured run_fixes
       }
-      // The true geometry is straight-line geometry (chords): with a profile, check it as such.
-      const bool chords = variant == "lsq_truth_geometry" && straight_config;
-      const auto ideal_built = calibration::build_observations(chords ? *straight_config : run_config, navigation, ideal);
-      if (ideal_built.status != calibration::ObservationStatus::ok) continue;
-      const auto r = calibration::LeastSquaresEstimator(lsq_config).estimate(ideal_built.set);
-      Outcome ref{variant, status_name(r.status), r.message, false, run_config.installation, r.angle_sigmas, {}, {}, {}, {}, {}, {}};
-      ref.installation.angles = r.angles;
-      run_outcomes.push_back(ref);  // angles only: not used to re-position the measured run_fixes
     }
-  }
-  return std::make_pair(run_outcomes, built);
+    return std::make_pair(run_outcomes, built);
   };
   auto [main_outcomes, built] = calibrate_all(config, fixes, "", true, paper_iterations);
   outcomes.insert(outcomes.end(), main_outcomes.begin(), main_outcomes.end());
@@ -460,7 +514,9 @@ int run_validate(const ValidateOptions& o) {
     md << "The scenario has a sound-velocity profile: `fixes.csv` and the rows without a prefix are processed and "
           "calibrated with ray bending (system.yaml's `sound_velocity` block); the `straight_` rows come from the same "
           "recording processed and calibrated without it (`fixes_straight_line.csv`, straight lines at sound_speed_mps "
-          "= " << std::setprecision(1) << config.sound_speed_mps << " m/s). Positions with a profile are re-traced with "
+          "= "
+       << std::setprecision(1) << config.sound_speed_mps
+       << " m/s). Positions with a profile are re-traced with "
           "each installation. `lsq_ideal_front_end` traces its ideal fixes through the profile; "
           "`lsq_truth_geometry` uses the true chords with straight-line predictions.\n\n";
   }

@@ -68,7 +68,8 @@ void write_truth_json(const std::filesystem::path& path, const ScenarioSimulator
         << ", \"array_depth_m\": " << json_number(simulator.mean_array_depth_m()) << ", \"profile\": [";
     const auto& points = s.sound_velocity->profile.points();
     for (std::size_t k = 0; k < points.size(); ++k) {
-      out << (k ? ", " : "") << "[" << json_number(points[k].depth_m) << ", " << json_number(points[k].speed_mps) << "]";
+      out << (k ? ", " : "") << "[" << json_number(points[k].depth_m) << ", " << json_number(points[k].speed_mps)
+          << "]";
     }
     out << "]},\n";
   }
@@ -118,7 +119,7 @@ void write_profile_csv(const std::filesystem::path& path, const positioning::Sou
 }  // namespace
 
 std::optional<positioning::SoundVelocityConfig> system_sound_velocity(const ScenarioSimulator& simulator,
-                                                                     const std::string& profile_csv) {
+                                                                      const std::string& profile_csv) {
   const auto& sv = simulator.scenario().sound_velocity;
   if (!sv) return std::nullopt;
   positioning::SoundVelocityConfig out;

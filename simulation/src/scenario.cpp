@@ -307,8 +307,7 @@ std::string shortest(double value) {
   return out.str();
 }
 
-void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::filesystem::path& base_dir,
-                          Scenario& s) {
+void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::filesystem::path& base_dir, Scenario& s) {
   r.check_keys(node, "sound_velocity", {"profile_csv", "profile", "equation", "latitude_deg"});
   const bool has_csv = Reader::present(node, "profile_csv");
   const bool has_inline = Reader::present(node, "profile");
@@ -317,7 +316,9 @@ void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::fi
   if (Reader::present(node, "equation")) {
     const std::string name = r.text(node["equation"], "sound_velocity.equation");
     const auto parsed = positioning::sound_speed_equation_from_string(name);
-    if (!parsed) r.fail(node["equation"], "sound_velocity.equation", "'" + name + "' is not mackenzie, unesco or delgrosso");
+    if (!parsed) {
+      r.fail(node["equation"], "sound_velocity.equation", "'" + name + "' is not mackenzie, unesco or delgrosso");
+    }
     equation = *parsed;
   }
   const double latitude_deg = r.number_or(node, "sound_velocity", "latitude_deg", 45.0);
@@ -345,8 +346,9 @@ void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::fi
       const Eigen::Vector2d p = r.vector2(list[k], key);
       if (p.x() < 0.0) r.fail(list[k], key, "depth must be >= 0 m, got " + shortest(p.x()));
       if (!points.empty() && !(p.x() > points.back().depth_m)) {
-        r.fail(list[k], key, "depth " + shortest(p.x()) + " m does not increase (previous " +
-                                 shortest(points.back().depth_m) + " m)");
+        r.fail(
+            list[k], key,
+            "depth " + shortest(p.x()) + " m does not increase (previous " + shortest(points.back().depth_m) + " m)");
       }
       if (p.y() < 1350.0 || p.y() > 1750.0) {
         r.fail(list[k], key, "speed must be within 1350-1750 m/s, got " + shortest(p.y()));
@@ -355,7 +357,8 @@ void parse_sound_velocity(const Reader& r, const YAML::Node& node, const std::fi
     }
   }
   try {
-    s.sound_velocity = SoundVelocitySpec{positioning::SoundSpeedProfile(std::move(points)), csv, equation, latitude_deg};
+    s.sound_velocity =
+        SoundVelocitySpec{positioning::SoundSpeedProfile(std::move(points)), csv, equation, latitude_deg};
   } catch (const std::invalid_argument& e) {
     r.fail(node, "sound_velocity", e.what());
   }
@@ -380,8 +383,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
   r.check_keys(root, "",
                {"name", "description", "seed", "sound_speed_mps", "array", "installation", "transponders", "pings",
-                "track", "motion", "recording", "noise", "propagation", "navigation", "processing",
-                "sound_velocity"});
+                "track", "motion", "recording", "noise", "propagation", "navigation", "processing", "sound_velocity"});
   if (Reader::present(root, "name")) s.name = r.text(root["name"], "name");
   if (Reader::present(root, "description")) s.description = r.text(root["description"], "description");
   const double seed = r.bounded_or(root, "", "seed", 1.0, 0.0, false);

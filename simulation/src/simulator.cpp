@@ -146,7 +146,7 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
       }
       for (int e = 0; e < elements; ++e) {
         row.t_rx_element_s.push_back(layered ? solve_plane_wave_arrival_s(e, ray, row.t_reply_s)
-                                         : solve_arrival_s(e, P_local_m, row.t_reply_s));
+                                             : solve_arrival_s(e, P_local_m, row.t_reply_s));
       }
       // d tau / d t with tau = t - r(t)/c (or t - s.a(t) through a profile), by a central
       // difference over +-1 ms.
@@ -183,7 +183,8 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
         path.ray = ray;
         for (int e = 0; e < elements && layered; ++e) {
           path.t_first_s = std::min(path.t_first_s, solve_plane_wave_arrival_s(e, ray, row.t_reply_s));
-          path.t_last_s = std::max(path.t_last_s, solve_plane_wave_arrival_s(e, ray, row.t_reply_s + tc.reply.duration_s));
+          path.t_last_s =
+              std::max(path.t_last_s, solve_plane_wave_arrival_s(e, ray, row.t_reply_s + tc.reply.duration_s));
         }
         for (int e = 0; e < elements && !layered; ++e) {
           path.t_first_s = std::min(path.t_first_s, solve_arrival_s(e, source_local_m, row.t_reply_s));
@@ -263,9 +264,12 @@ double ScenarioSimulator::depth_m(const Eigen::Ref<const Eigen::Vector3d>& point
   return scenario_.propagation.surface_up_m - point_local_m.z();
 }
 
-ScenarioSimulator::RayArrival ScenarioSimulator::eigen_arrival(const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
-                                                               const Eigen::Ref<const Eigen::Vector3d>& point_local_m) const {
-  if (!scenario_.sound_velocity) throw std::invalid_argument("eigen_arrival: the scenario has no sound-velocity profile");
+ScenarioSimulator::RayArrival ScenarioSimulator::eigen_arrival(
+    const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
+    const Eigen::Ref<const Eigen::Vector3d>& point_local_m) const {
+  if (!scenario_.sound_velocity) {
+    throw std::invalid_argument("eigen_arrival: the scenario has no sound-velocity profile");
+  }
   const auto& profile = scenario_.sound_velocity->profile;
   const double point_depth_m = depth_m(point_local_m);
   const double source_depth_m = depth_m(source_local_m);
@@ -286,7 +290,8 @@ ScenarioSimulator::RayArrival ScenarioSimulator::eigen_arrival(const Eigen::Ref<
   // The angle from the vertical at the point's end: the launch angle when the point is the
   // shallow end, the arrival angle when it is the deep end.
   const double angle_rad = source_deeper ? ray->launch_angle_rad : ray->arrival_angle_rad;
-  const Eigen::Vector2d toward_source = distance_m > 0.0 ? Eigen::Vector2d(horizontal_m / distance_m) : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d toward_source =
+      distance_m > 0.0 ? Eigen::Vector2d(horizontal_m / distance_m) : Eigen::Vector2d::Zero();
   Eigen::Vector3d direction;  // of propagation at the point: away from the source horizontally
   direction.head<2>() = -std::sin(angle_rad) * toward_source;
   direction.z() = source_deeper ? std::cos(angle_rad) : -std::cos(angle_rad);
@@ -332,10 +337,9 @@ double ScenarioSimulator::path_contribution(const Path& path, const Eigen::Vecto
   const TruthRow& row = truth_[path.truth_index];
   const auto& spec = scenario_.transponders[row.transponder_index].reply;
   const double range_m = (x_local_m - path.source_local_m).norm();
-  const double tau_s =
-      path.has_ray ? time_s - row.t_reply_s - path.ray.travel_time_s -
-                         path.ray.slowness_s_per_m.dot(x_local_m - path.ray.reference_local_m)
-               : time_s - row.t_reply_s - range_m / scenario_.sound_speed_mps;
+  const double tau_s = path.has_ray ? time_s - row.t_reply_s - path.ray.travel_time_s -
+                                          path.ray.slowness_s_per_m.dot(x_local_m - path.ray.reference_local_m)
+                                    : time_s - row.t_reply_s - range_m / scenario_.sound_speed_mps;
   if (!(tau_s >= 0.0 && tau_s < spec.duration_s)) return 0.0;
   return path.coefficient * amplitude_fs(row.transponder_index, range_m) * dsp::reply_real(spec, tau_s);
 }

@@ -40,7 +40,9 @@ std::string error_of(const std::string& yaml) {
   return "";
 }
 
-int line_count(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+int line_count(const std::string& text) {
+  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}
 
 // The arc through (0, z0) and (X, z1) in c = c0 + g (z - 0): the circle centred at the depth
 // where c would vanish. Returns the launch angle at z0 and the travel time, from geometry and
@@ -90,12 +92,14 @@ TEST(LayeredSimulator, ConstantGradientArrivalsEqualTheArcClosedForm) {
         row.p_array_m.z());
     const auto pose = sim.trajectory().pose_at(row.t_rx_s);
     const auto& inst = sim.scenario().installation;
-    const Eigen::Vector3d u_local = pos::p_local_from_array(pose, inst, Eigen::Vector3d(*row.arrival_cos_x, *row.arrival_cos_y, cz)) -
-                                    pos::p_local_from_array(pose, inst, Eigen::Vector3d::Zero());
+    const Eigen::Vector3d u_local =
+        pos::p_local_from_array(pose, inst, Eigen::Vector3d(*row.arrival_cos_x, *row.arrival_cos_y, cz)) -
+        pos::p_local_from_array(pose, inst, Eigen::Vector3d::Zero());
     const Eigen::Vector2d h_unit = h_m.normalized();
     // Angle tolerance: 1e-6 m of horizontal miss over >= 50 m of ray is ~2e-8 rad.
     EXPECT_NEAR(u_local.z(), -std::cos(arc.launch_rad), 1e-7) << row.transponder << ": arrival angle from the vertical";
-    EXPECT_NEAR(u_local.head<2>().dot(h_unit), std::sin(arc.launch_rad), 1e-7) << row.transponder << ": toward the transponder";
+    EXPECT_NEAR(u_local.head<2>().dot(h_unit), std::sin(arc.launch_rad), 1e-7)
+        << row.transponder << ": toward the transponder";
     EXPECT_NEAR(u_local.x() * h_unit.y() - u_local.y() * h_unit.x(), 0.0, 1e-7) << "in the vertical plane of the ray";
     // The bending is there to be seen: the geometric direction differs by far more.
     const double geometric_rad = std::atan2(h_m.norm(), z1_m - z0_m);
@@ -116,10 +120,12 @@ TEST(LayeredSimulator, UniformProfileEqualsTheUniformRendering) {
   // A moving, rolling vessel so that the fixed points, Doppler and rotation all take part.
   std::string yaml = replace(kScenario, "  type: stationary\n  position_enu_m: [3.0, -4.0]\n  heading_deg: 30.0\n",
                              "  type: circle\n  radius_m: 30\n  speed_mps: 3.0\n");
-  yaml += "motion: {roll_amplitude_deg: 3, roll_period_s: 5, pitch_amplitude_deg: 2, pitch_period_s: 4, "
-          "heave_amplitude_m: 0.3, heave_period_s: 6}\n";
+  yaml +=
+      "motion: {roll_amplitude_deg: 3, roll_period_s: 5, pitch_amplitude_deg: 2, pitch_period_s: 4, "
+      "heave_amplitude_m: 0.3, heave_period_s: 6}\n";
   const ScenarioSimulator straight(parse_scenario(yaml, "s.yaml"));
-  const ScenarioSimulator layered(parse_scenario(yaml + "sound_velocity:\n  profile: [[0, 1500], [500, 1500]]\n", "s.yaml"));
+  const ScenarioSimulator layered(
+      parse_scenario(yaml + "sound_velocity:\n  profile: [[0, 1500], [500, 1500]]\n", "s.yaml"));
   ASSERT_EQ(straight.truth().size(), layered.truth().size());
   for (std::size_t k = 0; k < straight.truth().size(); ++k) {
     const auto& a = straight.truth()[k];
@@ -160,18 +166,20 @@ TEST(LayeredSimulator, UniformProfileEqualsTheUniformRendering) {
 
 TEST(LayeredSimulator, ScenarioKeyIsCheckedWithFileLineAndKey) {
   const int base = line_count(kScenario);
-  const std::string bad_depth = error_of(std::string(kScenario) +
-                                         "sound_velocity:\n  profile:\n    - [0, 1530]\n    - [20, 1530]\n    - [10, 1490]\n");
+  const std::string bad_depth = error_of(
+      std::string(kScenario) + "sound_velocity:\n  profile:\n    - [0, 1530]\n    - [20, 1530]\n    - [10, 1490]\n");
   EXPECT_NE(bad_depth.find("s.yaml:" + std::to_string(base + 5) + ": sound_velocity.profile[2]"), std::string::npos)
       << bad_depth;
   EXPECT_NE(bad_depth.find("does not increase"), std::string::npos) << bad_depth;
-  const std::string bad_speed = error_of(std::string(kScenario) + "sound_velocity:\n  profile: [[0, 1530], [20, 2530]]\n");
+  const std::string bad_speed =
+      error_of(std::string(kScenario) + "sound_velocity:\n  profile: [[0, 1530], [20, 2530]]\n");
   EXPECT_NE(bad_speed.find("sound_velocity.profile[1]"), std::string::npos) << bad_speed;
   EXPECT_NE(bad_speed.find("2530"), std::string::npos) << "the message prints the bad value: " << bad_speed;
   EXPECT_NE(error_of(std::string(kScenario) + "sound_velocity: {profile: [[0, 1500], [9, 1500]], profile_csv: a.csv}\n")
                 .find("exactly one of profile_csv or profile"),
             std::string::npos);
-  const std::string missing = error_of(std::string(kScenario) + "sound_velocity: {profile_csv: /nonexistent/svp.csv}\n");
+  const std::string missing =
+      error_of(std::string(kScenario) + "sound_velocity: {profile_csv: /nonexistent/svp.csv}\n");
   EXPECT_NE(missing.find("s.yaml:" + std::to_string(base + 1) + ": sound_velocity.profile_csv"), std::string::npos)
       << missing;
   EXPECT_NE(error_of(replace(kScenario, "navigation:", "propagation: {surface_reflection: true}\nnavigation:") +
@@ -184,14 +192,15 @@ TEST(LayeredSimulator, ScenarioKeyIsCheckedWithFileLineAndKey) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "svp.csv") << "depth_m,speed_mps\n0,1530\n20,1530\n40,1490\n";
   std::ofstream(dir / "bad.csv") << "depth_m,speed_mps\n0,1530\n20,1530\n15,1490\n";
-  const auto good = parse_scenario(std::string(kScenario) + "sound_velocity: {profile_csv: svp.csv}\n",
-                                   (dir / "s.yaml").string());
+  const auto good =
+      parse_scenario(std::string(kScenario) + "sound_velocity: {profile_csv: svp.csv}\n", (dir / "s.yaml").string());
   ASSERT_TRUE(good.sound_velocity);
   EXPECT_EQ(good.sound_velocity->profile.points().size(), 3u);
   EXPECT_DOUBLE_EQ(good.sound_velocity->profile.speed_at_mps(30.0), 1510.0);
   std::string bad_csv;
   try {
-    (void)parse_scenario(std::string(kScenario) + "sound_velocity: {profile_csv: bad.csv}\n", (dir / "s.yaml").string());
+    (void)parse_scenario(std::string(kScenario) + "sound_velocity: {profile_csv: bad.csv}\n",
+                         (dir / "s.yaml").string());
   } catch (const pos::InputError& e) {
     bad_csv = e.what();
   }
@@ -222,7 +231,8 @@ TEST(LayeredSimulator, SystemYamlCarriesTheProfile) {
   EXPECT_DOUBLE_EQ(config.sound_speed_mps, sim.scenario().sound_speed_mps) << "the straight-line speed is kept";
   ASSERT_TRUE(config.sound_velocity && config.sound_velocity->profile) << "the processor reads the profile back";
   EXPECT_DOUBLE_EQ(config.sound_velocity->profile->speed_at_mps(150.0), 1500.0);
-  EXPECT_TRUE(config.warnings.empty()) << "no unknown keys: " << (config.warnings.empty() ? "" : config.warnings.front());
+  EXPECT_TRUE(config.warnings.empty()) << "no unknown keys: "
+                                       << (config.warnings.empty() ? "" : config.warnings.front());
   std::filesystem::remove_all(dir);
   // A sea surface elsewhere in G: the mean array depth is given instead.
   const ScenarioSimulator raised(parse_scenario(
@@ -267,10 +277,9 @@ TEST(LayeredSimulator, ArcTracerPlacesAnErrorFreeFixOnTheTransponder) {
       const auto straight = reposition_local_m(
           [&] {
             pos::Fix f = fix;
-            f.p_array_m = row.slant_range_m *
-                          Eigen::Vector3d(*row.arrival_cos_x, *row.arrival_cos_y,
-                                          -std::sqrt(1.0 - *row.arrival_cos_x * *row.arrival_cos_x -
-                                                     *row.arrival_cos_y * *row.arrival_cos_y));
+            f.p_array_m = row.slant_range_m * Eigen::Vector3d(*row.arrival_cos_x, *row.arrival_cos_y,
+                                                              -std::sqrt(1.0 - *row.arrival_cos_x * *row.arrival_cos_x -
+                                                                         *row.arrival_cos_y * *row.arrival_cos_y));
             return f;
           }(),
           navigation, sim.scenario().installation);

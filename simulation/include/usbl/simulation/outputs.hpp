@@ -29,7 +29,7 @@ struct SimulationFiles {
 /// processor takes each ping's depth from the navigation); the profile is written as depth
 /// and speed to `profile_csv`.
 [[nodiscard]] std::optional<positioning::SoundVelocityConfig> system_sound_velocity(const ScenarioSimulator& simulator,
-                                                                                  const std::string& profile_csv);
+                                                                                    const std::string& profile_csv);
 
 /// \brief Writes every file into `directory` (created if needed); each file appears under its
 /// name only when complete. `progress(stage, fraction)` reports the recording's progress.

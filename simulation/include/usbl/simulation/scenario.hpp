@@ -121,7 +121,7 @@ struct SoundVelocitySpec {
   positioning::SoundSpeedProfile profile;  ///< depth positive down from the sea surface (propagation.surface_up_m)
   std::string profile_csv;                 ///< as written in the scenario (empty for an inline profile)
   positioning::SoundSpeedEquation equation = positioning::SoundSpeedEquation::unesco;  ///< for T/S profiles
-  double latitude_deg = 45.0;              ///< for the pressure-depth conversion of T/S profiles
+  double latitude_deg = 45.0;  ///< for the pressure-depth conversion of T/S profiles
 };
 
 /// \brief Errors of the navigation file (the truth drives the acoustics; nav.csv carries errors).

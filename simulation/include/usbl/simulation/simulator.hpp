@@ -117,8 +117,8 @@ class ScenarioSimulator {
                                          const Eigen::Ref<const Eigen::Vector3d>& point_local_m) const;
   /// \brief Like solve_arrival_s() with a profile: the centre's arrival converged on eigenrays,
   /// returned with the ray it ends on.
-  [[nodiscard]] std::pair<double, RayArrival> solve_ray_arrival_s(const Eigen::Ref<const Eigen::Vector3d>& source_local_m,
-                                                                  double t_emit_s) const;
+  [[nodiscard]] std::pair<double, RayArrival> solve_ray_arrival_s(
+      const Eigen::Ref<const Eigen::Vector3d>& source_local_m, double t_emit_s) const;
   /// \brief Arrival at an element (or the centre, -1) of the plane wave `ray` emitted at t_emit_s.
   [[nodiscard]] double solve_plane_wave_arrival_s(int element, const RayArrival& ray, double t_emit_s) const;
 

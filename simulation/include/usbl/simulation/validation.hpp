@@ -63,7 +63,8 @@ struct FixComparison {
 /// the installation, so a recalibrated installation needs a new trace, not a rotation of P^U).
 /// Empty when the fix lacks those values, the navigation does not cover t_rx or the ray turns.
 [[nodiscard]] std::optional<Eigen::Vector3d> reposition_refracted_local_m(
-    const positioning::Fix& fix, const positioning::Navigation& navigation, const positioning::Installation& installation,
-    const positioning::SoundVelocityConfig& sound_velocity, double sound_speed_mps);
+    const positioning::Fix& fix, const positioning::Navigation& navigation,
+    const positioning::Installation& installation, const positioning::SoundVelocityConfig& sound_velocity,
+    double sound_speed_mps);
 
 }  // namespace usbl::simulation

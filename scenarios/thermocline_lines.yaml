@@ -5,7 +5,7 @@
 # (the same survey in uniform water) for the accuracy reference.
 #   usbl validate --scenario scenarios/thermocline_lines.yaml --out validation/thermocline_lines
 name: thermocline_lines
-description: four 360 m lines at 90-270 m cross-track over transponders at 95/100 m depth (out to 3.2x the depth), thermocline 1530 -> 1490 m/s between 20 and 40 m, 2 deg installation error per axis
+description: four 360 m lines at 90-270 m cross-track over transponders at 95/100 m depth (0.9-3.4x the depth horizontally), thermocline 1530 -> 1490 m/s between 20 and 40 m, 2 deg installation error per axis
 seed: 9009
 # The speed a processor without ray bending uses (system.yaml's sound_speed_mps): the
 # sound-velocity probe at the transducer head, as most systems do; the rendering uses the profile.

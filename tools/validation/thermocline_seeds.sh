@@ -14,7 +14,9 @@ seeds=("$@")
 usbl="$build/apps/usbl"
 [ -x "$usbl" ] || { echo "thermocline_seeds: $usbl not found (build first)" >&2; exit 1; }
 mkdir -p "$out"
+# USBL_SUMMARY_ONLY=1: only print the tables of runs already in OUT_DIR.
 for seed in "${seeds[@]}"; do
+  [ "${USBL_SUMMARY_ONLY:-0}" = 1 ] && break
   for name in thermocline_lines thermocline_lines_uniform; do
     dir="$out/$name/$seed"
     mkdir -p "$dir"
@@ -32,7 +34,7 @@ def errors(name, seed, row):
     d = json.load(open(f"{out}/{name}/{seed}/validate/report.json"))
     true = d["true_angles_deg"]
     inst = {i["name"]: i for i in d["installations"]}[row]
-    return [inst[k] - true[k] for k in ("heading_deg", "pitch_deg", "roll_deg")]
+    return [inst[k + "_deg"] - true[k] for k in ("heading", "pitch", "roll")]
 rows = {"uniform water (twin)": ("thermocline_lines_uniform", "lsq"),
         "thermocline, with ray bending": ("thermocline_lines", "lsq"),
         "thermocline, without ray bending": ("thermocline_lines", "straight_lsq")}

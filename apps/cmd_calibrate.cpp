@@ -402,13 +402,17 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!o.write_config_path.empty()) {
     auto updated = config;
     updated.installation = chosen->installation;
-    if (updated.sound_velocity && !std::filesystem::path(updated.sound_velocity->profile_csv).is_absolute()) {
-      // Keep the profile reachable from where the new configuration is written.
-      const auto profile = std::filesystem::absolute(std::filesystem::path(o.config_path).parent_path() /
-                                                     updated.sound_velocity->profile_csv);
-      const auto new_dir = std::filesystem::absolute(std::filesystem::path(o.write_config_path)).parent_path();
-      updated.sound_velocity->profile_csv = profile.lexically_normal().lexically_relative(new_dir).string();
-    }
+    // Keep the files the configuration names (profile, ping times) reachable from where the
+    // new configuration is written: relative paths are relative to the configuration's folder.
+    const auto new_dir = std::filesystem::absolute(std::filesystem::path(o.write_config_path)).parent_path();
+    const auto rebase = [&](std::string& relative_to_config) {
+      if (relative_to_config.empty() || std::filesystem::path(relative_to_config).is_absolute()) return;
+      const auto file =
+          std::filesystem::absolute(std::filesystem::path(o.config_path).parent_path() / relative_to_config);
+      relative_to_config = file.lexically_normal().lexically_relative(new_dir).string();
+    };
+    if (updated.sound_velocity) rebase(updated.sound_velocity->profile_csv);
+    rebase(updated.pings.times_csv);
     new_config = std::make_unique<positioning::AtomicOutputFile>(o.write_config_path);
     new_config->stream() << positioning::system_config_to_yaml(updated);
   }

@@ -164,3 +164,26 @@ TEST_F(CalibrateFaults, FixesOutsideTheNavigationTimeSpan) {
 }
 
 }  // namespace
+
+TEST_F(CalibrateFaults, WrittenConfigurationKeepsItsPingListReachable) {
+  // `--write-config` into another folder: the ping list the configuration names relative to
+  // its own folder must still be found from the new file (a survey reprocesses with it).
+  write_inputs(Track{});
+  {
+    std::ofstream csv(path("pings.csv"));
+    csv << "t_tx_s\n";
+    for (int p = 0; p <= 60; ++p) csv << 0.05 + p << "\n";
+  }
+  std::string text = kConfig;
+  const std::string fixed = "pings: {first_s: 0.05, interval_s: 1.0}";
+  text.replace(text.find(fixed), fixed.size(), "pings: {times_csv: pings.csv}");
+  std::ofstream(path("system.yaml")) << text;
+  fs::create_directories(dir_ / "calibrated");
+  const auto r = run_usbl("calibrate --config " + path("system.yaml") + " --fixes " + path("fixes.csv") + " --nav " +
+                          path("nav.csv") + " --report " + path("calib.json") + " --write-config " +
+                          (dir_ / "calibrated" / "new.yaml").string());
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto back = pos::load_system_config(dir_ / "calibrated" / "new.yaml");
+  EXPECT_EQ(back.pings.times_csv, "../pings.csv") << "relative to the new configuration's folder";
+  EXPECT_EQ(back.pings.times_s.size(), 61U);
+}

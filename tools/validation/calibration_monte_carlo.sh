@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end Monte Carlo of the calibration (issue 5): the paper Section V scenario simulated
 # with N seeds (noise, RTK errors and motion phases differ), each recording processed by the
-# front end and calibrated by least squares. Prints per-run errors and sigmas (CSV) and a
+# front end and calibrated by least squares, twice (the second pass processes with the first
+# pass's angles; USBL_MC_PASS=1 reports the first). Prints per-run errors and sigmas (CSV) and a
 # summary: RMS error, largest error, runs within 0.003 deg, errors within 2 sigma.
 #   bash tools/validation/calibration_monte_carlo.sh [BUILD_DIR] [OUT_DIR] [RUNS] [FIRST_SEED]
 # Defaults: build, out/calibration_mc, 50 runs, seed 1. About 20 s per run on 2 cores.
@@ -23,11 +24,21 @@ for ((i = 0; i < runs; ++i)); do
   mkdir -p "$dir"
   sed "s/^seed: .*/seed: $seed/" "$scenario" > "$dir/scenario.yaml"
   "$usbl" simulate --scenario "$dir/scenario.yaml" --out "$dir/sim" > "$dir/simulate.log" 2>&1
-  "$usbl" process --config "$dir/sim/system.yaml" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
-    --out "$dir/fixes.csv" > "$dir/process.log" 2>&1
+  # Two passes, as a survey does: the moving-array correction rotates the array's 5 mm of
+  # travel during half a reply with the configured installation, so the first pass (zero
+  # angles) leaves a 0.17 mm error per fix (docs/calibration.md); the second pass processes
+  # with the first pass's angles.
+  cfg="$dir/sim/system.yaml"
+  for pass in 1 2; do
+    "$usbl" process --config "$cfg" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
+      --out "$dir/fixes_pass$pass.csv" > "$dir/process_pass$pass.log" 2>&1
+    "$usbl" calibrate --config "$cfg" --fixes "$dir/fixes_pass$pass.csv" --nav "$dir/sim/nav.csv" \
+      --method lsq --direction-sigma 1.5e-4 --range-sigma 0.002 --report "$dir/calib_pass$pass.json" \
+      --write-config "$dir/system_pass$pass.yaml" > "$dir/calibrate_pass$pass.log" 2>&1
+    cfg="$dir/system_pass$pass.yaml"
+  done
   rm -f "$dir/sim/recording.wav"
-  "$usbl" calibrate --config "$dir/sim/system.yaml" --fixes "$dir/fixes.csv" --nav "$dir/sim/nav.csv" \
-    --method lsq --direction-sigma 1.5e-4 --range-sigma 0.002 --report "$dir/calib.json" > "$dir/calibrate.log" 2>&1
+  cp "$dir/calib_pass${USBL_MC_PASS:-2}.json" "$dir/calib.json"
   python3 - "$dir/calib.json" "$dir/sim/truth.json" "$seed" >> "$csv" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))

@@ -30,7 +30,6 @@
 
 #include <complex>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <new>
@@ -141,7 +140,6 @@ class PingProcessor {
   std::int64_t frames_seen_ = 0;
   std::vector<std::vector<std::vector<std::complex<float>>>> outputs_;  // [transponder][channel][grid lag]
   std::vector<std::vector<std::vector<std::complex<float>>>> tails_;    // last tail_grid_ of previous block
-  std::deque<std::pair<std::int64_t, std::int64_t>> clipped_runs_;      // [first, last] sample index
   std::vector<std::unique_ptr<Window>> waiting_;                        // sorted by start lag
   std::size_t next_waiting_ = 0;
   std::vector<std::unique_ptr<Window>> active_;

@@ -30,6 +30,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <utility>
 #include <unistd.h>
 
 namespace usbl::app {
@@ -61,8 +62,8 @@ class Clock {
 
 // One way of setting the installation, and where it puts the transponders.
 struct Outcome {
-  std::string name;      // "before", "true", "paper", "wahba", "lsq"
-  std::string status;    // "ok" or the estimator's reason
+  std::string name;    // "before", "true", "paper", "wahba", "lsq"
+  std::string status;  // "ok" or the estimator's reason
   std::string message;
   bool has_angles = false;
   positioning::Installation installation;
@@ -71,6 +72,21 @@ struct Outcome {
   std::map<std::string, ErrorStats> vertical_m;
   std::map<std::string, std::vector<double>> east_m, north_m, up_error_m, index;  // for plots
 };
+
+/// An estimator's outcome: the configured installation with the estimated angles.
+Outcome estimated_outcome(std::string name, std::string status, std::string message, bool has_angles,
+                          positioning::Installation installation, const positioning::InstallationAngles& angles,
+                          std::optional<positioning::InstallationAngles> sigma) {
+  Outcome o;
+  o.name = std::move(name);
+  o.status = std::move(status);
+  o.message = std::move(message);
+  o.has_angles = has_angles;
+  o.installation = std::move(installation);
+  o.installation.angles = angles;
+  o.sigma = std::move(sigma);
+  return o;
+}
 
 std::string stats_json(const ErrorStats& s) {
   std::ostringstream o;
@@ -247,53 +263,20 @@ int run_validate(const ValidateOptions& o) {
       const auto paper = calibration::PaperMethod(calibration::PaperMethodConfig{}).estimate(set);
       run_iterations = paper.iterations;
       const auto paper_sigma = calibration::angle_sigmas_at(set, paper.angles, noise);
-      Outcome p{prefix + "paper",
-                status_name(paper.status),
-                paper.message,
-                true,
-                run_config.installation,
-                paper_sigma,
-                {},
-                {},
-                {},
-                {},
-                {},
-                {}};
-      p.installation.angles = paper.angles;
-      run_outcomes.push_back(p);
+      run_outcomes.push_back(estimated_outcome(prefix + "paper", status_name(paper.status), paper.message, true,
+                                               run_config.installation, paper.angles, paper_sigma));
       calibration::WahbaConfig wahba_config;
       const auto wahba = calibration::WahbaEstimator(wahba_config).estimate(set);
-      Outcome w{prefix + "wahba",
-                status_name(wahba.status),
-                wahba.message,
-                wahba.status == calibration::CalibrationStatus::ok,
-                run_config.installation,
-                calibration::angle_sigmas_at(set, wahba.angles, noise),
-                {},
-                {},
-                {},
-                {},
-                {},
-                {}};
-      w.installation.angles = wahba.angles;
-      run_outcomes.push_back(w);
+      run_outcomes.push_back(estimated_outcome(prefix + "wahba", status_name(wahba.status), wahba.message,
+                                               wahba.status == calibration::CalibrationStatus::ok,
+                                               run_config.installation, wahba.angles,
+                                               calibration::angle_sigmas_at(set, wahba.angles, noise)));
       calibration::LeastSquaresConfig lsq_config;
       lsq_config.noise = noise;
       const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
-      Outcome l{prefix + "lsq",
-                status_name(lsq.status),
-                lsq.message,
-                lsq.status == calibration::CalibrationStatus::ok,
-                run_config.installation,
-                lsq.angle_sigmas,
-                {},
-                {},
-                {},
-                {},
-                {},
-                {}};
-      l.installation.angles = lsq.angles;
-      run_outcomes.push_back(l);
+      run_outcomes.push_back(estimated_outcome(prefix + "lsq", status_name(lsq.status), lsq.message,
+                                               lsq.status == calibration::CalibrationStatus::ok,
+                                               run_config.installation, lsq.angles, lsq.angle_sigmas));
 
       // References that separate the front end's errors from the physics and from the
       // estimator: the same least squares on run_fixes rebuilt from the truth,

@@ -48,6 +48,20 @@ std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y
   return u;
 }
 
+double wavefront_curvature_m(const Eigen::Ref<const Eigen::Vector3d>& p_element_array_m,
+                             const Eigen::Ref<const Eigen::Vector3d>& u_array, double range_m) {
+  if (!(range_m > 0.0) || !std::isfinite(range_m)) {
+    throw std::invalid_argument("wavefront_curvature_m: range_m must be positive and finite, got " +
+                                std::to_string(range_m));
+  }
+  // |R u - p| - R by the difference of squares, which keeps its precision where the
+  // curvature is 1e-9 of the range.
+  const Eigen::Vector3d source_m = range_m * u_array;
+  const double distance_m = (source_m - p_element_array_m).norm();
+  const double extra_m = ((source_m - p_element_array_m).squaredNorm() - range_m * range_m) / (distance_m + range_m);
+  return extra_m + p_element_array_m.dot(u_array);
+}
+
 std::optional<Eigen::Vector2d> direction_cosines_from_tdoas(const ArrayGeometry& geometry,
                                                             const std::vector<ElementPair>& pairs,
                                                             const std::vector<double>& tdoa_s,

@@ -52,6 +52,13 @@ double carrier_phase_rad(std::complex<double> value, std::int64_t lag_samples, d
   return phase;
 }
 
+double carrier_phase_slope_rad(std::complex<double> left, std::complex<double> right, double centre_frequency_hz,
+                               double sample_rate_hz) {
+  const double carrier_rad = 2.0 * 2.0 * std::numbers::pi * centre_frequency_hz / sample_rate_hz;
+  const double turn_rad = std::remainder(std::arg(right * std::conj(left)) - carrier_rad, 2.0 * std::numbers::pi);
+  return 0.5 * turn_rad;
+}
+
 double snr_db(double peak_power, double noise_power) {
   if (!(noise_power > 0.0)) return peak_power > 0.0 ? 300.0 : -30.0;
   const double ratio = (peak_power - noise_power) / noise_power;

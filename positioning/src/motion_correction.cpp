@@ -13,17 +13,26 @@
 namespace usbl::positioning {
 namespace {
 
-/// Energy centroid of the reply waveform after its first sample, by a 1 us quadrature: the
-/// instant whose geometry the matched filter's phase differences describe.
-double energy_centroid_s(const dsp::ReplySpec& spec) {
+/// Instant whose geometry the matched filter's phase differences describe, after the
+/// reply's first sample: its energy centroid weighted by the instantaneous frequency. Each
+/// element's phase at its peak is -2 pi <f(t) tau(t)> over the reply's energy, so their
+/// difference over 2 pi f0 (with f0 = <f>) is the delay difference at <f t> / <f>. For an
+/// up-chirp the later, higher frequencies weigh more: 12-16 kHz over 5 ms with a 0.2 taper
+/// puts it 95 us after the energy centroid (T/2), 2e-5 of an along-track cosine at 2 m/s
+/// over a transponder 10 m below. A 1 us quadrature.
+double direction_epoch_s(const dsp::ReplySpec& spec) {
   constexpr double kStep_s = 1e-6;
-  double weighted = 0.0, energy = 0.0;
+  double weighted = 0.0, weight_sum = 0.0;
   for (double tau_s = 0.5 * kStep_s; tau_s < spec.duration_s; tau_s += kStep_s) {
-    const double s = dsp::reply_real(spec, tau_s);
-    weighted += tau_s * s * s;
-    energy += s * s;
+    const double envelope = dsp::tukey_weight(tau_s, spec.duration_s, spec.taper_fraction);
+    const double f_hz = spec.type == dsp::ReplyType::lfm
+                            ? spec.f_start_hz + (spec.f_end_hz - spec.f_start_hz) * tau_s / spec.duration_s
+                            : spec.f_hz;
+    const double weight = envelope * envelope * f_hz;
+    weighted += tau_s * weight;
+    weight_sum += weight;
   }
-  return energy > 0.0 ? weighted / energy : 0.5 * spec.duration_s;
+  return weight_sum > 0.0 ? weighted / weight_sum : 0.5 * spec.duration_s;
 }
 
 struct Line {
@@ -78,7 +87,7 @@ MotionCorrector::MotionCorrector(const SystemConfig& config, MotionCorrectionSet
   for (const auto& t : config.transponders) {
     t.reply.validate();
     coupling_s_.push_back(dsp::doppler_coupling_s(t.reply));
-    epoch_s_.push_back(energy_centroid_s(t.reply));
+    epoch_s_.push_back(direction_epoch_s(t.reply));
   }
 }
 
@@ -120,8 +129,8 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const Fi
   return line->slope;
 }
 
-std::optional<Eigen::Vector3d> MotionCorrector::centre_velocity_local_mps(const Navigation& navigation,
-                                                                          double t_s) const {
+std::optional<Eigen::Vector3d> MotionCorrector::velocity_local_mps(const Navigation& navigation, double t_s,
+                                                                   TrackedPoint point) const {
   constexpr int kHalfSamples = 10;
   const double half = 0.5 * settings_.navigation_velocity_window_s;
   const double step = half / kHalfSamples;
@@ -133,7 +142,9 @@ std::optional<Eigen::Vector3d> MotionCorrector::centre_velocity_local_mps(const 
     const auto pose = navigation.pose_at(t);
     if (!pose) continue;
     dt_s.push_back(t - t_s);
-    centre_m.push_back(p_local_from_array(*pose, config_.installation, Eigen::Vector3d::Zero()));
+    centre_m.push_back(point == TrackedPoint::acoustic_centre
+                           ? p_local_from_array(*pose, config_.installation, Eigen::Vector3d::Zero())
+                           : pose->origin_local_m);
   }
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
   for (int axis = 0; axis < 3; ++axis) {
@@ -184,7 +195,7 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
         closing_mps = -*range_rate[i];
         record.source = RadialSpeedSource::range_rate;
       } else {
-        const auto v_local = centre_velocity_local_mps(navigation, t_rx_measured_s);
+        const auto v_local = velocity_local_mps(navigation, t_rx_measured_s, TrackedPoint::acoustic_centre);
         if (!v_local) continue;
         const Eigen::Vector3d u_local =
             p_local_from_array(*pose_measured, config_.installation, *u_array) -
@@ -217,8 +228,12 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       // (4) From the pose at the epoch to the pose at t_rx.
       Eigen::Vector3d p_array_at_rx_m = *p_epoch;
       const auto pose_rx = navigation.pose_at(t_rx_s, max_gap_s);
-      const auto pose_epoch = navigation.pose_at(t_rx_s + record.epoch_s, max_gap_s);
-      if (pose_rx && pose_epoch) {
+      auto pose_epoch = navigation.pose_at(t_rx_s + record.epoch_s, max_gap_s);
+      const auto v_origin = velocity_local_mps(navigation, t_rx_s, TrackedPoint::vessel_origin);
+      if (pose_rx && pose_epoch && v_origin) {
+        // Attitude interpolated (attitude sensors are quiet), position stepped by the fitted
+        // velocity (positions carry white noise).
+        pose_epoch->origin_local_m = pose_rx->origin_local_m + *v_origin * record.epoch_s;
         p_array_at_rx_m = p_array_from_local(*pose_rx, config_.installation,
                                              p_local_from_array(*pose_epoch, config_.installation, *p_epoch));
       }

@@ -482,8 +482,10 @@ Fix PingProcessor::finalise(Window& w) {
   const std::int64_t K = spread_samples_;
   const double fs = sample_rate_hz_;
 
-  std::vector<double> arrival_s(c), phase_rad(c), snr_ratio(c);
+  std::vector<double> arrival_s(c), phase_rad(c), snr_ratio(c), peak_offset_samples(c);
   double mean_ratio = 0.0;
+  // Phase slope across lags, power-weighted over the elements (they share the Doppler shift).
+  double slope_sum_rad = 0.0, slope_weight = 0.0;
   bool peaks_ok = true;
   for (std::size_t ch = 0; ch < c; ++ch) {
     // Noise from the window minus the reply's own correlation (+-(L + K) lags around the
@@ -516,9 +518,15 @@ Fix PingProcessor::finalise(Window& w) {
     const auto offset = dsp::parabolic_peak_offset(std::abs(value(best_slot - 1)), std::abs(value(best_slot)),
                                                    std::abs(value(best_slot + 1)));
     const std::int64_t lag = chosen.lag - K + best_slot;
-    arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + offset.value_or(0.0), fs);
+    peak_offset_samples[ch] = offset.value_or(0.0);
+    arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + peak_offset_samples[ch], fs);
     phase_rad[ch] =
         dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag, tr.reply.centre_frequency_hz(), fs);
+    slope_sum_rad += static_cast<double>(best) *
+                     dsp::carrier_phase_slope_rad(std::complex<double>(value(best_slot - 1)),
+                                                  std::complex<double>(value(best_slot + 1)),
+                                                  tr.reply.centre_frequency_hz(), fs);
+    slope_weight += static_cast<double>(best);
     // Noise-free input (simulations, digital silence): float rounding is the only noise, so
     // floor the noise at -120 dB of the peak; SNRs above that carry no extra information.
     noise_power = std::max(noise_power, 1e-12 * static_cast<double>(best));
@@ -529,6 +537,13 @@ Fix PingProcessor::finalise(Window& w) {
   if (!peaks_ok) {
     f.status = FixStatus::no_detection;  // peak at the edge of what the recording holds
     return f;
+  }
+  // Each element's phase at its sub-sample peak rather than at its peak sample: a Doppler
+  // shift tilts the phase across the lobe, and the peaks of the elements fall at different
+  // fractions of a sample (up to 6.8e-5 in a cosine at 2 m/s on the paper's array before this).
+  if (slope_weight > 0.0) {
+    const double slope_rad = slope_sum_rad / slope_weight;
+    for (std::size_t ch = 0; ch < c; ++ch) phase_rad[ch] += slope_rad * peak_offset_samples[ch];
   }
   {
     // Where the reply lies on each channel, for the sample-health check in finish(): the
@@ -581,7 +596,7 @@ Fix PingProcessor::finalise(Window& w) {
   obs.phase_sigma_rad = 1.0 / std::sqrt(2.0 * snr_for_sigmas);
   obs.arrival_sigma_s = options_.coarse_sigma_factor /
                         (2.0 * std::numbers::pi * rms_bandwidth_hz_[w.transponder] * std::sqrt(2.0 * snr_for_sigmas));
-  const array::DirectionSolution sol = resolvers_[w.transponder].solve(obs);
+  array::DirectionSolution sol = resolvers_[w.transponder].solve(obs);
   const auto coarse_u = array::direction_from_cosines(sol.coarse_cosines_xy.x(), sol.coarse_cosines_xy.y(), 1.0);
   set_range(centre_arrival_s(coarse_u.value_or(Eigen::Vector3d(0.0, 0.0, -1.0))));
 
@@ -597,17 +612,44 @@ Fix PingProcessor::finalise(Window& w) {
     f.status = FixStatus::ambiguous;
     return f;
   }
-  const auto u = array::direction_from_cosines(sol.cosines_xy.x(), sol.cosines_xy.y());
+  auto u = array::direction_from_cosines(sol.cosines_xy.x(), sol.cosines_xy.y());
   if (!u) {
     f.status = FixStatus::degenerate_geometry;
     return f;
   }
   set_range(centre_arrival_s(*u));
+  // Near field: the wavefront is a sphere of radius ~ the slant range, not a plane. Each
+  // element's arrival and phase lose the curvature's extra path (from the plane-wave
+  // direction and range), and the plane-wave solve is repeated; two passes converge to 1e-9
+  // of a cosine (the correction is 1e-4 at 10 m and changes with u by less than that).
+  // The cycles found above stay (the correction is 1e-5 m against a 0.1 m wavelength).
+  std::vector<double> curvature_phase_rad(c, 0.0);
+  const double k_rad_per_m = 2.0 * std::numbers::pi * tr.reply.centre_frequency_hz() / c_mps;
+  for (int pass = 0; pass < 2 && *f.slant_range_m > 0.0; ++pass) {
+    array::ElementObservations plane = obs;
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      const double extra_m =
+          array::wavefront_curvature_m(geometry_.element_array_m(static_cast<int>(ch)), *u, *f.slant_range_m);
+      plane.arrival_s[ch] -= extra_m / c_mps;
+      curvature_phase_rad[ch] = k_rad_per_m * extra_m;  // phi = -2 pi f0 t: a later arrival lowers it
+      plane.phase_rad[ch] += curvature_phase_rad[ch];
+    }
+    const array::DirectionSolution refined = resolvers_[w.transponder].solve(plane);
+    const auto u_refined = array::direction_from_cosines(refined.cosines_xy.x(), refined.cosines_xy.y());
+    if (refined.status != array::CycleStatus::resolved || !u_refined) break;
+    sol = refined;
+    u = u_refined;
+    arrival_s = plane.arrival_s;
+    set_range(centre_arrival_s(*u));
+  }
   if (cross) {
-    f.phase_13_rad = sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_13.i)] -
-                     sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_13.j)];
-    f.phase_24_rad = sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_24.i)] -
-                     sol.unwrapped_phase_rad[static_cast<std::size_t>(cross->pair_24.j)];
+    // The measured phase differences (curvature put back), unwrapped by the solve.
+    auto measured = [&](const array::ElementPair& pair) {
+      const auto i = static_cast<std::size_t>(pair.i), j = static_cast<std::size_t>(pair.j);
+      return (sol.unwrapped_phase_rad[i] - curvature_phase_rad[i]) - (sol.unwrapped_phase_rad[j] - curvature_phase_rad[j]);
+    };
+    f.phase_13_rad = measured(cross->pair_13);
+    f.phase_24_rad = measured(cross->pair_24);
   }
   f.cos_x = u->x();
   f.cos_y = u->y();

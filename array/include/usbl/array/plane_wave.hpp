@@ -44,6 +44,17 @@ namespace usbl::array {
 [[nodiscard]] std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y,
                                                                     double tolerance = 1e-9);
 
+/// \brief Extra path to element `p_element_array_m` of a spherical wavefront from a source at
+/// `range_m` along unit `u_array` (from the array centre), over the plane wave's:
+/// `|range u - p| - range + p . u` (m). Its even part, `(|p|^2 - (p.u)^2) / (2 range)`,
+/// cancels in the difference of a symmetric pair but biases the mean arrival (0.65 mm at
+/// 8.7 m below the paper's cross); the odd part shrinks a pair's path difference by the
+/// factor `1 - (a/range)^2 (1 - u_a^2) / 2` (a: half the baseline, u_a: the cosine along it),
+/// -1e-4 of the cosine at 10 m for a = 0.15 m. Subtract it from the element's path before a
+/// plane-wave solve.
+[[nodiscard]] double wavefront_curvature_m(const Eigen::Ref<const Eigen::Vector3d>& p_element_array_m,
+                                           const Eigen::Ref<const Eigen::Vector3d>& u_array, double range_m);
+
 /// \brief Least-squares horizontal direction cosines from path differences over any set
 /// of pairs of a planar array: solves `(p_i - p_j)_xy . u_xy = -c * tdoa_ij` for u_xy.
 /// `tdoa_s[k]` belongs to `pairs[k]`. Empty when the pairs do not span the plane.

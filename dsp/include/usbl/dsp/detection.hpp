@@ -41,10 +41,23 @@ namespace usbl::dsp {
 
 /// \brief Carrier phase phi = -2*pi*f0*t of a reply whose matched-filter output at integer
 /// lag `lag_samples` is `value`: arg(value) - 2*pi*f0*lag/rate, wrapped into (-pi, pi].
-/// Exact anywhere in the main lobe because the baseband autocorrelation of a
-/// symmetric-window reply is real and positive there.
+/// Exact anywhere in the main lobe when the reply arrives as sent (its baseband
+/// autocorrelation is real and positive there). A Doppler-shifted reply (or any reply whose
+/// spectrum is not centred on f0) gives the baseband output a phase slope across the lobe, so
+/// the phase then depends on where the integer lag falls: see carrier_phase_slope_rad.
 [[nodiscard]] double carrier_phase_rad(std::complex<double> value, std::int64_t lag_samples, double centre_frequency_hz,
                                        double sample_rate_hz);
+
+/// \brief Slope of carrier_phase_rad across lags, in rad per sample, from the matched-filter
+/// outputs one lag before (`left`) and after (`right`) the peak sample: the residual of
+/// arg(right / left) after the 2*2*pi*f0/rate the carrier turns in two samples, halved,
+/// wrapped into (-pi/2, pi/2]. It is 2*pi*(f_eff - f0)/rate for a reply received at
+/// effective centre frequency f_eff (f0 x the Doppler factor): 4.8e-3 rad per sample for a
+/// 14 kHz reply closing at 2 m/s sampled at 48 kHz, so a phase read at the peak sample
+/// instead of the sub-sample peak is off by up to 2.4e-3 rad, and by a different amount on
+/// each element (the peaks fall at different fractions of a sample).
+[[nodiscard]] double carrier_phase_slope_rad(std::complex<double> left, std::complex<double> right,
+                                             double centre_frequency_hz, double sample_rate_hz);
 
 /// \brief Estimated post-matched-filter SNR in dB: 10 log10((peak_power - P_n)/P_n),
 /// floored at -30 dB when the peak is not above the noise.

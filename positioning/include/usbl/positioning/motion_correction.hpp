@@ -11,10 +11,14 @@
 ///  3. Eq. 10 gives the mean of the outbound and return legs, the position at t_rx needs
 ///     the return leg (longer by range_rate x (t_rx - t_tx) / 2);
 ///  4. the phase differences average over the reply, so the direction is the one at the
-///     reply's energy centroid t_rx + epoch (2.5 ms for a 5 ms chirp), while the fix is
+///     reply's frequency-weighted energy centroid t_rx + epoch (2.595 ms for a 12-16 kHz
+///     5 ms up-chirp: its later, higher frequencies count more), while the fix is
 ///     time-tagged t_rx: a turning vessel (0.05 rad/s) turns 0.007 deg in between. The
 ///     direction is moved from the attitude and position at t_rx + epoch to those at t_rx
-///     with the navigation (the installation cancels to first order).
+///     with the navigation (the installation cancels to first order). The position step is
+///     the vessel velocity (a straight-line fit over the navigation window) x epoch, not the
+///     difference of two interpolated positions: with white 10 mm position noise at 20 Hz
+///     that difference is 0.7 mm of noise for a 5 mm step, 7e-5 in a cosine at 10 m.
 ///
 /// The radial speed comes from the fixes themselves where they allow (range rate: a straight
 /// line fitted to the same transponder's Eq. 10 ranges within +-window/2 of the fix, outliers
@@ -67,7 +71,8 @@ class MotionCorrector {
   std::vector<std::optional<MotionCorrectionRecord>> apply(std::vector<Fix>& fixes, const Navigation& navigation,
                                                            std::optional<double> max_gap_s = std::nullopt) const;
 
-  /// \brief Energy centroid of transponder k's reply after its first sample (s).
+  /// \brief Direction epoch of transponder k's reply after its first sample (s): its energy
+  /// centroid weighted by the instantaneous frequency (T/2 + 95 us for 12-16 kHz in 5 ms).
   [[nodiscard]] double epoch_s(std::size_t transponder) const { return epoch_s_[transponder]; }
   /// \brief Peak shift per unit (eta - 1) of transponder k's reply (s).
   [[nodiscard]] double coupling_s(std::size_t transponder) const { return coupling_s_[transponder]; }
@@ -75,8 +80,10 @@ class MotionCorrector {
  private:
   [[nodiscard]] std::optional<double> range_rate_mps(const std::vector<const Fix*>& same_transponder,
                                                      std::size_t index) const;
-  [[nodiscard]] std::optional<Eigen::Vector3d> centre_velocity_local_mps(const Navigation& navigation,
-                                                                         double t_s) const;
+  /// The point whose velocity velocity_local_mps() fits.
+  enum class TrackedPoint { acoustic_centre, vessel_origin };
+  [[nodiscard]] std::optional<Eigen::Vector3d> velocity_local_mps(const Navigation& navigation, double t_s,
+                                                                  TrackedPoint point) const;
 
   SystemConfig config_;
   MotionCorrectionSettings settings_;

@@ -92,22 +92,39 @@ MotionCorrector::MotionCorrector(const SystemConfig& config, MotionCorrectionSet
 }
 
 std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const Fix*>& same_transponder,
+                                                      const std::vector<std::optional<double>>& navigation_rate_mps,
                                                       std::size_t index) const {
   const double t_ref = *same_transponder[index]->t_rx_s;
   const double half = 0.5 * settings_.range_rate_window_s;
-  std::vector<double> dt_s, range_m;
-  // The list is sorted by t_rx: walk outwards from the fix.
-  for (std::size_t j = index + 1; j-- > 0;) {
-    const double dt = *same_transponder[j]->t_rx_s - t_ref;
-    if (dt < -half) break;
-    dt_s.push_back(dt);
-    range_m.push_back(*same_transponder[j]->slant_range_m);
+  // The window: [first, last] around the fix, sorted by t_rx.
+  std::size_t first = index, last = index;
+  while (first > 0 && *same_transponder[first - 1]->t_rx_s - t_ref >= -half) --first;
+  while (last + 1 < same_transponder.size() && *same_transponder[last + 1]->t_rx_s - t_ref <= half) ++last;
+  // With the navigation's range rate at every fix of the window, the ranges only anchor it:
+  // what is fitted is range minus the integral of the navigation's rate, whose slope is the
+  // navigation's error (the configured installation's error in the direction, slowly
+  // varying). Turns and heave, which a quadratic in time cannot follow over the window
+  // (0.29 m/s off in a 25 deg/s turn), are in the navigation's rate.
+  bool anchored = true;
+  for (std::size_t j = first; j <= last && anchored; ++j) anchored = navigation_rate_mps[j].has_value();
+  std::vector<double> integral_m(last - first + 1, 0.0);
+  if (anchored) {
+    const std::size_t centre = index - first;
+    for (std::size_t j = centre + 1; j < integral_m.size(); ++j) {
+      const std::size_t a = first + j - 1, b = first + j;
+      integral_m[j] = integral_m[j - 1] + 0.5 * (*navigation_rate_mps[a] + *navigation_rate_mps[b]) *
+                                              (*same_transponder[b]->t_rx_s - *same_transponder[a]->t_rx_s);
+    }
+    for (std::size_t j = centre; j-- > 0;) {
+      const std::size_t a = first + j, b = first + j + 1;
+      integral_m[j] = integral_m[j + 1] - 0.5 * (*navigation_rate_mps[a] + *navigation_rate_mps[b]) *
+                                              (*same_transponder[b]->t_rx_s - *same_transponder[a]->t_rx_s);
+    }
   }
-  for (std::size_t j = index + 1; j < same_transponder.size(); ++j) {
-    const double dt = *same_transponder[j]->t_rx_s - t_ref;
-    if (dt > half) break;
-    dt_s.push_back(dt);
-    range_m.push_back(*same_transponder[j]->slant_range_m);
+  std::vector<double> dt_s, range_m;
+  for (std::size_t j = first; j <= last; ++j) {
+    dt_s.push_back(*same_transponder[j]->t_rx_s - t_ref);
+    range_m.push_back(*same_transponder[j]->slant_range_m - integral_m[j - first]);
   }
   if (dt_s.size() < settings_.min_range_rate_fixes) return std::nullopt;
   auto line = fit_line(dt_s, range_m, dt_s.size() >= 4);
@@ -123,10 +140,23 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const Fi
   if (kept_dt.size() < settings_.min_range_rate_fixes) return std::nullopt;
   line = fit_line(kept_dt, kept_range, kept_dt.size() >= 4);
   if (!line) return std::nullopt;
+  const double rate_mps = line->slope + (anchored ? *navigation_rate_mps[index] : 0.0);
   // A vessel does not close on a transponder at 20 m/s: such a slope is a bad fit.
   constexpr double kMaxPlausibleRangeRate_mps = 20.0;
-  if (std::abs(line->slope) > kMaxPlausibleRangeRate_mps) return std::nullopt;
-  return line->slope;
+  if (std::abs(rate_mps) > kMaxPlausibleRangeRate_mps) return std::nullopt;
+  return rate_mps;
+}
+
+std::optional<double> MotionCorrector::navigation_range_rate_mps(const Fix& fix, const Navigation& navigation,
+                                                                 std::optional<double> max_gap_s) const {
+  const auto u_array = array::direction_from_cosines(*fix.cos_x, *fix.cos_y);
+  const auto pose = navigation.pose_at(*fix.t_rx_s, max_gap_s);
+  if (!u_array || !pose) return std::nullopt;
+  const auto v_local = velocity_local_mps(navigation, *fix.t_rx_s, TrackedPoint::acoustic_centre);
+  if (!v_local) return std::nullopt;
+  const Eigen::Vector3d u_local = p_local_from_array(*pose, config_.installation, *u_array) -
+                                  p_local_from_array(*pose, config_.installation, Eigen::Vector3d::Zero());
+  return -v_local->dot(u_local);
 }
 
 std::optional<Eigen::Vector3d> MotionCorrector::velocity_local_mps(const Navigation& navigation, double t_s,
@@ -171,13 +201,23 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
     const auto k = config_.transponder_index(f.transponder);
     if (k) order[*k].push_back(i);
   }
+  // The navigation's range rate of each such fix: minus the acoustic centre's velocity along
+  // the measured direction (rotated into G by the configured installation).
+  std::vector<std::optional<double>> navigation_rate(fixes.size());
+  for (const auto& list : order) {
+    for (std::size_t i : list) navigation_rate[i] = navigation_range_rate_mps(fixes[i], navigation, max_gap_s);
+  }
   std::vector<std::optional<double>> range_rate(fixes.size());
   for (auto& list : order) {
     std::sort(list.begin(), list.end(), [&](std::size_t a, std::size_t b) { return *fixes[a].t_rx_s < *fixes[b].t_rx_s; });
     std::vector<const Fix*> same;
+    std::vector<std::optional<double>> same_navigation_rate;
     same.reserve(list.size());
-    for (std::size_t i : list) same.push_back(&fixes[i]);
-    for (std::size_t j = 0; j < list.size(); ++j) range_rate[list[j]] = range_rate_mps(same, j);
+    for (std::size_t i : list) {
+      same.push_back(&fixes[i]);
+      same_navigation_rate.push_back(navigation_rate[i]);
+    }
+    for (std::size_t j = 0; j < list.size(); ++j) range_rate[list[j]] = range_rate_mps(same, same_navigation_rate, j);
   }
 
   std::vector<std::optional<MotionCorrectionRecord>> records(fixes.size());
@@ -194,14 +234,11 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       if (range_rate[i]) {
         closing_mps = -*range_rate[i];
         record.source = RadialSpeedSource::range_rate;
-      } else {
-        const auto v_local = velocity_local_mps(navigation, t_rx_measured_s, TrackedPoint::acoustic_centre);
-        if (!v_local) continue;
-        const Eigen::Vector3d u_local =
-            p_local_from_array(*pose_measured, config_.installation, *u_array) -
-            p_local_from_array(*pose_measured, config_.installation, Eigen::Vector3d::Zero());
-        closing_mps = v_local->dot(u_local);
+      } else if (navigation_rate[i]) {
+        closing_mps = -*navigation_rate[i];
         record.source = RadialSpeedSource::navigation;
+      } else {
+        continue;
       }
       record.eta = 1.0 + closing_mps / c_mps;
       record.epoch_s = epoch_s_[k];

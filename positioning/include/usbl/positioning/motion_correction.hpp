@@ -20,12 +20,15 @@
 ///     difference of two interpolated positions: with white 10 mm position noise at 20 Hz
 ///     that difference is 0.7 mm of noise for a 5 mm step, 7e-5 in a cosine at 10 m.
 ///
-/// The radial speed comes from the fixes themselves where they allow (range rate: a straight
-/// line fitted to the same transponder's Eq. 10 ranges within +-window/2 of the fix, outliers
-/// removed; independent of the installation and of navigation noise), otherwise from the
-/// navigation (acoustic-centre velocity by a straight-line fit over +-window/2, dotted with the
-/// measured direction rotated into G by the configured installation). Transponders are assumed
-/// static.
+/// The radial speed is the navigation's (acoustic-centre velocity by a straight-line fit over
+/// +-window/2, dotted with the measured direction rotated into G by the configured
+/// installation) anchored to the fixes' own ranges where they allow: a quadratic fitted to the
+/// same transponder's Eq. 10 ranges minus the integral of the navigation's rate within
+/// +-window/2 (outliers removed) gives the navigation's error, which is removed. The
+/// navigation supplies the shape (turns, heave), the ranges the level (immune to the
+/// installation error that biases the navigation's projection by up to 5 % of the speed).
+/// Without navigation rates in the window the quadratic fits the ranges alone; without enough
+/// fixes the navigation's rate is used as it is. Transponders are assumed static.
 
 #include <usbl/positioning/config.hpp>
 #include <usbl/positioning/fixes.hpp>
@@ -79,7 +82,10 @@ class MotionCorrector {
 
  private:
   [[nodiscard]] std::optional<double> range_rate_mps(const std::vector<const Fix*>& same_transponder,
+                                                     const std::vector<std::optional<double>>& navigation_rate_mps,
                                                      std::size_t index) const;
+  [[nodiscard]] std::optional<double> navigation_range_rate_mps(const Fix& fix, const Navigation& navigation,
+                                                                std::optional<double> max_gap_s) const;
   /// The point whose velocity velocity_local_mps() fits.
   enum class TrackedPoint { acoustic_centre, vessel_origin };
   [[nodiscard]] std::optional<Eigen::Vector3d> velocity_local_mps(const Navigation& navigation, double t_s,

@@ -68,6 +68,43 @@ TEST(PlaneWave, LeastSquaresFromAllPairsOfAGeneralArray) {
   }
 }
 
+TEST(PlaneWave, WavefrontCurvatureTurnsASphericalWaveIntoThePlaneWave) {
+  // Property over 2000 sources 2-300 m away in the lower hemisphere, on the paper's cross and
+  // a 0.6 m one: the exact spherical extra path minus the curvature is the plane wave's
+  // -p_i . u on every element, and a pair's cosine from the spherical path difference is
+  // short by the factor 1 - (a/R)^2 (1 - u_a^2) / 2 the function's comment states.
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> log_range(std::log(2.0), std::log(300.0));
+  for (const double d_m : {0.3, 0.6}) {
+    const auto g = ArrayGeometry::cross(d_m);
+    const double a_m = 0.5 * d_m;
+    for (int k = 0; k < 1000; ++k) {
+      const Eigen::Vector3d u = random_lower_hemisphere(rng, 1.5);
+      const double range_m = std::exp(log_range(rng));
+      for (int i = 0; i < g.element_count(); ++i) {
+        const Eigen::Vector3d p_m = g.element_array_m(i);
+        const double spherical_m = (range_m * u - p_m).norm() - range_m;
+        EXPECT_NEAR(spherical_m - wavefront_curvature_m(p_m, u, range_m), -p_m.dot(u), 1e-12)
+            << "element " << i << " range " << range_m << " m";
+      }
+      const Eigen::Vector3d e1 = g.element_array_m(0), e3 = g.element_array_m(2);
+      const double cos_spherical = -(((range_m * u - e1).norm() - (range_m * u - e3).norm())) / (2.0 * a_m);
+      const double factor = 1.0 - (a_m / range_m) * (a_m / range_m) * (1.0 - u.x() * u.x()) / 2.0;
+      EXPECT_NEAR(cos_spherical, factor * u.x(), 2.0 * std::pow(a_m / range_m, 4) + 1e-13)
+          << "next term is O((a/R)^4); range " << range_m << " m";
+    }
+  }
+  // At 10 m straight below the paper's cross: -1.1e-4 of a cosine, and the mean arrival is
+  // late by a^2 (1 + u_z^2) / (4 R) = 1.1 mm of path (what the front end removes).
+  const auto g = ArrayGeometry::cross(0.3);
+  const Eigen::Vector3d down(0.0, 0.0, -1.0);
+  double mean_m = 0.0;
+  for (int i = 0; i < 4; ++i) mean_m += wavefront_curvature_m(g.element_array_m(i), down, 10.0) / 4.0;
+  EXPECT_NEAR(mean_m, 0.15 * 0.15 * 2.0 / 40.0, 1e-6);
+  EXPECT_THROW((void)wavefront_curvature_m(g.element_array_m(0), down, 0.0), std::invalid_argument);
+  EXPECT_THROW((void)wavefront_curvature_m(g.element_array_m(0), down, std::nan("")), std::invalid_argument);
+}
+
 TEST(PlaneWave, WrapPhaseRange) {
   EXPECT_NEAR(wrap_phase_rad(3 * std::numbers::pi), std::numbers::pi, 1e-12);
   EXPECT_NEAR(wrap_phase_rad(-std::numbers::pi), std::numbers::pi, 1e-12) << "(-pi, pi]";

@@ -54,4 +54,29 @@ TEST(Detection, PeakPhaseAndSnr) {
   EXPECT_NEAR(usbl::dsp::threshold_power(2.0, 10.0), 20.0, 1e-12);
 }
 
+TEST(Detection, PhaseSlopeOfAShiftedCarrierAndThePhaseAtTheSubSamplePeak) {
+  // A reply received at f_eff = f0 + 40 Hz (a Doppler factor of 1.0029 at 14 kHz) leaves the
+  // baseband output turning by 2 pi 40 / rate per lag. carrier_phase_rad read at the peak
+  // sample is then off by slope x (peak offset); slope x offset puts it back.
+  const double f0_hz = 14000.0, rate_hz = 48000.0, shift_hz = 40.0, peak_offset = 0.37;
+  const double slope_true = 2.0 * std::numbers::pi * shift_hz / rate_hz;
+  // Output phase at lag m (peak at lag 100 + offset, carrier phase 0.8 rad there).
+  auto output = [&](std::int64_t m) {
+    const double t_rel = static_cast<double>(m) - (100.0 + peak_offset);
+    return std::polar(1.0, 0.8 + 2.0 * std::numbers::pi * (f0_hz + shift_hz) * t_rel / rate_hz +
+                               2.0 * std::numbers::pi * f0_hz * (100.0 + peak_offset) / rate_hz);
+  };
+  const double slope = usbl::dsp::carrier_phase_slope_rad(output(99), output(101), f0_hz, rate_hz);
+  EXPECT_NEAR(slope, slope_true, 1e-12) << "2 pi (f_eff - f0) / rate per sample";
+  const double at_sample = usbl::dsp::carrier_phase_rad(output(100), 100, f0_hz, rate_hz);
+  const double at_peak = at_sample + slope * peak_offset;
+  // phi = -2 pi f0 t at the true peak t = (100 + offset) / rate, plus the 0.8 rad start phase.
+  const double expected = std::remainder(0.8, 2.0 * std::numbers::pi);
+  EXPECT_GT(std::abs(std::remainder(at_sample - expected, 2.0 * std::numbers::pi)), 1e-3)
+      << "read at the peak sample, the phase misses by slope x offset = 1.9e-3 rad";
+  EXPECT_NEAR(std::remainder(at_peak - expected, 2.0 * std::numbers::pi), 0.0, 1e-12);
+  EXPECT_NEAR(usbl::dsp::carrier_phase_slope_rad(output(99), output(101), f0_hz + shift_hz, rate_hz), 0.0, 1e-12)
+      << "no slope when f0 is the received centre frequency";
+}
+
 }  // namespace

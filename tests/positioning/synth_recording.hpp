@@ -1,7 +1,9 @@
 #pragma once
 // Test-side synthesis of multichannel recordings with exact fractional delays: every
 // sample is the reply's continuous waveform evaluated at the delayed time, so delays are
-// not rounded to samples. Far-field plane waves (the model the front end inverts).
+// not rounded to samples. Spherical waves from a static transponder to a static array: each
+// element hears the reply after the return path |p - p_i| (the front end removes the
+// wavefront curvature before its plane-wave solve, array::wavefront_curvature_m).
 
 #include <usbl/dsp/replica.hpp>
 #include <usbl/dsp/units.hpp>
@@ -40,11 +42,10 @@ inline Synthesised synthesise(const positioning::SystemConfig& config, double ra
   std::vector<double> acc(out.interleaved.size(), 0.0);
   for (const auto& r : replies) {
     const auto& spec = config.transponders[r.transponder].reply;
-    const Eigen::Vector3d u = r.p_array_m.normalized();
     const double t_rx_s = true_centre_arrival_s(config, r);
     for (std::size_t ch = 0; ch < channels; ++ch) {
-      const double t_i =
-          t_rx_s - config.elements_array_m.col(static_cast<Eigen::Index>(ch)).dot(u) / config.sound_speed_mps;
+      const Eigen::Vector3d p_element_m = config.elements_array_m.col(static_cast<Eigen::Index>(ch));
+      const double t_i = t_rx_s + ((r.p_array_m - p_element_m).norm() - r.p_array_m.norm()) / config.sound_speed_mps;
       const auto first = std::max<std::int64_t>(0, dsp::first_sample_at_or_after(t_i, rate_hz));
       const auto last =
           std::min<std::int64_t>(out.frames, dsp::first_sample_at_or_after(t_i + spec.duration_s, rate_hz) + 1);

@@ -479,6 +479,56 @@ TEST(PingProcessor, NoiseFreeRecordingResolvesBothReplyTypes) {
 
 namespace {
 
+TEST(PingProcessor, NearFieldTransponderIsSeenWithoutWavefrontCurvatureBias) {
+  // Noise-free spherical waves from 6-12 m (a transponder under a survey vessel in shallow
+  // water). Seen as plane waves, the cross's cosines would come out short by
+  // (a/R)^2 (1 - u_a^2) / 2 (3e-5 to 1.6e-4 relative here) and the range long by
+  // a^2 (1 + u_z^2) / (8 R) (0.3-0.8 mm): the front end removes the curvature first.
+  const auto config = make_config(config_yaml());
+  const double rate_hz = 96000.0, a_m = 0.15;
+  std::vector<SynthReply> replies;
+  for (int p = 0; p < 8; ++p) {
+    SynthReply r;
+    r.transponder = static_cast<std::size_t>(p % 2);
+    r.t_tx_s = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));
+    const double range_m = 6.0 + 0.8 * p;
+    r.p_array_m = range_m * usbl::test::direction(45.0 * p + 10.0, 35.0 + 7.0 * p);
+    r.amplitude = 0.1;
+    replies.push_back(r);
+  }
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.25 * 8, replies, 0.0, 3);
+  PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  const auto fixes = processor.finish();
+  int checked = 0;
+  for (const auto& f : fixes) {
+    const auto* r = find_reply(replies, config, f);
+    if (r == nullptr) continue;
+    ASSERT_EQ(f.status, FixStatus::ok) << "ping " << f.ping << " " << f.transponder;
+    const double range_m = r->p_array_m.norm();
+    const Eigen::Vector3d u = r->p_array_m / range_m;
+    const double plane_bias_x = (a_m / range_m) * (a_m / range_m) * (1.0 - u.x() * u.x()) / 2.0 * std::abs(u.x());
+    const double plane_bias_y = (a_m / range_m) * (a_m / range_m) * (1.0 - u.y() * u.y()) / 2.0 * std::abs(u.y());
+    const double plane_bias_range_m = a_m * a_m * (1.0 + u.z() * u.z()) / (8.0 * range_m);
+    // Left: float32 rounding and the interpolation bias, 3e-6 of a cosine and 0.1 mm.
+    const double tol_cos = 3e-6, tol_range_m = 1e-4;
+    EXPECT_GT(std::max(plane_bias_x, plane_bias_y), 2.0 * tol_cos) << "the case must be able to fail";
+    EXPECT_GT(plane_bias_range_m, 2.0 * tol_range_m) << "the case must be able to fail";
+    EXPECT_NEAR(*f.cos_x, u.x(), tol_cos) << "ping " << f.ping << " at " << range_m << " m; a plane-wave solve is off by "
+                                          << plane_bias_x;
+    EXPECT_NEAR(*f.cos_y, u.y(), tol_cos) << "ping " << f.ping << " at " << range_m << " m; a plane-wave solve is off by "
+                                          << plane_bias_y;
+    EXPECT_NEAR(*f.slant_range_m, range_m, tol_range_m)
+        << "ping " << f.ping << "; a plane-wave centre arrival is long by " << plane_bias_range_m << " m";
+    ++checked;
+  }
+  EXPECT_EQ(checked, 8);
+}
+
+}  // namespace
+
+namespace {
+
 // Moving receiver, static transponders: each element samples the reply at
 // tau = t - t_emit - |S - X_i(t)| / c with X_i(t) = X_i(0) + v t (exact, no plane-wave or
 // first-order Doppler approximation), as a field recording would.

@@ -47,8 +47,8 @@ namespace usbl::array {
 /// \brief Extra path to element `p_element_array_m` of a spherical wavefront from a source at
 /// `range_m` along unit `u_array` (from the array centre), over the plane wave's:
 /// `|range u - p| - range + p . u` (m). Its even part, `(|p|^2 - (p.u)^2) / (2 range)`,
-/// cancels in the difference of a symmetric pair but biases the mean arrival (0.65 mm at
-/// 8.7 m below the paper's cross); the odd part shrinks a pair's path difference by the
+/// cancels in the difference of a symmetric pair but delays the mean arrival (1.3 mm of path,
+/// 0.65 mm of Eq. 10 range, 8.7 m below the paper's cross); the odd part shrinks a pair's path difference by the
 /// factor `1 - (a/range)^2 (1 - u_a^2) / 2` (a: half the baseline, u_a: the cosine along it),
 /// -1e-4 of the cosine at 10 m for a = 0.15 m. Subtract it from the element's path before a
 /// plane-wave solve.

@@ -45,9 +45,12 @@ struct CalibrateOptions {
   bool estimate_lever_arm = false;
   std::string loss = "huber";
   double direction_sigma = 2e-4;
+  std::string direction_noise = "snr";
+  double direction_sigma_floor = 1e-5;
   double range_sigma_m = 0.01;
   double rtk_horizontal_sigma_m = 0.01;
   double rtk_vertical_sigma_m = 0.02;
+  double rtk_correlation_time_s = 0.0;
   double rejection_sigmas = 5.0;
   double max_nav_gap_s = -1.0;  // < 0: the configuration's processing.max_nav_gap_s
   std::size_t min_fixes = 10;
@@ -193,6 +196,8 @@ int run_calibrate(const CalibrateOptions& o) {
 
   calibration::ObservationOptions observation_options;
   observation_options.min_fixes = o.min_fixes;
+  observation_options.direction_sigma_from_snr = o.direction_noise == "snr";
+  observation_options.direction_sigma_floor = o.direction_sigma_floor;
   if (o.max_nav_gap_s > 0.0) {
     observation_options.max_nav_gap_s = o.max_nav_gap_s;
   } else if (o.max_nav_gap_s < 0.0) {
@@ -233,6 +238,8 @@ int run_calibrate(const CalibrateOptions& o) {
                                          : calibration::RobustLoss::huber;
   lsq_config.rejection_threshold = o.rejection_sigmas;
   lsq_config.geometry.min_fixes = std::max<std::size_t>(o.min_fixes, 2);
+  lsq_config.navigation_interval_s = navigation.median_interval_s();
+  lsq_config.navigation_correlation_time_s = o.rtk_correlation_time_s;
   const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
 
   // Horizontal error reference: the survey, or (none surveyed) the least-squares positions.
@@ -282,7 +289,8 @@ int run_calibrate(const CalibrateOptions& o) {
   if (o.method == "lsq" && (lsq.posterior_variance_factor > 2.0 || lsq.posterior_variance_factor < 0.5)) {
     std::cerr << "usbl calibrate: note: posterior variance factor " << lsq.posterior_variance_factor
               << ": the residuals are " << std::sqrt(lsq.posterior_variance_factor)
-              << " times the assumed noise (--direction-sigma, --range-sigma, --rtk-*-sigma); the sigmas are "
+              << " times the assumed noise (" << (o.direction_noise == "snr" ? "SNR and --direction-sigma-floor" : "--direction-sigma")
+              << ", --range-sigma, --rtk-*-sigma); the sigmas are "
                  "rescaled, but check the noise model\n";
   }
   if (!chosen->message.empty()) std::cerr << "usbl calibrate: note: " << o.method << ": " << chosen->message << "\n";
@@ -334,7 +342,13 @@ int run_calibrate(const CalibrateOptions& o) {
       js << ", \"fixes_used\": " << lsq.fixes_used << ", \"fixes_rejected\": " << lsq.fixes_rejected
          << ", \"loss\": " << quoted(std::string(calibration::to_string(lsq_config.loss)))
          << ", \"iterations\": " << lsq.iterations << ", \"posterior_variance_factor\": "
-         << num(lsq.posterior_variance_factor) << ", \"range_scale\": " << num(lsq.range_scale)
+         << num(lsq.posterior_variance_factor) << ", \"direction_noise\": " << quoted(o.direction_noise)
+         << ", \"fixes_with_snr_sigma\": " << set.fixes_with_snr_sigma
+         << ", \"navigation_interval_s\": " << num(lsq_config.navigation_interval_s)
+         << ", \"rtk_correlation_time_s\": " << num(lsq_config.navigation_correlation_time_s)
+         << ", \"correlated_navigation_pairs\": " << lsq.correlated_navigation_pairs
+         << ", \"direction_sigma_floor\": " << num(o.direction_sigma_floor)
+         << ", \"range_scale\": " << num(lsq.range_scale)
          << ", \"sigma_range_scale\": " << num(lsq.range_scale_sigma) << ", \"lever_arm_m\": ["
          << num(lsq.lever_arm_vessel_m.x()) << ", " << num(lsq.lever_arm_vessel_m.y()) << ", "
          << num(lsq.lever_arm_vessel_m.z()) << "], \"sigma_lever_arm_xy_m\": [" << num(lsq.lever_arm_sigma_m.x())
@@ -451,7 +465,17 @@ void register_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--reject", o->rejection_sigmas, "lsq: reject fixes beyond this many robust sigmas")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  sub->add_option("--direction-sigma", o->direction_sigma, "1-sigma of each direction cosine")
+  sub->add_option("--direction-sigma", o->direction_sigma,
+                  "1-sigma of each direction cosine (with --direction-noise snr: of fixes without snr_db)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--direction-noise", o->direction_noise,
+                  "lsq weights: snr = each fix's cosine sigma from its snr_db (phase noise 1/sqrt(2 SNR) per "
+                  "element on the configured array), fixed = --direction-sigma for every fix")
+      ->check(CLI::IsMember({"snr", "fixed"}))
+      ->capture_default_str();
+  sub->add_option("--direction-sigma-floor", o->direction_sigma_floor,
+                  "with --direction-noise snr: added in quadrature to each fix's sigma (errors that are not noise)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--range-sigma", o->range_sigma_m, "1-sigma of the slant range (m)")
@@ -461,6 +485,11 @@ void register_calibrate(CLI::App& app, Action& action) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--rtk-vertical-sigma", o->rtk_vertical_sigma_m, "1-sigma of the vessel height (m)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--rtk-correlation-time", o->rtk_correlation_time_s,
+                  "correlation time of the vessel position errors (s; 0: independent from record to record; fixes "
+                  "between the same two records always share theirs)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--max-nav-gap", o->max_nav_gap_s, "skip fixes in navigation gaps longer than this (s; 0: no limit; default: the configuration's "

@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace usbl::calibration {
 
@@ -32,6 +33,13 @@ LeastSquaresEstimator::LeastSquaresEstimator(LeastSquaresConfig config) : config
   if (!(config_.rejection_threshold > 0.0)) {
     throw std::invalid_argument("LeastSquaresConfig.rejection_threshold must be > 0, got " +
                                 std::to_string(config_.rejection_threshold));
+  }
+  for (const auto& [value, name] : {std::pair{config_.navigation_interval_s, "navigation_interval_s"},
+                                     std::pair{config_.navigation_correlation_time_s, "navigation_correlation_time_s"}}) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(std::string("LeastSquaresConfig.") + name + " must be finite and >= 0, got " +
+                                  std::to_string(value));
+    }
   }
   if (config_.max_iterations < 1) {
     throw std::invalid_argument("LeastSquaresConfig.max_iterations must be >= 1, got " +
@@ -146,13 +154,13 @@ std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, con
                                                   const State& s, const NoiseModel& noise) {
   const Eigen::Matrix3d C = positioning::C_array_from_vessel(s.angles);
   const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
-  const Eigen::Matrix3d sigma_acoustic = acoustic_covariance_measured(noise);
   std::vector<Eigen::Matrix3d> info(used.size());
   for (std::size_t j = 0; j < used.size(); ++j) {
     const auto& o = set.observations[used[j]];
     const FixModel m = model_fix(o, s, C);
     const Eigen::Matrix3d M = measurement_jacobian_vessel(C, m, s.range_scale) * o.C_local_from_vessel.transpose();
-    const Eigen::Matrix3d sigma = sigma_acoustic + M * sigma_local * M.transpose();
+    const Eigen::Matrix3d sigma =
+        acoustic_covariance_measured(noise, o.direction_cosine_sigma) + M * sigma_local * M.transpose();
     info[j] = sigma.inverse();
   }
   return info;
@@ -266,6 +274,81 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
   out.H.topLeftCorner<3, 3>() += H3;
   out.g.head<3>() += g3;
   return out;
+}
+
+// Dense d(predicted measurement)/d(parameters) of one fix (the columns normal_equations()
+// builds sparsely), and d(measurement)/d(vessel position in G) up to sign.
+struct FixJacobians {
+  Eigen::MatrixXd J;      // 3 x n_params
+  Eigen::Matrix3d M_nav;  // 3 x 3
+};
+
+FixJacobians fix_jacobians(const Observation& o, const State& s, const Layout& layout) {
+  const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(s.angles.heading_rad);
+  const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(s.angles.pitch_rad);
+  const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(s.angles.roll_rad);
+  const Eigen::Matrix3d C = Cr * Cp * Ch;
+  const Eigen::Matrix3d dC[3] = {Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch),
+                                 Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch,
+                                 (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch};
+  const FixModel m = model_fix(o, s, C);
+  const Eigen::Matrix3d A = measurement_jacobian_vessel(C, m, s.range_scale);
+  FixJacobians out;
+  out.J = Eigen::MatrixXd::Zero(3, layout.n_params);
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d dv = dC[a] * m.p_vessel_m;
+    out.J.col(a) = Eigen::Vector3d(dv.x() / m.range_m, dv.y() / m.range_m, 0.0);
+  }
+  const int off = layout.transponder_offset[o.transponder_index];
+  if (off >= 0) out.J.block<3, 3>(0, off) = A * o.C_local_from_vessel.transpose();
+  if (layout.scale_index >= 0) out.J.col(layout.scale_index) = Eigen::Vector3d(0.0, 0.0, m.range_m);
+  if (layout.lever_index >= 0) {
+    out.J.col(layout.lever_index) = -A.col(0);
+    out.J.col(layout.lever_index + 1) = -A.col(1);
+  }
+  out.M_nav = A * o.C_local_from_vessel.transpose();
+  return out;
+}
+
+// Cross terms sum_{a != b} rho_ab G_a Sigma_nav G_b^T, G = J^T W M_nav, over used fixes
+// whose navigation errors are correlated (LeastSquaresConfig::navigation_interval_s).
+Eigen::MatrixXd shared_navigation_terms(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                        const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight,
+                                        const State& s, const Layout& layout, const NoiseModel& noise,
+                                        double interval_s, double correlation_time_s, std::size_t* pairs) {
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(layout.n_params, layout.n_params);
+  *pairs = 0;
+  if (!(interval_s > 0.0) && !(correlation_time_s > 0.0)) return B;
+  std::vector<std::size_t> order;
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    if (weight[j] > 0.0) order.push_back(j);
+  }
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s; });
+  std::vector<Eigen::MatrixXd> G(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t j = order[k];
+    const FixJacobians fj = fix_jacobians(set.observations[used[j]], s, layout);
+    G[k] = fj.J.transpose() * info[j] * fj.M_nav;
+  }
+  const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
+  // Beyond 5 correlation times exp() is below 0.007: pairs further apart are left out.
+  const double reach_s = std::max(interval_s, 5.0 * correlation_time_s);
+  for (std::size_t a = 0; a < order.size(); ++a) {
+    const double t_a = set.observations[used[order[a]]].t_rx_s;
+    const Eigen::MatrixXd GaS = G[a] * sigma_local;
+    for (std::size_t b = a + 1; b < order.size(); ++b) {
+      const double dt = set.observations[used[order[b]]].t_rx_s - t_a;
+      if (dt >= reach_s) break;
+      double rho = interval_s > 0.0 ? std::max(0.0, 1.0 - dt / interval_s) : 0.0;
+      if (correlation_time_s > 0.0) rho = std::max(rho, std::exp(-dt / correlation_time_s));
+      if (rho <= 0.0) continue;
+      const Eigen::MatrixXd cross = rho * (GaS * G[b].transpose());
+      B += cross + cross.transpose();
+      ++*pairs;
+    }
+  }
+  return B;
 }
 
 double median_of(std::vector<double> values) {
@@ -576,7 +659,12 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   // assumed too large in one part (say the directions) the factor drops below 1 and would
   // shrink the part that is right (the RTK), making the sigmas optimistic (end to end, 50
   // runs of the paper scenario: 2-sigma coverage 83 % scaled both ways, 90 % never down).
-  result.covariance = std::max(1.0, result.posterior_variance_factor) * normal.H.inverse();
+  // Fixes sharing navigation records share its error: the sandwich H^-1 (H + B) H^-1.
+  const Eigen::MatrixXd H_inverse = normal.H.inverse();
+  const Eigen::MatrixXd B =
+      shared_navigation_terms(set, used, info, weight, state, layout, config_.noise, config_.navigation_interval_s,
+                              config_.navigation_correlation_time_s, &result.correlated_navigation_pairs);
+  result.covariance = std::max(1.0, result.posterior_variance_factor) * (H_inverse + H_inverse * B * H_inverse);
   const auto sigma = [&result](int a) { return std::sqrt(std::max(0.0, result.covariance(a, a))); };
   result.angle_sigmas.heading_rad = sigma(0);
   result.angle_sigmas.pitch_rad = sigma(1);

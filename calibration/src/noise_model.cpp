@@ -1,7 +1,10 @@
 #include <usbl/calibration/noise_model.hpp>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -23,8 +26,38 @@ void NoiseModel::validate() const {
   if (!any_positive) throw std::invalid_argument("NoiseModel: every sigma is 0; at least one must be > 0");
 }
 
-Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise) {
-  const double sc2 = noise.direction_cosine_sigma * noise.direction_cosine_sigma;
+double direction_cosine_sigma_from_snr(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_array_m,
+                                       double wavelength_m, double snr_db) {
+  if (!(wavelength_m > 0.0) || !std::isfinite(wavelength_m)) {
+    throw std::invalid_argument("direction_cosine_sigma_from_snr: wavelength_m must be positive, got " +
+                                std::to_string(wavelength_m));
+  }
+  if (!std::isfinite(snr_db)) {
+    throw std::invalid_argument("direction_cosine_sigma_from_snr: snr_db must be finite, got " + std::to_string(snr_db));
+  }
+  const Eigen::Index n = elements_array_m.cols();
+  Eigen::Vector2d mean_m = Eigen::Vector2d::Zero();
+  for (Eigen::Index i = 0; i < n; ++i) mean_m += elements_array_m.col(i).head<2>();
+  if (n > 0) mean_m /= static_cast<double>(n);
+  Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = elements_array_m.col(i).head<2>() - mean_m;
+    S += d * d.transpose();
+  }
+  const double det = S.determinant();
+  if (!(det > 1e-12 * std::max(1e-30, S.trace() * S.trace()))) {
+    throw std::invalid_argument("direction_cosine_sigma_from_snr: the " + std::to_string(n) +
+                                " elements do not span the horizontal plane");
+  }
+  const double snr = std::pow(10.0, snr_db / 10.0);
+  const double k = wavelength_m / (2.0 * std::numbers::pi);
+  const Eigen::Matrix2d cov = (k * k / (2.0 * snr)) * S.inverse();
+  return std::sqrt(0.5 * cov.trace());
+}
+
+Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise, std::optional<double> direction_cosine_sigma) {
+  const double sc = direction_cosine_sigma.value_or(noise.direction_cosine_sigma);
+  const double sc2 = sc * sc;
   const double sr2 = noise.slant_range_sigma_m * noise.slant_range_sigma_m;
   return Eigen::Vector3d(sc2, sc2, sr2).asDiagonal();
 }

@@ -1,3 +1,4 @@
+#include <usbl/calibration/noise_model.hpp>
 #include <usbl/calibration/observations.hpp>
 
 #include <algorithm>
@@ -39,6 +40,10 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
                                           const std::vector<positioning::Fix>& fixes,
                                           const ObservationOptions& options) {
   if (options.min_fixes == 0) throw std::invalid_argument("ObservationOptions.min_fixes must be >= 1, got 0");
+  if (!(options.direction_sigma_floor >= 0.0) || !std::isfinite(options.direction_sigma_floor)) {
+    throw std::invalid_argument("ObservationOptions.direction_sigma_floor must be finite and >= 0, got " +
+                                std::to_string(options.direction_sigma_floor));
+  }
   ObservationBuildResult result;
   ObservationSet& set = result.set;
   set.installation = config.installation;
@@ -85,6 +90,12 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
       measured.cos_y = *fix.cos_y;
     }
     o.measured = measured;
+    if (options.direction_sigma_from_snr && fix.snr_db && std::isfinite(*fix.snr_db)) {
+      const double wavelength_m = config.sound_speed_mps / config.transponders[*index].reply.centre_frequency_hz();
+      const double s_snr = direction_cosine_sigma_from_snr(config.elements_array_m, wavelength_m, *fix.snr_db);
+      o.direction_cosine_sigma = std::hypot(s_snr, options.direction_sigma_floor);
+      ++set.fixes_with_snr_sigma;
+    }
     o.C_local_from_vessel = positioning::C_local_from_vessel(pose->attitude);
     o.origin_local_m = pose->origin_local_m;
     o.attitude = pose->attitude;

@@ -39,6 +39,16 @@ Navigation::Navigation(std::vector<NavRecord> records) : records_(std::move(reco
   }
 }
 
+double Navigation::median_interval_s() const {
+  if (records_.size() < 2) return 0.0;
+  std::vector<double> intervals_s;
+  intervals_s.reserve(records_.size() - 1);
+  for (std::size_t k = 1; k < records_.size(); ++k) intervals_s.push_back(records_[k].time_s - records_[k - 1].time_s);
+  const auto mid = intervals_s.begin() + static_cast<std::ptrdiff_t>(intervals_s.size() / 2);
+  std::nth_element(intervals_s.begin(), mid, intervals_s.end());
+  return *mid;
+}
+
 std::optional<VesselPose> Navigation::pose_at(double time_s, std::optional<double> max_gap_s) const {
   if (!(time_s >= first_time_s() && time_s <= last_time_s())) return std::nullopt;
   const auto after = std::upper_bound(records_.begin(), records_.end(), time_s,

@@ -33,7 +33,7 @@ for ((i = 0; i < runs; ++i)); do
     "$usbl" process --config "$cfg" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
       --out "$dir/fixes_pass$pass.csv" > "$dir/process_pass$pass.log" 2>&1
     "$usbl" calibrate --config "$cfg" --fixes "$dir/fixes_pass$pass.csv" --nav "$dir/sim/nav.csv" \
-      --method lsq --direction-sigma 1.5e-4 --range-sigma 0.002 --report "$dir/calib_pass$pass.json" \
+      --method lsq --direction-noise snr --range-sigma 0.002 --report "$dir/calib_pass$pass.json" \
       --write-config "$dir/system_pass$pass.yaml" > "$dir/calibrate_pass$pass.log" 2>&1
     cfg="$dir/system_pass$pass.yaml"
   done

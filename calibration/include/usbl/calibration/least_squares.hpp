@@ -56,6 +56,18 @@ struct LeastSquaresConfig {
   double horizon_margin_sigmas = 3.0;
   int max_iterations = 100;
   double step_tolerance = 1e-12;      ///< stop when every scaled step is below this
+  /// Spacing of the navigation records (s). Fixes within one spacing of each other take their
+  /// vessel position from the same records, so their RTK errors are the same error (the two
+  /// transponders of one ping: correlation 0.98 at 1 ms apart and 50 ms records). The estimate
+  /// treats fixes as independent; the covariance does not: it is the sandwich
+  /// H^-1 (H + cross terms) H^-1 with correlation max(0, 1 - |dt| / spacing) between the
+  /// fixes' navigation errors (and exp(-|dt| / navigation_correlation_time_s) when that is set).
+  /// On the paper scenario (two transponders per ping) the independent-fix sigmas of the RTK
+  /// part were 20-25 % short. 0: navigation errors of different fixes independent.
+  double navigation_interval_s = 0.0;
+  /// Correlation time of the navigation's position errors (s; 0: white from record to record).
+  /// Real RTK errors wander over seconds to minutes; set it to count them as they are.
+  double navigation_correlation_time_s = 0.0;
   std::optional<positioning::InstallationAngles> initial_angles;  ///< default: closed form
   GeometryCheckOptions geometry;
 };
@@ -81,6 +93,8 @@ struct LeastSquaresResult {
   std::size_t fixes_rejected = 0;
   std::size_t fixes_near_horizon = 0;        ///< of the rejected: left out by horizon_margin_sigmas
   int iterations = 0;
+  /// Pairs of used fixes whose navigation errors the covariance counts as correlated.
+  std::size_t correlated_navigation_pairs = 0;
 };
 
 /// \brief The joint estimator.

@@ -3,6 +3,7 @@
 /// \brief Measurement noise of one fix, for weighting and for the reported 1-sigma.
 
 #include <Eigen/Core>
+#include <optional>
 
 namespace usbl::calibration {
 
@@ -21,8 +22,23 @@ struct NoiseModel {
 };
 
 /// \brief Covariance of the measured (cos_x, cos_y, range) of one fix from the acoustic errors:
-/// diag(sc^2, sc^2, sR^2). These are the quantities the least-squares residuals are formed in.
-[[nodiscard]] Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise);
+/// diag(sc^2, sc^2, sR^2), with sc = `direction_cosine_sigma` when given (a per-fix value,
+/// Observation::direction_cosine_sigma) else the model's. These are the quantities the
+/// least-squares residuals are formed in.
+[[nodiscard]] Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise,
+                                                           std::optional<double> direction_cosine_sigma = std::nullopt);
+
+/// \brief 1-sigma of a direction cosine that carrier phases at post-matched-filter SNR
+/// `snr_db` (per element, E/N0) give on this array at `wavelength_m`: each element's phase
+/// has sigma 1/sqrt(2 SNR) (the front end's model), and the plane-wave fit of
+/// phi_i = theta + 2 pi/lambda p_i.u over the elements has
+/// cov(u_xy) = (lambda / 2 pi)^2 / (2 SNR) S^-1, S = sum (p_i - mean)(p_i - mean)^T (xy);
+/// the value is the rms of the two cosines' sigmas. For the cross (spacing d) it is
+/// lambda / (2 pi d sqrt(SNR)): 1.8e-4 at 50 dB for 14 kHz and d = 0.3 m, which the front end's
+/// fixes reproduce within 4 % from 46 to 70 dB (docs/calibration.md). Throws
+/// std::invalid_argument when the elements do not span the plane or the inputs are not finite.
+[[nodiscard]] double direction_cosine_sigma_from_snr(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_array_m,
+                                                     double wavelength_m, double snr_db);
 
 /// \brief Covariance in U of the observed P^U from the acoustic errors: with
 /// `p = R (cx, cy, -sqrt(1 - cx^2 - cy^2))`, `Sigma = sR^2 u u^T + sc^2 (Jx Jx^T + Jy Jy^T)`.

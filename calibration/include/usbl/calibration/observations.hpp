@@ -56,6 +56,9 @@ struct Observation {
   Eigen::Matrix3d C_local_from_vessel = Eigen::Matrix3d::Identity();  ///< C_B^G at t_rx
   Eigen::Vector3d origin_local_m = Eigen::Vector3d::Zero();           ///< p_vessel^G at t_rx
   positioning::VesselAttitude attitude;                               ///< at t_rx (C_local_from_vessel is made from it)
+  /// 1-sigma of each direction cosine of this fix from its SNR (ObservationOptions::
+  /// direction_sigma_from_snr); absent: the noise model's fixed value.
+  std::optional<double> direction_cosine_sigma;
   bool has_prediction = false;                  ///< the transponder is surveyed
   Eigen::Vector3d p_vessel_m = Eigen::Vector3d::Zero();  ///< predicted P^B (configured lever arm)
 };
@@ -77,6 +80,7 @@ struct ObservationSet {
   std::optional<positioning::SoundVelocityConfig> sound_velocity;
   double sound_speed_mps = 1500.0;         ///< the configuration's c (the fixes' ranges use it)
   std::size_t fixes_without_eigenray = 0;  ///< surveyed, but no downward ray reaches the transponder
+  std::size_t fixes_with_snr_sigma = 0;    ///< observations whose direction sigma is from their SNR
 
   /// \brief Number of observations that carry a prediction (surveyed transponder).
   [[nodiscard]] std::size_t predicted_count() const;
@@ -92,6 +96,14 @@ struct ObservationSet {
 struct ObservationOptions {
   std::size_t min_fixes = 10;          ///< fewer usable fixes than this is too_few_fixes
   std::optional<double> max_nav_gap_s; ///< navigation gap around t_rx beyond which a fix is skipped
+  /// Give each fix with an snr_db its own direction-cosine sigma,
+  /// sqrt(direction_cosine_sigma_from_snr()^2 + floor^2), instead of one value for all: the
+  /// front end's noise grows 8x from 8 m to 70 m on the paper scenario, and a single value
+  /// both misweights the fixes and misstates the angles' sigmas.
+  bool direction_sigma_from_snr = false;
+  /// Added in quadrature to the SNR's sigma: what is not noise (model residuals of the front
+  /// end, 5e-6 to 1e-5 on noise-free recordings), and a bound on the weight of one fix.
+  double direction_sigma_floor = 1e-5;
 };
 
 /// \brief Why observations could not be built.

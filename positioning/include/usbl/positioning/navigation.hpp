@@ -46,6 +46,9 @@ class Navigation {
   [[nodiscard]] const std::vector<NavRecord>& records() const { return records_; }
   [[nodiscard]] double first_time_s() const { return records_.front().time_s; }
   [[nodiscard]] double last_time_s() const { return records_.back().time_s; }
+  /// \brief Median spacing of consecutive records (s): fixes closer than this in time
+  /// interpolate the same records. 0 with a single record.
+  [[nodiscard]] double median_interval_s() const;
 
  private:
   std::vector<NavRecord> records_;

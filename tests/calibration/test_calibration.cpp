@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <numbers>
 #include <unistd.h>
 
 namespace usbl::calibration {
@@ -179,6 +180,111 @@ TEST(CalibrationNoisy, LeastSquaresErrorsAreWithinTheirSigmaAndOutliersAreReject
       EXPECT_EQ(caught, outliers) << "every gross outlier is rejected";
     }
   }
+}
+
+// Two transponders per ping take the vessel position from the same navigation records, so
+// their RTK errors are one error. Here the second transponder's record carries the first's
+// error exactly; with the direction noise small the angles' scatter is the RTK's, and over 120
+// runs the sandwich sigma must match it while the independent-fix sigma falls short.
+TEST(CalibrationNoisy, SharedNavigationErrorsAreCountedInTheSigma) {
+  SyntheticScenarioConfig noisy;
+  noisy.pings = 300;
+  noisy.direction_cosine_sigma = 2e-5;
+  noisy.slant_range_sigma_m = 0.002;
+  SyntheticScenarioConfig clean = noisy;
+  clean.rtk_horizontal_sigma_m = 0.0;
+  clean.rtk_vertical_sigma_m = 0.0;
+  clean.rtk_ppm = 0.0;
+  LeastSquaresConfig shared;
+  shared.noise.direction_cosine_sigma = noisy.direction_cosine_sigma;
+  shared.noise.slant_range_sigma_m = noisy.slant_range_sigma_m;
+  shared.noise.horizontal_position_sigma_m = 0.011;  // 10 mm + 1 ppm of ~1.05 km
+  shared.noise.vertical_position_sigma_m = 0.021;
+  shared.loss = RobustLoss::none;
+  shared.navigation_interval_s = 0.05;  // the two replies of a ping are < 2 ms apart
+  LeastSquaresConfig independent = shared;
+  independent.navigation_interval_s = 0.0;
+  constexpr int kRuns = 120;
+  std::array<double, 3> sum_sq{}, shared_var{}, independent_var{};
+  for (int run = 0; run < kRuns; ++run) {
+    const auto seed = static_cast<std::uint64_t>(500 + run);
+    auto data = SyntheticScenario(noisy).generate(seed);
+    const auto truth = SyntheticScenario(clean).generate(seed);  // same draws, no RTK error
+    // Records come in ping order, one per reply: the second of each ping gets the first's error.
+    ASSERT_EQ(data.navigation.size(), truth.navigation.size());
+    for (std::size_t k = 1; k < data.navigation.size(); ++k) {
+      if (data.navigation[k].time_s - data.navigation[k - 1].time_s < 0.01) {
+        data.navigation[k].origin_local_m =
+            truth.navigation[k].origin_local_m +
+            (data.navigation[k - 1].origin_local_m - truth.navigation[k - 1].origin_local_m);
+      }
+    }
+    const auto set = observations_of(data);
+    const auto a = LeastSquaresEstimator(shared).estimate(set);
+    const auto b = LeastSquaresEstimator(independent).estimate(set);
+    ASSERT_EQ(a.status, CalibrationStatus::ok) << a.message;
+    ASSERT_EQ(b.status, CalibrationStatus::ok) << b.message;
+    EXPECT_GT(a.correlated_navigation_pairs, 250U);
+    EXPECT_EQ(b.correlated_navigation_pairs, 0U);
+    const std::array<double, 3> err{a.angles.heading_rad - noisy.true_angles.heading_rad,
+                                    a.angles.pitch_rad - noisy.true_angles.pitch_rad,
+                                    a.angles.roll_rad - noisy.true_angles.roll_rad};
+    const std::array<double, 3> sa{a.angle_sigmas.heading_rad, a.angle_sigmas.pitch_rad, a.angle_sigmas.roll_rad};
+    const std::array<double, 3> sb{b.angle_sigmas.heading_rad, b.angle_sigmas.pitch_rad, b.angle_sigmas.roll_rad};
+    for (int i = 0; i < 3; ++i) {
+      sum_sq[i] += err[i] * err[i];
+      shared_var[i] += sa[i] * sa[i];
+      independent_var[i] += sb[i] * sb[i];
+    }
+  }
+  const char* names[] = {"heading", "pitch", "roll"};
+  double worst_independent_ratio = 1.0;
+  for (int i = 0; i < 3; ++i) {
+    const double rms = std::sqrt(sum_sq[i] / kRuns);
+    const double shared_sigma = std::sqrt(shared_var[i] / kRuns), independent_sigma = std::sqrt(independent_var[i] / kRuns);
+    // 120 runs estimate an rms to 6.5 % (1 sd); 20 % is 3 sd.
+    EXPECT_NEAR(shared_sigma / rms, 1.0, 0.2) << names[i] << ": sandwich sigma " << shared_sigma << " rad against the "
+                                              << "scatter " << rms << " rad";
+    worst_independent_ratio = std::min(worst_independent_ratio, independent_sigma / rms);
+  }
+  EXPECT_LT(worst_independent_ratio, 0.85) << "counting the fixes as independent understates some angle's sigma";
+}
+
+TEST(CalibrationNoise, DirectionSigmaFromSnrOnTheCross) {
+  // lambda / (2 pi d sqrt(SNR)) for the cross: 14 kHz, d = 0.3 m, 50 dB -> 1.8e-4.
+  Eigen::Matrix3Xd cross(3, 4);
+  cross << 0.15, 0.0, -0.15, 0.0, 0.0, 0.15, 0.0, -0.15, 0.0, 0.0, 0.0, 0.0;
+  const double lambda_m = 1500.0 / 14000.0;
+  EXPECT_NEAR(direction_cosine_sigma_from_snr(cross, lambda_m, 50.0),
+              lambda_m / (2.0 * std::numbers::pi * 0.3 * std::sqrt(1e5)), 1e-12);
+  EXPECT_NEAR(direction_cosine_sigma_from_snr(cross, lambda_m, 30.0) / direction_cosine_sigma_from_snr(cross, lambda_m, 50.0),
+              10.0, 1e-9)
+      << "20 dB more SNR, 10x less noise";
+  Eigen::Matrix3Xd line(3, 3);
+  line << -0.1, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
+  EXPECT_THROW((void)direction_cosine_sigma_from_snr(line, lambda_m, 50.0), std::invalid_argument)
+      << "a line array does not give both cosines";
+  EXPECT_THROW((void)direction_cosine_sigma_from_snr(cross, 0.0, 50.0), std::invalid_argument);
+  EXPECT_THROW((void)direction_cosine_sigma_from_snr(cross, lambda_m, std::nan("")), std::invalid_argument);
+  // build_observations gives each fix its own sigma from its snr_db (25 dB in the generator).
+  const auto data = SyntheticScenario(noise_free_scenario(50)).generate(3);
+  const positioning::Navigation navigation(data.navigation);
+  ObservationOptions options;
+  options.direction_sigma_from_snr = true;
+  options.direction_sigma_floor = 1e-4;
+  const auto built = build_observations(data.config, navigation, data.fixes, options);
+  ASSERT_EQ(built.status, ObservationStatus::ok) << built.message;
+  EXPECT_EQ(built.set.fixes_with_snr_sigma, built.set.observations.size());
+  const auto& o = built.set.observations.front();
+  ASSERT_TRUE(o.direction_cosine_sigma.has_value());
+  const double f0_hz = data.config.transponders[o.transponder_index].reply.centre_frequency_hz();
+  EXPECT_NEAR(*o.direction_cosine_sigma,
+              std::hypot(direction_cosine_sigma_from_snr(data.config.elements_array_m, 1500.0 / f0_hz, 25.0), 1e-4), 1e-15);
+  options.direction_sigma_floor = -1.0;
+  EXPECT_THROW((void)build_observations(data.config, navigation, data.fixes, options), std::invalid_argument);
+  LeastSquaresConfig bad;
+  bad.navigation_interval_s = -0.1;
+  EXPECT_THROW(LeastSquaresEstimator{bad}, std::invalid_argument);
 }
 
 // The front end's direction noise (sigma(cos) = 1e-3 at 30 dB) at shallow depression: the

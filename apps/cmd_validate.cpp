@@ -252,7 +252,11 @@ int run_validate(const ValidateOptions& o) {
                                  const std::vector<positioning::Fix>& run_fixes, const std::string& prefix,
                                  bool references, std::vector<calibration::PaperIteration>& run_iterations) {
     std::vector<Outcome> run_outcomes;
-    auto built = calibration::build_observations(run_config, navigation, run_fixes);
+    // As `usbl calibrate` does by default: each fix's direction sigma from its SNR, and the
+    // covariance counting the navigation error the fixes between two records share.
+    calibration::ObservationOptions observation_options;
+    observation_options.direction_sigma_from_snr = true;
+    auto built = calibration::build_observations(run_config, navigation, run_fixes, observation_options);
     if (built.status != calibration::ObservationStatus::ok) {
       missing.push_back(prefix + "calibration: " + built.message);
     } else {
@@ -273,6 +277,7 @@ int run_validate(const ValidateOptions& o) {
                                                calibration::angle_sigmas_at(set, wahba.angles, noise)));
       calibration::LeastSquaresConfig lsq_config;
       lsq_config.noise = noise;
+      lsq_config.navigation_interval_s = navigation.median_interval_s();
       const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
       run_outcomes.push_back(estimated_outcome(prefix + "lsq", status_name(lsq.status), lsq.message,
                                                lsq.status == calibration::CalibrationStatus::ok,
@@ -335,7 +340,7 @@ int run_validate(const ValidateOptions& o) {
         // The true geometry is straight-line geometry (chords): with a profile, check it as such.
         const bool chords = variant == "lsq_truth_geometry" && straight_config;
         const auto ideal_built =
-            calibration::build_observations(chords ? *straight_config : run_config, navigation, ideal);
+            calibration::build_observations(chords ? *straight_config : run_config, navigation, ideal, observation_options);
         if (ideal_built.status != calibration::ObservationStatus::ok) continue;
         const auto r = calibration::LeastSquaresEstimator(lsq_config).estimate(ideal_built.set);
         Outcome ref{variant,

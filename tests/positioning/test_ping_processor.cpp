@@ -597,16 +597,18 @@ TEST(PingProcessor, MotionCorrectionRemovesMotionBiases) {
     worst_raw_range = std::max(worst_raw_range, std::abs(*raw[j].slant_range_m - t.range_m));
     worst_raw_cos = std::max(worst_raw_cos, std::abs(*raw[j].cos_x - t.u.x()));
     // Noise-free: range is left with float rounding, interpolation bias and the range-rate
-    // fit (0.14 mm measured; 0.5 mm allowed). The cosines keep 1.6e-5 (1 % of v/c; before the
-    // direction was moved from the reply's energy centroid to t_rx it was 8e-5, the array's
-    // 5.6 mm of travel during half the reply seen from 60 m); 4e-5 = 2.4 % of v/c allowed.
-    EXPECT_NEAR(*corrected[j].slant_range_m, t.range_m, 5e-4)
+    // fit (0.07 mm measured; 0.2 mm allowed). The cosines keep 2.3e-6 (0.14 % of v/c). It was
+    // 8e-5 before the direction was moved from the reply's energy centroid to t_rx (the array's
+    // 5.6 mm of travel during half the reply seen from 60 m), then 1.6e-5 until the phase was
+    // read at the sub-sample peak (the Doppler phase slope), the epoch weighted by frequency
+    // and the wavefront curvature removed; 5e-6 allowed.
+    EXPECT_NEAR(*corrected[j].slant_range_m, t.range_m, 2e-4)
         << corrected[j].transponder << " ping " << corrected[j].ping;
-    EXPECT_NEAR(*corrected[j].cos_x, t.u.x(), 4e-5) << corrected[j].transponder << " ping " << corrected[j].ping;
-    EXPECT_NEAR(*corrected[j].cos_y, t.u.y(), 4e-5) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_NEAR(*corrected[j].cos_x, t.u.x(), 5e-6) << corrected[j].transponder << " ping " << corrected[j].ping;
+    EXPECT_NEAR(*corrected[j].cos_y, t.u.y(), 5e-6) << corrected[j].transponder << " ping " << corrected[j].ping;
     // Position at t_rx uses the return leg (Eq. 10 averages both legs, ~8 cm apart here):
-    // left with the cosine residual, R x 4e-5 per axis, up to 2x in z for 30-60 deg depression.
-    const double tol_m = 3.0 * t.p_array_m.norm() * 4e-5 + 1e-3;
+    // left with the cosine residual, R x 5e-6 per axis, up to 2x in z for 30-60 deg depression.
+    const double tol_m = 3.0 * t.p_array_m.norm() * 5e-6 + 2e-4;
     EXPECT_LT((*corrected[j].p_array_m - t.p_array_m).norm(), tol_m)
         << corrected[j].transponder << " ping " << corrected[j].ping;
     EXPECT_GT((*raw[j].p_array_m - t.p_array_m).norm(), 2.0 * tol_m) << "the uncorrected position is visibly off";

@@ -238,7 +238,7 @@ int run_calibrate(const CalibrateOptions& o) {
                                          : calibration::RobustLoss::huber;
   lsq_config.rejection_threshold = o.rejection_sigmas;
   lsq_config.geometry.min_fixes = std::max<std::size_t>(o.min_fixes, 2);
-  lsq_config.navigation_interval_s = navigation.median_interval_s();
+  lsq_config.navigation_errors = calibration::NavigationErrors::per_record;
   lsq_config.navigation_correlation_time_s = o.rtk_correlation_time_s;
   const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
 
@@ -344,7 +344,7 @@ int run_calibrate(const CalibrateOptions& o) {
          << ", \"iterations\": " << lsq.iterations << ", \"posterior_variance_factor\": "
          << num(lsq.posterior_variance_factor) << ", \"direction_noise\": " << quoted(o.direction_noise)
          << ", \"fixes_with_snr_sigma\": " << set.fixes_with_snr_sigma
-         << ", \"navigation_interval_s\": " << num(lsq_config.navigation_interval_s)
+         << ", \"navigation_errors\": \"per_record\""
          << ", \"rtk_correlation_time_s\": " << num(lsq_config.navigation_correlation_time_s)
          << ", \"correlated_navigation_pairs\": " << lsq.correlated_navigation_pairs
          << ", \"direction_sigma_floor\": " << num(o.direction_sigma_floor)
@@ -488,8 +488,8 @@ void register_calibrate(CLI::App& app, Action& action) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--rtk-correlation-time", o->rtk_correlation_time_s,
-                  "correlation time of the vessel position errors (s; 0: independent from record to record; fixes "
-                  "between the same two records always share theirs)")
+                  "correlation time of the navigation records' position errors (s; 0: independent from record to "
+                  "record; fixes between the same two records always share theirs)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--max-nav-gap", o->max_nav_gap_s, "skip fixes in navigation gaps longer than this (s; 0: no limit; default: the configuration's "

@@ -277,7 +277,8 @@ int run_validate(const ValidateOptions& o) {
                                                calibration::angle_sigmas_at(set, wahba.angles, noise)));
       calibration::LeastSquaresConfig lsq_config;
       lsq_config.noise = noise;
-      lsq_config.navigation_interval_s = navigation.median_interval_s();
+      lsq_config.navigation_errors = calibration::NavigationErrors::per_record;
+      lsq_config.navigation_correlation_time_s = scenario.navigation.correlation_time_s;
       const auto lsq = calibration::LeastSquaresEstimator(lsq_config).estimate(set);
       run_outcomes.push_back(estimated_outcome(prefix + "lsq", status_name(lsq.status), lsq.message,
                                                lsq.status == calibration::CalibrationStatus::ok,

@@ -34,12 +34,9 @@ LeastSquaresEstimator::LeastSquaresEstimator(LeastSquaresConfig config) : config
     throw std::invalid_argument("LeastSquaresConfig.rejection_threshold must be > 0, got " +
                                 std::to_string(config_.rejection_threshold));
   }
-  for (const auto& [value, name] : {std::pair{config_.navigation_interval_s, "navigation_interval_s"},
-                                     std::pair{config_.navigation_correlation_time_s, "navigation_correlation_time_s"}}) {
-    if (!(value >= 0.0) || !std::isfinite(value)) {
-      throw std::invalid_argument(std::string("LeastSquaresConfig.") + name + " must be finite and >= 0, got " +
-                                  std::to_string(value));
-    }
+  if (!(config_.navigation_correlation_time_s >= 0.0) || !std::isfinite(config_.navigation_correlation_time_s)) {
+    throw std::invalid_argument("LeastSquaresConfig.navigation_correlation_time_s must be finite and >= 0, got " +
+                                std::to_string(config_.navigation_correlation_time_s));
   }
   if (config_.max_iterations < 1) {
     throw std::invalid_argument("LeastSquaresConfig.max_iterations must be >= 1, got " +
@@ -150,8 +147,30 @@ Eigen::Matrix3d measurement_jacobian_vessel(const Eigen::Matrix3d& C, const FixM
 // acoustic covariance diag(sc^2, sc^2, sR^2) plus the RTK error of the vessel position,
 // diag(sh^2, sh^2, sv^2) in G, propagated into (cos_x, cos_y, range) through
 // d(measurement)/d(p^G) = -A C_G^B.
+// Covariance factor of two fixes' navigation errors (times the NoiseModel's RTK covariance):
+// sum over their records of weight x weight x the records' correlation.
+double navigation_covariance_factor(const Observation& a, const Observation& b, NavigationErrors model,
+                                    double correlation_time_s) {
+  if (model == NavigationErrors::per_fix) return &a == &b ? 1.0 : 0.0;
+  const std::size_t ia[2] = {a.nav_record, a.nav_record + 1}, ib[2] = {b.nav_record, b.nav_record + 1};
+  const double ta[2] = {a.nav_record_time_s, a.nav_next_record_time_s}, tb[2] = {b.nav_record_time_s, b.nav_next_record_time_s};
+  const double wa[2] = {1.0 - a.nav_fraction, a.nav_fraction}, wb[2] = {1.0 - b.nav_fraction, b.nav_fraction};
+  double sum = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      const double rho = ia[i] == ib[j]            ? 1.0
+                         : correlation_time_s > 0.0 ? std::exp(-std::abs(ta[i] - tb[j]) / correlation_time_s)
+                                                    : 0.0;
+      sum += wa[i] * wb[j] * rho;
+    }
+  }
+  return sum;
+}
+
 std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, const std::vector<std::size_t>& used,
-                                                  const State& s, const NoiseModel& noise) {
+                                                  const State& s, const NoiseModel& noise,
+                                                  NavigationErrors model = NavigationErrors::per_fix,
+                                                  double correlation_time_s = 0.0) {
   const Eigen::Matrix3d C = positioning::C_array_from_vessel(s.angles);
   const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
   std::vector<Eigen::Matrix3d> info(used.size());
@@ -159,8 +178,9 @@ std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, con
     const auto& o = set.observations[used[j]];
     const FixModel m = model_fix(o, s, C);
     const Eigen::Matrix3d M = measurement_jacobian_vessel(C, m, s.range_scale) * o.C_local_from_vessel.transpose();
-    const Eigen::Matrix3d sigma =
-        acoustic_covariance_measured(noise, o.direction_cosine_sigma) + M * sigma_local * M.transpose();
+    const double nav_factor = navigation_covariance_factor(o, o, model, correlation_time_s);
+    const Eigen::Matrix3d sigma = acoustic_covariance_measured(noise, o.direction_cosine_sigma) +
+                                  nav_factor * (M * sigma_local * M.transpose());
     info[j] = sigma.inverse();
   }
   return info;
@@ -310,21 +330,22 @@ FixJacobians fix_jacobians(const Observation& o, const State& s, const Layout& l
   return out;
 }
 
-// Cross terms sum_{a != b} rho_ab G_a Sigma_nav G_b^T, G = J^T W M_nav, over used fixes
-// whose navigation errors are correlated (LeastSquaresConfig::navigation_interval_s).
+// Cross terms sum_{a != b} c_ab G_a Sigma_nav G_b^T, G = J^T W M_nav, c_ab the two fixes'
+// navigation covariance factor (NavigationErrors::per_record), over the used fixes.
 Eigen::MatrixXd shared_navigation_terms(const ObservationSet& set, const std::vector<std::size_t>& used,
                                         const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight,
                                         const State& s, const Layout& layout, const NoiseModel& noise,
-                                        double interval_s, double correlation_time_s, std::size_t* pairs) {
+                                        NavigationErrors model, double correlation_time_s, std::size_t* pairs) {
   Eigen::MatrixXd B = Eigen::MatrixXd::Zero(layout.n_params, layout.n_params);
   *pairs = 0;
-  if (!(interval_s > 0.0) && !(correlation_time_s > 0.0)) return B;
+  if (model != NavigationErrors::per_record) return B;
   std::vector<std::size_t> order;
   for (std::size_t j = 0; j < used.size(); ++j) {
     if (weight[j] > 0.0) order.push_back(j);
   }
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s; });
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s;
+  });
   std::vector<Eigen::MatrixXd> G(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::size_t j = order[k];
@@ -332,18 +353,18 @@ Eigen::MatrixXd shared_navigation_terms(const ObservationSet& set, const std::ve
     G[k] = fj.J.transpose() * info[j] * fj.M_nav;
   }
   const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
-  // Beyond 5 correlation times exp() is below 0.007: pairs further apart are left out.
-  const double reach_s = std::max(interval_s, 5.0 * correlation_time_s);
+  // Records further apart than 7 correlation times (exp(-7) < 1e-3) are taken as independent.
+  const double reach_s = 7.0 * correlation_time_s;
   for (std::size_t a = 0; a < order.size(); ++a) {
-    const double t_a = set.observations[used[order[a]]].t_rx_s;
+    const Observation& oa = set.observations[used[order[a]]];
     const Eigen::MatrixXd GaS = G[a] * sigma_local;
     for (std::size_t b = a + 1; b < order.size(); ++b) {
-      const double dt = set.observations[used[order[b]]].t_rx_s - t_a;
-      if (dt >= reach_s) break;
-      double rho = interval_s > 0.0 ? std::max(0.0, 1.0 - dt / interval_s) : 0.0;
-      if (correlation_time_s > 0.0) rho = std::max(rho, std::exp(-dt / correlation_time_s));
-      if (rho <= 0.0) continue;
-      const Eigen::MatrixXd cross = rho * (GaS * G[b].transpose());
+      const Observation& ob = set.observations[used[order[b]]];
+      const bool shares_record = ob.nav_record <= oa.nav_record + 1;
+      if (!shares_record && ob.nav_record_time_s - oa.nav_next_record_time_s > reach_s) break;
+      const double factor = navigation_covariance_factor(oa, ob, model, correlation_time_s);
+      if (factor <= 0.0) continue;
+      const Eigen::MatrixXd cross = factor * (GaS * G[b].transpose());
       B += cross + cross.transpose();
       ++*pairs;
     }
@@ -553,7 +574,8 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
     }
   }
 
-  auto info = information_matrices(set, used, state, config_.noise);
+  auto info = information_matrices(set, used, state, config_.noise, config_.navigation_errors,
+                                  config_.navigation_correlation_time_s);
   std::vector<double> weight(used.size(), 1.0);
   std::vector<bool> inlier(used.size(), true);
   const bool robust = config_.loss != RobustLoss::none || std::isfinite(config_.rejection_threshold);
@@ -582,7 +604,8 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
       Normal robust_normal;
       const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, &robust_normal, &e);
       if (iterations == 0) {
-        info = information_matrices(set, used, state, config_.noise);  // near the optimum now
+        info = information_matrices(set, used, state, config_.noise, config_.navigation_errors,
+                                  config_.navigation_correlation_time_s);  // near the optimum now
         e.clear();
       }
       if (!changed && negligible(step, robust_normal.H, config_.step_tolerance, 1e-3)) {
@@ -593,7 +616,8 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   }
   // Final phase: plain weighted least squares on the kept fixes. (The robust phase already
   // recomputed the information matrices near the optimum.)
-  if (!robust) info = information_matrices(set, used, state, config_.noise);
+  if (!robust) info = information_matrices(set, used, state, config_.noise, config_.navigation_errors,
+                                  config_.navigation_correlation_time_s);
   for (std::size_t j = 0; j < used.size(); ++j) weight[j] = inlier[j] ? 1.0 : 0.0;
   Normal normal;
   bool converged = false;
@@ -662,7 +686,7 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   // Fixes sharing navigation records share its error: the sandwich H^-1 (H + B) H^-1.
   const Eigen::MatrixXd H_inverse = normal.H.inverse();
   const Eigen::MatrixXd B =
-      shared_navigation_terms(set, used, info, weight, state, layout, config_.noise, config_.navigation_interval_s,
+      shared_navigation_terms(set, used, info, weight, state, layout, config_.noise, config_.navigation_errors,
                               config_.navigation_correlation_time_s, &result.correlated_navigation_pairs);
   result.covariance = std::max(1.0, result.posterior_variance_factor) * (H_inverse + H_inverse * B * H_inverse);
   const auto sigma = [&result](int a) { return std::sqrt(std::max(0.0, result.covariance(a, a))); };

@@ -96,6 +96,12 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
       o.direction_cosine_sigma = std::hypot(s_snr, options.direction_sigma_floor);
       ++set.fixes_with_snr_sigma;
     }
+    if (const auto bracket = navigation.bracket_at(*fix.t_rx_s, options.max_nav_gap_s)) {
+      o.nav_record = bracket->lower;
+      o.nav_record_time_s = navigation.records()[bracket->lower].time_s;
+      o.nav_next_record_time_s = navigation.records()[bracket->lower + 1].time_s;
+      o.nav_fraction = bracket->fraction;
+    }
     o.C_local_from_vessel = positioning::C_local_from_vessel(pose->attitude);
     o.origin_local_m = pose->origin_local_m;
     o.attitude = pose->attitude;

@@ -49,7 +49,7 @@ double Navigation::median_interval_s() const {
   return *mid;
 }
 
-std::optional<VesselPose> Navigation::pose_at(double time_s, std::optional<double> max_gap_s) const {
+std::optional<Navigation::Bracket> Navigation::bracket_at(double time_s, std::optional<double> max_gap_s) const {
   if (!(time_s >= first_time_s() && time_s <= last_time_s())) return std::nullopt;
   const auto after = std::upper_bound(records_.begin(), records_.end(), time_s,
                                       [](double t, const NavRecord& r) { return t < r.time_s; });
@@ -57,7 +57,15 @@ std::optional<VesselPose> Navigation::pose_at(double time_s, std::optional<doubl
   const auto lo = hi - 1;
   const double span_s = hi->time_s - lo->time_s;
   if (max_gap_s && span_s > *max_gap_s) return std::nullopt;
-  const double fraction = std::clamp((time_s - lo->time_s) / span_s, 0.0, 1.0);
+  return Bracket{static_cast<std::size_t>(lo - records_.begin()), std::clamp((time_s - lo->time_s) / span_s, 0.0, 1.0)};
+}
+
+std::optional<VesselPose> Navigation::pose_at(double time_s, std::optional<double> max_gap_s) const {
+  const auto bracket = bracket_at(time_s, max_gap_s);
+  if (!bracket) return std::nullopt;
+  const auto lo = records_.begin() + static_cast<std::ptrdiff_t>(bracket->lower);
+  const auto hi = lo + 1;
+  const double fraction = bracket->fraction;
   VesselPose pose;
   pose.origin_local_m = lo->origin_local_m + fraction * (hi->origin_local_m - lo->origin_local_m);
   pose.attitude.heading_rad = deg_to_rad(interpolate_angle_deg(lo->heading_deg, hi->heading_deg, fraction, true));

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <unistd.h>
 
 namespace usbl::calibration {
@@ -182,72 +183,74 @@ TEST(CalibrationNoisy, LeastSquaresErrorsAreWithinTheirSigmaAndOutliersAreReject
   }
 }
 
-// Two transponders per ping take the vessel position from the same navigation records, so
-// their RTK errors are one error. Here the second transponder's record carries the first's
-// error exactly; with the direction noise small the angles' scatter is the RTK's, and over 120
-// runs the sandwich sigma must match it while the independent-fix sigma falls short.
-TEST(CalibrationNoisy, SharedNavigationErrorsAreCountedInTheSigma) {
-  SyntheticScenarioConfig noisy;
-  noisy.pings = 300;
-  noisy.direction_cosine_sigma = 2e-5;
-  noisy.slant_range_sigma_m = 0.002;
-  SyntheticScenarioConfig clean = noisy;
-  clean.rtk_horizontal_sigma_m = 0.0;
-  clean.rtk_vertical_sigma_m = 0.0;
-  clean.rtk_ppm = 0.0;
-  LeastSquaresConfig shared;
-  shared.noise.direction_cosine_sigma = noisy.direction_cosine_sigma;
-  shared.noise.slant_range_sigma_m = noisy.slant_range_sigma_m;
-  shared.noise.horizontal_position_sigma_m = 0.011;  // 10 mm + 1 ppm of ~1.05 km
-  shared.noise.vertical_position_sigma_m = 0.021;
-  shared.loss = RobustLoss::none;
-  shared.navigation_interval_s = 0.05;  // the two replies of a ping are < 2 ms apart
-  LeastSquaresConfig independent = shared;
-  independent.navigation_interval_s = 0.0;
+// RTK errors wander: navigation records 3 s apart are still correlated 0.37, and the two
+// transponders' records of a ping (1 ms apart) carry the same error. With the direction noise
+// small the angles' scatter is the RTK's; over 120 runs the per-record model's sigma must match
+// it, while counting each fix's error as its own falls short.
+TEST(CalibrationNoisy, CorrelatedNavigationErrorsAreCountedInTheSigma) {
+  SyntheticScenarioConfig scenario;
+  scenario.pings = 300;
+  scenario.direction_cosine_sigma = 2e-5;
+  scenario.slant_range_sigma_m = 0.002;
+  scenario.rtk_horizontal_sigma_m = 0.0;  // the errors are added below, correlated
+  scenario.rtk_vertical_sigma_m = 0.0;
+  scenario.rtk_ppm = 0.0;
+  const double sigma_h_m = 0.011, sigma_v_m = 0.021, correlation_time_s = 3.0;
+  LeastSquaresConfig per_record;
+  per_record.noise.direction_cosine_sigma = scenario.direction_cosine_sigma;
+  per_record.noise.slant_range_sigma_m = scenario.slant_range_sigma_m;
+  per_record.noise.horizontal_position_sigma_m = sigma_h_m;
+  per_record.noise.vertical_position_sigma_m = sigma_v_m;
+  per_record.loss = RobustLoss::none;
+  per_record.navigation_errors = NavigationErrors::per_record;
+  per_record.navigation_correlation_time_s = correlation_time_s;
+  LeastSquaresConfig per_fix = per_record;
+  per_fix.navigation_errors = NavigationErrors::per_fix;
   constexpr int kRuns = 120;
-  std::array<double, 3> sum_sq{}, shared_var{}, independent_var{};
+  std::array<double, 3> sum_sq{}, record_var{}, fix_var{};
   for (int run = 0; run < kRuns; ++run) {
     const auto seed = static_cast<std::uint64_t>(500 + run);
-    auto data = SyntheticScenario(noisy).generate(seed);
-    const auto truth = SyntheticScenario(clean).generate(seed);  // same draws, no RTK error
-    // Records come in ping order, one per reply: the second of each ping gets the first's error.
-    ASSERT_EQ(data.navigation.size(), truth.navigation.size());
-    for (std::size_t k = 1; k < data.navigation.size(); ++k) {
-      if (data.navigation[k].time_s - data.navigation[k - 1].time_s < 0.01) {
-        data.navigation[k].origin_local_m =
-            truth.navigation[k].origin_local_m +
-            (data.navigation[k - 1].origin_local_m - truth.navigation[k - 1].origin_local_m);
+    auto data = SyntheticScenario(scenario).generate(seed);
+    // First-order Gauss-Markov errors from record to record.
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    Eigen::Vector3d z(gauss(rng), gauss(rng), gauss(rng));
+    for (std::size_t k = 0; k < data.navigation.size(); ++k) {
+      if (k > 0) {
+        const double a = std::exp(-(data.navigation[k].time_s - data.navigation[k - 1].time_s) / correlation_time_s);
+        z = a * z + std::sqrt(1.0 - a * a) * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
       }
+      data.navigation[k].origin_local_m += Eigen::Vector3d(sigma_h_m * z.x(), sigma_h_m * z.y(), sigma_v_m * z.z());
     }
     const auto set = observations_of(data);
-    const auto a = LeastSquaresEstimator(shared).estimate(set);
-    const auto b = LeastSquaresEstimator(independent).estimate(set);
+    const auto a = LeastSquaresEstimator(per_record).estimate(set);
+    const auto b = LeastSquaresEstimator(per_fix).estimate(set);
     ASSERT_EQ(a.status, CalibrationStatus::ok) << a.message;
     ASSERT_EQ(b.status, CalibrationStatus::ok) << b.message;
-    EXPECT_GT(a.correlated_navigation_pairs, 250U);
+    EXPECT_GT(a.correlated_navigation_pairs, 1000U);
     EXPECT_EQ(b.correlated_navigation_pairs, 0U);
-    const std::array<double, 3> err{a.angles.heading_rad - noisy.true_angles.heading_rad,
-                                    a.angles.pitch_rad - noisy.true_angles.pitch_rad,
-                                    a.angles.roll_rad - noisy.true_angles.roll_rad};
+    const std::array<double, 3> err{a.angles.heading_rad - scenario.true_angles.heading_rad,
+                                    a.angles.pitch_rad - scenario.true_angles.pitch_rad,
+                                    a.angles.roll_rad - scenario.true_angles.roll_rad};
     const std::array<double, 3> sa{a.angle_sigmas.heading_rad, a.angle_sigmas.pitch_rad, a.angle_sigmas.roll_rad};
     const std::array<double, 3> sb{b.angle_sigmas.heading_rad, b.angle_sigmas.pitch_rad, b.angle_sigmas.roll_rad};
     for (int i = 0; i < 3; ++i) {
       sum_sq[i] += err[i] * err[i];
-      shared_var[i] += sa[i] * sa[i];
-      independent_var[i] += sb[i] * sb[i];
+      record_var[i] += sa[i] * sa[i];
+      fix_var[i] += sb[i] * sb[i];
     }
   }
   const char* names[] = {"heading", "pitch", "roll"};
-  double worst_independent_ratio = 1.0;
+  double worst_per_fix_ratio = 1.0;
   for (int i = 0; i < 3; ++i) {
     const double rms = std::sqrt(sum_sq[i] / kRuns);
-    const double shared_sigma = std::sqrt(shared_var[i] / kRuns), independent_sigma = std::sqrt(independent_var[i] / kRuns);
+    const double record_sigma = std::sqrt(record_var[i] / kRuns), fix_sigma = std::sqrt(fix_var[i] / kRuns);
     // 120 runs estimate an rms to 6.5 % (1 sd); 20 % is 3 sd.
-    EXPECT_NEAR(shared_sigma / rms, 1.0, 0.2) << names[i] << ": sandwich sigma " << shared_sigma << " rad against the "
-                                              << "scatter " << rms << " rad";
-    worst_independent_ratio = std::min(worst_independent_ratio, independent_sigma / rms);
+    EXPECT_NEAR(record_sigma / rms, 1.0, 0.2) << names[i] << ": per-record sigma " << record_sigma
+                                              << " rad against the scatter " << rms << " rad";
+    worst_per_fix_ratio = std::min(worst_per_fix_ratio, fix_sigma / rms);
   }
-  EXPECT_LT(worst_independent_ratio, 0.85) << "counting the fixes as independent understates some angle's sigma";
+  EXPECT_LT(worst_per_fix_ratio, 0.8) << "counting each fix's error as its own understates the sigma";
 }
 
 TEST(CalibrationNoise, DirectionSigmaFromSnrOnTheCross) {
@@ -283,7 +286,7 @@ TEST(CalibrationNoise, DirectionSigmaFromSnrOnTheCross) {
   options.direction_sigma_floor = -1.0;
   EXPECT_THROW((void)build_observations(data.config, navigation, data.fixes, options), std::invalid_argument);
   LeastSquaresConfig bad;
-  bad.navigation_interval_s = -0.1;
+  bad.navigation_correlation_time_s = -0.1;
   EXPECT_THROW(LeastSquaresEstimator{bad}, std::invalid_argument);
 }
 

@@ -40,6 +40,21 @@ enum class RobustLoss { none, huber, cauchy };
 
 [[nodiscard]] std::string_view to_string(RobustLoss loss);
 
+/// \brief The model of the vessel position errors (the NoiseModel's RTK sigmas).
+enum class NavigationErrors {
+  /// Each fix has its own error of the full sigma, independent of the others.
+  per_fix,
+  /// The errors belong to the navigation records (sigma each, correlation
+  /// exp(-|dt| / navigation_correlation_time_s) between records, none when that is 0); a fix's
+  /// error is the interpolation of its two records' (Observation::nav_record ...). A fix
+  /// between two white records then has (1 - f)^2 + f^2 of the variance, and fixes between the
+  /// same records share their error: the two transponders of a ping, 1 ms apart with 50 ms
+  /// records, have one error. The weights use each fix's variance; the covariance is the
+  /// sandwich H^-1 (H + cross terms) H^-1 with the shared parts. On the paper scenario per-fix
+  /// sigmas of the RTK part were 20-25 % short.
+  per_record,
+};
+
 /// \brief Settings of the joint estimator.
 struct LeastSquaresConfig {
   NoiseModel noise;
@@ -56,17 +71,10 @@ struct LeastSquaresConfig {
   double horizon_margin_sigmas = 3.0;
   int max_iterations = 100;
   double step_tolerance = 1e-12;      ///< stop when every scaled step is below this
-  /// Spacing of the navigation records (s). Fixes within one spacing of each other take their
-  /// vessel position from the same records, so their RTK errors are the same error (the two
-  /// transponders of one ping: correlation 0.98 at 1 ms apart and 50 ms records). The estimate
-  /// treats fixes as independent; the covariance does not: it is the sandwich
-  /// H^-1 (H + cross terms) H^-1 with correlation max(0, 1 - |dt| / spacing) between the
-  /// fixes' navigation errors (and exp(-|dt| / navigation_correlation_time_s) when that is set).
-  /// On the paper scenario (two transponders per ping) the independent-fix sigmas of the RTK
-  /// part were 20-25 % short. 0: navigation errors of different fixes independent.
-  double navigation_interval_s = 0.0;
-  /// Correlation time of the navigation's position errors (s; 0: white from record to record).
-  /// Real RTK errors wander over seconds to minutes; set it to count them as they are.
+  /// Where the RTK position errors live (NavigationErrors).
+  NavigationErrors navigation_errors = NavigationErrors::per_fix;
+  /// With per_record: correlation time of the records' position errors (s; 0: independent from
+  /// record to record). Real RTK errors wander over seconds to minutes.
   double navigation_correlation_time_s = 0.0;
   std::optional<positioning::InstallationAngles> initial_angles;  ///< default: closed form
   GeometryCheckOptions geometry;

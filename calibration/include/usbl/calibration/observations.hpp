@@ -56,6 +56,12 @@ struct Observation {
   Eigen::Matrix3d C_local_from_vessel = Eigen::Matrix3d::Identity();  ///< C_B^G at t_rx
   Eigen::Vector3d origin_local_m = Eigen::Vector3d::Zero();           ///< p_vessel^G at t_rx
   positioning::VesselAttitude attitude;                               ///< at t_rx (C_local_from_vessel is made from it)
+  /// The navigation records its pose was interpolated from: the earlier one's index and time,
+  /// the later one's time and weight (LeastSquaresConfig::navigation_errors).
+  std::size_t nav_record = 0;
+  double nav_record_time_s = 0.0;
+  double nav_next_record_time_s = 0.0;
+  double nav_fraction = 0.0;
   /// 1-sigma of each direction cosine of this fix from its SNR (ObservationOptions::
   /// direction_sigma_from_snr); absent: the noise model's fixed value.
   std::optional<double> direction_cosine_sigma;

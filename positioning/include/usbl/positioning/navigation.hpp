@@ -46,9 +46,15 @@ class Navigation {
   [[nodiscard]] const std::vector<NavRecord>& records() const { return records_; }
   [[nodiscard]] double first_time_s() const { return records_.front().time_s; }
   [[nodiscard]] double last_time_s() const { return records_.back().time_s; }
-  /// \brief Median spacing of consecutive records (s): fixes closer than this in time
-  /// interpolate the same records. 0 with a single record.
+  /// \brief Median spacing of consecutive records (s). 0 with a single record.
   [[nodiscard]] double median_interval_s() const;
+  /// \brief The two records pose_at() interpolates at `time_s`: the earlier one's index and the
+  /// later one's weight (the earlier one's is 1 - fraction). Empty where pose_at() is.
+  struct Bracket {
+    std::size_t lower = 0;
+    double fraction = 0.0;
+  };
+  [[nodiscard]] std::optional<Bracket> bracket_at(double time_s, std::optional<double> max_gap_s = std::nullopt) const;
 
  private:
   std::vector<NavRecord> records_;

@@ -51,11 +51,17 @@ void BM_LeastSquares(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(observations().observations.size()));
 }
 
-// What `usbl calibrate` does after reading the files: observations, then least squares.
+// What `usbl calibrate` does after reading the files: observations (each fix's direction
+// sigma from its SNR), then least squares with the RTK errors per navigation record (each
+// fix's interpolation variance, and the sandwich covariance over fixes sharing records).
 void BM_ObservationsAndLeastSquares(benchmark::State& state) {
-  const calibration::LeastSquaresEstimator estimator{calibration::LeastSquaresConfig{}};
+  calibration::LeastSquaresConfig config;
+  config.navigation_errors = calibration::NavigationErrors::per_record;
+  const calibration::LeastSquaresEstimator estimator{config};
+  calibration::ObservationOptions options;
+  options.direction_sigma_from_snr = true;
   for (auto _ : state) {
-    const auto built = calibration::build_observations(data().config, navigation(), data().fixes);
+    const auto built = calibration::build_observations(data().config, navigation(), data().fixes, options);
     auto result = estimator.estimate(built.set);
     benchmark::DoNotOptimize(result.angles);
   }

@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace usbl::calibration {
@@ -296,49 +297,54 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
   return out;
 }
 
-// Dense d(predicted measurement)/d(parameters) of one fix (the columns normal_equations()
-// builds sparsely), and d(measurement)/d(vessel position in G) up to sign.
-struct FixJacobians {
-  Eigen::MatrixXd J;      // 3 x n_params
-  Eigen::Matrix3d M_nav;  // 3 x 3
+// The rotation C_B^U at a state and its derivatives by the three angles, formed once.
+struct Rotations {
+  Eigen::Matrix3d C;
+  Eigen::Matrix3d dC[3];
+  explicit Rotations(const positioning::InstallationAngles& angles) {
+    const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(angles.heading_rad);
+    const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(angles.pitch_rad);
+    const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(angles.roll_rad);
+    C = Cr * Cp * Ch;
+    dC[0] = Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch);
+    dC[1] = Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch;
+    dC[2] = (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch;
+  }
 };
 
-FixJacobians fix_jacobians(const Observation& o, const State& s, const Layout& layout) {
-  const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(s.angles.heading_rad);
-  const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(s.angles.pitch_rad);
-  const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(s.angles.roll_rad);
-  const Eigen::Matrix3d C = Cr * Cp * Ch;
-  const Eigen::Matrix3d dC[3] = {Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch),
-                                 Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch,
-                                 (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch};
-  const FixModel m = model_fix(o, s, C);
-  const Eigen::Matrix3d A = measurement_jacobian_vessel(C, m, s.range_scale);
-  FixJacobians out;
-  out.J = Eigen::MatrixXd::Zero(3, layout.n_params);
+// d(predicted measurement)/d(parameters) of one fix (the columns normal_equations() builds
+// sparsely; JMatrix is Matrix3d for the angles alone, else MatrixXd), and
+// d(measurement)/d(vessel position in G) up to sign.
+template <typename JMatrix>
+void fix_jacobians(const Observation& o, const State& s, const Layout& layout, const Rotations& R, JMatrix& J,
+                   Eigen::Matrix3d& M_nav) {
+  const FixModel m = model_fix(o, s, R.C);
+  const Eigen::Matrix3d A = measurement_jacobian_vessel(R.C, m, s.range_scale);
+  J = JMatrix::Zero(3, layout.n_params);
   for (int a = 0; a < 3; ++a) {
-    const Eigen::Vector3d dv = dC[a] * m.p_vessel_m;
-    out.J.col(a) = Eigen::Vector3d(dv.x() / m.range_m, dv.y() / m.range_m, 0.0);
+    const Eigen::Vector3d dv = R.dC[a] * m.p_vessel_m;
+    J.col(a) = Eigen::Vector3d(dv.x() / m.range_m, dv.y() / m.range_m, 0.0);
   }
-  const int off = layout.transponder_offset[o.transponder_index];
-  if (off >= 0) out.J.block<3, 3>(0, off) = A * o.C_local_from_vessel.transpose();
-  if (layout.scale_index >= 0) out.J.col(layout.scale_index) = Eigen::Vector3d(0.0, 0.0, m.range_m);
-  if (layout.lever_index >= 0) {
-    out.J.col(layout.lever_index) = -A.col(0);
-    out.J.col(layout.lever_index + 1) = -A.col(1);
+  if constexpr (!std::is_same_v<JMatrix, Eigen::Matrix3d>) {
+    const int off = layout.transponder_offset[o.transponder_index];
+    if (off >= 0) J.template block<3, 3>(0, off) = A * o.C_local_from_vessel.transpose();
+    if (layout.scale_index >= 0) J.col(layout.scale_index) = Eigen::Vector3d(0.0, 0.0, m.range_m);
+    if (layout.lever_index >= 0) {
+      J.col(layout.lever_index) = -A.col(0);
+      J.col(layout.lever_index + 1) = -A.col(1);
+    }
   }
-  out.M_nav = A * o.C_local_from_vessel.transpose();
-  return out;
+  M_nav = A * o.C_local_from_vessel.transpose();
 }
 
 // Cross terms sum_{a != b} c_ab G_a Sigma_nav G_b^T, G = J^T W M_nav, c_ab the two fixes'
-// navigation covariance factor (NavigationErrors::per_record), over the used fixes.
-Eigen::MatrixXd shared_navigation_terms(const ObservationSet& set, const std::vector<std::size_t>& used,
-                                        const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight,
-                                        const State& s, const Layout& layout, const NoiseModel& noise,
-                                        NavigationErrors model, double correlation_time_s, std::size_t* pairs) {
-  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(layout.n_params, layout.n_params);
-  *pairs = 0;
-  if (model != NavigationErrors::per_record) return B;
+// navigation covariance factor (NavigationErrors::per_record), over the used fixes. GMatrix is
+// Matrix3d for the angles alone (no allocation per fix: 1e6 fixes), MatrixXd otherwise.
+template <typename GMatrix>
+Eigen::MatrixXd shared_navigation_terms_as(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                           const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight,
+                                           const State& s, const Layout& layout, const NoiseModel& noise,
+                                           double correlation_time_s, std::size_t* pairs) {
   std::vector<std::size_t> order;
   for (std::size_t j = 0; j < used.size(); ++j) {
     if (weight[j] > 0.0) order.push_back(j);
@@ -346,30 +352,48 @@ Eigen::MatrixXd shared_navigation_terms(const ObservationSet& set, const std::ve
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s;
   });
-  std::vector<Eigen::MatrixXd> G(order.size());
+  std::vector<GMatrix> G(order.size());
+  const Rotations rotations(s.angles);
+  GMatrix J;
+  Eigen::Matrix3d M_nav;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::size_t j = order[k];
-    const FixJacobians fj = fix_jacobians(set.observations[used[j]], s, layout);
-    G[k] = fj.J.transpose() * info[j] * fj.M_nav;
+    fix_jacobians(set.observations[used[j]], s, layout, rotations, J, M_nav);
+    G[k] = J.transpose() * info[j] * M_nav;
   }
   const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
+  GMatrix B = GMatrix::Zero(layout.n_params, layout.n_params);
   // Records further apart than 7 correlation times (exp(-7) < 1e-3) are taken as independent.
   const double reach_s = 7.0 * correlation_time_s;
   for (std::size_t a = 0; a < order.size(); ++a) {
     const Observation& oa = set.observations[used[order[a]]];
-    const Eigen::MatrixXd GaS = G[a] * sigma_local;
+    const GMatrix GaS = G[a] * sigma_local;
     for (std::size_t b = a + 1; b < order.size(); ++b) {
       const Observation& ob = set.observations[used[order[b]]];
       const bool shares_record = ob.nav_record <= oa.nav_record + 1;
       if (!shares_record && ob.nav_record_time_s - oa.nav_next_record_time_s > reach_s) break;
-      const double factor = navigation_covariance_factor(oa, ob, model, correlation_time_s);
+      const double factor = navigation_covariance_factor(oa, ob, NavigationErrors::per_record, correlation_time_s);
       if (factor <= 0.0) continue;
-      const Eigen::MatrixXd cross = factor * (GaS * G[b].transpose());
+      const GMatrix cross = factor * (GaS * G[b].transpose());
       B += cross + cross.transpose();
       ++*pairs;
     }
   }
   return B;
+}
+
+Eigen::MatrixXd shared_navigation_terms(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                        const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight,
+                                        const State& s, const Layout& layout, const NoiseModel& noise,
+                                        NavigationErrors model, double correlation_time_s, std::size_t* pairs) {
+  *pairs = 0;
+  if (model != NavigationErrors::per_record) return Eigen::MatrixXd::Zero(layout.n_params, layout.n_params);
+  if (layout.n_params == 3) {
+    return shared_navigation_terms_as<Eigen::Matrix3d>(set, used, info, weight, s, layout, noise, correlation_time_s,
+                                                       pairs);
+  }
+  return shared_navigation_terms_as<Eigen::MatrixXd>(set, used, info, weight, s, layout, noise, correlation_time_s,
+                                                     pairs);
 }
 
 double median_of(std::vector<double> values) {

@@ -47,6 +47,13 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
   ObservationBuildResult result;
   ObservationSet& set = result.set;
   set.installation = config.installation;
+  std::vector<double> sigma_at_0_db;
+  if (options.direction_sigma_from_snr) {
+    for (const auto& t : config.transponders) {
+      sigma_at_0_db.push_back(direction_cosine_sigma_from_snr(
+          config.elements_array_m, config.sound_speed_mps / t.reply.centre_frequency_hz(), 0.0));
+    }
+  }
   for (const auto& t : config.transponders) {
     set.transponder_ids.push_back(t.id);
     set.transponder_positions_local_m.push_back(t.position_local_m);
@@ -70,12 +77,14 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
       ++set.fixes_not_ok;
       continue;
     }
-    const auto pose = navigation.pose_at(*fix.t_rx_s, options.max_nav_gap_s);
-    if (!pose) {
+    const auto bracket = navigation.bracket_at(*fix.t_rx_s, options.max_nav_gap_s);
+    if (!bracket) {
       if (!first_outside_s) first_outside_s = *fix.t_rx_s;
       ++set.fixes_outside_navigation;
       continue;
     }
+    const positioning::VesselPose pose_value = navigation.pose_in(*bracket);
+    const positioning::VesselPose* pose = &pose_value;
     Observation o;
     o.ping = fix.ping;
     o.transponder_index = *index;
@@ -91,17 +100,15 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
     }
     o.measured = measured;
     if (options.direction_sigma_from_snr && fix.snr_db && std::isfinite(*fix.snr_db)) {
-      const double wavelength_m = config.sound_speed_mps / config.transponders[*index].reply.centre_frequency_hz();
-      const double s_snr = direction_cosine_sigma_from_snr(config.elements_array_m, wavelength_m, *fix.snr_db);
+      // sigma scales as 10^(-snr_db / 20) from its 0 dB value.
+      const double s_snr = sigma_at_0_db[*index] * std::pow(10.0, -*fix.snr_db / 20.0);
       o.direction_cosine_sigma = std::hypot(s_snr, options.direction_sigma_floor);
       ++set.fixes_with_snr_sigma;
     }
-    if (const auto bracket = navigation.bracket_at(*fix.t_rx_s, options.max_nav_gap_s)) {
-      o.nav_record = bracket->lower;
-      o.nav_record_time_s = navigation.records()[bracket->lower].time_s;
-      o.nav_next_record_time_s = navigation.records()[bracket->lower + 1].time_s;
-      o.nav_fraction = bracket->fraction;
-    }
+    o.nav_record = bracket->lower;
+    o.nav_record_time_s = navigation.records()[bracket->lower].time_s;
+    o.nav_next_record_time_s = navigation.records()[bracket->lower + 1].time_s;
+    o.nav_fraction = bracket->fraction;
     o.C_local_from_vessel = positioning::C_local_from_vessel(pose->attitude);
     o.origin_local_m = pose->origin_local_m;
     o.attitude = pose->attitude;

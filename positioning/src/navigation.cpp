@@ -63,9 +63,13 @@ std::optional<Navigation::Bracket> Navigation::bracket_at(double time_s, std::op
 std::optional<VesselPose> Navigation::pose_at(double time_s, std::optional<double> max_gap_s) const {
   const auto bracket = bracket_at(time_s, max_gap_s);
   if (!bracket) return std::nullopt;
-  const auto lo = records_.begin() + static_cast<std::ptrdiff_t>(bracket->lower);
+  return pose_in(*bracket);
+}
+
+VesselPose Navigation::pose_in(const Bracket& bracket) const {
+  const auto lo = records_.begin() + static_cast<std::ptrdiff_t>(bracket.lower);
   const auto hi = lo + 1;
-  const double fraction = bracket->fraction;
+  const double fraction = bracket.fraction;
   VesselPose pose;
   pose.origin_local_m = lo->origin_local_m + fraction * (hi->origin_local_m - lo->origin_local_m);
   pose.attitude.heading_rad = deg_to_rad(interpolate_angle_deg(lo->heading_deg, hi->heading_deg, fraction, true));

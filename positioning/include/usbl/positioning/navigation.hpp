@@ -55,6 +55,8 @@ class Navigation {
     double fraction = 0.0;
   };
   [[nodiscard]] std::optional<Bracket> bracket_at(double time_s, std::optional<double> max_gap_s = std::nullopt) const;
+  /// \brief The pose interpolated with a bracket from bracket_at() (one search for both).
+  [[nodiscard]] VesselPose pose_in(const Bracket& bracket) const;
 
  private:
   std::vector<NavRecord> records_;

@@ -288,8 +288,8 @@ int run_calibrate(const CalibrateOptions& o) {
   }
   if (o.method == "lsq" && (lsq.posterior_variance_factor > 2.0 || lsq.posterior_variance_factor < 0.5)) {
     std::cerr << "usbl calibrate: note: posterior variance factor " << lsq.posterior_variance_factor
-              << ": the residuals are " << std::sqrt(lsq.posterior_variance_factor)
-              << " times the assumed noise (" << (o.direction_noise == "snr" ? "SNR and --direction-sigma-floor" : "--direction-sigma")
+              << ": the residuals are " << std::sqrt(lsq.posterior_variance_factor) << " times the assumed noise ("
+              << (o.direction_noise == "snr" ? "SNR and --direction-sigma-floor" : "--direction-sigma")
               << ", --range-sigma, --rtk-*-sigma); the sigmas are "
                  "rescaled, but check the noise model\n";
   }
@@ -341,16 +341,15 @@ int run_calibrate(const CalibrateOptions& o) {
     if (m.name == "lsq" && has_estimate) {
       js << ", \"fixes_used\": " << lsq.fixes_used << ", \"fixes_rejected\": " << lsq.fixes_rejected
          << ", \"loss\": " << quoted(std::string(calibration::to_string(lsq_config.loss)))
-         << ", \"iterations\": " << lsq.iterations << ", \"posterior_variance_factor\": "
-         << num(lsq.posterior_variance_factor) << ", \"direction_noise\": " << quoted(o.direction_noise)
-         << ", \"fixes_with_snr_sigma\": " << set.fixes_with_snr_sigma
-         << ", \"navigation_errors\": \"per_record\""
+         << ", \"iterations\": " << lsq.iterations
+         << ", \"posterior_variance_factor\": " << num(lsq.posterior_variance_factor)
+         << ", \"direction_noise\": " << quoted(o.direction_noise)
+         << ", \"fixes_with_snr_sigma\": " << set.fixes_with_snr_sigma << ", \"navigation_errors\": \"per_record\""
          << ", \"rtk_correlation_time_s\": " << num(lsq_config.navigation_correlation_time_s)
          << ", \"correlated_navigation_pairs\": " << lsq.correlated_navigation_pairs
          << ", \"direction_sigma_floor\": " << num(o.direction_sigma_floor)
-         << ", \"range_scale\": " << num(lsq.range_scale)
-         << ", \"sigma_range_scale\": " << num(lsq.range_scale_sigma) << ", \"lever_arm_m\": ["
-         << num(lsq.lever_arm_vessel_m.x()) << ", " << num(lsq.lever_arm_vessel_m.y()) << ", "
+         << ", \"range_scale\": " << num(lsq.range_scale) << ", \"sigma_range_scale\": " << num(lsq.range_scale_sigma)
+         << ", \"lever_arm_m\": [" << num(lsq.lever_arm_vessel_m.x()) << ", " << num(lsq.lever_arm_vessel_m.y()) << ", "
          << num(lsq.lever_arm_vessel_m.z()) << "], \"sigma_lever_arm_xy_m\": [" << num(lsq.lever_arm_sigma_m.x())
          << ", " << num(lsq.lever_arm_sigma_m.y()) << "], \"transponders\": [";
       bool first = true;

@@ -340,8 +340,8 @@ int run_validate(const ValidateOptions& o) {
         }
         // The true geometry is straight-line geometry (chords): with a profile, check it as such.
         const bool chords = variant == "lsq_truth_geometry" && straight_config;
-        const auto ideal_built =
-            calibration::build_observations(chords ? *straight_config : run_config, navigation, ideal, observation_options);
+        const auto ideal_built = calibration::build_observations(chords ? *straight_config : run_config, navigation,
+                                                                 ideal, observation_options);
         if (ideal_built.status != calibration::ObservationStatus::ok) continue;
         const auto r = calibration::LeastSquaresEstimator(lsq_config).estimate(ideal_built.set);
         Outcome ref{variant,

@@ -154,12 +154,13 @@ double navigation_covariance_factor(const Observation& a, const Observation& b, 
                                     double correlation_time_s) {
   if (model == NavigationErrors::per_fix) return &a == &b ? 1.0 : 0.0;
   const std::size_t ia[2] = {a.nav_record, a.nav_record + 1}, ib[2] = {b.nav_record, b.nav_record + 1};
-  const double ta[2] = {a.nav_record_time_s, a.nav_next_record_time_s}, tb[2] = {b.nav_record_time_s, b.nav_next_record_time_s};
+  const double ta[2] = {a.nav_record_time_s, a.nav_next_record_time_s},
+               tb[2] = {b.nav_record_time_s, b.nav_next_record_time_s};
   const double wa[2] = {1.0 - a.nav_fraction, a.nav_fraction}, wb[2] = {1.0 - b.nav_fraction, b.nav_fraction};
   double sum = 0.0;
   for (int i = 0; i < 2; ++i) {
     for (int j = 0; j < 2; ++j) {
-      const double rho = ia[i] == ib[j]            ? 1.0
+      const double rho = ia[i] == ib[j]             ? 1.0
                          : correlation_time_s > 0.0 ? std::exp(-std::abs(ta[i] - tb[j]) / correlation_time_s)
                                                     : 0.0;
       sum += wa[i] * wb[j] * rho;
@@ -180,8 +181,8 @@ std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, con
     const FixModel m = model_fix(o, s, C);
     const Eigen::Matrix3d M = measurement_jacobian_vessel(C, m, s.range_scale) * o.C_local_from_vessel.transpose();
     const double nav_factor = navigation_covariance_factor(o, o, model, correlation_time_s);
-    const Eigen::Matrix3d sigma = acoustic_covariance_measured(noise, o.direction_cosine_sigma) +
-                                  nav_factor * (M * sigma_local * M.transpose());
+    const Eigen::Matrix3d sigma =
+        acoustic_covariance_measured(noise, o.direction_cosine_sigma) + nav_factor * (M * sigma_local * M.transpose());
     info[j] = sigma.inverse();
   }
   return info;
@@ -599,7 +600,7 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   }
 
   auto info = information_matrices(set, used, state, config_.noise, config_.navigation_errors,
-                                  config_.navigation_correlation_time_s);
+                                   config_.navigation_correlation_time_s);
   std::vector<double> weight(used.size(), 1.0);
   std::vector<bool> inlier(used.size(), true);
   const bool robust = config_.loss != RobustLoss::none || std::isfinite(config_.rejection_threshold);
@@ -629,7 +630,7 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
       const Eigen::VectorXd step = gauss_newton_step(set, used, info, weight, layout, state, &robust_normal, &e);
       if (iterations == 0) {
         info = information_matrices(set, used, state, config_.noise, config_.navigation_errors,
-                                  config_.navigation_correlation_time_s);  // near the optimum now
+                                    config_.navigation_correlation_time_s);  // near the optimum now
         e.clear();
       }
       if (!changed && negligible(step, robust_normal.H, config_.step_tolerance, 1e-3)) {
@@ -640,8 +641,9 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   }
   // Final phase: plain weighted least squares on the kept fixes. (The robust phase already
   // recomputed the information matrices near the optimum.)
-  if (!robust) info = information_matrices(set, used, state, config_.noise, config_.navigation_errors,
-                                  config_.navigation_correlation_time_s);
+  if (!robust)
+    info = information_matrices(set, used, state, config_.noise, config_.navigation_errors,
+                                config_.navigation_correlation_time_s);
   for (std::size_t j = 0; j < used.size(); ++j) weight[j] = inlier[j] ? 1.0 : 0.0;
   Normal normal;
   bool converged = false;

@@ -26,14 +26,15 @@ void NoiseModel::validate() const {
   if (!any_positive) throw std::invalid_argument("NoiseModel: every sigma is 0; at least one must be > 0");
 }
 
-double direction_cosine_sigma_from_snr(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_array_m,
-                                       double wavelength_m, double snr_db) {
+double direction_cosine_sigma_from_snr(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_array_m, double wavelength_m,
+                                       double snr_db) {
   if (!(wavelength_m > 0.0) || !std::isfinite(wavelength_m)) {
     throw std::invalid_argument("direction_cosine_sigma_from_snr: wavelength_m must be positive, got " +
                                 std::to_string(wavelength_m));
   }
   if (!std::isfinite(snr_db)) {
-    throw std::invalid_argument("direction_cosine_sigma_from_snr: snr_db must be finite, got " + std::to_string(snr_db));
+    throw std::invalid_argument("direction_cosine_sigma_from_snr: snr_db must be finite, got " +
+                                std::to_string(snr_db));
   }
   const Eigen::Index n = elements_array_m.cols();
   Eigen::Vector2d mean_m = Eigen::Vector2d::Zero();

@@ -522,10 +522,10 @@ Fix PingProcessor::finalise(Window& w) {
     arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + peak_offset_samples[ch], fs);
     phase_rad[ch] =
         dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag, tr.reply.centre_frequency_hz(), fs);
-    slope_sum_rad += static_cast<double>(best) *
-                     dsp::carrier_phase_slope_rad(std::complex<double>(value(best_slot - 1)),
-                                                  std::complex<double>(value(best_slot + 1)),
-                                                  tr.reply.centre_frequency_hz(), fs);
+    slope_sum_rad +=
+        static_cast<double>(best) * dsp::carrier_phase_slope_rad(std::complex<double>(value(best_slot - 1)),
+                                                                 std::complex<double>(value(best_slot + 1)),
+                                                                 tr.reply.centre_frequency_hz(), fs);
     slope_weight += static_cast<double>(best);
     // Noise-free input (simulations, digital silence): float rounding is the only noise, so
     // floor the noise at -120 dB of the peak; SNRs above that carry no extra information.
@@ -646,7 +646,8 @@ Fix PingProcessor::finalise(Window& w) {
     // The measured phase differences (curvature put back), unwrapped by the solve.
     auto measured = [&](const array::ElementPair& pair) {
       const auto i = static_cast<std::size_t>(pair.i), j = static_cast<std::size_t>(pair.j);
-      return (sol.unwrapped_phase_rad[i] - curvature_phase_rad[i]) - (sol.unwrapped_phase_rad[j] - curvature_phase_rad[j]);
+      return (sol.unwrapped_phase_rad[i] - curvature_phase_rad[i]) -
+             (sol.unwrapped_phase_rad[j] - curvature_phase_rad[j]);
     };
     f.phase_13_rad = measured(cross->pair_13);
     f.phase_24_rad = measured(cross->pair_24);

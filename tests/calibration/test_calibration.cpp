@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -17,7 +18,6 @@
 #include <limits>
 #include <numbers>
 #include <random>
-#include <unistd.h>
 
 namespace usbl::calibration {
 namespace {
@@ -246,8 +246,8 @@ TEST(CalibrationNoisy, CorrelatedNavigationErrorsAreCountedInTheSigma) {
     const double rms = std::sqrt(sum_sq[i] / kRuns);
     const double record_sigma = std::sqrt(record_var[i] / kRuns), fix_sigma = std::sqrt(fix_var[i] / kRuns);
     // 120 runs estimate an rms to 6.5 % (1 sd); 20 % is 3 sd.
-    EXPECT_NEAR(record_sigma / rms, 1.0, 0.2) << names[i] << ": per-record sigma " << record_sigma
-                                              << " rad against the scatter " << rms << " rad";
+    EXPECT_NEAR(record_sigma / rms, 1.0, 0.2)
+        << names[i] << ": per-record sigma " << record_sigma << " rad against the scatter " << rms << " rad";
     worst_per_fix_ratio = std::min(worst_per_fix_ratio, fix_sigma / rms);
   }
   EXPECT_LT(worst_per_fix_ratio, 0.8) << "counting each fix's error as its own understates the sigma";
@@ -260,8 +260,9 @@ TEST(CalibrationNoise, DirectionSigmaFromSnrOnTheCross) {
   const double lambda_m = 1500.0 / 14000.0;
   EXPECT_NEAR(direction_cosine_sigma_from_snr(cross, lambda_m, 50.0),
               lambda_m / (2.0 * std::numbers::pi * 0.3 * std::sqrt(1e5)), 1e-12);
-  EXPECT_NEAR(direction_cosine_sigma_from_snr(cross, lambda_m, 30.0) / direction_cosine_sigma_from_snr(cross, lambda_m, 50.0),
-              10.0, 1e-9)
+  EXPECT_NEAR(
+      direction_cosine_sigma_from_snr(cross, lambda_m, 30.0) / direction_cosine_sigma_from_snr(cross, lambda_m, 50.0),
+      10.0, 1e-9)
       << "20 dB more SNR, 10x less noise";
   Eigen::Matrix3Xd line(3, 3);
   line << -0.1, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
@@ -282,7 +283,8 @@ TEST(CalibrationNoise, DirectionSigmaFromSnrOnTheCross) {
   ASSERT_TRUE(o.direction_cosine_sigma.has_value());
   const double f0_hz = data.config.transponders[o.transponder_index].reply.centre_frequency_hz();
   EXPECT_NEAR(*o.direction_cosine_sigma,
-              std::hypot(direction_cosine_sigma_from_snr(data.config.elements_array_m, 1500.0 / f0_hz, 25.0), 1e-4), 1e-15);
+              std::hypot(direction_cosine_sigma_from_snr(data.config.elements_array_m, 1500.0 / f0_hz, 25.0), 1e-4),
+              1e-15);
   options.direction_sigma_floor = -1.0;
   EXPECT_THROW((void)build_observations(data.config, navigation, data.fixes, options), std::invalid_argument);
   LeastSquaresConfig bad;

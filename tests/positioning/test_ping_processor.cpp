@@ -514,10 +514,10 @@ TEST(PingProcessor, NearFieldTransponderIsSeenWithoutWavefrontCurvatureBias) {
     const double tol_cos = 3e-6, tol_range_m = 1e-4;
     EXPECT_GT(std::max(plane_bias_x, plane_bias_y), 2.0 * tol_cos) << "the case must be able to fail";
     EXPECT_GT(plane_bias_range_m, 2.0 * tol_range_m) << "the case must be able to fail";
-    EXPECT_NEAR(*f.cos_x, u.x(), tol_cos) << "ping " << f.ping << " at " << range_m << " m; a plane-wave solve is off by "
-                                          << plane_bias_x;
-    EXPECT_NEAR(*f.cos_y, u.y(), tol_cos) << "ping " << f.ping << " at " << range_m << " m; a plane-wave solve is off by "
-                                          << plane_bias_y;
+    EXPECT_NEAR(*f.cos_x, u.x(), tol_cos)
+        << "ping " << f.ping << " at " << range_m << " m; a plane-wave solve is off by " << plane_bias_x;
+    EXPECT_NEAR(*f.cos_y, u.y(), tol_cos)
+        << "ping " << f.ping << " at " << range_m << " m; a plane-wave solve is off by " << plane_bias_y;
     EXPECT_NEAR(*f.slant_range_m, range_m, tol_range_m)
         << "ping " << f.ping << "; a plane-wave centre arrival is long by " << plane_bias_range_m << " m";
     ++checked;

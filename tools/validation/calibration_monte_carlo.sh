@@ -5,12 +5,12 @@
 # pass's angles; USBL_MC_PASS=1 reports the first). Prints per-run errors and sigmas (CSV) and a
 # summary: RMS error, largest error, runs within 0.003 deg, errors within 2 sigma.
 #   bash tools/validation/calibration_monte_carlo.sh [BUILD_DIR] [OUT_DIR] [RUNS] [FIRST_SEED]
-# Defaults: build, out/calibration_mc, 50 runs, seed 1. About 20 s per run on 2 cores.
+# Defaults: build, out/calibration_mc, 100 runs, seed 1. 12-40 s per run on 2 shared cores.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${1:-$root/build}"
 out="${2:-$root/out/calibration_mc}"
-runs="${3:-50}"
+runs="${3:-100}"
 first="${4:-1}"
 usbl="$build/apps/usbl"
 [ -x "$usbl" ] || { echo "calibration_monte_carlo: $usbl not found (build first)" >&2; exit 1; }

@@ -39,7 +39,7 @@ for v in "${speeds[@]}"; do
     "$usbl" process --config "$cfg" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" --out "$dir/fixes_$mode.csv" >"$dir/process_$mode.log" 2>&1
     # Direction and range sigmas as the front end measures them at this SNR (usbl validate's report).
     "$usbl" calibrate --config "$dir/sim/system.yaml" --fixes "$dir/fixes_$mode.csv" --nav "$dir/sim/nav.csv" \
-      --method lsq --direction-sigma 1.5e-4 --range-sigma 0.002 --report "$dir/calib_$mode.json" >"$dir/calibrate_$mode.log" 2>&1
+      --method lsq --direction-noise snr --range-sigma 0.002 --report "$dir/calib_$mode.json" >"$dir/calibrate_$mode.log" 2>&1
   done
   rm -f "$dir/sim/recording.wav"
   read -r ch cp cr sh sp sr <<<"$(angles "$dir/calib_corrected.json")"

@@ -144,10 +144,6 @@ Eigen::Matrix3d measurement_jacobian_vessel(const Eigen::Matrix3d& C, const FixM
   return A;
 }
 
-// The information matrices of the fixes in the measured quantities: the inverse of the
-// acoustic covariance diag(sc^2, sc^2, sR^2) plus the RTK error of the vessel position,
-// diag(sh^2, sh^2, sv^2) in G, propagated into (cos_x, cos_y, range) through
-// d(measurement)/d(p^G) = -A C_G^B.
 // Covariance factor of two fixes' navigation errors (times the NoiseModel's RTK covariance):
 // sum over their records of weight x weight x the records' correlation.
 double navigation_covariance_factor(const Observation& a, const Observation& b, NavigationErrors model,
@@ -169,6 +165,10 @@ double navigation_covariance_factor(const Observation& a, const Observation& b, 
   return sum;
 }
 
+// The information matrices of the fixes in the measured quantities: the inverse of the
+// acoustic covariance diag(sc^2, sc^2, sR^2) plus the RTK error of the vessel position,
+// diag(sh^2, sh^2, sv^2) in G, propagated into (cos_x, cos_y, range) through
+// d(measurement)/d(p^G) = -A C_G^B.
 std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, const std::vector<std::size_t>& used,
                                                   const State& s, const NoiseModel& noise,
                                                   NavigationErrors model = NavigationErrors::per_fix,
@@ -207,17 +207,27 @@ std::vector<double> whitened_norms(const ObservationSet& set, const std::vector<
   return e;
 }
 
+// The rotation C_B^U at a state and its derivatives by the three angles, formed once;
+// C(alpha) = rot_z(-alpha), C(beta) = rot_x(-beta), C(gamma) = rot_y(gamma).
+struct Rotations {
+  Eigen::Matrix3d C;
+  Eigen::Matrix3d dC[3];
+  explicit Rotations(const positioning::InstallationAngles& angles) {
+    const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(angles.heading_rad);
+    const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(angles.pitch_rad);
+    const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(angles.roll_rad);
+    C = Cr * Cp * Ch;
+    dC[0] = Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch);
+    dC[1] = Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch;
+    dC[2] = (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch;
+  }
+};
+
 Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t>& used,
                         const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight, const State& s,
                         const Layout& layout) {
-  const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(s.angles.heading_rad);
-  const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(s.angles.pitch_rad);
-  const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(s.angles.roll_rad);
-  const Eigen::Matrix3d C = Cr * Cp * Ch;
-  // C(alpha) = rot_z(-alpha), C(beta) = rot_x(-beta), C(gamma) = rot_y(gamma).
-  const Eigen::Matrix3d dC_heading = Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch);
-  const Eigen::Matrix3d dC_pitch = Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch;
-  const Eigen::Matrix3d dC_roll = (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch;
+  const Rotations R(s.angles);
+  const Eigen::Matrix3d& C = R.C;
   const double k = s.range_scale;
   Normal out;
   out.H = Eigen::MatrixXd::Zero(layout.n_params, layout.n_params);
@@ -240,11 +250,11 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
       const Eigen::Vector3d dv = dC * m.p_vessel_m;
       return Eigen::Vector3d(dv.x() * inv_range, dv.y() * inv_range, 0.0);
     };
-    J.col(n) = angle_column(dC_heading);
+    J.col(n) = angle_column(R.dC[0]);
     index[n++] = 0;
-    J.col(n) = angle_column(dC_pitch);
+    J.col(n) = angle_column(R.dC[1]);
     index[n++] = 1;
-    J.col(n) = angle_column(dC_roll);
+    J.col(n) = angle_column(R.dC[2]);
     index[n++] = 2;
     const int off = layout.transponder_offset[o.transponder_index];
     const bool needs_A = off >= 0 || layout.lever_index >= 0;
@@ -297,21 +307,6 @@ Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t
   out.g.head<3>() += g3;
   return out;
 }
-
-// The rotation C_B^U at a state and its derivatives by the three angles, formed once.
-struct Rotations {
-  Eigen::Matrix3d C;
-  Eigen::Matrix3d dC[3];
-  explicit Rotations(const positioning::InstallationAngles& angles) {
-    const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(angles.heading_rad);
-    const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(angles.pitch_rad);
-    const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(angles.roll_rad);
-    C = Cr * Cp * Ch;
-    dC[0] = Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch);
-    dC[1] = Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch;
-    dC[2] = (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch;
-  }
-};
 
 // d(predicted measurement)/d(parameters) of one fix (the columns normal_equations() builds
 // sparsely; JMatrix is Matrix3d for the angles alone, else MatrixXd), and

@@ -83,8 +83,7 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
       ++set.fixes_outside_navigation;
       continue;
     }
-    const positioning::VesselPose pose_value = navigation.pose_in(*bracket);
-    const positioning::VesselPose* pose = &pose_value;
+    const positioning::VesselPose pose = navigation.pose_in(*bracket);
     Observation o;
     o.ping = fix.ping;
     o.transponder_index = *index;
@@ -109,9 +108,9 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
     o.nav_record_time_s = navigation.records()[bracket->lower].time_s;
     o.nav_next_record_time_s = navigation.records()[bracket->lower + 1].time_s;
     o.nav_fraction = bracket->fraction;
-    o.C_local_from_vessel = positioning::C_local_from_vessel(pose->attitude);
-    o.origin_local_m = pose->origin_local_m;
-    o.attitude = pose->attitude;
+    o.C_local_from_vessel = positioning::C_local_from_vessel(pose.attitude);
+    o.origin_local_m = pose.origin_local_m;
+    o.attitude = pose.attitude;
     const auto& surveyed = set.transponder_positions_local_m[*index];
     if (set.sound_velocity) {
       // Straight-equivalent form (header): the arrival direction from the cosines, the
@@ -120,7 +119,7 @@ ObservationBuildResult build_observations(const positioning::SystemConfig& confi
       const double horizontal_sq = measured.cos_x * measured.cos_x + measured.cos_y * measured.cos_y;
       const Eigen::Vector3d u_array(measured.cos_x, measured.cos_y, -std::sqrt(std::max(0.0, 1.0 - horizontal_sq)));
       const auto ray =
-          positioning::ray_time_to_position(*set.sound_velocity, *pose, config.installation, u_array, o.p_array_m);
+          positioning::ray_time_to_position(*set.sound_velocity, pose, config.installation, u_array, o.p_array_m);
       const double range_m = o.p_array_m.norm();
       // The fixes file holds positions to about 1e-9 relative; 1 mm + 1e-5 R is far above that
       // and far below any bending that matters (metres at a few hundred metres).

@@ -485,7 +485,7 @@ Fix PingProcessor::finalise(Window& w) {
   std::vector<double> arrival_s(c), phase_rad(c), snr_ratio(c), peak_offset_samples(c);
   double mean_ratio = 0.0;
   // Phase slope across lags, power-weighted over the elements (they share the Doppler shift).
-  double slope_sum_rad = 0.0, slope_weight = 0.0;
+  double power_weighted_slope_sum = 0.0, slope_power_sum = 0.0;
   bool peaks_ok = true;
   for (std::size_t ch = 0; ch < c; ++ch) {
     // Noise from the window minus the reply's own correlation (+-(L + K) lags around the
@@ -522,11 +522,11 @@ Fix PingProcessor::finalise(Window& w) {
     arrival_s[ch] = dsp::samples_to_seconds(static_cast<double>(lag) + peak_offset_samples[ch], fs);
     phase_rad[ch] =
         dsp::carrier_phase_rad(std::complex<double>(value(best_slot)), lag, tr.reply.centre_frequency_hz(), fs);
-    slope_sum_rad +=
+    power_weighted_slope_sum +=
         static_cast<double>(best) * dsp::carrier_phase_slope_rad(std::complex<double>(value(best_slot - 1)),
                                                                  std::complex<double>(value(best_slot + 1)),
                                                                  tr.reply.centre_frequency_hz(), fs);
-    slope_weight += static_cast<double>(best);
+    slope_power_sum += static_cast<double>(best);
     // Noise-free input (simulations, digital silence): float rounding is the only noise, so
     // floor the noise at -120 dB of the peak; SNRs above that carry no extra information.
     noise_power = std::max(noise_power, 1e-12 * static_cast<double>(best));
@@ -541,8 +541,8 @@ Fix PingProcessor::finalise(Window& w) {
   // Each element's phase at its sub-sample peak rather than at its peak sample: a Doppler
   // shift tilts the phase across the lobe, and the peaks of the elements fall at different
   // fractions of a sample (up to 6.8e-5 in a cosine at 2 m/s on the paper's array before this).
-  if (slope_weight > 0.0) {
-    const double slope_rad = slope_sum_rad / slope_weight;
+  if (slope_power_sum > 0.0) {
+    const double slope_rad = power_weighted_slope_sum / slope_power_sum;
     for (std::size_t ch = 0; ch < c; ++ch) phase_rad[ch] += slope_rad * peak_offset_samples[ch];
   }
   {
@@ -621,24 +621,27 @@ Fix PingProcessor::finalise(Window& w) {
   // Near field: the wavefront is a sphere of radius ~ the slant range, not a plane. Each
   // element's arrival and phase lose the curvature's extra path (from the plane-wave
   // direction and range), and the plane-wave solve is repeated; two passes converge to 1e-9
-  // of a cosine (the correction is 1e-4 at 10 m and changes with u by less than that).
-  // The cycles found above stay (the correction is 1e-5 m against a 0.1 m wavelength).
-  std::vector<double> curvature_phase_rad(c, 0.0);
+  // of a cosine (the correction is 1e-4 at 10 m and changes with u by less than that). The
+  // repeated solve searches the cycles again; a 1e-5 m correction against a 0.1 m wavelength
+  // leaves its choice alone, and a pass that does not resolve is not used.
+  std::vector<double> curvature_phase_rad(c, 0.0);  // of the pass in use
   const double k_rad_per_m = 2.0 * std::numbers::pi * tr.reply.centre_frequency_hz() / c_mps;
   for (int pass = 0; pass < 2 && *f.slant_range_m > 0.0; ++pass) {
     array::ElementObservations plane = obs;
+    std::vector<double> pass_phase_rad(c);
     for (std::size_t ch = 0; ch < c; ++ch) {
       const double extra_m =
           array::wavefront_curvature_m(geometry_.element_array_m(static_cast<int>(ch)), *u, *f.slant_range_m);
       plane.arrival_s[ch] -= extra_m / c_mps;
-      curvature_phase_rad[ch] = k_rad_per_m * extra_m;  // phi = -2 pi f0 t: a later arrival lowers it
-      plane.phase_rad[ch] += curvature_phase_rad[ch];
+      pass_phase_rad[ch] = k_rad_per_m * extra_m;  // phi = -2 pi f0 t: a later arrival lowers it
+      plane.phase_rad[ch] += pass_phase_rad[ch];
     }
     const array::DirectionSolution refined = resolvers_[w.transponder].solve(plane);
     const auto u_refined = array::direction_from_cosines(refined.cosines_xy.x(), refined.cosines_xy.y());
     if (refined.status != array::CycleStatus::resolved || !u_refined) break;
     sol = refined;
     u = u_refined;
+    curvature_phase_rad = pass_phase_rad;
     arrival_s = plane.arrival_s;
     set_range(centre_arrival_s(*u));
   }

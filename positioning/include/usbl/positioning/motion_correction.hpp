@@ -40,7 +40,9 @@
 
 namespace usbl::positioning {
 
-/// \brief Where a fix's radial speed came from.
+/// \brief Where a fix's radial speed came from: `range_rate` = the same transponder's ranges
+/// around the fix (anchoring the navigation's rate when it covers the window), `navigation` =
+/// the navigation's rate alone (too few fixes in the window).
 enum class RadialSpeedSource { range_rate, navigation };
 
 /// \brief Tuning of the moving-array corrections.

@@ -23,6 +23,7 @@ void register_soundspeed(CLI::App& app, Action& action);
 void register_geometry(CLI::App& app, Action& action);
 void register_export(CLI::App& app, Action& action);
 void register_import(CLI::App& app, Action& action);
+void register_plan(CLI::App& app, Action& action);
 
 /// \brief Accepts a finite number > 0 (or >= 0 when `allow_zero`); the message shows the bad text.
 inline CLI::Validator number_at_least_zero(bool allow_zero) {

@@ -29,6 +29,7 @@ const std::map<std::string, std::string>& examples() {
       {"influence", "usbl influence --horizontal-distance 1000 --depth 100"},
       {"soundspeed", "usbl soundspeed --temperature-c 10 --salinity-ppt 35 --depth-m 100"},
       {"geometry", "usbl geometry --design design.yaml --out study/"},
+      {"plan", "usbl plan --config system.yaml --track plan.yaml --out plan/"},
   };
   return table;
 }
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
   usbl::app::register_geometry(app, action);
   usbl::app::register_export(app, action);
   usbl::app::register_import(app, action);
+  usbl::app::register_plan(app, action);
   tidy_help(app);
   const CLI::App* chosen = nullptr;
   if (argc > 1 && argv[1][0] != '-') {

@@ -37,7 +37,7 @@ std::string survey_plan_table_text(const SurveyPlan& plan) {
   std::ostringstream out;
   out << "Predicted 1-sigma of the installation angles (least-squares covariance on noise-free fixes)\n";
   out << std::left << std::setw(18) << "pattern" << std::setw(15) << "type" << std::right << std::setw(7) << "pings"
-      << std::setw(8) << "min" << std::setw(11) << "heading" << std::setw(11) << "pitch" << std::setw(11) << "roll"
+      << std::setw(8) << "minutes" << std::setw(11) << "heading" << std::setw(11) << "pitch" << std::setw(11) << "roll"
       << "  " << std::left << std::setw(20) << "strongest corr" << std::right << std::setw(9) << "cond"
       << std::setw(12) << "near plane" << "\n";
   out << std::left << std::setw(18) << "" << std::setw(15) << "" << std::right << std::setw(7) << "" << std::setw(8)
@@ -151,7 +151,8 @@ io::PlotSpec survey_plan_plot(const SurveyPlan& plan) {
   }
   spec.x_label = "pattern (" + labels + ")";
   spec.y_label = "sigma (deg)";
-  spec.points = true;
+  // Lines between the patterns only guide the eye from one candidate to the next.
+  spec.points = false;
   spec.log_y = true;
   spec.series = {{"heading", {}, {}}, {"pitch", {}, {}}, {"roll", {}, {}}};
   for (std::size_t i = 0; i < plan.patterns.size(); ++i) {

@@ -49,9 +49,12 @@ int run_plan(const PlanOptions& o) {
 
 void register_plan(CLI::App& app, Action& action) {
   auto options = std::make_shared<PlanOptions>();
-  auto* sub = app.add_subcommand("plan", "Compare candidate calibration patterns before sailing: each angle's "
-                                         "predicted sigma, correlations, fixes lost near the array plane, refraction");
-  sub->add_option("--config", options->config_path, "system configuration (YAML)")->required()->check(CLI::ExistingFile);
+  auto* sub = app.add_subcommand("plan",
+                                 "Compare candidate calibration patterns before sailing: each angle's "
+                                 "predicted sigma, correlations, fixes lost near the array plane, refraction");
+  sub->add_option("--config", options->config_path, "system configuration (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
   sub->add_option("--track", options->plan_path, "plan file with the candidate patterns (docs/formats.md)")
       ->required()
       ->check(CLI::ExistingFile);

@@ -83,8 +83,9 @@ int main(int argc, char** argv) {
     const int runs = argc > 3 ? std::atoi(argv[3]) : 100;
     const std::uint64_t seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
     if (runs < 2) throw std::invalid_argument("runs must be >= 2");
-    std::printf("| pattern  | angle   | predicted sigma (deg) | MC scatter (deg) | scatter / predicted | MC mean error (deg) "
-                "| within 2 reported sigma | runs ok |\n|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| pattern  | angle   | predicted sigma (deg) | MC scatter (deg) | scatter / predicted | MC mean error (deg) "
+        "| within 2 reported sigma | runs ok |\n|---|---|---|---|---|---|---|---|\n");
     // Each pattern its own noise streams: the patterns' scatters are independent checks.
     for (std::size_t i = 0; i < plan.patterns.size(); ++i) {
       run_pattern(config, plan, plan.patterns[i], runs, seed + 1000003ULL * i);

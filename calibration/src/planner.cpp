@@ -108,8 +108,8 @@ PatternTrack circle_track(const io::PlanPattern& p, const io::PlanFile& plan) {
     const double bearing_rad = k * step_m / p.radius_m;  // clockwise from north, seen from above
     PlannedPing ping;
     ping.time_s = k * p.ping_interval_s;
-    const Eigen::Vector2d position = p.centre_local_m + p.radius_m * Eigen::Vector2d(std::sin(bearing_rad),
-                                                                                      std::cos(bearing_rad));
+    const Eigen::Vector2d position =
+        p.centre_local_m + p.radius_m * Eigen::Vector2d(std::sin(bearing_rad), std::cos(bearing_rad));
     ping.pose = level_pose(position, bearing_rad + 0.5 * std::numbers::pi);
     add_swell(plan, ping);
     track.pings.push_back(ping);
@@ -199,8 +199,8 @@ ObservationSet pattern_observations(const io::SystemConfig& config, const io::Pl
     for (const std::size_t t : transponders) {
       ++local_counts.fixes_total;
       const Eigen::Vector3d& p_transponder_local_m = *config.transponders[t].position_local_m;
-      const Eigen::Vector3d p_true_m = positioning::p_array_from_local(ping.pose, config.installation,
-                                                                       p_transponder_local_m);
+      const Eigen::Vector3d p_true_m =
+          positioning::p_array_from_local(ping.pose, config.installation, p_transponder_local_m);
       const double range_m = p_true_m.norm();
       const Eigen::Vector3d u = p_true_m / range_m;
       const double cos_x = u.x() + draw(plan.direction_cosine_sigma);

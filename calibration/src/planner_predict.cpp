@@ -143,8 +143,7 @@ void warn_near_plane(const io::PlanFile& plan, PatternPrediction& out) {
   const std::size_t lost = out.fixes_above_plane + out.fixes_near_plane;
   if (out.fixes_total == 0 || 10 * lost < out.fixes_total) return;
   std::ostringstream w;
-  w << lost << " of " << out.fixes_total << " fixes (" << 100 * lost / out.fixes_total
-    << " %) lie within "
+  w << lost << " of " << out.fixes_total << " fixes (" << 100 * lost / out.fixes_total << " %) lie within "
     << std::setprecision(2) << rad_to_deg(std::asin(std::min(1.0, std::sqrt(6.0 * plan.direction_cosine_sigma))))
     << " deg of the array plane or above it and are lost: the water is too shallow for lines this long";
   out.warnings.push_back(w.str());
@@ -172,7 +171,8 @@ PatternPrediction SurveyPlanner::predict(const io::PlanPattern& pattern) const {
   out.duration_s = track.pings.back().time_s - track.pings.front().time_s;
   out.length_m = track.length_m;
   for (const auto& o : set.observations) {
-    const Eigen::Vector3d d = *set.transponder_positions_local_m[o.transponder_index] - centre_local_m(o, set.installation);
+    const Eigen::Vector3d d =
+        *set.transponder_positions_local_m[o.transponder_index] - centre_local_m(o, set.installation);
     out.max_horizontal_m = std::max(out.max_horizontal_m, d.head<2>().norm());
   }
   LeastSquaresConfig lsq_config = planner_estimator_config(plan_);

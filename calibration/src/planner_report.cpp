@@ -12,7 +12,9 @@ using core::rad_to_deg;
 
 namespace {
 
-bool determined(const PatternPrediction& p) { return p.status == CalibrationStatus::ok; }
+bool determined(const PatternPrediction& p) {
+  return p.status == CalibrationStatus::ok;
+}
 
 // The strongest correlation between two angles, as "heading/roll -0.93".
 std::string strongest_angle_correlation(const PatternPrediction& p) {
@@ -29,7 +31,9 @@ std::string strongest_angle_correlation(const PatternPrediction& p) {
   return out.str();
 }
 
-double sigma_deg(double rad) { return rad_to_deg(rad); }
+double sigma_deg(double rad) {
+  return rad_to_deg(rad);
+}
 
 }  // namespace
 
@@ -38,10 +42,12 @@ std::string survey_plan_table_text(const SurveyPlan& plan) {
   out << "Predicted 1-sigma of the installation angles (least-squares covariance on noise-free fixes)\n";
   out << std::left << std::setw(18) << "pattern" << std::setw(15) << "type" << std::right << std::setw(7) << "pings"
       << std::setw(8) << "minutes" << std::setw(11) << "heading" << std::setw(11) << "pitch" << std::setw(11) << "roll"
-      << "  " << std::left << std::setw(20) << "strongest corr" << std::right << std::setw(9) << "cond"
-      << std::setw(12) << "near plane" << "\n";
+      << "  " << std::left << std::setw(20) << "strongest corr" << std::right << std::setw(9) << "cond" << std::setw(12)
+      << "near plane"
+      << "\n";
   out << std::left << std::setw(18) << "" << std::setw(15) << "" << std::right << std::setw(7) << "" << std::setw(8)
-      << "" << std::setw(11) << "deg" << std::setw(11) << "deg" << std::setw(11) << "deg" << "\n";
+      << "" << std::setw(11) << "deg" << std::setw(11) << "deg" << std::setw(11) << "deg"
+      << "\n";
   for (std::size_t i = 0; i < plan.patterns.size(); ++i) {
     const auto& p = plan.patterns[i];
     out << std::left << std::setw(18) << (p.name + (plan.best == i ? " *" : "")) << std::setw(15)
@@ -128,8 +134,8 @@ std::string survey_plan_csv_text(const SurveyPlan& plan) {
          "warnings\n";
   out << std::setprecision(6);
   for (const auto& p : plan.patterns) {
-    out << p.name << ',' << io::to_string(p.type) << ',' << to_string(p.status) << ',' << p.pings << ','
-        << p.duration_s << ',' << p.max_horizontal_m << ',';
+    out << p.name << ',' << io::to_string(p.type) << ',' << to_string(p.status) << ',' << p.pings << ',' << p.duration_s
+        << ',' << p.max_horizontal_m << ',';
     if (determined(p)) {
       out << sigma_deg(p.angle_sigmas.heading_rad) << ',' << sigma_deg(p.angle_sigmas.pitch_rad) << ','
           << sigma_deg(p.angle_sigmas.roll_rad) << ',' << p.angle_correlation(0, 1) << ',' << p.angle_correlation(0, 2)

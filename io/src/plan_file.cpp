@@ -86,8 +86,8 @@ PlanPattern read_pattern(const core::YamlReader& r, const YAML::Node& node, cons
   }
   p.type = *type;
   r.check_keys(node, key, pattern_keys(p.type));
-  p.name = core::YamlReader::present(node, "name") ? r.text(node["name"], core::YamlReader::join(key, "name"))
-                                                    : type_name;
+  p.name =
+      core::YamlReader::present(node, "name") ? r.text(node["name"], core::YamlReader::join(key, "name")) : type_name;
   p.ping_interval_s = r.bounded_or(node, key, "ping_interval_s", p.ping_interval_s, 0.0, true);
   if (core::YamlReader::present(node, "transponders")) {
     const YAML::Node list = node["transponders"];
@@ -122,8 +122,8 @@ void read_plan_root(const core::YamlReader& r, const YAML::Node& root, const std
   r.check_keys(root, "", {"noise", "estimate", "vessel", "patterns"});
   if (core::YamlReader::present(root, "noise")) {
     const YAML::Node n = root["noise"];
-    r.check_keys(n, "noise", {"direction_cosine_sigma", "slant_range_sigma_m", "rtk_horizontal_sigma_m",
-                              "rtk_vertical_sigma_m"});
+    r.check_keys(n, "noise",
+                 {"direction_cosine_sigma", "slant_range_sigma_m", "rtk_horizontal_sigma_m", "rtk_vertical_sigma_m"});
     plan.direction_cosine_sigma =
         r.bounded_or(n, "noise", "direction_cosine_sigma", plan.direction_cosine_sigma, 0.0, true);
     plan.slant_range_sigma_m = r.bounded_or(n, "noise", "slant_range_sigma_m", plan.slant_range_sigma_m, 0.0, true);

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -17,7 +18,6 @@
 #include <random>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 
 namespace usbl::calibration {
 namespace {
@@ -173,8 +173,8 @@ TEST(PlanCli, ComparesThePatternsAndWritesTableJsonAndPlot) {
   EXPECT_GT(doc["patterns"][1]["sigma_deg"]["heading"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(dir / "out" / "plan.csv"));
   std::ofstream(dir / "bad.yaml") << "patterns:\n  - {type: lines}\n";
-  const auto bad = test::run_usbl("plan --config " + (dir / "system.yaml").string() + " --track " +
-                                  (dir / "bad.yaml").string());
+  const auto bad =
+      test::run_usbl("plan --config " + (dir / "system.yaml").string() + " --track " + (dir / "bad.yaml").string());
   EXPECT_EQ(bad.exit_status, 1);
   EXPECT_NE(bad.err.find("bad.yaml:2: patterns[0].type"), std::string::npos) << bad.err;
   if (std::getenv("USBL_KEEP_TEST_FILES") == nullptr) fs::remove_all(dir);

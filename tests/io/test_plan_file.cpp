@@ -5,10 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 namespace usbl::io {
 namespace {
@@ -55,12 +55,14 @@ TEST(PlanFile, ReadsEveryPatternTypeWithItsDefaults) {
 }
 
 TEST(PlanFile, ErrorsNameTheLineAndTheKey) {
-  EXPECT_EQ(error_of("patterns:\n  - {type: lines}\n"),
-            "plan.yaml:2: patterns[0].type: unknown pattern type 'lines' (line, crossing_lines, circle, star or track)");
+  EXPECT_EQ(
+      error_of("patterns:\n  - {type: lines}\n"),
+      "plan.yaml:2: patterns[0].type: unknown pattern type 'lines' (line, crossing_lines, circle, star or track)");
   EXPECT_NE(error_of("noise: {}\n").find("plan.yaml:1: patterns: missing required key"), std::string::npos)
       << error_of("noise: {}\n");
-  EXPECT_NE(error_of("patterns:\n  - type: star\n    legs: 2.5\n").find("plan.yaml:3: patterns[0].legs: must be a whole"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("patterns:\n  - type: star\n    legs: 2.5\n").find("plan.yaml:3: patterns[0].legs: must be a whole"),
+      std::string::npos);
   EXPECT_NE(error_of("patterns:\n  - {type: circle, radius_m: 0}\n").find("patterns[0].radius_m: must be > 0"),
             std::string::npos);
   const std::string typo = error_of("patterns:\n  - {type: line, lenght_m: 100}\n");

@@ -69,11 +69,11 @@ struct PatternFixCounts {
 /// \brief Refraction at the farthest fix of a pattern (with a profile in the configuration).
 struct RefractionCheck {
   std::string transponder;
-  double horizontal_m = 0.0;        ///< of the farthest fix
-  double depth_difference_m = 0.0;  ///< transponder below the acoustic centre
-  bool reachable = true;            ///< false: no downward ray reaches it (the ray turns first)
-  double bending_rad = 0.0;         ///< arrival angle of the eigenray minus the straight line's
-  double direction_noise_rad = 0.0; ///< one fix's direction noise at that angle
+  double horizontal_m = 0.0;         ///< of the farthest fix
+  double depth_difference_m = 0.0;   ///< transponder below the acoustic centre
+  bool reachable = true;             ///< false: no downward ray reaches it (the ray turns first)
+  double bending_rad = 0.0;          ///< arrival angle of the eigenray minus the straight line's
+  double direction_noise_rad = 0.0;  ///< one fix's direction noise at that angle
   /// Farthest horizontal distance at which the bending stays within the noise (a search
   /// over the pattern's span; empty when even the nearest fix exceeds it).
   std::optional<double> max_horizontal_within_noise_m;

@@ -28,20 +28,20 @@ enum class PlanPatternType { line, crossing_lines, circle, star, track };
 struct PlanPattern {
   std::string name;
   PlanPatternType type = PlanPatternType::line;
-  double speed_mps = 2.0;        ///< over ground (not used by a recorded track)
-  double ping_interval_s = 1.0;  ///< one interrogation of every listed transponder
+  double speed_mps = 2.0;                 ///< over ground (not used by a recorded track)
+  double ping_interval_s = 1.0;           ///< one interrogation of every listed transponder
   std::vector<std::string> transponders;  ///< ids; empty: every transponder of the configuration
   Eigen::Vector2d centre_local_m = Eigen::Vector2d::Zero();
-  double length_m = 200.0;           ///< line, crossing_lines, star: length of each line
-  double heading_deg = 0.0;          ///< bearing of the (first) line, clockwise from north
-  double crossing_angle_deg = 90.0;  ///< crossing_lines: angle between the two lines
-  int legs = 4;                      ///< star: lines through the centre, evenly spread over 180 deg
-  int passes = 1;                    ///< line, crossing_lines, star: times each line is sailed
-  double radius_m = 50.0;            ///< circle
-  double turns = 1.0;                ///< circle: full turns, clockwise seen from above
-  std::string navigation_csv;        ///< track: as written (relative to the plan file's folder)
+  double length_m = 200.0;                    ///< line, crossing_lines, star: length of each line
+  double heading_deg = 0.0;                   ///< bearing of the (first) line, clockwise from north
+  double crossing_angle_deg = 90.0;           ///< crossing_lines: angle between the two lines
+  int legs = 4;                               ///< star: lines through the centre, evenly spread over 180 deg
+  int passes = 1;                             ///< line, crossing_lines, star: times each line is sailed
+  double radius_m = 50.0;                     ///< circle
+  double turns = 1.0;                         ///< circle: full turns, clockwise seen from above
+  std::string navigation_csv;                 ///< track: as written (relative to the plan file's folder)
   std::vector<positioning::NavRecord> track;  ///< track: the records read from navigation_csv
-  int line = 0;                      ///< line of the pattern in the plan file, for messages
+  int line = 0;                               ///< line of the pattern in the plan file, for messages
 };
 
 /// \brief Everything in the plan file.

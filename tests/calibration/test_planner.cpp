@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -106,6 +107,26 @@ TEST(Planner, CircleAroundASingleTransponderIsReportedUnobservable) {
   EXPECT_FALSE(p.message.empty());
   EXPECT_FALSE(result.best.has_value());
   EXPECT_NE(survey_plan_table_text(result).find("not determined"), std::string::npos);
+}
+
+TEST(Planner, OneWayLineCannotSeparateTransponderPositionsFromTheLeverArm) {
+  // One heading only: a shift of the transponders along the vessel's x axis and the lever
+  // arm's x change every fix the same way.
+  io::PlanFile plan;
+  plan.estimate_transponder_positions = true;
+  plan.estimate_horizontal_lever_arm = true;
+  io::PlanPattern line;
+  line.type = io::PlanPatternType::line;
+  line.name = "one way";
+  line.length_m = 200.0;
+  plan.patterns = {line, crossing(200.0)};
+  const auto result = SurveyPlanner(planner_config(), plan).process();
+  EXPECT_EQ(result.patterns[0].status, CalibrationStatus::unobservable) << result.patterns[0].message;
+  EXPECT_NE(result.patterns[0].message.find("lever arm x"), std::string::npos) << result.patterns[0].message;
+  EXPECT_EQ(result.patterns[1].status, CalibrationStatus::ok) << "four headings separate them: "
+                                                              << result.patterns[1].message;
+  EXPECT_GT(result.patterns[1].condition_number, 1.0);
+  EXPECT_EQ(result.best, std::optional<std::size_t>(1));
 }
 
 TEST(Planner, LongLinesInShallowWaterLoseFixesNearTheArrayPlaneAndSaySo) {

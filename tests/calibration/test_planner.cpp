@@ -123,8 +123,8 @@ TEST(Planner, OneWayLineCannotSeparateTransponderPositionsFromTheLeverArm) {
   const auto result = SurveyPlanner(planner_config(), plan).process();
   EXPECT_EQ(result.patterns[0].status, CalibrationStatus::unobservable) << result.patterns[0].message;
   EXPECT_NE(result.patterns[0].message.find("lever arm x"), std::string::npos) << result.patterns[0].message;
-  EXPECT_EQ(result.patterns[1].status, CalibrationStatus::ok) << "four headings separate them: "
-                                                              << result.patterns[1].message;
+  EXPECT_EQ(result.patterns[1].status, CalibrationStatus::ok)
+      << "four headings separate them: " << result.patterns[1].message;
   EXPECT_GT(result.patterns[1].condition_number, 1.0);
   EXPECT_EQ(result.best, std::optional<std::size_t>(1));
 }

@@ -1,15 +1,48 @@
 #include <usbl/dsp/detection.hpp>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace usbl::dsp {
 
+namespace {
+
+// Order-preserving map of a float's bits to an unsigned key (negative values reversed).
+std::uint32_t order_key(float x) {
+  const auto bits = std::bit_cast<std::uint32_t>(x);
+  return (bits & 0x80000000U) != 0 ? ~bits : (bits | 0x80000000U);
+}
+
+}  // namespace
+
 double noise_power_from_median(std::span<float> powers) {
   if (powers.empty()) return 0.0;
-  const auto middle = powers.begin() + static_cast<std::ptrdiff_t>(powers.size() / 2);
-  std::nth_element(powers.begin(), middle, powers.end());
+  const std::size_t rank = powers.size() / 2;
+  // The same element std::nth_element picks, found with fewer passes: a histogram of the
+  // top 12 key bits (8 buckets per octave) names the bucket holding the rank, and only that
+  // bucket (a few percent of exponential noise powers) is selected. The median of every
+  // fix's noise floor is a noticeable part of a whole run.
+  constexpr std::size_t kDirect = 1024;
+  if (powers.size() < kDirect) {
+    const auto middle = powers.begin() + static_cast<std::ptrdiff_t>(rank);
+    std::nth_element(powers.begin(), middle, powers.end());
+    return static_cast<double>(*middle) / std::numbers::ln2;
+  }
+  constexpr int kShift = 20;
+  std::array<std::uint32_t, std::size_t{1} << (32 - kShift)> counts{};
+  for (const float x : powers) ++counts[order_key(x) >> kShift];
+  std::size_t below = 0, bucket = 0;
+  while (below + counts[bucket] <= rank) below += counts[bucket++];
+  std::size_t members = 0;
+  for (std::size_t j = 0; j < powers.size(); ++j) {
+    if ((order_key(powers[j]) >> kShift) == bucket) std::swap(powers[members++], powers[j]);
+  }
+  const auto middle = powers.begin() + static_cast<std::ptrdiff_t>(rank - below);
+  std::nth_element(powers.begin(), middle, powers.begin() + static_cast<std::ptrdiff_t>(members));
   return static_cast<double>(*middle) / std::numbers::ln2;
 }
 

@@ -917,9 +917,9 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
   SampleIntegrityMonitor integrity(reader.channel_count(), reader.sample_rate_hz());
   while (const std::int64_t got = reader.read(block)) {
     // NaN or Inf (float recordings only) would poison every FFT block they touch: refuse
-    // the file, naming the first bad sample.
+    // the file, naming the first bad sample. Integer PCM cannot hold them.
     const std::size_t n = static_cast<std::size_t>(got) * channels;
-    for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t j = 0; j < n && !reader.is_integer_pcm(); ++j) {
       if (!std::isfinite(block[j])) {
         throw core::InputError(file + ": frame " + std::to_string(done + static_cast<std::int64_t>(j / channels)) +
                                ", channel " + std::to_string(j % channels + 1) + ": sample is " +

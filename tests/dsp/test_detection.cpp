@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -24,6 +25,29 @@ TEST(Detection, MedianNoiseFloorOfComplexGaussianNoise) {
   // Sample median of an exponential: relative std 1/(ln2 sqrt(N)) = 0.46 %; the 2 % outliers
   // shift the median quantile by 1 % -> +2 % in power. 4 % covers both with margin.
   EXPECT_NEAR(estimate / power, 1.0, 0.04);
+}
+
+TEST(Detection, MedianNoiseFloorIsTheMiddleElementOfTheSortedPowers) {
+  // The median is the element std::nth_element puts at size/2, whatever the selection
+  // method: sizes on both sides of the histogram path, ties, zeros and negative values.
+  std::mt19937_64 rng(7);
+  std::exponential_distribution<float> exponential(1.0f);
+  for (const std::size_t n : {1U, 2U, 3U, 1000U, 1023U, 1024U, 1025U, 4800U, 16384U, 100001U}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      std::vector<float> powers(n);
+      for (auto& p : powers) p = exponential(rng);
+      if (variant == 1) {
+        for (std::size_t k = 0; k < n; k += 3) powers[k] = 0.5f;  // many ties at one value
+      } else if (variant == 2) {
+        for (std::size_t k = 0; k < n; k += 2) powers[k] = -powers[k];  // negative half
+        if (n > 4) powers[1] = 0.0f;
+      }
+      std::vector<float> sorted = powers;
+      std::sort(sorted.begin(), sorted.end());
+      const double expected = static_cast<double>(sorted[n / 2]) / std::numbers::ln2;
+      EXPECT_EQ(usbl::dsp::noise_power_from_median(powers), expected) << "n " << n << ", variant " << variant;
+    }
+  }
 }
 
 TEST(Detection, ParabolicOffsetIsExactForAParabola) {

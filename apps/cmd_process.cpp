@@ -37,6 +37,7 @@ struct ProcessOptions {
   std::string nav_path;
   std::string out_path;
   int jobs = 1;
+  int threads = 1;
   double max_memory_mb = 0.0;  ///< 0: frontend::default_max_memory_bytes()
 };
 
@@ -48,7 +49,7 @@ std::vector<Job> plan_jobs(const ProcessOptions& o) {
   const bool single = o.wav_paths.size() == 1 && !std::filesystem::is_directory(o.wav_paths.front());
   if (single) {
     check_output_file("--out", o.out_path);
-    return {Job{o.wav_paths.front(), o.out_path}};
+    return {Job{o.wav_paths.front(), o.out_path, static_cast<std::size_t>(o.threads)}};
   }
   const std::filesystem::path out_dir(o.out_path);
   for (const auto& wav : o.wav_paths) {
@@ -71,7 +72,7 @@ std::vector<Job> plan_jobs(const ProcessOptions& o) {
       throw std::runtime_error(wav.string() + " and " + it->second.string() + " would both write " +
                                (out_dir / output_name).string());
     }
-    jobs.push_back(Job{wav, out_dir / output_name});
+    jobs.push_back(Job{wav, out_dir / output_name, static_cast<std::size_t>(o.threads)});
   }
   return jobs;
 }
@@ -201,6 +202,10 @@ void register_process(CLI::App& app, Action& action) {
       ->check(number_at_least_zero(false));
   sub->add_option("--jobs", options->jobs, "recordings processed at once (threads)")
       ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  sub->add_option("--threads", options->threads,
+                  "threads on each recording (overlapping time ranges; the same fixes for any count)")
+      ->check(CLI::Range(1, 256))
       ->capture_default_str();
   add_console_flags(sub, true, true);
   sub->callback([options, &action] { action = [options] { return run_process(*options); }; });

@@ -268,6 +268,11 @@ void PingProcessor::push(std::span<const float> interleaved) {
   std::size_t frames = interleaved.size() / c;
   const auto room = static_cast<std::size_t>(std::max<std::int64_t>(0, frame_count_ - frames_seen_));
   frames = std::min(frames, room);
+  if (role_ == StreamRole::health_only) {
+    health_.push(interleaved.first(frames * c));
+    frames_seen_ += static_cast<std::int64_t>(frames);
+    return;
+  }
   std::size_t offset = 0;
   while (offset < frames) {
     const std::size_t take = std::min(frames - offset, bank_->fft_size());
@@ -285,7 +290,7 @@ void PingProcessor::push(std::span<const float> interleaved) {
       for (std::size_t ch = 0; ch < c; ++ch) dst[ch][f] = src[ch];
     }
     // Before run_block(): every sample a finalised reply can span has been seen.
-    health_.push(interleaved.subspan(offset * c, take * c));
+    if (role_ == StreamRole::whole) health_.push(interleaved.subspan(offset * c, take * c));
     offset += take;
     frames_seen_ += static_cast<std::int64_t>(take);
     while (pending_[0].size() >= bank_->fft_size()) run_block();
@@ -776,9 +781,52 @@ positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, 
   return compressed ? positioning::FixStatus::ok : positioning::FixStatus::replica_mismatch;
 }
 
-std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigation* navigation) {
-  // Silence after the last frame until every lag of the recording has been filtered.
-  while (block_start_ < frame_count_ || next_waiting_ < waiting_.size() || !active_.empty()) {
+std::int64_t PingProcessor::hop_samples() const {
+  return static_cast<std::int64_t>(bank_->hop_samples());
+}
+
+void PingProcessor::restrict_to_segment(std::int64_t lag_from, std::int64_t lag_to) {
+  if (frames_seen_ != 0 || role_ != StreamRole::whole) {
+    throw std::logic_error("PingProcessor::restrict_to_segment after a push or a change of role");
+  }
+  role_ = StreamRole::segment;
+  std::erase_if(waiting_, [&](const auto& w) { return w->lag_begin < lag_from || w->lag_begin >= lag_to; });
+  if (waiting_.empty()) return;
+  // A window is activated by the block whose hop reaches lag_begin - K; starting two hops
+  // before that block fills the tails its first captures may read from.
+  const std::int64_t hop = hop_samples();
+  const std::int64_t first = floor_div(waiting_.front()->lag_begin - spread_samples_ - 2 * hop, hop) * hop;
+  block_start_ = frames_seen_ = std::clamp<std::int64_t>(first, 0, frame_count_ / hop * hop);
+}
+
+void PingProcessor::monitor_health_only() {
+  if (frames_seen_ != 0 || role_ != StreamRole::whole) {
+    throw std::logic_error("PingProcessor::monitor_health_only after a push or a change of role");
+  }
+  role_ = StreamRole::health_only;
+  waiting_.clear();
+}
+
+bool PingProcessor::segment_done() const {
+  return next_waiting_ == waiting_.size() && active_.empty();
+}
+
+void PingProcessor::finish_segment() {
+  drain(false);
+}
+
+void PingProcessor::adopt_segment(PingProcessor& segment) {
+  fixes_.insert(fixes_.end(), segment.fixes_.begin(), segment.fixes_.end());
+  reply_spans_.insert(reply_spans_.end(), std::make_move_iterator(segment.reply_spans_.begin()),
+                      std::make_move_iterator(segment.reply_spans_.end()));
+  segment.fixes_.clear();
+  segment.reply_spans_.clear();
+}
+
+// Silence after the last frame until every lag of the recording (whole stream) or every
+// window of the segment has been filtered.
+void PingProcessor::drain(bool whole_stream) {
+  while ((whole_stream && block_start_ < frame_count_) || next_waiting_ < waiting_.size() || !active_.empty()) {
     for (auto& p : pending_) p.resize(bank_->fft_size(), 0.0f);
     run_block();
     if (block_start_ > frame_count_ + static_cast<std::int64_t>(2 * bank_->fft_size())) {
@@ -791,6 +839,11 @@ std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigatio
       active_.clear();
     }
   }
+}
+
+std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigation* navigation) {
+  if (role_ == StreamRole::segment) throw std::logic_error("PingProcessor::finish on a segment: use finish_segment");
+  if (role_ == StreamRole::whole) drain(true);
   std::sort(fixes_.begin(), fixes_.end(), [&](const positioning::Fix& a, const positioning::Fix& b) {
     if (a.ping != b.ping) return a.ping < b.ping;
     return *config_.transponder_index(a.transponder) < *config_.transponder_index(b.transponder);
@@ -905,7 +958,7 @@ void check_recording_fits(const io::SystemConfig& config, const std::string& nam
 std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, dsp::WavReader& reader,
                                                 const positioning::Navigation* navigation,
                                                 const std::function<void(double)>& progress,
-                                                std::vector<std::string>* warnings) {
+                                                std::vector<std::string>* warnings, std::size_t threads) {
   const FrontEndOptions options = front_end_options(config.processing);
   const std::string file = reader.path().string();
   check_recording_fits(config, file, reader.channel_count(), reader.sample_rate_hz(), reader.frame_count());
@@ -915,6 +968,10 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
   std::vector<float> block(kBlockFrames * channels);
   std::int64_t done = 0;
   SampleIntegrityMonitor integrity(reader.channel_count(), reader.sample_rate_hz());
+  // With several threads this loop only checks the samples and feeds the health monitor;
+  // the segments filter and search on their own threads.
+  std::optional<SplitRecording> split;
+  if (threads > 1) split.emplace(config, reader.path(), processor, threads, options);
   while (const std::int64_t got = reader.read(block)) {
     // NaN or Inf (float recordings only) would poison every FFT block they touch: refuse
     // the file, naming the first bad sample. Integer PCM cannot hold them.
@@ -931,6 +988,7 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
     done += got;
     if (progress) progress(static_cast<double>(done) / static_cast<double>(reader.frame_count()));
   }
+  if (split) split->join();
   auto fixes = processor.finish(navigation);
   auto found = integrity.apply(fixes, config);
   for (auto& w : closure_warnings(fixes, config)) found.push_back(std::move(w));

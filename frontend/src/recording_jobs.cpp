@@ -50,7 +50,7 @@ RecordingJobResult process_recording_job(const io::SystemConfig& config, const s
   RecordingJobResult result;
   std::vector<positioning::Fix> fixes;
   try {
-    fixes = process_recording(config, reader, navigation, progress, &result.warnings);
+    fixes = process_recording(config, reader, navigation, progress, &result.warnings, job.threads);
   } catch (const std::invalid_argument& e) {
     // Settings that only fail against this recording (rate, length): name both files.
     throw std::runtime_error(config_path + " with " + job.wav_path.string() + ": " + e.what());

@@ -29,8 +29,10 @@
 #include <usbl/positioning/fixes.hpp>
 #include <usbl/positioning/navigation.hpp>
 
+#include <atomic>
 #include <complex>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <new>
@@ -89,6 +91,31 @@ class PingProcessor {
   /// \brief Upper bound of the front end's working memory in bytes (see file comment).
   [[nodiscard]] std::size_t memory_bound_bytes() const;
 
+  // One recording on several threads (process_recording_split): each segment processor
+  // searches the windows starting in its own lag range and is fed from a frame a few blocks
+  // before it, on the same block grid as the whole stream, so every block it filters and
+  // every fix it makes are those of the whole run; one health-only processor sees every
+  // sample for the sample-health checks and finishes the merged fixes.
+
+  /// \brief Lags the filter bank advances per block; segments start on multiples of it.
+  [[nodiscard]] std::int64_t hop_samples() const;
+  /// \brief Makes this processor the segment that searches the windows whose first lag lies
+  /// in [lag_from, lag_to); frames are then pushed from first_frame(), and the sample-health
+  /// monitor is off. Call before the first push. Throws std::logic_error after one.
+  void restrict_to_segment(std::int64_t lag_from, std::int64_t lag_to);
+  /// \brief This processor only monitors sample health: push() feeds the monitor, finish()
+  /// completes the fixes taken with adopt_segment(). Call before the first push.
+  void monitor_health_only();
+  /// \brief The frame the next push() starts at (0 unless restricted to a segment).
+  [[nodiscard]] std::int64_t first_frame() const { return frames_seen_; }
+  /// \brief True once every window of a segment has its fix.
+  [[nodiscard]] bool segment_done() const;
+  /// \brief Completes a segment as finish() completes a stream (missing frames are silence),
+  /// without the steps that need the whole recording.
+  void finish_segment();
+  /// \brief Takes a finished segment's fixes (and where their replies lie, for the health checks).
+  void adopt_segment(PingProcessor& segment);
+
  private:
   struct Candidate;
   struct Window;
@@ -118,6 +145,9 @@ class PingProcessor {
                                                         const PlaneWaveDirection& d) const;
   void apply_health(std::vector<positioning::Fix>& fixes);
   void activate_windows(std::int64_t upto_lag);
+  void drain(bool whole_stream);
+  enum class StreamRole { whole, segment, health_only };
+  StreamRole role_ = StreamRole::whole;
   void schedule_windows(double duration_s);
 
   io::SystemConfig config_;
@@ -193,9 +223,36 @@ void check_recording_fits(const io::SystemConfig& config, const std::string& nam
 /// schedule lies inside the recording (naming the configuration and the key). `progress`
 /// (optional) receives the fraction done. The integrity checks (integrity.hpp) give their
 /// statuses to the fixes and their per-recording warnings to `warnings` (when given).
+/// With `threads` > 1 the recording is split into that many overlapping time ranges, each
+/// read and filtered on its own thread (process_recording_split); the fixes are identical to
+/// one thread's.
 [[nodiscard]] std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, dsp::WavReader& reader,
                                                               const positioning::Navigation* navigation,
                                                               const std::function<void(double)>& progress = {},
-                                                              std::vector<std::string>* warnings = nullptr);
+                                                              std::vector<std::string>* warnings = nullptr,
+                                                              std::size_t threads = 1);
+/// \brief The segments of one recording on `threads` threads: `whole` (constructed for the
+/// recording, before any push) becomes the health-only processor fed by the caller's reading
+/// loop, and the returned object runs one segment processor per thread, each with its own
+/// reader of `path`, until join() hands their fixes to `whole`. The destructor stops and
+/// joins threads still running (after an error in the caller's loop).
+class SplitRecording {
+ public:
+  SplitRecording(const io::SystemConfig& config, const std::filesystem::path& path, PingProcessor& whole,
+                 std::size_t threads, const FrontEndOptions& options);
+  ~SplitRecording();
+  SplitRecording(const SplitRecording&) = delete;
+  SplitRecording& operator=(const SplitRecording&) = delete;
+  /// \brief Waits for every segment and gives its fixes to the whole-recording processor;
+  /// rethrows the first exception of a segment thread.
+  void join();
+
+ private:
+  struct Segment;
+  PingProcessor& whole_;
+  std::vector<std::unique_ptr<Segment>> segments_;
+  std::atomic<bool> stop_{false};
+  void stop_and_wait();
+};
 
 }  // namespace usbl::frontend

@@ -18,6 +18,8 @@ namespace usbl::frontend {
 struct RecordingJob {
   std::filesystem::path wav_path;
   std::filesystem::path out_path;
+  /// Threads on this one recording (time ranges, process_recording); the fixes do not depend on it.
+  std::size_t threads = 1;
 };
 
 /// \brief What a job did: the summary line ("wrote N fixes to ... (counts)") or, when it

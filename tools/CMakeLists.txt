@@ -3,7 +3,7 @@ add_executable(frontend_accuracy frontend_accuracy.cpp)
 target_link_libraries(frontend_accuracy PRIVATE usbl::frontend usbl_warnings)
 
 add_executable(process_benchmark process_benchmark.cpp)
-target_link_libraries(process_benchmark PRIVATE usbl::frontend usbl::dsp PkgConfig::FFTW3 usbl_warnings)
+target_link_libraries(process_benchmark PRIVATE usbl::frontend usbl::dsp usbl::io PkgConfig::FFTW3 usbl_warnings)
 
 add_executable(survey_forms survey_forms.cpp)
 target_link_libraries(survey_forms PRIVATE usbl::io usbl_warnings)

@@ -82,9 +82,9 @@ void SampleIntegrityMonitor::observe(std::span<float> interleaved, std::int64_t 
   const std::size_t frames = interleaved.size() / c;
   // A branch-free scan first (it vectorises): absurd samples are rare, and the loop that
   // records them costs a noticeable part of a whole run when run on every sample.
-  float largest = 0.0f;
-  for (std::size_t j = 0; j < frames * c; ++j) largest = std::max(largest, std::abs(interleaved[j]));
-  for (std::size_t j = 0; j < frames * c && !(largest <= absurd_limit_); ++j) {
+  bool any_absurd = false;
+  for (std::size_t j = 0; j < frames * c; ++j) any_absurd = any_absurd | (std::abs(interleaved[j]) > absurd_limit_);
+  for (std::size_t j = 0; j < frames * c && any_absurd; ++j) {
     if (std::abs(interleaved[j]) > absurd_limit_) {
       if (absurd_frames_.size() < 100000) {
         absurd_frames_.emplace_back(first_frame + static_cast<std::int64_t>(j / c), static_cast<int>(j % c));

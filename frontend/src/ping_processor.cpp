@@ -984,7 +984,9 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
       }
     }
     integrity.observe(std::span<float>(block.data(), n), done);
-    processor.push(std::span<const float>(block.data(), static_cast<std::size_t>(got * reader.channel_count())));
+    const std::span<const float> checked(block.data(), n);
+    processor.push(checked);
+    if (split) split->push_reading(checked, done, reader.channel_count());
     done += got;
     if (progress) progress(static_cast<double>(done) / static_cast<double>(reader.frame_count()));
   }

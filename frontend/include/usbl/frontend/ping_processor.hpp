@@ -233,9 +233,10 @@ void check_recording_fits(const io::SystemConfig& config, const std::string& nam
                                                               std::size_t threads = 1);
 /// \brief The segments of one recording on `threads` threads: `whole` (constructed for the
 /// recording, before any push) becomes the health-only processor fed by the caller's reading
-/// loop, and the returned object runs one segment processor per thread, each with its own
-/// reader of `path`, until join() hands their fixes to `whole`. The destructor stops and
-/// joins threads still running (after an error in the caller's loop).
+/// loop, the first segment is fed by the same loop (push_reading), and each other segment
+/// runs on its own thread with its own reader of `path`, until join() hands their fixes to
+/// `whole`. The destructor stops and joins threads still running (after an error in the
+/// caller's loop).
 class SplitRecording {
  public:
   SplitRecording(const io::SystemConfig& config, const std::filesystem::path& path, PingProcessor& whole,
@@ -243,6 +244,8 @@ class SplitRecording {
   ~SplitRecording();
   SplitRecording(const SplitRecording&) = delete;
   SplitRecording& operator=(const SplitRecording&) = delete;
+  /// \brief The caller's checked frames from `first_frame` on, in order: fed to the first segment.
+  void push_reading(std::span<const float> interleaved, std::int64_t first_frame, int channels);
   /// \brief Waits for every segment and gives its fixes to the whole-recording processor;
   /// rethrows the first exception of a segment thread.
   void join();

@@ -9,6 +9,7 @@ usbl_add_library(calibration
     src/paper_method.cpp
     src/wahba.cpp
     src/least_squares.cpp
+    src/variance_components.cpp
     src/synthetic.cpp
     src/calibration_run.cpp
     src/calibration_report.cpp

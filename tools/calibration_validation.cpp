@@ -4,12 +4,18 @@
 // 30 % outliers. Prints Markdown tables; not run by ctest (it takes tens of seconds).
 //
 //   calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR]
+//   calibration_validation --variance-components [--runs N]
+//
+// --variance-components runs only the study of the estimated noise levels (section 9): the
+// whole `usbl calibrate` calibration (run_calibration with the command's defaults) on the
+// paper scenario with the navigation noise at 0.5x, 1x and 2x the assumed values.
 //
 // --direction-sigma sets sigma(cos) of the main scenario (default 2e-4, the Cramer-Rao level
 // at 44 dB); section 8 always repeats the Monte Carlo at 1e-3 (the front end at 30 dB).
 //
 // --write-sample writes system.yaml, nav.csv and fixes.csv of run 1 so that
 // `usbl calibrate` can be run on the same data.
+#include <usbl/calibration/calibration_run.hpp>
 #include <usbl/calibration/evaluation.hpp>
 #include <usbl/calibration/least_squares.hpp>
 #include <usbl/calibration/observations.hpp>
@@ -380,15 +386,114 @@ void outlier_study(const calibration::SyntheticScenarioConfig& clean, int runs) 
               100.0 * false_rejections.mean());
 }
 
+// ---- 9. Variance components: the noise levels estimated, the sigma honest without tuning ----
+struct NoiseStudyCase {
+  const char* name;
+  double rtk_horizontal_sigma_m;
+  double rtk_vertical_sigma_m;
+  bool estimate_noise;
+};
+
+struct NoiseStudyOutcome {
+  int within_2_sigma[3] = {0, 0, 0};
+  Stats ratio[3];                              // error / sigma per axis
+  Stats estimated[calibration::kNoiseGroups];  // estimated sigma / simulated sigma
+  Stats redundancy[calibration::kNoiseGroups];
+  int runs_all_within_20 = 0;
+  int failures = 0;
+};
+
+NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& base, const NoiseStudyCase& c,
+                                   int runs, std::uint64_t seed0) {
+  auto scenario = base;
+  scenario.rtk_horizontal_sigma_m = c.rtk_horizontal_sigma_m;
+  scenario.rtk_vertical_sigma_m = c.rtk_vertical_sigma_m;
+  scenario.rtk_ppm = 0.0;  // the simulated sigma is then exactly the one given
+  const double simulated[calibration::kNoiseGroups] = {scenario.direction_cosine_sigma, scenario.slant_range_sigma_m,
+                                                       scenario.rtk_horizontal_sigma_m, scenario.rtk_vertical_sigma_m};
+  calibration::CalibrationOptionValues options;  // `usbl calibrate` without noise options
+  options.estimate_noise = c.estimate_noise;
+  const auto request = calibration::request_from_options(options);
+  NoiseStudyOutcome out;
+  for (int r = 0; r < runs; ++r) {
+    const auto data = calibration::SyntheticScenario(scenario).generate(seed0 + static_cast<std::uint64_t>(r));
+    const positioning::Navigation navigation(data.navigation);
+    const auto run = calibration::run_calibration(data.config, navigation, data.fixes, request);
+    if (run.status != calibration::CalibrationRunStatus::ok) {
+      std::fprintf(stderr, "run %d: %s\n", r, run.message.c_str());
+      ++out.failures;
+      continue;
+    }
+    const auto e = errors_deg(run.lsq.angles, scenario.true_angles);
+    const auto sd = as_deg(run.lsq.angle_sigmas);
+    for (int a = 0; a < 3; ++a) {
+      out.within_2_sigma[a] += std::abs(e[a]) <= 2.0 * sd[a] ? 1 : 0;
+      out.ratio[a].add(e[a] / sd[a]);
+    }
+    bool all_within = !run.lsq.noise_groups.empty();
+    for (const auto& g : run.lsq.noise_groups) {
+      const auto k = static_cast<std::size_t>(g.group);
+      out.estimated[k].add(g.estimated_sigma / simulated[k]);
+      out.redundancy[k].add(g.redundancy);
+      all_within = all_within && std::abs(g.estimated_sigma / simulated[k] - 1.0) <= 0.2;
+    }
+    out.runs_all_within_20 += all_within ? 1 : 0;
+  }
+  return out;
+}
+
+void variance_component_study(int runs) {
+  const auto scenario = section_v_scenario(kDirectionCosineSigma);
+  std::printf("## 9. Noise levels estimated (variance components), %d runs per case\n\n", runs);
+  std::printf("`usbl calibrate`'s calibration (run_calibration) with no noise options: priors cos from each fix's SNR "
+              "(the generator's 25 dB gives 2.0e-3, ten times the simulated 2e-4), range 0.01 m, RTK 0.01 / 0.02 m. "
+              "Simulated: cos 2e-4, range %.3f m, RTK as in the first column (no ppm term), per fix.\n\n",
+              scenario.slant_range_sigma_m);
+  std::printf("| simulated RTK h / v (m) | noise estimated | within 2 sigma h / p / r | pooled | error/sigma rms h / p / r "
+              "| estimated / simulated sigma: cos, range, RTK h, RTK v (mean, [min, max]) | runs with every group within "
+              "20 %% | mean redundancy cos / range / RTK h / RTK v |\n|---|---|---|---|---|---|---|---|\n");
+  const NoiseStudyCase cases[] = {{"0.5x", 0.005, 0.010, true},  {"1x", 0.010, 0.020, true},
+                                  {"2x", 0.020, 0.040, true},    {"0.5x", 0.005, 0.010, false},
+                                  {"1x", 0.010, 0.020, false},   {"2x", 0.020, 0.040, false}};
+  std::uint64_t seed = 20000;
+  for (const auto& c : cases) {
+    const auto out = noise_study_case(scenario, c, runs, seed);
+    seed += 1000;
+    const int pooled = out.within_2_sigma[0] + out.within_2_sigma[1] + out.within_2_sigma[2];
+    const int done = runs - out.failures;
+    std::printf("| %.3f / %.3f (%s) | %s | %d / %d / %d of %d | %d / %d = %.1f %% | %.2f / %.2f / %.2f | ",
+                c.rtk_horizontal_sigma_m, c.rtk_vertical_sigma_m, c.name, c.estimate_noise ? "yes" : "no (priors taken as the noise)",
+                out.within_2_sigma[0], out.within_2_sigma[1], out.within_2_sigma[2], done, pooled, 3 * done,
+                100.0 * pooled / (3.0 * done), out.ratio[0].rms(), out.ratio[1].rms(), out.ratio[2].rms());
+    if (c.estimate_noise) {
+      for (std::size_t k = 0; k < calibration::kNoiseGroups; ++k) {
+        const auto& v = out.estimated[k].values;
+        std::printf("%s%.3f [%.3f, %.3f]", k == 0 ? "" : ", ", out.estimated[k].mean(),
+                    *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
+      }
+      std::printf(" | %d / %d | %.0f / %.0f / %.0f / %.0f |\n", out.runs_all_within_20, done,
+                  out.redundancy[0].mean(), out.redundancy[1].mean(), out.redundancy[2].mean(),
+                  out.redundancy[3].mean());
+    } else {
+      std::printf("- | - | - |\n");
+    }
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int runs = 100;
   double direction_cosine_sigma = kDirectionCosineSigma;
   std::string sample_dir;
+  bool only_variance_components = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--runs" && i + 1 < argc) {
+    if (arg == "--variance-components") {
+      only_variance_components = true;
+    } else if (arg == "--runs" && i + 1 < argc) {
       runs = std::max(1, std::atoi(argv[++i]));
     } else if (arg == "--direction-sigma" && i + 1 < argc) {
       char* end = nullptr;
@@ -401,11 +506,18 @@ int main(int argc, char** argv) {
     } else if (arg == "--write-sample" && i + 1 < argc) {
       sample_dir = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR]\n");
+      std::fprintf(stderr, "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR] "
+                           "[--variance-components]\n");
       return 2;
     }
   }
   const auto t_start = std::chrono::steady_clock::now();
+  if (only_variance_components) {
+    variance_component_study(runs);
+    std::printf("Total time %.1f s.\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+    return 0;
+  }
   const auto scenario = section_v_scenario(direction_cosine_sigma);
   std::printf("# Calibration validation\n\nScenario: true angles 2/2/2 deg, lever arm (0.4, 1.2, -1.5) m, transponders "
               "at (0.02, 0.08, -10) and (0.02, 0.08, -11) m ENU, %zu pings at 1 s, meander %.0f..%.0f m from the "
@@ -540,6 +652,7 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
+  variance_component_study(runs);
   std::printf("Total time %.1f s.\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   return 0;

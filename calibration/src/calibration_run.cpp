@@ -52,6 +52,7 @@ void run_estimators(CalibrationRun& run) {
   // Fixes between the same two navigation records share those records' errors.
   lsq_config.navigation_errors = NavigationErrors::per_record;
   lsq_config.navigation_correlation_time_s = request.navigation_correlation_time_s;
+  lsq_config.variance_components.enabled = request.estimate_noise;
   run.lsq = LeastSquaresEstimator(lsq_config).estimate(set);
 }
 
@@ -83,7 +84,9 @@ void collect_outcomes(CalibrationRun& run) {
   run.methods = {paper, wahba, lsq};
   for (auto& m : run.methods) {
     if (m.method != CalibrationMethod::lsq && m.has_estimate()) {
-      m.sigma = angle_sigmas_at(set, m.installation.angles, run.request.noise);
+      // The least squares' noise estimate when it has one: the same noise for every method's sigma.
+      m.sigma = angle_sigmas_at(set, m.installation.angles,
+                                run.lsq.noise_groups.empty() ? run.request.noise : run.lsq.estimated_noise);
     }
     m.after_rms_m = m.has_estimate()
                         ? rms(horizontal_errors_m(set, m.installation, m.range_scale, &run.reference_local_m))
@@ -215,6 +218,7 @@ CalibrationRequest request_from_options(const CalibrationOptionValues& v) {
   r.loss = v.loss == "none" ? RobustLoss::none : v.loss == "cauchy" ? RobustLoss::cauchy : RobustLoss::huber;
   r.rejection_threshold = v.rejection_sigmas;
   r.navigation_correlation_time_s = v.rtk_correlation_time_s;
+  r.estimate_noise = v.estimate_noise;
   return r;
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -29,6 +30,7 @@ std::string_view to_string(RobustLoss loss) {
 
 LeastSquaresEstimator::LeastSquaresEstimator(LeastSquaresConfig config) : config_(std::move(config)) {
   config_.noise.validate();
+  config_.variance_components.validate();
   if (!(config_.robust_threshold > 0.0)) {
     throw std::invalid_argument("LeastSquaresConfig.robust_threshold must be > 0, got " +
                                 std::to_string(config_.robust_threshold));
@@ -747,6 +749,134 @@ void describe_diagnostics(const LeastSquaresConfig& config, int n_params, const 
   result.message = notes.str();
 }
 
+// ---- Variance components of the observation groups (variance_components.hpp) ----
+
+// The four group parts of one fix's covariance of (cos_x, cos_y, range): their sum is what
+// information_matrices() inverts.
+std::array<Eigen::Matrix3d, kNoiseGroups> group_covariances(const Observation& o, const Eigen::Matrix3d& M_nav,
+                                                            const LeastSquaresConfig& config) {
+  const NoiseModel& noise = config.noise;
+  const double sc = noise.direction_cosine_scale * o.direction_cosine_sigma.value_or(noise.direction_cosine_sigma);
+  const double nav_factor =
+      navigation_covariance_factor(o, o, config.navigation_errors, config.navigation_correlation_time_s);
+  const double h2 = noise.horizontal_position_sigma_m * noise.horizontal_position_sigma_m;
+  const double v2 = noise.vertical_position_sigma_m * noise.vertical_position_sigma_m;
+  std::array<Eigen::Matrix3d, kNoiseGroups> parts;
+  parts[0] = Eigen::Vector3d(sc * sc, sc * sc, 0.0).asDiagonal();
+  parts[1] = Eigen::Vector3d(0.0, 0.0, noise.slant_range_sigma_m * noise.slant_range_sigma_m).asDiagonal();
+  parts[2] = nav_factor * (M_nav * Eigen::Vector3d(h2, h2, 0.0).asDiagonal() * M_nav.transpose());
+  parts[3] = nav_factor * (M_nav * Eigen::Vector3d(0.0, 0.0, v2).asDiagonal() * M_nav.transpose());
+  return parts;
+}
+
+// The sums of one variance-component step over the fixes the final solve kept.
+VarianceComponentSums variance_component_sums(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                              const std::vector<double>& weight, const Layout& layout,
+                                              const State& state, const LeastSquaresConfig& config) {
+  VarianceComponentSums sums(layout.n_params);
+  const Rotations rotations(state.angles);
+  Eigen::MatrixXd J;
+  Eigen::Matrix3d M_nav;
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    if (weight[j] <= 0.0) continue;
+    const auto& o = set.observations[used[j]];
+    fix_jacobians(o, state, layout, rotations, J, M_nav);
+    const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+    sums.add(r, J, group_covariances(o, M_nav, config));
+  }
+  return sums;
+}
+
+// The prior sigma of each group: the direction's is the rms of the kept fixes' own sigmas.
+std::array<double, kNoiseGroups> prior_group_sigmas(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                                    const std::vector<double>& weight, const NoiseModel& prior) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    if (weight[j] <= 0.0) continue;
+    const double sc = set.observations[used[j]].direction_cosine_sigma.value_or(prior.direction_cosine_sigma);
+    sum += sc * sc;
+    ++n;
+  }
+  const double direction = n > 0 ? prior.direction_cosine_scale * std::sqrt(sum / static_cast<double>(n)) : 0.0;
+  return {direction, prior.slant_range_sigma_m, prior.horizontal_position_sigma_m, prior.vertical_position_sigma_m};
+}
+
+// The configured noise with each group's sigma at `scale` times its prior.
+NoiseModel scaled_noise(const NoiseModel& prior, const std::array<double, kNoiseGroups>& scale) {
+  NoiseModel n = prior;
+  n.direction_cosine_scale = prior.direction_cosine_scale * scale[0];
+  n.slant_range_sigma_m = prior.slant_range_sigma_m * scale[1];
+  n.horizontal_position_sigma_m = prior.horizontal_position_sigma_m * scale[2];
+  n.vertical_position_sigma_m = prior.vertical_position_sigma_m * scale[3];
+  return n;
+}
+
+void robust_iterations(const ObservationSet& set, const std::vector<std::size_t>& used, const Layout& layout,
+                       const LeastSquaresConfig& config, State& state, Solve& solve);
+void final_solve(const ObservationSet& set, const std::vector<std::size_t>& used, const Layout& layout,
+                 const LeastSquaresConfig& config, State& state, Solve& solve);
+
+// The robust phase (when a loss or rejection is set) and the final plain solve with `config`'s
+// noise; returns the Gauss-Newton iterations they took.
+int solve_with_noise(const ObservationSet& set, const std::vector<std::size_t>& used, const Layout& layout,
+                     const LeastSquaresConfig& config, State& state, Solve& solve) {
+  solve.iterations = 0;
+  solve.converged = false;
+  solve.info = information_at(set, used, state, config);
+  solve.weight.assign(used.size(), 1.0);
+  solve.inlier.assign(used.size(), true);
+  // The robust phase also recomputes the information matrices near the optimum.
+  if (config.loss != RobustLoss::none || std::isfinite(config.rejection_threshold)) {
+    robust_iterations(set, used, layout, config, state, solve);
+  }
+  final_solve(set, used, layout, config, state, solve);
+  return solve.iterations;
+}
+
+// Foerstner's loop: after each solve scale every group by q_g / r_g and solve again with the
+// new weights (inliers decided again) until the factors are 1. `config.noise` ends as the
+// estimate; the groups' outcomes go into the result.
+void estimate_variance_components(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                  const Layout& layout, LeastSquaresConfig& config, State& state, Solve& solve,
+                                  LeastSquaresResult& result, int& iterations) {
+  const VarianceComponentConfig& vc = config.variance_components;
+  const NoiseModel prior = config.noise;
+  std::array<double, kNoiseGroups> scale{1.0, 1.0, 1.0, 1.0};
+  result.variance_components_converged = false;
+  for (int k = 0;; ++k) {
+    const VarianceComponentSums sums = variance_component_sums(set, used, solve.weight, layout, state, config);
+    const VarianceComponentStep step =
+        variance_component_step(sums, prior_group_sigmas(set, used, solve.weight, prior), scale, vc);
+    const bool last = step.converged || k >= vc.max_iterations;
+    if (last) {
+      result.variance_components_converged = step.converged;
+      result.variance_component_iterations = k;
+      const auto prior_sigma = prior_group_sigmas(set, used, solve.weight, prior);
+      std::array<bool, kNoiseGroups> estimated{};
+      for (std::size_t g = 0; g < kNoiseGroups; ++g) estimated[g] = step.status[g] == NoiseGroupStatus::estimated;
+      const Eigen::Matrix4d C = sums.relative_variance_covariance(estimated);
+      result.noise_groups.clear();
+      for (std::size_t g = 0; g < kNoiseGroups; ++g) {
+        NoiseGroupEstimate e;
+        e.group = static_cast<NoiseGroup>(g);
+        e.status = step.status[g];
+        e.prior_sigma = prior_sigma[g];
+        e.scale = scale[g];
+        e.estimated_sigma = prior_sigma[g] * scale[g];
+        e.redundancy = step.redundancy[g];
+        const auto i = static_cast<Eigen::Index>(g);
+        e.estimated_sigma_sd = estimated[g] ? e.estimated_sigma * 0.5 * std::sqrt(std::max(0.0, C(i, i))) : 0.0;
+        result.noise_groups.push_back(e);
+      }
+      return;
+    }
+    for (std::size_t g = 0; g < kNoiseGroups; ++g) scale[g] *= std::sqrt(step.factor[g]);
+    config.noise = scaled_noise(prior, scale);
+    iterations += solve_with_noise(set, used, layout, config, state, solve);
+  }
+}
+
 bool too_few(std::size_t n_used, const Layout& layout, const GeometryCheckOptions& geometry) {
   return 3 * n_used < static_cast<std::size_t>(layout.n_params) + 3 || n_used < geometry.min_fixes;
 }
@@ -805,22 +935,25 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   }
 
   Solve solve;
-  solve.info = information_at(set, used, state, config_);
-  solve.weight.assign(used.size(), 1.0);
-  solve.inlier.assign(used.size(), true);
-  // The robust phase also recomputes the information matrices near the optimum.
-  if (config_.loss != RobustLoss::none || std::isfinite(config_.rejection_threshold)) {
-    robust_iterations(set, used, layout, config_, state, solve);
+  LeastSquaresConfig config = config_;  // its noise becomes the estimate with variance components
+  int iterations = solve_with_noise(set, used, layout, config, state, solve);
+  if (config.variance_components.enabled) {
+    estimate_variance_components(set, used, layout, config, state, solve, result, iterations);
   }
-  final_solve(set, used, layout, config_, state, solve);
+  result.estimated_noise = config.noise;
+  solve.iterations = iterations;
   fill_estimate(set, used, layout, state, solve, result);
   result.fixes_near_horizon = near_horizon;
 
   std::ostringstream notes;
   notes << plan.held_notes;
   if (!check_observability(solve.normal.H, layout.n_params, notes, result)) return result;
-  fill_covariance(set, used, layout, config_, state, solve, result);
-  describe_diagnostics(config_, layout.n_params, solve, notes, result);
+  fill_covariance(set, used, layout, config, state, solve, result);
+  if (!result.variance_components_converged) {
+    notes << "the noise of the observation groups did not settle in " << config.variance_components.max_iterations
+          << " re-solves (the last estimate is used); ";
+  }
+  describe_diagnostics(config, layout.n_params, solve, notes, result);
   return result;
 }
 

@@ -23,6 +23,10 @@ void NoiseModel::validate() const {
     }
     any_positive = any_positive || values[i] > 0.0;
   }
+  if (!(direction_cosine_scale > 0.0) || !std::isfinite(direction_cosine_scale)) {
+    throw std::invalid_argument("NoiseModel.direction_cosine_scale must be finite and > 0, got " +
+                                std::to_string(direction_cosine_scale));
+  }
   if (!any_positive) throw std::invalid_argument("NoiseModel: every sigma is 0; at least one must be > 0");
 }
 
@@ -57,7 +61,7 @@ double direction_cosine_sigma_from_snr(const Eigen::Ref<const Eigen::Matrix3Xd>&
 }
 
 Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise, std::optional<double> direction_cosine_sigma) {
-  const double sc = direction_cosine_sigma.value_or(noise.direction_cosine_sigma);
+  const double sc = noise.direction_cosine_scale * direction_cosine_sigma.value_or(noise.direction_cosine_sigma);
   const double sc2 = sc * sc;
   const double sr2 = noise.slant_range_sigma_m * noise.slant_range_sigma_m;
   return Eigen::Vector3d(sc2, sc2, sr2).asDiagonal();
@@ -74,7 +78,8 @@ Eigen::Matrix3d acoustic_covariance_array(const NoiseModel& noise, const Eigen::
   const double s = std::max(std::sqrt(std::max(0.0, 1.0 - cx * cx - cy * cy)), 1e-3);
   const Eigen::Vector3d j_cx(range_m, 0.0, range_m * cx / s);
   const Eigen::Vector3d j_cy(0.0, range_m, range_m * cy / s);
-  const double sc2 = noise.direction_cosine_sigma * noise.direction_cosine_sigma;
+  const double sc = noise.direction_cosine_scale * noise.direction_cosine_sigma;
+  const double sc2 = sc * sc;
   const double sr2 = noise.slant_range_sigma_m * noise.slant_range_sigma_m;
   return sr2 * u * u.transpose() + sc2 * (j_cx * j_cx.transpose() + j_cy * j_cy.transpose());
 }

@@ -47,6 +47,8 @@ struct CalibrationRequest {
   RobustLoss loss = RobustLoss::huber;
   double rejection_threshold = 5.0;            ///< lsq: robust sigmas
   double navigation_correlation_time_s = 0.0;  ///< lsq: of the navigation records' errors
+  /// lsq: estimate the groups' noise from the residuals (`noise` the prior); false: `noise` is taken as it is.
+  bool estimate_noise = true;
 };
 
 /// \brief Why a calibration produced no result for the chosen method.
@@ -127,6 +129,7 @@ struct CalibrationOptionValues {
   double rtk_vertical_sigma_m = 0.02;
   double rtk_correlation_time_s = 0.0;
   double rejection_sigmas = 5.0;
+  bool estimate_noise = true;  ///< the sigmas above are priors of the variance-component estimate
   std::optional<double> max_nav_gap_s;  ///< empty: the configuration's processing.max_nav_gap_s; 0: no limit
   std::size_t min_fixes = 10;
 };

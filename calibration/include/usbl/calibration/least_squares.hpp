@@ -22,10 +22,18 @@
 /// are rejected. The final estimate is plain weighted least squares on the kept fixes, and its
 /// covariance `s0^2 H^-1` (H the Gauss-Newton information, s0^2 the posterior variance factor)
 /// gives every parameter's 1-sigma.
+///
+/// Noise levels: by default (LeastSquaresConfig::variance_components) the NoiseModel is only
+/// the prior. The variances of the groups (direction cosines, slant range, horizontal and
+/// vertical navigation) are estimated from the residuals (variance_components.hpp): after each
+/// robust solve every group is scaled by its weighted square sum over its redundancy number
+/// and the estimate solved again, until each group's residuals match its noise. The weights and
+/// the covariance then use the estimated noise (LeastSquaresResult::estimated_noise).
 
 #include <usbl/calibration/noise_model.hpp>
 #include <usbl/calibration/observability.hpp>
 #include <usbl/calibration/observations.hpp>
+#include <usbl/calibration/variance_components.hpp>
 #include <usbl/positioning/rotations.hpp>
 
 #include <Eigen/Core>
@@ -78,6 +86,8 @@ struct LeastSquaresConfig {
   double navigation_correlation_time_s = 0.0;
   std::optional<positioning::InstallationAngles> initial_angles;  ///< default: closed form
   GeometryCheckOptions geometry;
+  /// Estimate the groups' noise from the residuals (on by default; `noise` is then the prior).
+  VarianceComponentConfig variance_components;
 };
 
 /// \brief Result of the joint estimator.
@@ -103,6 +113,13 @@ struct LeastSquaresResult {
   int iterations = 0;
   /// Pairs of used fixes whose navigation errors the covariance counts as correlated.
   std::size_t correlated_navigation_pairs = 0;
+  /// The noise the final weights and covariance use: the configured one, or with
+  /// variance-component estimation its estimate.
+  NoiseModel estimated_noise;
+  /// Per group (NoiseGroup order): prior and estimated sigma, redundancy; empty when off.
+  std::vector<NoiseGroupEstimate> noise_groups;
+  int variance_component_iterations = 0;  ///< re-solves with updated variances
+  bool variance_components_converged = true;
 };
 
 /// \brief The joint estimator.

@@ -16,6 +16,9 @@ struct NoiseModel {
   double slant_range_sigma_m = 0.01;
   double horizontal_position_sigma_m = 0.01;
   double vertical_position_sigma_m = 0.02;
+  /// Multiplies every direction-cosine sigma, the fixes' own (from their SNR) included: what
+  /// variance-component estimation scales the direction group by.
+  double direction_cosine_scale = 1.0;
 
   /// \brief Throws std::invalid_argument (naming the value) unless all are >= 0 and some > 0.
   void validate() const;
@@ -23,7 +26,7 @@ struct NoiseModel {
 
 /// \brief Covariance of the measured (cos_x, cos_y, range) of one fix from the acoustic errors:
 /// diag(sc^2, sc^2, sR^2), with sc = `direction_cosine_sigma` when given (a per-fix value,
-/// Observation::direction_cosine_sigma) else the model's. These are the quantities the
+/// Observation::direction_cosine_sigma) else the model's, times `direction_cosine_scale`. These are the quantities the
 /// least-squares residuals are formed in.
 [[nodiscard]] Eigen::Matrix3d acoustic_covariance_measured(const NoiseModel& noise,
                                                            std::optional<double> direction_cosine_sigma = std::nullopt);

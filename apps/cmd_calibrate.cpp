@@ -256,6 +256,9 @@ void register_calibrate(CLI::App& app, Action& action) {
                   "with --direction-noise snr: added in quadrature to each fix's sigma (errors that are not noise)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_flag("!--no-estimate-noise", o->v.estimate_noise,
+                "lsq: take --direction-sigma (or the SNR's), --range-sigma and --rtk-*-sigma as the noise; by default "
+                "they are the starting values of its estimate from the residuals (variance components)");
   sub->add_option("--range-sigma", o->v.range_sigma_m, "1-sigma of the slant range (m)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

@@ -64,6 +64,29 @@ void add_paper_details(core::Json& out, const CalibrationRun& run) {
   out["iterations"] = iterations;
 }
 
+// The noise of each observation group: the prior (the options, or the fixes' SNR) and its
+// estimate from the residuals, with the group's redundancy number.
+void add_noise_groups(core::Json& out, const CalibrationRun& run) {
+  const auto& lsq = run.lsq;
+  out["noise_estimation"] = lsq.noise_groups.empty() ? "off" : "variance components";
+  core::Json groups = core::Json::array();
+  for (const auto& g : lsq.noise_groups) {
+    groups.push_back({{"group", std::string(to_string(g.group))},
+                      {"unit", g.group == NoiseGroup::direction ? "cosine" : "m"},
+                      {"status", std::string(to_string(g.status))},
+                      {"prior_sigma", num(g.prior_sigma)},
+                      {"estimated_sigma", num(g.estimated_sigma)},
+                      {"sigma_of_estimate", num(g.estimated_sigma_sd)},
+                      {"scale", num(g.scale)},
+                      {"redundancy", fixed(g.redundancy, 1)}});
+  }
+  out["noise_groups"] = groups;
+  if (!lsq.noise_groups.empty()) {
+    out["noise_iterations"] = lsq.variance_component_iterations;
+    out["noise_converged"] = lsq.variance_components_converged;
+  }
+}
+
 void add_lsq_details(core::Json& out, const CalibrationRun& run) {
   const auto& lsq = run.lsq;
   const auto& set = run.observations.set;
@@ -78,6 +101,7 @@ void add_lsq_details(core::Json& out, const CalibrationRun& run) {
   out["rtk_correlation_time_s"] = num(run.lsq_config.navigation_correlation_time_s);
   out["correlated_navigation_pairs"] = lsq.correlated_navigation_pairs;
   out["direction_sigma_floor"] = num(run.request.direction_sigma_floor);
+  add_noise_groups(out, run);
   out["range_scale"] = num(lsq.range_scale);
   out["sigma_range_scale"] = num(lsq.range_scale_sigma);
   out["lever_arm_m"] = vector_json(lsq.lever_arm_vessel_m);

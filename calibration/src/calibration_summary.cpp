@@ -92,6 +92,27 @@ void residual_rows(std::ostringstream& out, const CalibrationRun& run) {
   out << "\n";
 }
 
+/// Each observation group's noise: the prior, the estimate from the residuals and its redundancy.
+void noise_rows(std::ostringstream& out, const CalibrationRun& run) {
+  if (run.lsq.noise_groups.empty()) return;
+  out << "noise (lsq, estimated from the residuals; the options are the priors):\n";
+  for (const auto& g : run.lsq.noise_groups) {
+    const bool cosine = g.group == NoiseGroup::direction;
+    const char* unit = cosine ? "" : " m";
+    out << "  " << padded(to_string(g.group), 22) << "prior " << format("%.3g", g.prior_sigma) << unit;
+    if (g.status == NoiseGroupStatus::estimated || g.status == NoiseGroupStatus::at_floor) {
+      out << ", estimated " << format("%.3g", g.estimated_sigma) << " +- " << format("%.2g", g.estimated_sigma_sd)
+          << unit << " (x" << format("%.2f", g.scale) << ")";
+      // An estimate less certain than half its value says the fixes cannot tell this group apart.
+      if (!(g.estimated_sigma_sd < 0.5 * g.estimated_sigma)) out << ", not determined by these fixes";
+      if (g.status == NoiseGroupStatus::at_floor) out << ", at the floor";
+    } else {
+      out << ", held (" << to_string(g.status) << ")";
+    }
+    out << ", redundancy " << format("%.0f", g.redundancy) << "\n";
+  }
+}
+
 /// Angles that are not determined, and the strongly correlated pairs of the least squares.
 void warning_rows(std::ostringstream& out, const CalibrationRun& run) {
   static const char* const names[3] = {"heading", "pitch", "roll"};
@@ -133,6 +154,7 @@ std::string calibration_summary_text(const CalibrationRun& run,
       << " not ok, " << set.fixes_outside_navigation << " outside the navigation\n";
   method_rows(out, run, truth);
   residual_rows(out, run);
+  noise_rows(out, run);
   warning_rows(out, run);
   return out.str();
 }

@@ -843,11 +843,15 @@ void estimate_variance_components(const ObservationSet& set, const std::vector<s
   const VarianceComponentConfig& vc = config.variance_components;
   const NoiseModel prior = config.noise;
   std::array<double, kNoiseGroups> scale{1.0, 1.0, 1.0, 1.0};
+  std::array<bool, kNoiseGroups> held{};
   result.variance_components_converged = false;
   for (int k = 0;; ++k) {
     const VarianceComponentSums sums = variance_component_sums(set, used, solve.weight, layout, state, config);
     const VarianceComponentStep step =
-        variance_component_step(sums, prior_group_sigmas(set, used, solve.weight, prior), scale, vc);
+        variance_component_step(sums, prior_group_sigmas(set, used, solve.weight, prior), scale, vc, held);
+    if (k == 0) {
+      for (std::size_t g = 0; g < kNoiseGroups; ++g) held[g] = step.status[g] == NoiseGroupStatus::low_redundancy;
+    }
     const bool last = step.converged || k >= vc.max_iterations;
     if (last) {
       result.variance_components_converged = step.converged;

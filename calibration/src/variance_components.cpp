@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -116,30 +117,63 @@ Eigen::Matrix4d VarianceComponentSums::relative_variance_covariance(
   return out;
 }
 
+namespace {
+
+// The Newton step of the factors: E[q_g] = sum_h H_gh f_h for true variances f_h times the
+// current ones, and r_g = sum_h H_gh, so f = 1 + H^-1 (q - r) over the groups estimated. It
+// has Foerstner's fixed point (q = r) but converges in a few steps where his q / r creeps
+// (a range noise hidden under the vertical navigation noise: 30 steps were not enough).
+// Empty when H is singular or a factor is not positive.
+std::optional<Eigen::VectorXd> newton_factors(const VarianceComponentSums& sums,
+                                              const std::array<double, kNoiseGroups>& r,
+                                              const std::vector<std::size_t>& groups) {
+  const auto n = static_cast<Eigen::Index>(groups.size());
+  if (n == 0) return std::nullopt;
+  Eigen::MatrixXd H(n, n);
+  Eigen::VectorXd d(n);
+  for (Eigen::Index a = 0; a < n; ++a) {
+    d(a) = sums.square_sums()[groups[a]] - r[groups[a]];
+    for (Eigen::Index b = 0; b < n; ++b) H(a, b) = sums.helmert(groups[a], groups[b]);
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(H);
+  if (!lu.isInvertible()) return std::nullopt;
+  const Eigen::VectorXd f = Eigen::VectorXd::Ones(n) + lu.solve(d);
+  if (!f.allFinite() || (f.array() <= 0.0).any()) return std::nullopt;
+  return f;
+}
+
+}  // namespace
+
 VarianceComponentStep variance_component_step(const VarianceComponentSums& sums,
                                               const std::array<double, kNoiseGroups>& prior_sigma,
                                               const std::array<double, kNoiseGroups>& scale_now,
-                                              const VarianceComponentConfig& config) {
+                                              const VarianceComponentConfig& config,
+                                              const std::array<bool, kNoiseGroups>& held) {
   VarianceComponentStep step;
   step.redundancy = sums.redundancies();
-  step.converged = true;
+  std::vector<std::size_t> groups;
   for (std::size_t g = 0; g < kNoiseGroups; ++g) {
     if (!(prior_sigma[g] > 0.0)) {
       step.status[g] = NoiseGroupStatus::prior_zero;
-      continue;
-    }
-    if (!(step.redundancy[g] >= config.min_redundancy)) {
+    } else if (held[g] || !(step.redundancy[g] >= config.min_redundancy)) {
       step.status[g] = NoiseGroupStatus::low_redundancy;
-      continue;
+    } else {
+      step.status[g] = NoiseGroupStatus::estimated;
+      groups.push_back(g);
     }
-    const double factor = sums.square_sums()[g] / step.redundancy[g];
+  }
+  const auto newton = newton_factors(sums, step.redundancy, groups);
+  step.converged = true;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const std::size_t g = groups[k];
+    // Foerstner's factor, always positive, when the Newton step is not.
+    const double factor = newton ? (*newton)(static_cast<Eigen::Index>(k)) : sums.square_sums()[g] / step.redundancy[g];
     const double floor_factor = (config.floor_fraction * config.floor_fraction) / (scale_now[g] * scale_now[g]);
     if (factor <= floor_factor) {
       step.factor[g] = floor_factor;
       step.status[g] = NoiseGroupStatus::at_floor;
     } else {
       step.factor[g] = factor;
-      step.status[g] = NoiseGroupStatus::estimated;
     }
     step.converged = step.converged && std::abs(step.factor[g] - 1.0) < config.tolerance;
   }

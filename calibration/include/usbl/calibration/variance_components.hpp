@@ -15,8 +15,9 @@
 /// (for a group of whole observations these are tr(R_g) and v_g^T P_g v_g; the r_g add up to
 /// the degrees of freedom). The group's variance is then scaled by `q_g / r_g` and the
 /// estimate solved again, until every factor is 1: then each group's residuals are as large as
-/// its assumed noise predicts. The factor is never negative (q_g >= 0), so only a floor is
-/// needed, and a group whose redundancy is too small to say anything is held at its prior.
+/// its assumed noise predicts. Foerstner's factor is never negative (q_g >= 0), so only a
+/// floor is needed, and a group whose redundancy is too small to say anything is held at its
+/// prior.
 
 #include <Eigen/Core>
 #include <array>
@@ -90,6 +91,10 @@ class VarianceComponentSums {
   /// (right to O(u / n)).
   [[nodiscard]] Eigen::Matrix4d relative_variance_covariance(const std::array<bool, kNoiseGroups>& estimated) const;
   [[nodiscard]] std::size_t fixes() const { return fixes_; }
+  /// \brief H_gh = sum_j tr(P Sigma_g P Sigma_h) at the current variances.
+  [[nodiscard]] double helmert(std::size_t g, std::size_t h) const {
+    return helmert_(static_cast<Eigen::Index>(g), static_cast<Eigen::Index>(h));
+  }
 
  private:
   int n_params_;
@@ -101,9 +106,14 @@ class VarianceComponentSums {
   std::size_t fixes_ = 0;
 };
 
-/// \brief The factors q_g / r_g to apply to the groups' current variances (1 for groups held:
-/// zero prior, low redundancy), and each group's status. `scale_now` is each group's current
-/// sigma over its prior (to apply the floor).
+/// \brief The factors to apply to the groups' current variances (1 for groups held: zero
+/// prior, low redundancy), and each group's status. The factor is the Newton step
+/// `1 + H^-1 (q - r)` (same fixed point q_g = r_g as Foerstner's q_g / r_g, far fewer steps
+/// when groups are hard to tell apart), or q_g / r_g when that step is not positive.
+/// `scale_now` is each group's current sigma over its prior (to apply the floor); `held`
+/// groups are not estimated (low_redundancy): the caller holds, for the whole loop, the groups
+/// the first step (at the prior weights) found too weak, so that a group never ends scaled
+/// by earlier steps while reported as held.
 struct VarianceComponentStep {
   std::array<double, kNoiseGroups> factor{1.0, 1.0, 1.0, 1.0};
   std::array<NoiseGroupStatus, kNoiseGroups> status{};
@@ -114,6 +124,7 @@ struct VarianceComponentStep {
 [[nodiscard]] VarianceComponentStep variance_component_step(const VarianceComponentSums& sums,
                                                             const std::array<double, kNoiseGroups>& prior_sigma,
                                                             const std::array<double, kNoiseGroups>& scale_now,
-                                                            const VarianceComponentConfig& config);
+                                                            const VarianceComponentConfig& config,
+                                                            const std::array<bool, kNoiseGroups>& held = {});
 
 }  // namespace usbl::calibration

@@ -392,6 +392,7 @@ struct NoiseStudyCase {
   double rtk_horizontal_sigma_m;
   double rtk_vertical_sigma_m;
   bool estimate_noise;
+  const char* direction_noise = "snr";  // fixed: --direction-sigma 2e-4, the simulated value
 };
 
 struct NoiseStudyOutcome {
@@ -413,6 +414,7 @@ NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& b
                                                        scenario.rtk_horizontal_sigma_m, scenario.rtk_vertical_sigma_m};
   calibration::CalibrationOptionValues options;  // `usbl calibrate` without noise options
   options.estimate_noise = c.estimate_noise;
+  options.direction_noise = c.direction_noise;
   const auto request = calibration::request_from_options(options);
   NoiseStudyOutcome out;
   for (int r = 0; r < runs; ++r) {
@@ -452,9 +454,16 @@ void variance_component_study(int runs) {
   std::printf("| simulated RTK h / v (m) | noise estimated | within 2 sigma h / p / r | pooled | error/sigma rms h / p / r "
               "| estimated / simulated sigma: cos, range, RTK h, RTK v (mean, [min, max]) | runs with every group within "
               "20 %% | mean redundancy cos / range / RTK h / RTK v |\n|---|---|---|---|---|---|---|---|\n");
-  const NoiseStudyCase cases[] = {{"0.5x", 0.005, 0.010, true},  {"1x", 0.010, 0.020, true},
-                                  {"2x", 0.020, 0.040, true},    {"0.5x", 0.005, 0.010, false},
-                                  {"1x", 0.010, 0.020, false},   {"2x", 0.020, 0.040, false}};
+  // The last two: the direction prior right (--direction-noise fixed, 2e-4), only the RTK
+  // defaults 2x the simulated 5 / 10 mm, as on the independent fixes of the issue.
+  const NoiseStudyCase cases[] = {{"0.5x", 0.005, 0.010, true},
+                                  {"1x", 0.010, 0.020, true},
+                                  {"2x", 0.020, 0.040, true},
+                                  {"0.5x", 0.005, 0.010, false},
+                                  {"1x", 0.010, 0.020, false},
+                                  {"2x", 0.020, 0.040, false},
+                                  {"0.5x, cos fixed 2e-4", 0.005, 0.010, false, "fixed"},
+                                  {"0.5x, cos fixed 2e-4", 0.005, 0.010, true, "fixed"}};
   std::uint64_t seed = 20000;
   for (const auto& c : cases) {
     const auto out = noise_study_case(scenario, c, runs, seed);

@@ -163,6 +163,9 @@ VarianceComponentStep variance_component_step(const VarianceComponentSums& sums,
     }
   }
   const auto newton = newton_factors(sums, step.redundancy, groups);
+  std::array<bool, kNoiseGroups> estimated{};
+  for (const std::size_t g : groups) estimated[g] = true;
+  const Eigen::Matrix4d relative_cov = sums.relative_variance_covariance(estimated);
   step.converged = true;
   for (std::size_t k = 0; k < groups.size(); ++k) {
     const std::size_t g = groups[k];
@@ -175,7 +178,11 @@ VarianceComponentStep variance_component_step(const VarianceComponentSums& sums,
     } else {
       step.factor[g] = factor;
     }
-    step.converged = step.converged && std::abs(step.factor[g] - 1.0) < config.tolerance;
+    // A change below a tenth of the variance's own sd is noise: a group the fixes barely
+    // determine (the range under the vertical RTK noise) would otherwise wander for ever.
+    const auto i = static_cast<Eigen::Index>(g);
+    const double sd = std::isfinite(relative_cov(i, i)) ? std::sqrt(std::max(0.0, relative_cov(i, i))) : 0.0;
+    step.converged = step.converged && std::abs(step.factor[g] - 1.0) < std::max(config.tolerance, 0.1 * sd);
   }
   return step;
 }

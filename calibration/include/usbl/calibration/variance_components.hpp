@@ -50,7 +50,8 @@ struct VarianceComponentConfig {
   /// degrees of freedom has a relative sd of sqrt(2 / r), 0.45 at 10.
   double min_redundancy = 10.0;
   int max_iterations = 30;
-  /// Stop when every group's factor q_g / r_g is within this of 1 (variance, so half of it in sigma).
+  /// Stop when every group's factor is within this of 1 (variance, so half of it in sigma), or
+  /// within a tenth of its variance's sd (the Helmert matrix's), whichever is larger.
   double tolerance = 1e-3;
   /// A group's sigma is never scaled below this fraction of its prior.
   double floor_fraction = 1e-3;

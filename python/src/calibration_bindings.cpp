@@ -101,7 +101,7 @@ void bind_calibration(py::module_& m) {
          bool estimate_transponder, bool estimate_range_scale, bool estimate_lever_arm, const std::string& loss,
          double direction_sigma, const std::string& direction_noise, double direction_sigma_floor, double range_sigma_m,
          double rtk_horizontal_sigma_m, double rtk_vertical_sigma_m, double rtk_correlation_time_s,
-         double rejection_sigmas, std::optional<double> max_nav_gap_s, std::size_t min_fixes) {
+         double rejection_sigmas, std::optional<double> max_nav_gap_s, std::size_t min_fixes, bool estimate_noise) {
         CalibrateOptions o;
         o.method = method;
         o.estimate_transponder = estimate_transponder;
@@ -118,6 +118,7 @@ void bind_calibration(py::module_& m) {
         o.rejection_sigmas = rejection_sigmas;
         o.max_nav_gap_s = max_nav_gap_s;
         o.min_fixes = min_fixes;
+        o.estimate_noise = estimate_noise;
         return calibrate(config, fixes, navigation, o);
       },
       "config"_a, "fixes"_a, "navigation"_a, py::kw_only(), "method"_a = "lsq", "estimate_transponder"_a = false,
@@ -125,6 +126,7 @@ void bind_calibration(py::module_& m) {
       "direction_noise"_a = "snr", "direction_sigma_floor"_a = 1e-5, "range_sigma_m"_a = 0.01,
       "rtk_horizontal_sigma_m"_a = 0.01, "rtk_vertical_sigma_m"_a = 0.02, "rtk_correlation_time_s"_a = 0.0,
       "rejection_sigmas"_a = 5.0, "max_nav_gap_s"_a = py::none(), "min_fixes"_a = 10,
+      "estimate_noise"_a = true,
       R"doc(Installation angles from fixes, navigation and surveyed transponders, as `usbl calibrate`.
 
 All three estimators run (paper: the paper's incremental method; wahba: closed form; lsq: joint
@@ -132,7 +134,9 @@ least squares); `method` picks the one reported at the top level. config: Config
 fixes: dict of arrays (process(), read_fixes()) or fixes CSV path; navigation: dict of arrays or
 navigation CSV path. The keyword options are the program's (--direction-sigma ...): sigmas are
 1-sigma (direction cosines unitless, ranges and RTK positions m), rtk_correlation_time_s and
-max_nav_gap_s in s (max_nav_gap_s None: the configuration's, 0: no limit).
+max_nav_gap_s in s (max_nav_gap_s None: the configuration's, 0: no limit). The lsq sigmas are
+priors of the noise estimated from the residuals (methods.lsq.noise_groups) unless
+estimate_noise=False (--no-estimate-noise).
 
 Returns a dict with the report's keys: heading_deg, pitch_deg, roll_deg and their sigma_*_deg,
 fixes_used, fixes_rejected, horizontal_error_m {before_rms, after_rms (m), reference},

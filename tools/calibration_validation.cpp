@@ -136,6 +136,9 @@ calibration::LeastSquaresResult run_lsq(const calibration::ObservationSet& set, 
   calibration::LeastSquaresConfig config;
   config.noise = noise;
   config.estimate_transponder_positions = estimate_positions;
+  // Sections 1-8 take the noise model as given (their figures in docs/calibration.md were
+  // measured so); section 9 measures the default, the noise estimated from the residuals.
+  config.variance_components.enabled = false;
   return calibration::LeastSquaresEstimator(config).estimate(set);
 }
 
@@ -584,6 +587,7 @@ int main(int argc, char** argv) {
     config.noise = matching_noise(extra);
     config.estimate_range_scale = true;
     config.estimate_horizontal_lever_arm = true;
+    config.variance_components.enabled = false;
     const calibration::LeastSquaresEstimator estimator(config);
     Stats err[6], sig[6];
     int within[6] = {0, 0, 0, 0, 0, 0};

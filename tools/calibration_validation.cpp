@@ -407,8 +407,8 @@ struct NoiseStudyOutcome {
   int failures = 0;
 };
 
-NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& base, const NoiseStudyCase& c,
-                                   int runs, std::uint64_t seed0) {
+NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& base, const NoiseStudyCase& c, int runs,
+                                   std::uint64_t seed0) {
   auto scenario = base;
   scenario.rtk_horizontal_sigma_m = c.rtk_horizontal_sigma_m;
   scenario.rtk_vertical_sigma_m = c.rtk_vertical_sigma_m;
@@ -450,13 +450,15 @@ NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& b
 void variance_component_study(int runs) {
   const auto scenario = section_v_scenario(kDirectionCosineSigma);
   std::printf("## 9. Noise levels estimated (variance components), %d runs per case\n\n", runs);
-  std::printf("`usbl calibrate`'s calibration (run_calibration) with no noise options: priors cos from each fix's SNR "
-              "(the generator's 25 dB gives 2.0e-3, ten times the simulated 2e-4), range 0.01 m, RTK 0.01 / 0.02 m. "
-              "Simulated: cos 2e-4, range %.3f m, RTK as in the first column (no ppm term), per fix.\n\n",
-              scenario.slant_range_sigma_m);
-  std::printf("| simulated RTK h / v (m) | noise estimated | within 2 sigma h / p / r | pooled | error/sigma rms h / p / r "
-              "| estimated / simulated sigma: cos, range, RTK h, RTK v (mean, [min, max]) | runs with every group within "
-              "20 %% | mean redundancy cos / range / RTK h / RTK v |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "`usbl calibrate`'s calibration (run_calibration) with no noise options: priors cos from each fix's SNR "
+      "(the generator's 25 dB gives 2.0e-3, ten times the simulated 2e-4), range 0.01 m, RTK 0.01 / 0.02 m. "
+      "Simulated: cos 2e-4, range %.3f m, RTK as in the first column (no ppm term), per fix.\n\n",
+      scenario.slant_range_sigma_m);
+  std::printf(
+      "| simulated RTK h / v (m) | noise estimated | within 2 sigma h / p / r | pooled | error/sigma rms h / p / r "
+      "| estimated / simulated sigma: cos, range, RTK h, RTK v (mean, [min, max]) | runs with every group within "
+      "20 %% | mean redundancy cos / range / RTK h / RTK v |\n|---|---|---|---|---|---|---|---|\n");
   // The last two: the direction prior right (--direction-noise fixed, 2e-4), only the RTK
   // defaults 2x the simulated 5 / 10 mm, as on the independent fixes of the issue.
   const NoiseStudyCase cases[] = {{"0.5x", 0.005, 0.010, true},
@@ -474,18 +476,18 @@ void variance_component_study(int runs) {
     const int pooled = out.within_2_sigma[0] + out.within_2_sigma[1] + out.within_2_sigma[2];
     const int done = runs - out.failures;
     std::printf("| %.3f / %.3f (%s) | %s | %d / %d / %d of %d | %d / %d = %.1f %% | %.2f / %.2f / %.2f | ",
-                c.rtk_horizontal_sigma_m, c.rtk_vertical_sigma_m, c.name, c.estimate_noise ? "yes" : "no (priors taken as the noise)",
-                out.within_2_sigma[0], out.within_2_sigma[1], out.within_2_sigma[2], done, pooled, 3 * done,
-                100.0 * pooled / (3.0 * done), out.ratio[0].rms(), out.ratio[1].rms(), out.ratio[2].rms());
+                c.rtk_horizontal_sigma_m, c.rtk_vertical_sigma_m, c.name,
+                c.estimate_noise ? "yes" : "no (priors taken as the noise)", out.within_2_sigma[0],
+                out.within_2_sigma[1], out.within_2_sigma[2], done, pooled, 3 * done, 100.0 * pooled / (3.0 * done),
+                out.ratio[0].rms(), out.ratio[1].rms(), out.ratio[2].rms());
     if (c.estimate_noise) {
       for (std::size_t k = 0; k < calibration::kNoiseGroups; ++k) {
         const auto& v = out.estimated[k].values;
         std::printf("%s%.3f [%.3f, %.3f]", k == 0 ? "" : ", ", out.estimated[k].mean(),
                     *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
       }
-      std::printf(" | %d / %d | %.0f / %.0f / %.0f / %.0f |\n", out.runs_all_within_20, done,
-                  out.redundancy[0].mean(), out.redundancy[1].mean(), out.redundancy[2].mean(),
-                  out.redundancy[3].mean());
+      std::printf(" | %d / %d | %.0f / %.0f / %.0f / %.0f |\n", out.runs_all_within_20, done, out.redundancy[0].mean(),
+                  out.redundancy[1].mean(), out.redundancy[2].mean(), out.redundancy[3].mean());
     } else {
       std::printf("- | - | - |\n");
     }
@@ -518,8 +520,9 @@ int main(int argc, char** argv) {
     } else if (arg == "--write-sample" && i + 1 < argc) {
       sample_dir = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR] "
-                           "[--variance-components]\n");
+      std::fprintf(stderr,
+                   "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR] "
+                   "[--variance-components]\n");
       return 2;
     }
   }

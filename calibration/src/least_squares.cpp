@@ -834,12 +834,13 @@ int solve_with_noise(const ObservationSet& set, const std::vector<std::size_t>& 
   return solve.iterations;
 }
 
-// Foerstner's loop: after each solve scale every group by q_g / r_g and solve again with the
-// new weights (inliers decided again) until the factors are 1. `config.noise` ends as the
-// estimate; the groups' outcomes go into the result.
-void estimate_variance_components(const ObservationSet& set, const std::vector<std::size_t>& used,
-                                  const Layout& layout, LeastSquaresConfig& config, State& state, Solve& solve,
-                                  LeastSquaresResult& result, int& iterations) {
+// The variance-component loop: after each solve scale every group by its factor
+// (variance_component_step) and solve again with the new weights (inliers decided again)
+// until the factors are 1. `config.noise` ends as the estimate; the groups' outcomes go into
+// the result.
+void estimate_variance_components(const ObservationSet& set, const std::vector<std::size_t>& used, const Layout& layout,
+                                  LeastSquaresConfig& config, State& state, Solve& solve, LeastSquaresResult& result,
+                                  int& iterations) {
   const VarianceComponentConfig& vc = config.variance_components;
   const NoiseModel prior = config.noise;
   std::array<double, kNoiseGroups> scale{1.0, 1.0, 1.0, 1.0};

@@ -15,20 +15,28 @@ namespace usbl::calibration {
 
 std::string_view to_string(NoiseGroup group) {
   switch (group) {
-    case NoiseGroup::direction: return "direction";
-    case NoiseGroup::range: return "range";
-    case NoiseGroup::navigation_horizontal: return "navigation_horizontal";
-    case NoiseGroup::navigation_vertical: return "navigation_vertical";
+    case NoiseGroup::direction:
+      return "direction";
+    case NoiseGroup::range:
+      return "range";
+    case NoiseGroup::navigation_horizontal:
+      return "navigation_horizontal";
+    case NoiseGroup::navigation_vertical:
+      return "navigation_vertical";
   }
   return "unknown";
 }
 
 std::string_view to_string(NoiseGroupStatus status) {
   switch (status) {
-    case NoiseGroupStatus::estimated: return "estimated";
-    case NoiseGroupStatus::prior_zero: return "prior_zero";
-    case NoiseGroupStatus::low_redundancy: return "low_redundancy";
-    case NoiseGroupStatus::at_floor: return "at_floor";
+    case NoiseGroupStatus::estimated:
+      return "estimated";
+    case NoiseGroupStatus::prior_zero:
+      return "prior_zero";
+    case NoiseGroupStatus::low_redundancy:
+      return "low_redundancy";
+    case NoiseGroupStatus::at_floor:
+      return "at_floor";
   }
   return "unknown";
 }
@@ -43,7 +51,8 @@ void VarianceComponentConfig::validate() const {
                                 std::to_string(max_iterations));
   }
   if (!(tolerance > 0.0 && tolerance < 1.0)) {
-    throw std::invalid_argument("VarianceComponentConfig.tolerance must be in (0, 1), got " + std::to_string(tolerance));
+    throw std::invalid_argument("VarianceComponentConfig.tolerance must be in (0, 1), got " +
+                                std::to_string(tolerance));
   }
   if (!(floor_fraction > 0.0 && floor_fraction < 1.0)) {
     throw std::invalid_argument("VarianceComponentConfig.floor_fraction must be in (0, 1), got " +
@@ -53,7 +62,8 @@ void VarianceComponentConfig::validate() const {
 
 VarianceComponentSums::VarianceComponentSums(int n_params)
     : n_params_(n_params), N_(Eigen::MatrixXd::Zero(n_params, n_params)) {
-  if (n_params < 1) throw std::invalid_argument("VarianceComponentSums: n_params must be >= 1, got " + std::to_string(n_params));
+  if (n_params < 1)
+    throw std::invalid_argument("VarianceComponentSums: n_params must be >= 1, got " + std::to_string(n_params));
   for (auto& s : S_) s = Eigen::MatrixXd::Zero(n_params, n_params);
 }
 

@@ -125,8 +125,7 @@ void bind_calibration(py::module_& m) {
       "estimate_range_scale"_a = false, "estimate_lever_arm"_a = false, "loss"_a = "huber", "direction_sigma"_a = 2e-4,
       "direction_noise"_a = "snr", "direction_sigma_floor"_a = 1e-5, "range_sigma_m"_a = 0.01,
       "rtk_horizontal_sigma_m"_a = 0.01, "rtk_vertical_sigma_m"_a = 0.02, "rtk_correlation_time_s"_a = 0.0,
-      "rejection_sigmas"_a = 5.0, "max_nav_gap_s"_a = py::none(), "min_fixes"_a = 10,
-      "estimate_noise"_a = true,
+      "rejection_sigmas"_a = 5.0, "max_nav_gap_s"_a = py::none(), "min_fixes"_a = 10, "estimate_noise"_a = true,
       R"doc(Installation angles from fixes, navigation and surveyed transponders, as `usbl calibrate`.
 
 All three estimators run (paper: the paper's incremental method; wahba: closed form; lsq: joint

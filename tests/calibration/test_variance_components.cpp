@@ -94,7 +94,8 @@ TEST(VarianceComponents, SigmasHonestWithoutTuning) {
     const auto without = estimate(set, false, padded);
     ASSERT_EQ(with.status, CalibrationStatus::ok) << with.message;
     const double e[3] = {with.angles.heading_rad - c.true_angles.heading_rad,
-                         with.angles.pitch_rad - c.true_angles.pitch_rad, with.angles.roll_rad - c.true_angles.roll_rad};
+                         with.angles.pitch_rad - c.true_angles.pitch_rad,
+                         with.angles.roll_rad - c.true_angles.roll_rad};
     const double s[3] = {with.angle_sigmas.heading_rad, with.angle_sigmas.pitch_rad, with.angle_sigmas.roll_rad};
     const double e0[3] = {without.angles.heading_rad - c.true_angles.heading_rad,
                           without.angles.pitch_rad - c.true_angles.pitch_rad,

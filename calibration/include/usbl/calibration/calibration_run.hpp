@@ -129,7 +129,7 @@ struct CalibrationOptionValues {
   double rtk_vertical_sigma_m = 0.02;
   double rtk_correlation_time_s = 0.0;
   double rejection_sigmas = 5.0;
-  bool estimate_noise = true;  ///< the sigmas above are priors of the variance-component estimate
+  bool estimate_noise = true;           ///< the sigmas above are priors of the variance-component estimate
   std::optional<double> max_nav_gap_s;  ///< empty: the configuration's processing.max_nav_gap_s; 0: no limit
   std::size_t min_fixes = 10;
 };

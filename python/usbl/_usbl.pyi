@@ -168,6 +168,7 @@ def calibrate(
     rejection_sigmas: float = 5.0,
     max_nav_gap_s: Optional[float] = None,
     min_fixes: int = 10,
+    estimate_noise: bool = True,
 ) -> CalibrationResult:
     """Installation angles by all three estimators, as `usbl calibrate` (its report as a dict).
 

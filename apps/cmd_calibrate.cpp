@@ -39,6 +39,7 @@ struct CalibrateOptions {
   std::string truth_path;
   int passes = 2;
   bool overwrite_config = false;
+  bool no_estimate_noise = false;  ///< the given sigmas are the noise, not priors
   std::string nav_path;
   calibration::CalibrationOptionValues v;  ///< the estimator settings
   double max_nav_gap_s = -1.0;             ///< < 0: the configuration's processing.max_nav_gap_s
@@ -256,7 +257,7 @@ void register_calibrate(CLI::App& app, Action& action) {
                   "with --direction-noise snr: added in quadrature to each fix's sigma (errors that are not noise)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_flag("!--no-estimate-noise", o->v.estimate_noise,
+  sub->add_flag("--no-estimate-noise", o->no_estimate_noise,
                 "lsq: take --direction-sigma (or the SNR's), --range-sigma and --rtk-*-sigma as the noise; by default "
                 "they are the starting values of its estimate from the residuals (variance components)");
   sub->add_option("--range-sigma", o->v.range_sigma_m, "1-sigma of the slant range (m)")
@@ -280,6 +281,7 @@ void register_calibrate(CLI::App& app, Action& action) {
   add_console_flags(sub, true, true);
   sub->callback([o, &action] {
     if (o->fixes_path.empty() && o->wav_paths.empty()) throw CLI::RequiredError("--fixes or --wav");
+    o->v.estimate_noise = !o->no_estimate_noise;
     action = [o] { return run_calibrate(*o); };
   });
 }

@@ -68,6 +68,24 @@ TEST_F(CalibrateCli, WritesReportResidualsAndConfig) {
   }
 }
 
+// The noise of each group is estimated by default (report and summary say so);
+// --no-estimate-noise takes the options as the noise.
+TEST_F(CalibrateCli, EstimatesTheNoiseUnlessTold) {
+  const auto on = test::run_usbl(args(""));
+  ASSERT_EQ(on.exit_status, 0) << on.err;
+  const std::string json_on = test::read_file(dir_ / "calib.json");
+  EXPECT_NE(json_on.find("\"noise_estimation\": \"variance components\""), std::string::npos);
+  for (const char* key : {"\"navigation_vertical\"", "\"redundancy\"", "\"estimated_sigma\"", "\"prior_sigma\""}) {
+    EXPECT_NE(json_on.find(key), std::string::npos) << "report lacks " << key;
+  }
+  EXPECT_NE((on.out + on.err).find("noise (lsq, estimated from the residuals"), std::string::npos) << on.out << on.err;
+  const auto off = test::run_usbl(args("--no-estimate-noise"));
+  ASSERT_EQ(off.exit_status, 0) << off.err;
+  const std::string json_off = test::read_file(dir_ / "calib.json");
+  EXPECT_NE(json_off.find("\"noise_estimation\": \"off\""), std::string::npos);
+  EXPECT_EQ(json_off.find("\"redundancy\""), std::string::npos);
+}
+
 TEST_F(CalibrateCli, UnknownTransponderFailsWithOneLineAndNoOutputs) {
   auto fixes = data_.fixes;
   fixes[3].transponder = "T7";

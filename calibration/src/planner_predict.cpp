@@ -177,6 +177,9 @@ PatternPrediction SurveyPlanner::predict(const io::PlanPattern& pattern) const {
   }
   LeastSquaresConfig lsq_config = planner_estimator_config(plan_);
   lsq_config.initial_angles = config_.installation.angles;  // the truth of the noise-free fixes
+  // Noise-free fixes have zero residuals: estimating the noise from them would shrink it to the
+  // estimator's floor, while the prediction is for the noise the plan states.
+  lsq_config.variance_components.enabled = false;
   const LeastSquaresResult lsq = LeastSquaresEstimator(lsq_config).estimate(set);
   out.status = lsq.status;
   out.message = lsq.message;

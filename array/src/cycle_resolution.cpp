@@ -2,6 +2,9 @@
 #include <usbl/array/plane_wave.hpp>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -12,6 +15,200 @@ namespace usbl::array {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+// One solve in D direction unknowns (2: a planar array's u_x, u_y, whose common z folds into
+// the offset; 3: a 3-D array's u) plus the common offset: the coarse fit to the envelope
+// arrivals, the integer ranges, and the search over them.
+template <int D>
+class Search {
+ public:
+  using VecD = Eigen::Matrix<double, D, 1>;
+  using MatD = Eigen::Matrix<double, D, D>;
+  using Design = Eigen::Matrix<double, Eigen::Dynamic, D + 1>;
+
+  Search(const Eigen::Matrix3Xd& p, const ElementObservations& obs, double k, double c,
+         const CycleResolverSettings& settings)
+      : p_(p), obs_(obs), k_(k), c_(c), settings_(settings), n_(static_cast<int>(p.cols())) {}
+
+  DirectionSolution run() {
+    fit_coarse();
+    fit_fine_model();
+    if (!integer_ranges()) return result_;
+    search();
+    if (std::isfinite(best_)) finish();
+    return result_;
+  }
+
+ private:
+  VecD element(int i) const { return p_.col(i).template head<D>(); }
+
+  // Envelope arrivals: t_i = t0 - p_i . u / c.
+  void fit_coarse() {
+    Design a(n_, D + 1);
+    Eigen::VectorXd t(n_);
+    for (int i = 0; i < n_; ++i) {
+      a(i, 0) = 1.0;
+      a.row(i).template tail<D>() = -element(i).transpose() / c_;
+      t(i) = obs_.arrival_s[static_cast<std::size_t>(i)] - obs_.arrival_s[0];  // relative: keeps precision
+    }
+    const Eigen::Matrix<double, D + 1, D + 1> ata_inv = (a.transpose() * a).inverse();
+    coarse_ = (ata_inv * a.transpose() * t).template tail<D>();
+    cov_coarse_ = obs_.arrival_sigma_s * obs_.arrival_sigma_s * ata_inv.template bottomRightCorner<D, D>();
+    info_coarse_ = cov_coarse_.inverse();
+    result_.coarse_cosines_xy = coarse_.template head<2>();
+    result_.coarse_u_array = coarse_direction();
+  }
+
+  Eigen::Vector3d coarse_direction() const {
+    if constexpr (D == 2) {
+      const Eigen::Vector3d straight(0.0, 0.0, settings_.half_space == HalfSpace::above ? 1.0 : -1.0);
+      return direction_from_cosines(coarse_.x(), coarse_.y(), settings_.half_space, 1.0).value_or(straight);
+    } else {
+      return coarse_.norm() > 0.0 ? Eigen::Vector3d(coarse_.normalized()) : Eigen::Vector3d(0.0, 0.0, -1.0);
+    }
+  }
+
+  // Phases: psi_i = theta' + k p_i . u.
+  void fit_fine_model() {
+    b_.resize(n_, D + 1);
+    for (int i = 0; i < n_; ++i) {
+      b_(i, 0) = 1.0;
+      b_.row(i).template tail<D>() = k_ * element(i).transpose();
+    }
+    const Eigen::Matrix<double, D + 1, D + 1> btb_inv = (b_.transpose() * b_).inverse();
+    fine_solver_ = btb_inv * b_.transpose();
+    cov_fine_ = obs_.phase_sigma_rad * obs_.phase_sigma_rad * btb_inv.template bottomRightCorner<D, D>();
+    if constexpr (D == 2) {
+      unit_tolerance_ = 1.0 + 3.0 * std::sqrt(cov_fine_.trace());
+    } else {
+      // |u| of the right cycles is 1 within its own sigma; beyond search_sigmas of the
+      // largest one no candidate is worth scoring.
+      const double sigma_max = std::sqrt(Eigen::SelfAdjointEigenSolver<MatD>(cov_fine_).eigenvalues().maxCoeff());
+      unit_tolerance_ = 1.0 + settings_.search_sigmas * sigma_max;
+    }
+  }
+
+  // Integer range per reference pair (i, 0).
+  bool integer_ranges() {
+    wrapped_.assign(static_cast<std::size_t>(n_), 0.0);
+    n_low_.assign(static_cast<std::size_t>(n_), 0);
+    n_high_.assign(static_cast<std::size_t>(n_), 0);
+    double combinations = 1.0;
+    const double pair_phase_sigma = std::sqrt(2.0) * obs_.phase_sigma_rad;
+    for (int i = 1; i < n_; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      wrapped_[si] = wrap_phase_rad(obs_.phase_rad[si] - obs_.phase_rad[0]);
+      const VecD baseline = element(i) - element(0);
+      const double reach = k_ * baseline.norm() * unit_tolerance_ + 3.0 * pair_phase_sigma;
+      const double predicted = k_ * baseline.dot(coarse_);
+      const double predicted_sigma = k_ * std::sqrt(baseline.dot(cov_coarse_ * baseline));
+      const double spread = settings_.search_sigmas * predicted_sigma + kTwoPi;
+      const double lo = std::max(-reach, predicted - spread);
+      const double hi = std::min(reach, predicted + spread);
+      n_low_[si] = static_cast<long>(std::ceil((lo - wrapped_[si]) / kTwoPi));
+      n_high_[si] = static_cast<long>(std::floor((hi - wrapped_[si]) / kTwoPi));
+      if (n_high_[si] < n_low_[si]) return false;  // no_candidate
+      combinations *= static_cast<double>(n_high_[si] - n_low_[si] + 1);
+    }
+    if (combinations > static_cast<double>(settings_.max_candidates)) {
+      result_.status = CycleStatus::too_many_candidates;
+      result_.candidates = static_cast<std::size_t>(combinations);
+      return false;
+    }
+    return true;
+  }
+
+  // Chi-square of one candidate's direction beyond its phase residual, +inf when inadmissible.
+  double direction_cost(const VecD& u) const {
+    const VecD du = u - coarse_;
+    const double coarse_term = du.dot(info_coarse_ * du);
+    if constexpr (D == 2) {
+      return u.norm() <= unit_tolerance_ ? coarse_term : std::numeric_limits<double>::infinity();
+    } else {
+      const double norm = u.norm();
+      if (!(std::abs(norm - 1.0) <= unit_tolerance_ - 1.0)) return std::numeric_limits<double>::infinity();
+      const VecD r = u / norm;
+      return coarse_term + (norm - 1.0) * (norm - 1.0) / r.dot(cov_fine_ * r);
+    }
+  }
+
+  void search() {
+    const double inv_phase_var = 1.0 / (obs_.phase_sigma_rad * obs_.phase_sigma_rad);
+    Eigen::VectorXd psi(n_), residual(n_);
+    Eigen::Matrix<double, D + 1, 1> fit;
+    std::vector<long> cycles(n_low_);
+    for (;;) {
+      psi(0) = 0.0;
+      for (int i = 1; i < n_; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        psi(i) = wrapped_[si] + kTwoPi * static_cast<double>(cycles[si]);
+      }
+      fit.noalias() = fine_solver_ * psi;
+      const VecD u = fit.template tail<D>();
+      ++result_.candidates;
+      const double extra = direction_cost(u);
+      if (std::isfinite(extra)) {
+        residual.noalias() = psi - b_ * fit;
+        const double cost = residual.squaredNorm() * inv_phase_var + extra;
+        if (cost < best_) {
+          second_ = best_;
+          best_ = cost;
+          best_psi_ = psi;
+          best_u_ = u;
+        } else if (cost < second_) {
+          second_ = cost;
+        }
+      }
+      // Odometer over the integer ranges.
+      int digit = 1;
+      while (digit < n_) {
+        const auto sd = static_cast<std::size_t>(digit);
+        if (++cycles[sd] <= n_high_[sd]) break;
+        cycles[sd] = n_low_[sd];
+        ++digit;
+      }
+      if (digit >= n_ || n_ == 1) break;
+    }
+  }
+
+  void finish() {
+    result_.best_cost = best_;
+    result_.second_cost = second_;
+    if constexpr (D == 2) {
+      result_.cosines_xy = best_u_;
+      result_.u_array = direction_from_cosines(best_u_.x(), best_u_.y(), settings_.half_space);
+    } else {
+      // Onto |u| = 1 along the fit's covariance (linearised constrained least squares).
+      const VecD r = best_u_.normalized();
+      const VecD moved = best_u_ - cov_fine_ * r * (r.dot(best_u_) - 1.0) / r.dot(cov_fine_ * r);
+      const Eigen::Vector3d u = moved.normalized();
+      result_.u_array = u;
+      result_.cosines_xy = u.head<2>();
+    }
+    result_.unwrapped_phase_rad.resize(static_cast<std::size_t>(n_));
+    for (int i = 0; i < n_; ++i) {
+      result_.unwrapped_phase_rad[static_cast<std::size_t>(i)] = obs_.phase_rad[0] + best_psi_(i);
+    }
+    result_.status = (second_ - best_ >= settings_.decision_margin) ? CycleStatus::resolved : CycleStatus::ambiguous;
+  }
+
+  const Eigen::Matrix3Xd& p_;
+  const ElementObservations& obs_;
+  double k_, c_;
+  const CycleResolverSettings& settings_;
+  int n_;
+  DirectionSolution result_;
+  VecD coarse_ = VecD::Zero();
+  MatD cov_coarse_ = MatD::Zero(), info_coarse_ = MatD::Zero(), cov_fine_ = MatD::Zero();
+  Design b_;
+  Eigen::Matrix<double, D + 1, Eigen::Dynamic> fine_solver_;
+  double unit_tolerance_ = 1.0;
+  std::vector<double> wrapped_;
+  std::vector<long> n_low_, n_high_;
+  double best_ = std::numeric_limits<double>::infinity(), second_ = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd best_psi_;
+  VecD best_u_ = VecD::Zero();
+};
 
 }  // namespace
 
@@ -45,105 +242,11 @@ DirectionSolution CycleResolver::solve(const ElementObservations& obs) const {
                                 std::to_string(obs.phase_sigma_rad) + " rad, arrival " +
                                 std::to_string(obs.arrival_sigma_s) + " s");
   }
-  const double c = sound_speed_mps_;
-  const double k = kTwoPi * frequency_hz_ / c;  // wavenumber, rad/m
-  const Eigen::Matrix3Xd& p = geometry_.elements_array_m();
-
-  DirectionSolution result;
-
-  // Coarse direction from envelope arrivals: t_i = t0 - p_i,xy . u_xy / c (the common z of a
-  // planar array folds into t0).
-  Eigen::MatrixX3d a(n, 3);
-  Eigen::VectorXd t(n);
-  for (int i = 0; i < n; ++i) {
-    a.row(i) << 1.0, -p(0, i) / c, -p(1, i) / c;
-    t(i) = obs.arrival_s[static_cast<std::size_t>(i)] - obs.arrival_s[0];  // relative: keeps precision
+  const double k = kTwoPi * frequency_hz_ / sound_speed_mps_;  // wavenumber, rad/m
+  if (geometry_.is_planar()) {
+    return Search<2>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_).run();
   }
-  const Eigen::Matrix3d ata_inv = (a.transpose() * a).inverse();
-  const Eigen::Vector3d coarse = ata_inv * a.transpose() * t;
-  result.coarse_cosines_xy = coarse.tail<2>();
-  const Eigen::Matrix2d cov_coarse = obs.arrival_sigma_s * obs.arrival_sigma_s * ata_inv.bottomRightCorner<2, 2>();
-  const Eigen::Matrix2d info_coarse = cov_coarse.inverse();
-
-  // Fine model: psi_i = theta' + k p_i,xy . u_xy.
-  Eigen::MatrixX3d b(n, 3);
-  for (int i = 0; i < n; ++i) b.row(i) << 1.0, k * p(0, i), k * p(1, i);
-  const Eigen::Matrix3d btb_inv = (b.transpose() * b).inverse();
-  const Eigen::Matrix3Xd fine_solver = btb_inv * b.transpose();
-  const Eigen::Matrix2d cov_fine = obs.phase_sigma_rad * obs.phase_sigma_rad * btb_inv.bottomRightCorner<2, 2>();
-  const double unit_tolerance = 1.0 + 3.0 * std::sqrt(cov_fine.trace());
-
-  // Integer range per reference pair (i, 0).
-  std::vector<double> wrapped(static_cast<std::size_t>(n), 0.0);
-  std::vector<long> n_low(static_cast<std::size_t>(n), 0), n_high(static_cast<std::size_t>(n), 0);
-  double combinations = 1.0;
-  const double pair_phase_sigma = std::sqrt(2.0) * obs.phase_sigma_rad;
-  for (int i = 1; i < n; ++i) {
-    const auto si = static_cast<std::size_t>(i);
-    wrapped[si] = wrap_phase_rad(obs.phase_rad[si] - obs.phase_rad[0]);
-    const Eigen::Vector2d baseline_xy = (p.col(i) - p.col(0)).head<2>();
-    const double reach = k * baseline_xy.norm() * unit_tolerance + 3.0 * pair_phase_sigma;
-    const double predicted = k * baseline_xy.dot(result.coarse_cosines_xy);
-    const double predicted_sigma = k * std::sqrt(baseline_xy.dot(cov_coarse * baseline_xy));
-    const double spread = settings_.search_sigmas * predicted_sigma + kTwoPi;
-    const double lo = std::max(-reach, predicted - spread);
-    const double hi = std::min(reach, predicted + spread);
-    n_low[si] = static_cast<long>(std::ceil((lo - wrapped[si]) / kTwoPi));
-    n_high[si] = static_cast<long>(std::floor((hi - wrapped[si]) / kTwoPi));
-    if (n_high[si] < n_low[si]) return result;  // no_candidate
-    combinations *= static_cast<double>(n_high[si] - n_low[si] + 1);
-  }
-  if (combinations > static_cast<double>(settings_.max_candidates)) {
-    result.status = CycleStatus::too_many_candidates;
-    result.candidates = static_cast<std::size_t>(combinations);
-    return result;
-  }
-
-  const double inv_phase_var = 1.0 / (obs.phase_sigma_rad * obs.phase_sigma_rad);
-  double best = std::numeric_limits<double>::infinity(), second = best;
-  Eigen::VectorXd best_psi, psi(n);
-  Eigen::Vector2d best_u = Eigen::Vector2d::Zero();
-  std::vector<long> cycles(n_low);
-  for (;;) {
-    psi(0) = 0.0;
-    for (int i = 1; i < n; ++i) {
-      const auto si = static_cast<std::size_t>(i);
-      psi(i) = wrapped[si] + kTwoPi * static_cast<double>(cycles[si]);
-    }
-    const Eigen::Vector3d fit = fine_solver * psi;
-    const Eigen::Vector2d u = fit.tail<2>();
-    ++result.candidates;
-    if (u.norm() <= unit_tolerance) {
-      const double residual = (psi - b * fit).squaredNorm() * inv_phase_var;
-      const Eigen::Vector2d du = u - result.coarse_cosines_xy;
-      const double cost = residual + du.dot(info_coarse * du);
-      if (cost < best) {
-        second = best;
-        best = cost;
-        best_psi = psi;
-        best_u = u;
-      } else if (cost < second) {
-        second = cost;
-      }
-    }
-    // Odometer over the integer ranges.
-    int digit = 1;
-    while (digit < n) {
-      const auto sd = static_cast<std::size_t>(digit);
-      if (++cycles[sd] <= n_high[sd]) break;
-      cycles[sd] = n_low[sd];
-      ++digit;
-    }
-    if (digit >= n || n == 1) break;
-  }
-  if (!std::isfinite(best)) return result;  // every candidate outside the unit circle
-  result.best_cost = best;
-  result.second_cost = second;
-  result.cosines_xy = best_u;
-  result.unwrapped_phase_rad.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) result.unwrapped_phase_rad[static_cast<std::size_t>(i)] = obs.phase_rad[0] + best_psi(i);
-  result.status = (second - best >= settings_.decision_margin) ? CycleStatus::resolved : CycleStatus::ambiguous;
-  return result;
+  return Search<3>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_).run();
 }
 
 Eigen::Matrix2d direction_cosine_crb(const ArrayGeometry& geometry, double snr_per_element, double rms_frequency_hz,
@@ -156,6 +259,33 @@ Eigen::Matrix2d direction_cosine_crb(const ArrayGeometry& geometry, double snr_p
   const Eigen::Matrix2d scatter = geometry.horizontal_scatter_m2();
   const double k_rms = kTwoPi * rms_frequency_hz / sound_speed_mps;
   return (2.0 * snr_per_element * k_rms * k_rms * scatter).inverse();
+}
+
+Eigen::Matrix3d direction_crb(const ArrayGeometry& geometry, const Eigen::Ref<const Eigen::Vector3d>& u_array,
+                              double snr_per_element, double rms_frequency_hz, double sound_speed_mps) {
+  if (!(snr_per_element > 0.0) || !(rms_frequency_hz > 0.0) || !(sound_speed_mps > 0.0)) {
+    throw std::invalid_argument("direction_crb needs positive SNR, frequency and sound speed, got " +
+                                std::to_string(snr_per_element) + ", " + std::to_string(rms_frequency_hz) + " Hz, " +
+                                std::to_string(sound_speed_mps) + " m/s");
+  }
+  if (!(std::abs(u_array.norm() - 1.0) < 1e-6)) {
+    throw std::invalid_argument("direction_crb needs a unit direction, got |u| = " + std::to_string(u_array.norm()));
+  }
+  const double k_rms = kTwoPi * rms_frequency_hz / sound_speed_mps;
+  const Eigen::Matrix3d information = 2.0 * snr_per_element * k_rms * k_rms * geometry.scatter_m2();
+  // Orthonormal tangent basis at u.
+  const Eigen::Vector3d u = u_array.normalized();
+  const Eigen::Vector3d seed = std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  Eigen::Matrix<double, 3, 2> t;
+  t.col(0) = u.cross(seed).normalized();
+  t.col(1) = u.cross(t.col(0));
+  const Eigen::Matrix2d tangent_information = t.transpose() * information * t;
+  const double det = tangent_information.determinant();
+  if (!(det > 1e-12 * tangent_information.trace() * tangent_information.trace())) {
+    throw std::invalid_argument("direction_crb: the array cannot measure direction [" + std::to_string(u.x()) + ", " +
+                                std::to_string(u.y()) + ", " + std::to_string(u.z()) + "] (in a planar array's plane)");
+  }
+  return t * tangent_information.inverse() * t.transpose();
 }
 
 }  // namespace usbl::array

@@ -1,5 +1,8 @@
 #include <usbl/array/geometry.hpp>
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -9,6 +12,9 @@ namespace {
 
 constexpr double kMinElementSeparation_m = 1e-3;
 constexpr double kPlanarTolerance_m = 1e-6;
+// A 3-D array's elements must leave their best plane by at least this much (rms), as two
+// elements must be this far apart: a smaller depth cannot tell the two half-spaces apart.
+constexpr double kMinDepth_m = 1e-3;
 
 std::string format_element(const Eigen::Vector3d& p) {
   std::ostringstream out;
@@ -43,7 +49,7 @@ ArrayGeometry::ArrayGeometry(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_
     : elements_array_m_(elements_array_m) {
   const auto n = elements_array_m_.cols();
   if (n < 3) {
-    throw std::invalid_argument("array needs at least 3 elements, got " + std::to_string(n));
+    throw std::invalid_argument("array needs at least 3 elements (4 for a 3-D layout), got " + std::to_string(n));
   }
   if (!elements_array_m_.allFinite()) {
     throw std::invalid_argument("array element positions must be finite numbers");
@@ -59,25 +65,35 @@ ArrayGeometry::ArrayGeometry(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_
       }
     }
   }
-  const double z0_m = elements_array_m_(2, 0);
-  for (Eigen::Index i = 1; i < n; ++i) {
-    if (std::abs(elements_array_m_(2, i) - z0_m) > kPlanarTolerance_m) {
-      throw std::invalid_argument("array must be planar (all z equal): element " + std::to_string(i + 1) + " at " +
-                                  format_element(elements_array_m_.col(i)) + " vs z = " + std::to_string(z0_m));
-    }
-  }
-  // Not collinear: the horizontal baselines must span the plane.
-  Eigen::Matrix2Xd baselines_xy(2, n - 1);
-  for (Eigen::Index i = 1; i < n; ++i) {
-    baselines_xy.col(i - 1) = (elements_array_m_.col(i) - elements_array_m_.col(0)).head<2>();
-  }
-  const Eigen::Matrix2d scatter = baselines_xy * baselines_xy.transpose();
-  const double smallest_eigen = 0.5 * (scatter.trace() - std::sqrt(std::pow(scatter(0, 0) - scatter(1, 1), 2) +
-                                                                   4.0 * scatter(0, 1) * scatter(1, 0)));
-  if (smallest_eigen < 1e-12) {
-    throw std::invalid_argument("array elements are collinear: both horizontal directions cannot be measured");
-  }
+  check_layout();
   cross_pairs_ = find_cross(elements_array_m_);
+}
+
+void ArrayGeometry::check_layout() {
+  const auto n = elements_array_m_.cols();
+  // Rms extents of the layout along its principal axes (ascending).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter_m2());
+  const Eigen::Vector3d extent_m = (eig.eigenvalues().cwiseMax(0.0) / static_cast<double>(n)).cwiseSqrt();
+  if (extent_m(1) < kMinElementSeparation_m) {
+    throw std::invalid_argument("array elements are collinear (rms extent across the line " + std::to_string(extent_m(1)) +
+                                " m, at least 0.001 m needed): the direction cannot be measured");
+  }
+  const double z0_m = elements_array_m_(2, 0);
+  double z_spread_m = 0.0;
+  for (Eigen::Index i = 1; i < n; ++i) z_spread_m = std::max(z_spread_m, std::abs(elements_array_m_(2, i) - z0_m));
+  if (z_spread_m <= kPlanarTolerance_m) {
+    planar_ = true;
+    return;
+  }
+  if (extent_m(0) < kMinDepth_m) {
+    const Eigen::Vector3d normal = eig.eigenvectors().col(0);
+    throw std::invalid_argument(
+        "array elements lie in one plane that is not level (normal " + format_element(normal) + ", z differ by " +
+        std::to_string(z_spread_m) + " m, rms depth out of the plane " + std::to_string(extent_m(0)) +
+        " m): give a planar array equal z (tilt it with installation.mounting), or a 3-D array at least 0.001 m "
+        "of depth");
+  }
+  planar_ = false;  // three points always share a plane: a 3-D layout here has 4 or more
 }
 
 ArrayGeometry ArrayGeometry::cross(double spacing_m) {
@@ -109,6 +125,12 @@ double ArrayGeometry::max_baseline_m() const {
   double longest_m = 0.0;
   for (const auto& pair : all_pairs()) longest_m = std::max(longest_m, baseline_array_m(pair).norm());
   return longest_m;
+}
+
+Eigen::Matrix3d ArrayGeometry::scatter_m2() const {
+  const Eigen::Vector3d mean_m = elements_array_m_.rowwise().mean();
+  const Eigen::Matrix3Xd d_m = elements_array_m_.colwise() - mean_m;
+  return d_m * d_m.transpose();
 }
 
 Eigen::Matrix2d ArrayGeometry::horizontal_scatter_m2() const {

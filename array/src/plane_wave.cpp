@@ -1,6 +1,7 @@
 #include <usbl/array/plane_wave.hpp>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -48,6 +49,13 @@ std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y
   return u;
 }
 
+std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y, HalfSpace half_space,
+                                                      double tolerance) {
+  auto u = direction_from_cosines(cos_x, cos_y, tolerance);
+  if (u && half_space == HalfSpace::above) u->z() = -u->z();
+  return u;
+}
+
 double wavefront_curvature_m(const Eigen::Ref<const Eigen::Vector3d>& p_element_array_m,
                              const Eigen::Ref<const Eigen::Vector3d>& u_array, double range_m) {
   if (!(range_m > 0.0) || !std::isfinite(range_m)) {
@@ -80,6 +88,35 @@ std::optional<Eigen::Vector2d> direction_cosines_from_tdoas(const ArrayGeometry&
   const Eigen::Matrix2d normal = design.transpose() * design;
   if (std::abs(normal.determinant()) < 1e-18) return std::nullopt;
   return Eigen::Vector2d(normal.ldlt().solve(design.transpose() * path_difference_m));
+}
+
+std::optional<Eigen::Vector3d> direction_from_tdoas(const ArrayGeometry& geometry,
+                                                    const std::vector<ElementPair>& pairs,
+                                                    const std::vector<double>& tdoa_s, double sound_speed_mps,
+                                                    HalfSpace half_space) {
+  if (geometry.is_planar()) {
+    const auto cosines = direction_cosines_from_tdoas(geometry, pairs, tdoa_s, sound_speed_mps);
+    if (!cosines) return std::nullopt;
+    return direction_from_cosines(cosines->x(), cosines->y(), half_space);
+  }
+  if (pairs.size() != tdoa_s.size()) {
+    throw std::invalid_argument("direction_from_tdoas: " + std::to_string(pairs.size()) + " pairs but " +
+                                std::to_string(tdoa_s.size()) + " delays");
+  }
+  Eigen::MatrixX3d design(static_cast<Eigen::Index>(pairs.size()), 3);
+  Eigen::VectorXd path_difference_m(static_cast<Eigen::Index>(pairs.size()));
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    design.row(row) = geometry.baseline_array_m(pairs[k]).transpose();
+    path_difference_m(row) = -sound_speed_mps * tdoa_s[k];
+  }
+  const Eigen::Matrix3d normal = design.transpose() * design;
+  // Relative conditioning: the pairs must span all three axes.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(normal);
+  if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(2))) return std::nullopt;
+  const Eigen::Vector3d u = normal.ldlt().solve(design.transpose() * path_difference_m);
+  if (!(u.norm() > 0.0) || !u.allFinite()) return std::nullopt;
+  return Eigen::Vector3d(u.normalized());
 }
 
 }  // namespace usbl::array

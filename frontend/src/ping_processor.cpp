@@ -655,10 +655,9 @@ void PingProcessor::refine_near_field(std::size_t transponder, const array::Elem
       plane.phase_rad[ch] += pass_phase_rad[ch];
     }
     const array::DirectionSolution refined = resolvers_[transponder].solve(plane);
-    const auto u_refined = array::direction_from_cosines(refined.cosines_xy.x(), refined.cosines_xy.y());
-    if (refined.status != array::CycleStatus::resolved || !u_refined) break;
+    if (refined.status != array::CycleStatus::resolved || !refined.u_array) break;
     d.solution = refined;
-    d.u = *u_refined;
+    d.u = *refined.u_array;
     d.curvature_phase_rad = pass_phase_rad;
     d.arrival_s = plane.arrival_s;
     set_range(f, transponder, centre_arrival_s(d.arrival_s, d.u));
@@ -710,9 +709,7 @@ positioning::Fix PingProcessor::finalise(Window& w) {
   d.solution = resolvers_[w.transponder].solve(obs);
   d.arrival_s = arrival_s;
   d.curvature_phase_rad.assign(arrival_s.size(), 0.0);
-  const auto coarse_u =
-      array::direction_from_cosines(d.solution.coarse_cosines_xy.x(), d.solution.coarse_cosines_xy.y(), 1.0);
-  set_range(f, w.transponder, centre_arrival_s(d.arrival_s, coarse_u.value_or(Eigen::Vector3d(0.0, 0.0, -1.0))));
+  set_range(f, w.transponder, centre_arrival_s(d.arrival_s, d.solution.coarse_u_array));
 
   if (chosen.clipped) {
     f.status = positioning::FixStatus::clipped;
@@ -726,7 +723,7 @@ positioning::Fix PingProcessor::finalise(Window& w) {
     f.status = positioning::FixStatus::ambiguous;
     return f;
   }
-  const auto u = array::direction_from_cosines(d.solution.cosines_xy.x(), d.solution.cosines_xy.y());
+  const auto& u = d.solution.u_array;
   if (!u) {
     f.status = positioning::FixStatus::degenerate_geometry;
     return f;
@@ -746,12 +743,11 @@ positioning::Fix PingProcessor::finalise(Window& w) {
   }
   f.cos_x = d.u.x();
   f.cos_y = d.u.y();
-  const auto p = positioning::position_array_m(*f.slant_range_m, d.u.x(), d.u.y());
-  if (!p) {
+  if (!(*f.slant_range_m > 0.0)) {
     f.status = positioning::FixStatus::degenerate_geometry;
     return f;
   }
-  f.p_array_m = *p;
+  f.p_array_m = *f.slant_range_m * d.u;  // u carries its half-space (3-D arrays: either)
   f.status = integrity_status(w.transponder, chosen, obs, d);
   return f;
 }

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// \brief Carrier-phase direction finding with integer-cycle resolution, for the cross
-/// and for any planar array of 3 or more elements, and the Cramer-Rao bound of the
-/// direction cosines (derivation in docs/front-end.md).
+/// \brief Carrier-phase direction finding with integer-cycle resolution, for the cross,
+/// any planar array of 3 or more elements and any 3-D array of 4 or more, and the
+/// Cramer-Rao bound of the direction (derivation in docs/front-end.md, docs/geometry.md).
 ///
 /// Model (signs of plane_wave.hpp): element i at p_i receives at t_i = t_0 - p_i . u / c and
 /// measures the wrapped carrier phase phi_i = -2*pi*f0*t_i + theta (theta: the reply's
@@ -15,7 +15,11 @@
 ///   cost(n) = sum_i (psi_i(n) - fit)^2 / sigma_phi^2            (phase consistency)
 ///           + (u(n) - u_coarse)^T Cov_coarse^-1 (u(n) - u_coarse) (agreement with envelope)
 /// where u(n) is the least-squares direction over all elements (equivalently over all
-/// pairs) of the unwrapped phases psi(n). The best candidate is accepted only when the
+/// pairs) of the unwrapped phases psi(n). A planar array measures u_xy (u_z from |u| = 1 on
+/// the configured half-space); a 3-D array measures all of u, and |u| = 1 becomes one more
+/// chi-square term, (|u(n)| - 1)^2 / var(|u|), which with the phases' consistency picks the
+/// cycles and leaves no half-space to configure. Its direction is u(n) moved onto the unit
+/// sphere along its covariance (the constrained least-squares solution), normalised. The best candidate is accepted only when the
 /// second best costs at least `decision_margin` more: with Gaussian errors the odds of the
 /// second against the best are exp(-(c2 - c1)/2), so a margin of 2 ln(1000) = 13.8 keeps
 /// the chance that a wrong cycle is reported below 1e-3 per accepted fix near the
@@ -25,6 +29,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace usbl::array {
@@ -37,6 +42,8 @@ struct CycleResolverSettings {
   double search_sigmas = 6.0;
   /// Above this many candidates the search gives up (status too_many_candidates).
   std::size_t max_candidates = 200000;
+  /// The side of a planar array's plane the transponders are on (3-D arrays see all sides).
+  HalfSpace half_space = HalfSpace::below;
 };
 
 /// \brief Per-element measurements of one reply.
@@ -61,6 +68,12 @@ struct DirectionSolution {
   CycleStatus status = CycleStatus::no_candidate;
   Eigen::Vector2d cosines_xy = Eigen::Vector2d::Zero();         ///< (cos_x, cos_y) from the phases
   Eigen::Vector2d coarse_cosines_xy = Eigen::Vector2d::Zero();  ///< from the envelope arrivals alone
+  /// Unit direction in U from the phases; empty when a planar array's cosines leave the unit
+  /// circle by more than 1e-9 (no real direction).
+  std::optional<Eigen::Vector3d> u_array;
+  /// Unit direction from the envelope arrivals alone (a planar array's cosines clamped to
+  /// the unit circle; straight down or up when they are far outside it).
+  Eigen::Vector3d coarse_u_array = Eigen::Vector3d(0.0, 0.0, -1.0);
   /// Per element: phi_0 as measured, phi_i = phi_0 + unwrapped (phi_i - phi_0).
   std::vector<double> unwrapped_phase_rad;
   double best_cost = 0.0;
@@ -97,5 +110,15 @@ class CycleResolver {
 /// For the cross of spacing d: var(cos_x) = c^2 / (4 pi^2 f_rms^2 d^2 SNR).
 [[nodiscard]] Eigen::Matrix2d direction_cosine_crb(const ArrayGeometry& geometry, double snr_per_element,
                                                    double rms_frequency_hz, double sound_speed_mps);
+
+/// \brief Cramer-Rao bound of the unit direction u (3x3, singular along u) for any array,
+/// planar or 3-D, same noise model: the information 2 SNR (2 pi f_rms / c)^2 S3 (S3:
+/// ArrayGeometry::scatter_m2()) restricted to the plane tangent to the sphere at u,
+///   Cov >= T (T^T J T)^-1 T^T,   T: 3x2 orthonormal basis orthogonal to u.
+/// Its trace is the variance of the angle between estimate and truth (rad^2); its x, y block
+/// is the covariance of (cos_x, cos_y), equal to direction_cosine_crb() for a planar array.
+/// Throws std::invalid_argument for a direction a planar array cannot measure (in its plane).
+[[nodiscard]] Eigen::Matrix3d direction_crb(const ArrayGeometry& geometry, const Eigen::Ref<const Eigen::Vector3d>& u_array,
+                                            double snr_per_element, double rms_frequency_hz, double sound_speed_mps);
 
 }  // namespace usbl::array

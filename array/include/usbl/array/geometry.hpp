@@ -8,6 +8,13 @@
 
 namespace usbl::array {
 
+/// \brief The side of a planar array's plane a transponder is taken to be on (u_z < 0 for
+/// `below`, the face of an array looking down): the phases of a planar array cannot tell.
+enum class HalfSpace {
+  below,  ///< u_z <= 0
+  above,  ///< u_z >= 0
+};
+
 /// \brief An ordered element pair (i, j), 0-based; every quantity of the pair is "i minus j":
 /// `tdoa_ij_s = t_i - t_j`, `baseline_ij_array_m = p_i - p_j`.
 struct ElementPair {
@@ -27,9 +34,14 @@ struct CrossPairs {
 
 /// \brief Positions of the receive elements in U (row k of the configuration = WAV channel k).
 ///
-/// The constructor checks the layout: at least 3 elements, finite coordinates, no two
-/// elements closer than 1 mm, not all on one line, and planar (all z equal within 1 um),
-/// since the direction's z component comes from the unit-vector constraint.
+/// The constructor checks the layout: finite coordinates, no two elements closer than 1 mm,
+/// not all on one line (rms extent across it at least 1 mm), and either
+/// - planar: all z equal within 1 um, at least 3 elements. The phases measure u_x, u_y only;
+///   u_z's sign is the configured half-space (HalfSpace), its size the unit-vector constraint;
+/// - 3-D: at least 4 elements, rms depth out of their best plane at least 1 mm. The phases
+///   measure all of u, so every direction of the sphere is seen without a half-space.
+/// Coplanar elements in a plane that is not level (z not all equal, depth under 1 mm) are
+/// refused: such an array is planar, its tilt belongs in the installation's mounting.
 class ArrayGeometry {
  public:
   explicit ArrayGeometry(const Eigen::Ref<const Eigen::Matrix3Xd>& elements_array_m);
@@ -54,9 +66,17 @@ class ArrayGeometry {
   /// planar direction-cosine information is k^2 S / sigma_phi^2, so S^-1 scales every
   /// phase-limited cosine variance.
   [[nodiscard]] Eigen::Matrix2d horizontal_scatter_m2() const;
+  /// \brief S3 = sum_i d_i d_i^T of the elements' offsets d_i from their mean (m^2), all three
+  /// axes: the direction information of a 3-D array is k^2 S3 / sigma_phi^2.
+  [[nodiscard]] Eigen::Matrix3d scatter_m2() const;
+  /// \brief True when all elements share one z (the phases measure u_x, u_y only).
+  [[nodiscard]] bool is_planar() const { return planar_; }
 
  private:
+  void check_layout();
+
   Eigen::Matrix3Xd elements_array_m_;
+  bool planar_ = true;
   std::optional<CrossPairs> cross_pairs_;
 };
 

@@ -44,6 +44,11 @@ namespace usbl::array {
 [[nodiscard]] std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y,
                                                                     double tolerance = 1e-9);
 
+/// \brief Unit direction from horizontal direction cosines on the side `half_space` of a
+/// planar array: `u_z = -+sqrt(1 - cos_x^2 - cos_y^2)`; otherwise as above.
+[[nodiscard]] std::optional<Eigen::Vector3d> direction_from_cosines(double cos_x, double cos_y, HalfSpace half_space,
+                                                                    double tolerance = 1e-9);
+
 /// \brief Extra path to element `p_element_array_m` of a spherical wavefront from a source at
 /// `range_m` along unit `u_array` (from the array centre), over the plane wave's:
 /// `|range u - p| - range + p . u` (m). Its even part, `(|p|^2 - (p.u)^2) / (2 range)`,
@@ -62,5 +67,15 @@ namespace usbl::array {
                                                                           const std::vector<ElementPair>& pairs,
                                                                           const std::vector<double>& tdoa_s,
                                                                           double sound_speed_mps);
+
+/// \brief Least-squares unit direction from the delays of any set of pairs of any array:
+/// for a 3-D array `(p_i - p_j) . u = -c * tdoa_ij` is solved for all of u and the result
+/// normalised; for a planar one for u_xy, with u_z's sign from `half_space`. Empty when the
+/// pairs do not span the array's directions or give no real direction.
+[[nodiscard]] std::optional<Eigen::Vector3d> direction_from_tdoas(const ArrayGeometry& geometry,
+                                                                  const std::vector<ElementPair>& pairs,
+                                                                  const std::vector<double>& tdoa_s,
+                                                                  double sound_speed_mps,
+                                                                  HalfSpace half_space = HalfSpace::below);
 
 }  // namespace usbl::array

@@ -5,6 +5,7 @@
 #include <usbl/positioning/error_budget.hpp>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -17,6 +18,7 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kSearchSigmas = array::CycleResolverSettings{}.search_sigmas;
 
 double normal_cdf(double x) {
   return 0.5 * std::erfc(-x / std::sqrt(2.0));
@@ -29,10 +31,8 @@ Eigen::Matrix<double, 3, 2> unit_jacobian(const Eigen::Vector3d& u) {
   return j;
 }
 
-double bearing_std_deg(const Eigen::Matrix2d& cov_cosines, const Eigen::Vector3d& u) {
-  const auto j = unit_jacobian(u);
-  return std::sqrt(std::max(0.0, (j * cov_cosines * j.transpose()).trace())) * kRadToDeg;
-}
+// Rms angle between estimate and truth from the covariance of the unit direction.
+double bearing_std_deg(const Eigen::Matrix3d& cov_u) { return std::sqrt(std::max(0.0, cov_u.trace())) * kRadToDeg; }
 
 }  // namespace
 
@@ -55,17 +55,20 @@ CycleErrorModel::CycleErrorModel(const array::ArrayGeometry& geometry, double fr
   const double c = sound_speed_mps;
   const double k = kTwoPi * frequency_hz / c;
   const Eigen::Matrix3Xd& p = geometry.elements_array_m();
-  // Fine model of array::CycleResolver: psi_i = theta' + k p_i,xy . u_xy.
-  Eigen::MatrixX3d b(n, 3), a(n, 3);
+  // Fine model of array::CycleResolver: psi_i = theta' + k p_i . u over the measured axes
+  // (x, y for a planar array, whose common z folds into theta'; x, y, z for a 3-D one).
+  dims_ = geometry.is_planar() ? 2 : 3;
+  Eigen::MatrixXd b(n, dims_ + 1), a(n, dims_ + 1);
   for (int i = 0; i < n; ++i) {
-    b.row(i) << 1.0, k * p(0, i), k * p(1, i);
-    a.row(i) << 1.0, -p(0, i) / c, -p(1, i) / c;
+    b(i, 0) = a(i, 0) = 1.0;
+    b.row(i).tail(dims_) = k * p.col(i).head(dims_).transpose();
+    a.row(i).tail(dims_) = -p.col(i).head(dims_).transpose() / c;
   }
-  const Eigen::Matrix3Xd solver = (b.transpose() * b).inverse() * b.transpose();
-  const Eigen::MatrixXd g_u = solver.bottomRows<2>();
+  const Eigen::MatrixXd solver = (b.transpose() * b).inverse() * b.transpose();
+  const Eigen::MatrixXd g_u = solver.bottomRows(dims_);
   const Eigen::MatrixXd p_perp = Eigen::MatrixXd::Identity(n, n) - b * solver;
   fine_gain_ = g_u * g_u.transpose();
-  coarse_gain_ = (a.transpose() * a).inverse().bottomRightCorner<2, 2>();
+  coarse_gain_ = (a.transpose() * a).inverse().bottomRightCorner(dims_, dims_);
 
   // Slips dn (element 0 fixed): element i's phase moves by k (p_i - p_0)_xy . du with
   // |du| <= 2 inside the visible region, so |dn_i| <= K_i = ceil(2 k |p_i - p_0|_xy / 2 pi), the
@@ -74,7 +77,7 @@ CycleErrorModel::CycleErrorModel(const array::ArrayGeometry& geometry, double fr
   constexpr double kMaxSlips = 300000.0;
   std::vector<int> reach(static_cast<std::size_t>(n), 0);
   for (int i = 1; i < n; ++i) {
-    const double span = 2.0 * k * (p.col(i) - p.col(0)).head<2>().norm() / kTwoPi;
+    const double span = 2.0 * k * (p.col(i) - p.col(0)).head(dims_).norm() / kTwoPi;
     reach[static_cast<std::size_t>(i)] = std::max(1, static_cast<int>(std::ceil(span)));
   }
   auto count = [&] {
@@ -131,22 +134,38 @@ CycleErrorProbability CycleErrorModel::probability(const Eigen::Ref<const Eigen:
   }
   const double var_phi_a = noise.phase_sigma_assumed_rad * noise.phase_sigma_assumed_rad;
   const double var_phi_t = noise.phase_sigma_true_rad * noise.phase_sigma_true_rad;
-  const Eigen::Matrix2d info_assumed =
+  const Eigen::MatrixXd info_assumed =
       (noise.arrival_sigma_assumed_s * noise.arrival_sigma_assumed_s * coarse_gain_).inverse();
-  const Eigen::Matrix2d cov_true =
+  const Eigen::MatrixXd cov_true =
       noise.arrival_sigma_true_s * noise.arrival_sigma_true_s * coarse_gain_ + var_phi_t * fine_gain_;
-  // The resolver only scores directions inside its unit-circle tolerance (cycle_resolution.cpp).
-  const double unit_tolerance = 1.0 + 3.0 * std::sqrt(var_phi_a * fine_gain_.trace());
-  const Eigen::Vector2d u_xy = u_array.head<2>();
+  const Eigen::MatrixXd cov_fine_assumed = var_phi_a * fine_gain_;
+  // The resolver only scores directions inside its unit-circle tolerance (planar) or near the
+  // unit sphere (3-D), as in cycle_resolution.cpp.
+  const bool planar = dims_ == 2;
+  const double unit_tolerance =
+      planar ? 1.0 + 3.0 * std::sqrt(cov_fine_assumed.trace())
+             : 1.0 + kSearchSigmas * std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(cov_fine_assumed)
+                                                   .eigenvalues()
+                                                   .maxCoeff());
+  const Eigen::VectorXd u = u_array.head(dims_);
   const double margin = noise.decision_margin;
   CycleErrorProbability out;
   for (const auto& s : slips_) {
-    if ((u_xy + s.shift_cosines).norm() > unit_tolerance) continue;
-    const Eigen::Vector2d iv = info_assumed * s.shift_cosines;
+    const Eigen::VectorXd moved = u + s.shift_cosines;
+    double norm_term = 0.0;  // 3-D: the resolver's (|u| - 1)^2 / var(|u|) of the slipped direction
+    if (planar) {
+      if (moved.norm() > unit_tolerance) continue;
+    } else {
+      if (std::abs(moved.norm() - 1.0) > unit_tolerance - 1.0) continue;
+      const Eigen::VectorXd r = moved.normalized();
+      norm_term = std::pow(moved.norm() - 1.0, 2) / r.dot(cov_fine_assumed * r);
+    }
+    const Eigen::VectorXd iv = info_assumed * s.shift_cosines;
     const double a = s.residual_sq_rad2 / var_phi_a;
     const double q = s.shift_cosines.dot(iv);
-    const double var = 4.0 * var_phi_t * s.residual_sq_rad2 / (var_phi_a * var_phi_a) + 4.0 * iv.dot(cov_true * iv);
-    const double mean = a + q;
+    const double var = 4.0 * var_phi_t * s.residual_sq_rad2 / (var_phi_a * var_phi_a) + 4.0 * iv.dot(cov_true * iv) +
+                       4.0 * norm_term * var_phi_t / var_phi_a;
+    const double mean = a + q + norm_term;
     const double sd = std::sqrt(var);
     if (s.moves_direction) {
       out.wrong_best += normal_cdf(-mean / sd);
@@ -183,8 +202,6 @@ CandidateAnalyzer::CandidateAnalyzer(const array::ArrayGeometry& geometry, const
                                 std::to_string(front_end.decision_margin));
   }
   moments_ = dsp::waveform_moments(reply);
-  const Eigen::Matrix2d scatter = geometry.horizontal_scatter_m2();
-  scatter_inverse_per_m2_ = scatter.inverse();
 }
 
 PointAnalysis CandidateAnalyzer::analyse(double snr_db, const TargetSpec& target) const {
@@ -205,21 +222,27 @@ PointAnalysis CandidateAnalyzer::analyse(double snr_db, const TargetSpec& target
   const double range_m = target.slant_range_m();
   const auto j = unit_jacobian(u);
 
-  // Direction: least squares over the element phases, Cov = sigma_phi^2 / k^2 * S^-1.
+  // Direction: least squares over the element phases, Cov = sigma_phi^2 / k^2 * S^-1 on the
+  // measured axes, carried onto the unit sphere (array::direction_crb with phase-only data).
   const double var_phi_noise = 1.0 / (2.0 * snr);
   const double var_phi_extra = errors_.phase_sigma_rad * errors_.phase_sigma_rad +
                                std::pow(k * errors_.element_position_sigma_m, 2);  // k dp_i . u, |u| = 1
-  const Eigen::Matrix2d cov_noise = var_phi_noise / (k * k) * scatter_inverse_per_m2_;
+  auto phase_covariance = [&](double var_phi) {
+    return array::direction_crb(geometry_, u, 1.0 / (2.0 * var_phi), f0, c);
+  };
+  const Eigen::Matrix3d cov_noise = phase_covariance(var_phi_noise);
   const double rel_c = errors_.sound_speed_sigma_mps / c;
-  // lambda = c / f0 scales the cosines: du = u dC/C, the same dC as in the range.
-  const Eigen::Matrix2d cov_random = (var_phi_noise + var_phi_extra) / (k * k) * scatter_inverse_per_m2_;
-  const Eigen::Matrix2d cov_budget = cov_random + rel_c * rel_c * u_xy * u_xy.transpose();
-  const Eigen::Matrix2d cov_crb = array::direction_cosine_crb(geometry_, snr, moments_.rms_frequency_hz, c);
+  const Eigen::Matrix3d cov_random = phase_covariance(var_phi_noise + var_phi_extra);
+  // lambda = c / f0 scales what the phases measure: a planar array's cosines by dC/C (the same
+  // dC as in the range); a 3-D array's u is normalised, so only its range sees dC.
+  const Eigen::Vector3d du_sound = geometry_.is_planar() ? Eigen::Vector3d(j * u_xy) : Eigen::Vector3d::Zero();
+  const Eigen::Matrix3d cov_budget = cov_random + rel_c * rel_c * du_sound * du_sound.transpose();
+  const Eigen::Matrix3d cov_crb = array::direction_crb(geometry_, u, snr, moments_.rms_frequency_hz, c);
   out.sigma_cos_x_noise = std::sqrt(cov_noise(0, 0));
   out.sigma_cos_y_noise = std::sqrt(cov_noise(1, 1));
-  out.bearing_std_noise_deg = bearing_std_deg(cov_noise, u);
-  out.bearing_std_budget_deg = bearing_std_deg(cov_budget, u);
-  out.bearing_std_crb_deg = bearing_std_deg(cov_crb, u);
+  out.bearing_std_noise_deg = bearing_std_deg(cov_noise);
+  out.bearing_std_budget_deg = bearing_std_deg(cov_budget);
+  out.bearing_std_crb_deg = bearing_std_deg(cov_crb);
 
   // Range: R = c (t_rx - t_tx - turnaround) / 2 with t_rx the mean envelope arrival.
   const double sigma_t_crb = envelope_timing_crb_s(moments_.rms_bandwidth_hz, snr);
@@ -229,18 +252,17 @@ PointAnalysis CandidateAnalyzer::analyse(double snr_db, const TargetSpec& target
   out.range_std_m = std::sqrt(var_range_random + std::pow(range_m * rel_c, 2));
 
   // Position p = R u(u_xy): random part plus the sound-speed part, which moves R and u together.
-  const Eigen::Vector3d g_sound = range_m * rel_c * (u + j * u_xy);
-  const Eigen::Matrix3d cov_p = range_m * range_m * j * cov_random * j.transpose() +
-                                var_range_random * u * u.transpose() + g_sound * g_sound.transpose();
+  const Eigen::Vector3d g_sound = range_m * rel_c * (u + du_sound);
+  const Eigen::Matrix3d cov_p =
+      range_m * range_m * cov_random + var_range_random * u * u.transpose() + g_sound * g_sound.transpose();
   out.horizontal_std_m = std::sqrt(cov_p(0, 0) + cov_p(1, 1));
   out.vertical_std_m = std::sqrt(cov_p(2, 2));
   const double var_range_noise = 0.25 * c * c * var_t_rx;
-  const Eigen::Matrix3d cov_p_noise =
-      range_m * range_m * j * cov_noise * j.transpose() + var_range_noise * u * u.transpose();
+  const Eigen::Matrix3d cov_p_noise = range_m * range_m * cov_noise + var_range_noise * u * u.transpose();
   out.horizontal_std_noise_m = std::sqrt(cov_p_noise(0, 0) + cov_p_noise(1, 1));
   out.vertical_std_noise_m = std::sqrt(cov_p_noise(2, 2));
   const double var_range_crb = 0.25 * c * c * sigma_t_crb * sigma_t_crb / n;
-  const Eigen::Matrix3d cov_p_crb = range_m * range_m * j * cov_crb * j.transpose() + var_range_crb * u * u.transpose();
+  const Eigen::Matrix3d cov_p_crb = range_m * range_m * cov_crb + var_range_crb * u * u.transpose();
   out.horizontal_std_crb_m = std::sqrt(cov_p_crb(0, 0) + cov_p_crb(1, 1));
   out.vertical_std_crb_m = std::sqrt(cov_p_crb(2, 2));
 

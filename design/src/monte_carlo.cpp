@@ -3,6 +3,7 @@
 #include <usbl/io/config.hpp>
 #include <usbl/positioning/fixes.hpp>
 
+#include <usbl/array/cycle_resolution.hpp>
 #include <usbl/array/plane_wave.hpp>
 #include <usbl/design/analysis.hpp>
 #include <usbl/dsp/replica.hpp>
@@ -91,11 +92,13 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
                                 std::to_string(settings.wrong_cycle_cosine));
   }
   rms_bandwidth_hz_ = dsp::waveform_moments(reply).rms_bandwidth_hz;
-  // Largest eigenvalue of S^-1 (S: element scatter in x, y): the fine cosine variance is
-  // sigma_phi^2 / k^2 times it.
-  const Eigen::Matrix2d scatter = geometry.horizontal_scatter_m2();
-  scatter_inverse_max_per_m2_ =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter.inverse()).eigenvalues().maxCoeff();
+  // Largest variance of (cos_x, cos_y) from phase noise of 1 rad^2 per element (for a planar
+  // array the largest eigenvalue of S^-1 / k^2, S: element scatter in x, y; for a 3-D one the
+  // x, y block of the fit on the unit sphere at u).
+  const Eigen::Matrix2d cov_unit_phase = array::direction_crb(geometry, u_array, 0.5, reply.centre_frequency_hz(),
+                                                              sound_speed_mps)
+                                             .topLeftCorner<2, 2>();
+  fine_cosine_var_per_rad2_ = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov_unit_phase).eigenvalues().maxCoeff();
 }
 
 std::vector<std::pair<positioning::Fix, simulation::TruthRow>> MonteCarloRunner::simulate(double snr_db,
@@ -183,7 +186,6 @@ std::vector<std::pair<positioning::Fix, simulation::TruthRow>> MonteCarloRunner:
 }
 
 MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
-  const double c = sound_speed_mps_;
   std::vector<std::pair<positioning::Fix, simulation::TruthRow>> pairs;
   const int realisations = settings_.with_error_sources ? std::min(settings_.realisations, settings_.trials) : 1;
   for (int r = 0; r < realisations; ++r) {
@@ -198,8 +200,7 @@ MonteCarloPoint MonteCarloRunner::run(double snr_db) const {
   // A direction error is a cycle slip only beyond half the smallest slip shift and beyond 6
   // fine-noise sigmas (a Gaussian fine error exceeds that with probability exp(-18)): for layouts
   // with tiny (strongly inconsistent) slip shifts the first alone would count noise as slips.
-  const double k = 2.0 * std::numbers::pi * reply_.centre_frequency_hz() / c;
-  const double sigma_fine = std::sqrt(1.0 / (2.0 * std::pow(10.0, snr_db / 10.0)) * scatter_inverse_max_per_m2_) / k;
+  const double sigma_fine = std::sqrt(1.0 / (2.0 * std::pow(10.0, snr_db / 10.0)) * fine_cosine_var_per_rad2_);
   out.wrong_cycle_cosine = std::max(settings_.wrong_cycle_cosine, 6.0 * sigma_fine);
   out.trials = static_cast<int>(pairs.size());
   double sum_cx2 = 0.0, sum_cy2 = 0.0, sum_cxy = 0.0, sum_a2 = 0.0, sum_a4 = 0.0, sum_r2 = 0.0, sum_h2 = 0.0,

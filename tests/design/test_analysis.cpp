@@ -1,3 +1,4 @@
+#include <usbl/array/cycle_resolution.hpp>
 #include <usbl/design/analysis.hpp>
 
 #include <gtest/gtest.h>
@@ -167,6 +168,59 @@ TEST(Analysis, ErrorSourcesOnlyAddError) {
   EXPECT_DOUBLE_EQ(p1.bearing_std_noise_deg, p0.bearing_std_noise_deg);
   // dC/C = 1.33e-3 moves the horizontal position by 2 L dC/C = 1.33 m at L = 500 m (Eq. 29).
   EXPECT_NEAR(p1.horizontal_std_m, std::hypot(p0.horizontal_std_m, 2.0 * 500.0 * 2.0 / kC), 0.01);
+}
+
+ArrayGeometry pyramid() {
+  Eigen::Matrix3Xd p(3, 5);
+  p << 0.0223, -0.0223, -0.0223, 0.0223, 0.0,  //
+      0.0223, 0.0223, -0.0223, -0.0223, 0.0,   //
+      -0.0147, -0.0147, -0.0147, -0.0147, 0.0588;
+  return ArrayGeometry(p);
+}
+
+TEST(Analysis, ThreeDimensionalArrayBearingIsItsDirectionBound) {
+  // The 5-element pyramid: the bearing is the rms angle of the fit on the unit sphere, so its
+  // CRB figure is sqrt(trace(direction_crb)), and the front end's phase-only fit sits f_rms/f0
+  // above it as for any array.
+  const auto g = pyramid();
+  const CandidateAnalyzer a(g, lfm(20000, 24000), kC, {}, {});
+  const TargetSpec t{100, 100, 30};
+  const auto p = a.analyse(25.0, t);
+  const Eigen::Matrix3d bound =
+      usbl::array::direction_crb(g, t.direction_array(), std::pow(10.0, 2.5), a.rms_frequency_hz(), kC);
+  EXPECT_NEAR(p.bearing_std_crb_deg, std::sqrt(bound.trace()) * 180.0 / std::numbers::pi, 1e-12);
+  EXPECT_NEAR(p.bearing_std_noise_deg / p.bearing_std_crb_deg, a.rms_frequency_hz() / a.centre_frequency_hz(), 1e-9);
+  EXPECT_GT(a.cycle_model().slip_count(), 0u);
+  EXPECT_GT(a.cycle_model().min_slip_cosine(), 0.0);
+}
+
+TEST(Analysis, ThreeDimensionalBearingIgnoresTheSoundSpeed) {
+  // A wrong c scales what the phases measure, k p . u; a planar array reads the scaled cosines,
+  // a 3-D array normalises u and keeps its direction (only the range moves).
+  ErrorSources e;
+  e.sound_speed_sigma_mps = 5.0;
+  const TargetSpec t{300, 100, 0};
+  const auto pyramid_quiet = CandidateAnalyzer(pyramid(), lfm(20000, 24000), kC, {}, {}).analyse(30.0, t);
+  const auto pyramid_sound = CandidateAnalyzer(pyramid(), lfm(20000, 24000), kC, e, {}).analyse(30.0, t);
+  EXPECT_NEAR(pyramid_sound.bearing_std_budget_deg, pyramid_quiet.bearing_std_budget_deg, 1e-12);
+  EXPECT_GT(pyramid_sound.range_std_m, pyramid_quiet.range_std_m);
+  const auto cross_quiet = CandidateAnalyzer(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, {}, {}).analyse(30.0, t);
+  const auto cross_sound = CandidateAnalyzer(ArrayGeometry::cross(0.3), lfm(20000, 24000), kC, e, {}).analyse(30.0, t);
+  EXPECT_GT(cross_sound.bearing_std_budget_deg, 1.5 * cross_quiet.bearing_std_budget_deg)
+      << "dC/C = 3.3e-3 on a direction 18 deg below the plane: about 0.5 deg on the cross";
+}
+
+TEST(Analysis, ThreeDimensionalWrongCycleFallsWithSnr) {
+  FrontEndModel fe;
+  fe.decision_margin = 0.0;
+  const CandidateAnalyzer a(pyramid(), lfm(20000, 24000), kC, {}, fe);
+  double previous = 2.0;
+  for (double snr_db = 6.0; snr_db <= 30.0; snr_db += 4.0) {
+    const auto p = a.analyse(snr_db, TargetSpec{100, 100, 30});
+    EXPECT_LT(p.cycle.wrong_best, previous) << snr_db << " dB";
+    previous = p.cycle.wrong_best;
+  }
+  EXPECT_LT(previous, 1e-6) << "at 30 dB the pyramid's sub-wavelength baselines resolve";
 }
 
 TEST(Analysis, BadConfiguration) {

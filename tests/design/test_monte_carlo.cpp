@@ -148,6 +148,24 @@ TEST(MonteCarlo, AnyPlanarLayoutTriangle) {
       << m.wrong_cycle << " of " << m.trials << " wrong, model " << pw;
 }
 
+TEST(MonteCarlo, ThreeDimensionalPyramid) {
+  // The 5-element pyramid through the simulator and the front end: where resolved, the bearing
+  // is the model's (3 standard errors), and no fix has a wrong cycle at 30 dB.
+  Eigen::Matrix3Xd p(3, 5);
+  p << 0.0223, -0.0223, -0.0223, 0.0223, 0.0,  //
+      0.0223, 0.0223, -0.0223, -0.0223, 0.0,   //
+      -0.0147, -0.0147, -0.0147, -0.0147, 0.0588;
+  const ArrayGeometry pyramid(p);
+  const TargetSpec target{60.0, 100.0, 30.0};
+  const CandidateAnalyzer a(pyramid, lfm(20000, 24000), kC, {}, {});
+  const MonteCarloRunner mc(pyramid, lfm(20000, 24000), kC, target.direction_array(),
+                            settings_for(a, 300, usbl::design::FrontEndModel{}.decision_margin));
+  const auto m = mc.run(30.0);
+  EXPECT_EQ(m.wrong_cycle, 0);
+  EXPECT_GE(m.correct, 297) << "30 dB resolves the pyramid's short baselines";
+  EXPECT_NEAR(m.bearing_rms_deg, a.analyse(30.0, target).bearing_std_noise_deg, 3.0 * m.bearing_rms_se_deg);
+}
+
 TEST(MonteCarlo, ErrorSourceBudgetAgreesWithTheRealChain) {
   // Eq. 31's sources drawn 150 times (2 pings each): true element positions off by 1 mm per
   // coordinate, 0.03 rad channel phase errors, 3 m/s sound-speed and 20 us turnaround errors

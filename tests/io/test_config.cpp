@@ -310,3 +310,21 @@ TEST(Config, RectangularReplyWindowIsRefusedNamingTaperFraction) {
     EXPECT_DOUBLE_EQ(c.transponders[0].reply.taper_fraction, value);
   }
 }
+
+TEST(Config, ThreeDimensionalArraysAreAcceptedAndTiltedPlanesRefused) {
+  const std::string cross_elements =
+      "    - [ 0.15,  0.00, 0.0]\n    - [ 0.00,  0.15, 0.0]\n    - [-0.15,  0.00, 0.0]\n    - [ 0.00, -0.15, 0.0]\n";
+  const std::string pyramid =
+      "    - [ 0.0223,  0.0223, -0.0147]\n    - [-0.0223,  0.0223, -0.0147]\n    - [-0.0223, -0.0223, -0.0147]\n"
+      "    - [ 0.0223, -0.0223, -0.0147]\n    - [ 0.0, 0.0, 0.0588]\n";
+  const auto c = parse_system_config(replace(kGood, cross_elements, pyramid), "system.yaml");
+  EXPECT_EQ(c.elements_array_m.cols(), 5);
+  EXPECT_FALSE(c.geometry().is_planar()) << "the pyramid is a 3-D array";
+  // The cross tilted by raising +x and lowering -x: coplanar, z unequal.
+  const std::string tilted =
+      "    - [ 0.15,  0.00, 0.02]\n    - [ 0.00,  0.15, 0.0]\n    - [-0.15,  0.00, -0.02]\n    - [ 0.00, -0.15, 0.0]\n";
+  const std::string message = error_of(replace(kGood, cross_elements, tilted));
+  EXPECT_NE(message.find("array.elements_m"), std::string::npos) << message;
+  EXPECT_NE(message.find("not level"), std::string::npos) << message;
+  EXPECT_NE(message.find("0.04"), std::string::npos) << "the z difference is printed: " << message;
+}

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// \brief Analytic accuracy of one candidate (array + reply) at one SNR and target: the
-/// error budget (paper Eq. 21-31, generalised to any planar array and to the vertical), the
+/// error budget (paper Eq. 21-31, generalised to any planar or 3-D array and to the vertical), the
 /// Cramer-Rao bound, and the probability that the front end's cycle search picks a wrong
 /// integer vector (derivation in docs/geometry.md).
 ///
@@ -18,7 +18,9 @@
 /// C_fine) I_c v (true covariances). The resolver reports the slip when D <= -margin and gives
 /// up (ambiguous) when |D| < margin; summing Phi((-margin - mu)/sd) (resp. Phi((margin - mu)/sd))
 /// over every slip whose direction stays inside the unit circle is the union bound, tight
-/// when the probability is small and capped at 1. The slips run over |dn_i| <= ceil(2 k |p_i - p_0| /
+/// when the probability is small and capped at 1. A 3-D array's slips move u itself (dn
+/// over 3 measured axes) and add the resolver's |u| = 1 term, (|u + v| - 1)^2 / var(|u|), to
+/// a (its variance 4x that times s_true^2 / s_phi^2, like a). The slips run over |dn_i| <= ceil(2 k |p_i - p_0| /
 /// 2 pi), everything the resolver can reach inside the visible region (trimmed above 300 000 slips). With margin 0,
 /// Phi(-mu/sd) is the chance that the best candidate is wrong: for the cross, whose nearest phase-consistent slips are
 /// the diagonal ones (+-lambda/d, +-lambda/d), this is about 4 Q(lambda/(d sqrt(2) sigma_cos_coarse)).
@@ -75,13 +77,14 @@ class CycleErrorModel {
 
  private:
   struct Slip {
-    Eigen::Vector2d shift_cosines;  // v
+    Eigen::VectorXd shift_cosines;  // v: (cos_x, cos_y) shift, planar; u's shift before normalising, 3-D
     double residual_sq_rad2 = 0.0;  // |P_perp 2 pi dn|^2
     bool moves_direction = true;
   };
   array::ArrayGeometry geometry_;
-  Eigen::Matrix2d fine_gain_;    // G_u G_u^T (times sigma_phi^2 = fine covariance)
-  Eigen::Matrix2d coarse_gain_;  // (A^T A)^-1 lower-right (times sigma_t^2 = coarse covariance)
+  int dims_ = 2;                 // measured axes of u: x, y (planar) or x, y, z (3-D)
+  Eigen::MatrixXd fine_gain_;    // G_u G_u^T (times sigma_phi^2 = fine covariance)
+  Eigen::MatrixXd coarse_gain_;  // (A^T A)^-1 lower-right (times sigma_t^2 = coarse covariance)
   std::vector<Slip> slips_;
   double min_slip_cosine_ = 0.0;
 };
@@ -135,7 +138,6 @@ class CandidateAnalyzer {
   ErrorSources errors_;
   FrontEndModel front_end_;
   dsp::WaveformMoments moments_;
-  Eigen::Matrix2d scatter_inverse_per_m2_;  // [sum (p - mean)(p - mean)^T]^-1 over x, y
   CycleErrorModel cycle_model_;
 };
 

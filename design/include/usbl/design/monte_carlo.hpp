@@ -94,7 +94,7 @@ class MonteCarloRunner {
   Eigen::Vector3d u_array_;
   MonteCarloSettings settings_;
   double rms_bandwidth_hz_ = 0.0;
-  double scatter_inverse_max_per_m2_ = 0.0;
+  double fine_cosine_var_per_rad2_ = 0.0;  // largest (cos_x, cos_y) variance per rad^2 of element phase noise
 };
 
 }  // namespace usbl::design

@@ -2,7 +2,7 @@
 // heads, Monte-Carlo recordings with exact fractional delays of a spherical wavefront,
 // processed by the PingProcessor, compared with the truth.
 //
-//   array3d_accuracy [--pings N] [--seed S] [--rate HZ]
+//   array3d_accuracy [--pings N] [--seed S] [--rate HZ] [--snr DB[,DB...]]
 //
 // Array: 4 elements at (+-0.0223, +-0.0223, -0.0147) m, one at (0, 0, 0.0588) m. Transponder:
 // LFM 20-24 kHz, 4 ms, Tukey 0.2. For each per-element post-matched-filter SNR, N pings with
@@ -137,6 +137,7 @@ int main(int argc, char** argv) {
   int pings = 2000;
   unsigned seed = 2026;
   double rate_hz = 96000.0;
+  std::vector<double> snrs_db{15.0, 20.0, 25.0, 30.0, 35.0, 40.0};
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     if (key == "--pings")
@@ -145,7 +146,15 @@ int main(int argc, char** argv) {
       seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
     else if (key == "--rate")
       rate_hz = std::atof(argv[i + 1]);
-    else {
+    else if (key == "--snr") {
+      snrs_db.clear();
+      std::string list = argv[i + 1];
+      for (std::size_t at = 0; at <= list.size();) {
+        const std::size_t comma = std::min(list.find(',', at), list.size());
+        snrs_db.push_back(std::atof(list.substr(at, comma - at).c_str()));
+        at = comma + 1;
+      }
+    } else {
       std::cerr << "array3d_accuracy: unknown option " << key << "\n";
       return 2;
     }
@@ -159,10 +168,12 @@ int main(int argc, char** argv) {
       "mean err^2/CRB | rms err mrad | rms CRB mrad | rms err / rms CRB |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   bool pass = true;
-  for (const double snr_db : {15.0, 20.0, 25.0, 30.0, 35.0, 40.0}) {
+  for (const double snr_db : snrs_db) {
     const double snr = std::pow(10.0, snr_db / 10.0);
     Tally s;
-    for (int done = 0; done < pings; done += kBatchPings) run_batch(config, rate_hz, std::min(kBatchPings, pings - done), snr, rng, s);
+    for (int done = 0; done < pings; done += kBatchPings) {
+      run_batch(config, rate_hz, std::min(kBatchPings, pings - done), snr, rng, s);
+    }
     const double n = s.total, m = std::max(s.ok, 1);
     const double rms_err = std::sqrt(s.sum_err2 / m), rms_bound = std::sqrt(s.sum_bound / m);
     std::printf("| %.0f | %d | %.4f | %.4f | %.4f | %.4f | %d | %d | %.3f | %.3f | %.3f | %.3f |\n", snr_db, s.total,

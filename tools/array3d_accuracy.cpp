@@ -60,11 +60,12 @@ struct Tally {
   double sum_ratio = 0.0, sum_err2 = 0.0, sum_bound = 0.0;
 };
 
-double angle_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+double angle_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
 
 // One recording of `pings` pings at per-element SNR `snr`; fixes tallied against the truth.
-void run_batch(const io::SystemConfig& config, double rate_hz, int pings, double snr, std::mt19937_64& rng,
-               Tally& s) {
+void run_batch(const io::SystemConfig& config, double rate_hz, int pings, double snr, std::mt19937_64& rng, Tally& s) {
   const auto geometry = config.geometry();
   const auto& tr = config.transponders[0];
   const double c = config.sound_speed_mps, sigma = 0.01;

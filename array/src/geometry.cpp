@@ -75,7 +75,8 @@ void ArrayGeometry::check_layout() {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter_m2());
   const Eigen::Vector3d extent_m = (eig.eigenvalues().cwiseMax(0.0) / static_cast<double>(n)).cwiseSqrt();
   if (extent_m(1) < kMinElementSeparation_m) {
-    throw std::invalid_argument("array elements are collinear (rms extent across the line " + std::to_string(extent_m(1)) +
+    throw std::invalid_argument("array elements are collinear (rms extent across the line " +
+                                std::to_string(extent_m(1)) +
                                 " m, at least 0.001 m needed): the direction cannot be measured");
   }
   const double z0_m = elements_array_m_(2, 0);

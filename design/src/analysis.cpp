@@ -32,7 +32,9 @@ Eigen::Matrix<double, 3, 2> unit_jacobian(const Eigen::Vector3d& u) {
 }
 
 // Rms angle between estimate and truth from the covariance of the unit direction.
-double bearing_std_deg(const Eigen::Matrix3d& cov_u) { return std::sqrt(std::max(0.0, cov_u.trace())) * kRadToDeg; }
+double bearing_std_deg(const Eigen::Matrix3d& cov_u) {
+  return std::sqrt(std::max(0.0, cov_u.trace())) * kRadToDeg;
+}
 
 }  // namespace
 
@@ -144,9 +146,9 @@ CycleErrorProbability CycleErrorModel::probability(const Eigen::Ref<const Eigen:
   const bool planar = dims_ == 2;
   const double unit_tolerance =
       planar ? 1.0 + 3.0 * std::sqrt(cov_fine_assumed.trace())
-             : 1.0 + kSearchSigmas * std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(cov_fine_assumed)
-                                                   .eigenvalues()
-                                                   .maxCoeff());
+             : 1.0 + kSearchSigmas *
+                         std::sqrt(
+                             Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(cov_fine_assumed).eigenvalues().maxCoeff());
   const Eigen::VectorXd u = u_array.head(dims_);
   const double margin = noise.decision_margin;
   CycleErrorProbability out;

@@ -95,9 +95,8 @@ MonteCarloRunner::MonteCarloRunner(const array::ArrayGeometry& geometry, const d
   // Largest variance of (cos_x, cos_y) from phase noise of 1 rad^2 per element (for a planar
   // array the largest eigenvalue of S^-1 / k^2, S: element scatter in x, y; for a 3-D one the
   // x, y block of the fit on the unit sphere at u).
-  const Eigen::Matrix2d cov_unit_phase = array::direction_crb(geometry, u_array, 0.5, reply.centre_frequency_hz(),
-                                                              sound_speed_mps)
-                                             .topLeftCorner<2, 2>();
+  const Eigen::Matrix2d cov_unit_phase =
+      array::direction_crb(geometry, u_array, 0.5, reply.centre_frequency_hz(), sound_speed_mps).topLeftCorner<2, 2>();
   fine_cosine_var_per_rad2_ = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov_unit_phase).eigenvalues().maxCoeff();
 }
 

@@ -2,8 +2,8 @@
 #include <usbl/array/cycle_resolution.hpp>
 #include <usbl/array/plane_wave.hpp>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <numbers>
@@ -55,7 +55,9 @@ ElementObservations observe(const ArrayGeometry& g, const Eigen::Vector3d& u, do
   return obs;
 }
 
-double angle_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+double angle_rad(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
 
 TEST(Array3d, PyramidIsThreeDimensionalAndTheCrossPlanar) {
   const auto g = pyramid();
@@ -169,7 +171,8 @@ void expect_refused(const Eigen::Matrix3Xd& p, const std::string& what, const st
     const ArrayGeometry g(p);
     ADD_FAILURE() << what << " accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(value), std::string::npos) << what << ": message prints the value: " << e.what();
+    EXPECT_NE(std::string(e.what()).find(value), std::string::npos)
+        << what << ": message prints the value: " << e.what();
   }
 }
 

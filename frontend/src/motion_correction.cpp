@@ -67,6 +67,12 @@ std::optional<Line> fit_line(const std::vector<double>& dt_s, const std::vector<
   return Line{x(1), x(0), quadratic ? x(2) : 0.0};
 }
 
+// The side of the array a fix is on: below for a planar array; a 3-D array's fix carries it
+// in its position.
+array::HalfSpace fix_side(const positioning::Fix& f) {
+  return f.p_array_m && f.p_array_m->z() > 0.0 ? array::HalfSpace::above : array::HalfSpace::below;
+}
+
 }  // namespace
 
 MotionCorrector::MotionCorrector(const io::SystemConfig& config, MotionCorrectionSettings settings)
@@ -153,7 +159,7 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const po
 std::optional<double> MotionCorrector::navigation_range_rate_mps(const positioning::Fix& fix,
                                                                  const positioning::Navigation& navigation,
                                                                  std::optional<double> max_gap_s) const {
-  const auto u_array = array::direction_from_cosines(*fix.cos_x, *fix.cos_y);
+  const auto u_array = array::direction_from_cosines(*fix.cos_x, *fix.cos_y, fix_side(fix));
   const auto pose = navigation.pose_at(*fix.t_rx_s, max_gap_s);
   if (!u_array || !pose) return std::nullopt;
   const auto v_local = velocity_local_mps(navigation, *fix.t_rx_s, TrackedPoint::acoustic_centre);
@@ -231,7 +237,7 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
     for (std::size_t i : order[k]) {
       positioning::Fix& f = fixes[i];
       const double t_rx_measured_s = *f.t_rx_s;
-      const auto u_array = array::direction_from_cosines(*f.cos_x, *f.cos_y);
+      const auto u_array = array::direction_from_cosines(*f.cos_x, *f.cos_y, fix_side(f));
       const auto pose_measured = navigation.pose_at(t_rx_measured_s, max_gap_s);
       if (!u_array || !pose_measured) continue;
       MotionCorrectionRecord record;
@@ -258,7 +264,10 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       const double slant_m = positioning::slant_range_m(c_mps, f.t_tx_s, t_rx_s, transponder.turnaround_s);
       const double range_at_rx_m = slant_m + range_rate_mps * (t_rx_s - f.t_tx_s) / 2.0;
       const double range_at_epoch_m = range_at_rx_m + range_rate_mps * record.epoch_s;
-      const auto p_epoch = positioning::position_array_m(range_at_epoch_m, cos_x_epoch, cos_y_epoch);
+      const auto u_epoch = array::direction_from_cosines(cos_x_epoch, cos_y_epoch, fix_side(f));
+      const auto p_epoch = range_at_epoch_m > 0.0 && u_epoch
+                               ? std::optional<Eigen::Vector3d>(range_at_epoch_m * *u_epoch)
+                               : std::nullopt;
       f.t_rx_s = t_rx_s;
       f.slant_range_m = slant_m;
       if (!p_epoch) {

@@ -19,11 +19,10 @@
 /// the configured half-space); a 3-D array measures all of u, and |u| = 1 becomes one more
 /// chi-square term, (|u(n)| - 1)^2 / var(|u|), which with the phases' consistency picks the
 /// cycles and leaves no half-space to configure. Its direction is u(n) moved onto the unit
-/// sphere along its covariance (the constrained least-squares solution), normalised. The best candidate is accepted only when the
-/// second best costs at least `decision_margin` more: with Gaussian errors the odds of the
-/// second against the best are exp(-(c2 - c1)/2), so a margin of 2 ln(1000) = 13.8 keeps
-/// the chance that a wrong cycle is reported below 1e-3 per accepted fix near the
-/// decision boundary (and far lower on average).
+/// sphere along its covariance (the constrained least-squares solution), normalised. The best candidate is accepted
+/// only when the second best costs at least `decision_margin` more: with Gaussian errors the odds of the second against
+/// the best are exp(-(c2 - c1)/2), so a margin of 2 ln(1000) = 13.8 keeps the chance that a wrong cycle is reported
+/// below 1e-3 per accepted fix near the decision boundary (and far lower on average).
 
 #include <usbl/array/geometry.hpp>
 
@@ -118,7 +117,8 @@ class CycleResolver {
 /// Its trace is the variance of the angle between estimate and truth (rad^2); its x, y block
 /// is the covariance of (cos_x, cos_y), equal to direction_cosine_crb() for a planar array.
 /// Throws std::invalid_argument for a direction a planar array cannot measure (in its plane).
-[[nodiscard]] Eigen::Matrix3d direction_crb(const ArrayGeometry& geometry, const Eigen::Ref<const Eigen::Vector3d>& u_array,
-                                            double snr_per_element, double rms_frequency_hz, double sound_speed_mps);
+[[nodiscard]] Eigen::Matrix3d direction_crb(const ArrayGeometry& geometry,
+                                            const Eigen::Ref<const Eigen::Vector3d>& u_array, double snr_per_element,
+                                            double rms_frequency_hz, double sound_speed_mps);
 
 }  // namespace usbl::array

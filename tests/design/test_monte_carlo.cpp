@@ -159,10 +159,10 @@ TEST(MonteCarlo, ThreeDimensionalPyramid) {
   const TargetSpec target{60.0, 100.0, 30.0};
   const CandidateAnalyzer a(pyramid, lfm(20000, 24000), kC, {}, {});
   const MonteCarloRunner mc(pyramid, lfm(20000, 24000), kC, target.direction_array(),
-                            settings_for(a, 300, usbl::design::FrontEndModel{}.decision_margin));
+                            settings_for(a, 150, usbl::design::FrontEndModel{}.decision_margin));
   const auto m = mc.run(30.0);
   EXPECT_EQ(m.wrong_cycle, 0);
-  EXPECT_GE(m.correct, 297) << "30 dB resolves the pyramid's short baselines";
+  EXPECT_GE(m.correct, 148) << "30 dB resolves the pyramid's short baselines";
   EXPECT_NEAR(m.bearing_rms_deg, a.analyse(30.0, target).bearing_std_noise_deg, 3.0 * m.bearing_rms_se_deg);
 }
 

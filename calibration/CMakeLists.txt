@@ -14,6 +14,7 @@ usbl_add_library(calibration
     src/calibration_report.cpp
     src/fix_checks.cpp
     src/calibration_summary.cpp
+    src/reference_track.cpp
   DEPENDS usbl::positioning usbl::ocean usbl::io Eigen3::Eigen)
 
 # The calibration's validation program (built, not run by ctest): tools/calibration_validation.cpp.

@@ -15,6 +15,7 @@ usbl_add_library(io
           src/geodesy.cpp src/utc_time.cpp src/nmea.cpp src/survey_navigation.cpp src/survey_export.cpp
           src/vendor_logs.cpp src/recording_time.cpp src/config_edit.cpp src/gnuplot_figure.cpp src/config_paths.cpp
           src/plausibility.cpp src/truth_file.cpp src/influence_figures.cpp
+          src/reference_track.cpp
   DEPENDS usbl::core usbl::dsp usbl::array usbl::positioning usbl::ocean Eigen3::Eigen yaml-cpp
           GeographicLib::GeographicLib
   PRIVATE_DEPENDS nlohmann_json::nlohmann_json)

@@ -33,9 +33,14 @@ std::vector<std::optional<double>> horizontal_errors_m(
   std::vector<std::optional<double>> out(set.observations.size());
   for (std::size_t i = 0; i < set.observations.size(); ++i) {
     const auto& o = set.observations[i];
-    if (o.transponder_index >= positions.size() || !positions[o.transponder_index]) continue;
+    // A moving reference is compared with where it replied from.
+    const std::optional<Eigen::Vector3d> reference =
+        o.reference_local_m ? o.reference_local_m
+        : o.transponder_index < positions.size() ? positions[o.transponder_index]
+                                                 : std::nullopt;
+    if (!reference) continue;
     if (const auto p_local_m = repositioned_local_m(set, o, installation, range_scale)) {
-      out[i] = (*p_local_m - *positions[o.transponder_index]).head<2>().norm();
+      out[i] = (*p_local_m - *reference).head<2>().norm();
     }
   }
   return out;

@@ -117,11 +117,13 @@ struct FixModel {
 
 FixModel model_fix(const Observation& o, const State& s, const Eigen::Matrix3d& C) {
   FixModel m;
-  m.p_vessel_m =
-      s.predictions_held
-          ? o.p_vessel_m
-          : Eigen::Vector3d(o.C_local_from_vessel.transpose() * (*s.positions[o.transponder_index] - o.origin_local_m) -
-                            s.lever_arm_vessel_m);
+  // A moving reference is where its track puts it at its reply time (reference_track.hpp).
+  const Eigen::Vector3d& target_local_m =
+      o.reference_local_m ? *o.reference_local_m : *s.positions[o.transponder_index];
+  m.p_vessel_m = s.predictions_held ? o.p_vessel_m
+                                    : Eigen::Vector3d(o.C_local_from_vessel.transpose() *
+                                                          (target_local_m - o.origin_local_m) -
+                                                      s.lever_arm_vessel_m);
   m.v = C * m.p_vessel_m;
   // A transponder at the array's centre has no direction; the floor only keeps the numbers finite.
   m.range_m = std::max(m.p_vessel_m.norm(), 1e-9);
@@ -167,6 +169,19 @@ double navigation_covariance_factor(const Observation& a, const Observation& b, 
   return sum;
 }
 
+// A moving reference's track error, its own term beside the vessel's navigation error: it
+// moves the predicted P^B by C_G^B dP_T as the vessel's error does by -C_G^B dp, so it enters
+// through the same M; independent of the vessel's (another receiver), of the other fixes'
+// (the track's records are taken as independent, and a ping interval spans several).
+Eigen::Matrix3d reference_covariance_measured(const Observation& o, const Eigen::Matrix3d& M,
+                                              const Eigen::Matrix3d& navigation_covariance_local) {
+  if (!o.reference_local_m) return Eigen::Matrix3d::Zero();
+  const Eigen::Matrix3d sigma_local = o.reference_covariance_local
+                                          ? *o.reference_covariance_local
+                                          : Eigen::Matrix3d(o.reference_variance_factor * navigation_covariance_local);
+  return M * sigma_local * M.transpose();
+}
+
 // The information matrices of the fixes in the measured quantities: the inverse of the
 // acoustic covariance diag(sc^2, sc^2, sR^2) plus the RTK error of the vessel position,
 // diag(sh^2, sh^2, sv^2) in G, propagated into (cos_x, cos_y, range) through
@@ -183,8 +198,9 @@ std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, con
     const FixModel m = model_fix(o, s, C);
     const Eigen::Matrix3d M = measurement_jacobian_vessel(C, m, s.range_scale) * o.C_local_from_vessel.transpose();
     const double nav_factor = navigation_covariance_factor(o, o, model, correlation_time_s);
-    const Eigen::Matrix3d sigma =
+    Eigen::Matrix3d sigma =
         acoustic_covariance_measured(noise, o.direction_cosine_sigma) + nav_factor * (M * sigma_local * M.transpose());
+    sigma += reference_covariance_measured(o, M, sigma_local);
     info[j] = sigma.inverse();
   }
   return info;
@@ -495,9 +511,10 @@ Plan plan_parameters(const ObservationSet& set, const LeastSquaresConfig& config
   plan.held = set.sound_velocity.has_value();
   for (std::size_t t = 0; t < n_transponders; ++t) {
     if (fix_count[t] == 0) continue;
-    const bool surveyed = set.transponder_positions_local_m[t].has_value();
+    const bool moving = t < set.transponder_moving.size() && set.transponder_moving[t];
+    const bool surveyed = set.transponder_positions_local_m[t].has_value() || moving;
     plan.any_surveyed_used = plan.any_surveyed_used || surveyed;
-    if (plan.held) continue;  // ray-traced predictions: positions held, unsurveyed transponders unused
+    if (plan.held || moving) continue;  // a moving reference's positions come from its track  // ray-traced predictions: positions held, unsurveyed transponders unused
     if (!surveyed || config.estimate_transponder_positions) {
       layout.transponder_offset[t] = layout.n_params;
       layout.n_params += 3;
@@ -786,7 +803,8 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   used.erase(std::remove_if(used.begin(), used.end(),
                             [&](std::size_t i) {
                               const auto& o = set.observations[i];
-                              return plan.held ? !o.has_prediction : !state.positions[o.transponder_index];
+                              return plan.held ? !o.has_prediction
+                                               : !o.reference_local_m && !state.positions[o.transponder_index];
                             }),
              used.end());
   std::size_t near_horizon = 0;

@@ -1,5 +1,6 @@
 #include <usbl/calibration/noise_model.hpp>
 #include <usbl/calibration/observations.hpp>
+#include <usbl/calibration/reference_track.hpp>
 #include <usbl/io/config.hpp>
 #include <usbl/ocean/sound_profile.hpp>
 #include <usbl/positioning/fixes.hpp>
@@ -87,6 +88,26 @@ bool ray_traced_observation(const io::SystemConfig& config, ObservationSet& set,
   return true;
 }
 
+// A moving reference's position at its reply time, from the vessel's pose at t_tx (the
+// interrogation leaves the acoustic centre then); the pose at t_rx when the navigation does
+// not reach back to t_tx. False when the reply falls outside the track.
+bool predict_moving_reference(const io::SystemConfig& config, const io::TransponderConfig& tc,
+                              const positioning::Navigation& navigation, const positioning::Fix& fix,
+                              const positioning::VesselPose& pose_at_rx, const ObservationOptions& options,
+                              Observation& o) {
+  const auto pose_at_tx = navigation.pose_at(fix.t_tx_s, options.max_nav_gap_s);
+  const positioning::VesselPose& pose = pose_at_tx ? *pose_at_tx : pose_at_rx;
+  const Eigen::Vector3d centre_local_m = pose.origin_local_m + positioning::C_local_from_vessel(pose.attitude) *
+                                                                   config.installation.lever_arm_vessel_m;
+  const auto reply = predict_reply(*tc.track, tc.track_offset_m, tc.turnaround_s, fix.t_tx_s, centre_local_m,
+                                   config.sound_speed_mps, options.max_nav_gap_s);
+  if (!reply) return false;
+  o.reference_local_m = reply->p_local_m;
+  o.reference_covariance_local = reply->covariance_local;
+  o.reference_variance_factor = reply->variance_factor;
+  return true;
+}
+
 // What was skipped, in words: fixes outside the navigation and fixes without an eigenray.
 std::string skipped_note(const ObservationSet& set, const positioning::Navigation& navigation,
                          const ObservationOptions& options, const std::optional<double>& first_outside_s) {
@@ -96,6 +117,10 @@ std::string skipped_note(const ObservationSet& set, const positioning::Navigatio
          << navigation.first_time_s() << " .. " << navigation.last_time_s() << " s";
     if (options.max_nav_gap_s) note << ", or in a gap over " << *options.max_nav_gap_s << " s";
     note << "; first at t_rx = " << *first_outside_s << " s)";
+  }
+  if (set.fixes_outside_track > 0) {
+    if (note.tellp() > 0) note << "; ";
+    note << set.fixes_outside_track << " fixes of moving references skipped: the reply time is outside the track_csv";
   }
   if (set.fixes_without_eigenray > 0) {
     if (note.tellp() > 0) note << "; ";
@@ -132,6 +157,7 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
   for (const auto& t : config.transponders) {
     set.transponder_ids.push_back(t.id);
     set.transponder_positions_local_m.push_back(t.position_local_m);
+    set.transponder_moving.push_back(t.track.has_value());
   }
   set.fixes_total = fixes.size();
   set.sound_velocity = config.sound_velocity;
@@ -188,7 +214,14 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
     o.C_local_from_vessel = positioning::C_local_from_vessel(pose.attitude);
     o.origin_local_m = pose.origin_local_m;
     o.attitude = pose.attitude;
-    const auto& surveyed = set.transponder_positions_local_m[*index];
+    std::optional<Eigen::Vector3d> surveyed = set.transponder_positions_local_m[*index];
+    if (set.transponder_moving[*index]) {
+      if (!predict_moving_reference(config, config.transponders[*index], navigation, fix, pose, options, o)) {
+        ++set.fixes_outside_track;
+        continue;
+      }
+      surveyed = o.reference_local_m;
+    }
     if (set.sound_velocity) {
       std::string message;
       if (!ray_traced_observation(config, set, fix, pose, surveyed, measured, o, &message)) {
@@ -210,7 +243,9 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
     std::ostringstream m;
     m << "too few usable fixes: " << set.observations.size() << " of " << fixes.size() << " rows (at least "
       << options.min_fixes << " needed; " << set.fixes_not_ok << " not ok";
-    if (set.fixes_outside_navigation > 0 || set.fixes_excluded.total() > 0) m << "; " << note;
+    if (set.fixes_outside_navigation > 0 || set.fixes_excluded.total() > 0 || set.fixes_outside_track > 0) {
+      m << "; " << note;
+    }
     m << ")";
     result.message = m.str();
     return result;

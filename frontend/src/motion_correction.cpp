@@ -150,6 +150,23 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const po
   return rate_mps;
 }
 
+namespace {
+
+// A moving reference's (io::ReferenceTrack) speed along the line of sight u_local (array to
+// transponder, in G): a central difference of its track over +-1 s, where 2 cm of GNSS noise
+// per record is 0.01 m/s (7e-6 of c). Empty for a fixed transponder or outside its track.
+std::optional<double> reference_radial_speed_mps(const io::TransponderConfig& transponder, double t_s,
+                                                 const Eigen::Vector3d& u_local) {
+  if (!transponder.track) return std::nullopt;
+  constexpr double kHalf_s = 1.0;
+  const auto before = transponder.track->path.pose_at(t_s - kHalf_s);
+  const auto after = transponder.track->path.pose_at(t_s + kHalf_s);
+  if (!before || !after) return std::nullopt;
+  return u_local.dot(after->origin_local_m - before->origin_local_m) / (2.0 * kHalf_s);
+}
+
+}  // namespace
+
 std::optional<double> MotionCorrector::navigation_range_rate_mps(const positioning::Fix& fix,
                                                                  const positioning::Navigation& navigation,
                                                                  std::optional<double> max_gap_s) const {
@@ -250,9 +267,20 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       const double range_rate_mps = -closing_mps;
       // (1) The peak moved by coupling x (eta - 1).
       const double t_rx_s = t_rx_measured_s - coupling_s_[k] * (record.eta - 1.0);
-      // (2) Cosines at the epoch, undoing the aperture compression.
-      const double cos_x_epoch = record.eta * *f.cos_x;
-      const double cos_y_epoch = record.eta * *f.cos_y;
+      // (2) Cosines at the epoch, undoing the aperture compression. Only the array's own
+      // motion compresses the aperture: a moving reference's speed along the line of sight is
+      // in the range rate (and the Doppler of (1)) but not here (1e-3 of the cosines at 1.5 m/s).
+      double aperture_eta = record.eta;
+      if (transponder.track) {
+        const Eigen::Vector3d u_local =
+            positioning::p_local_from_array(*pose_measured, config_.installation, *u_array) -
+            positioning::p_local_from_array(*pose_measured, config_.installation, Eigen::Vector3d::Zero());
+        if (const auto v_mps = reference_radial_speed_mps(transponder, t_rx_measured_s, u_local)) {
+          aperture_eta = 1.0 + (closing_mps + *v_mps) / c_mps;
+        }
+      }
+      const double cos_x_epoch = aperture_eta * *f.cos_x;
+      const double cos_y_epoch = aperture_eta * *f.cos_y;
       // (3) Eq. 10 with the corrected t_rx is the mean of the legs; the return leg at t_rx
       // is longer by range_rate (t_rx - t_tx) / 2, and at the epoch by range_rate x epoch more.
       const double slant_m = positioning::slant_range_m(c_mps, f.t_tx_s, t_rx_s, transponder.turnaround_s);

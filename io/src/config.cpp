@@ -228,7 +228,36 @@ void read_installation(const Reader& r, const YAML::Node& root, SystemConfig& co
 
 // Each transponder with its own id and its own reply band (the matched filters separate
 // the replies by band).
-void read_transponders(const Reader& r, const YAML::Node& root, SystemConfig& config) {
+// A moving reference: the track file (read now, so its errors name its line) and the offset
+// from its antenna to the transducer.
+void read_transponder_track(const Reader& r, const YAML::Node& t, const std::string& key,
+                            const std::filesystem::path& base_dir, const SystemConfig& config, TransponderConfig& tc) {
+  const YAML::Node csv = t["track_csv"];
+  const YAML::Node offset = t["track_offset_m"];
+  if (!csv.IsDefined() || csv.IsNull()) {
+    if (offset.IsDefined() && !offset.IsNull()) r.fail(offset, key + ".track_offset_m", "needs track_csv");
+    return;
+  }
+  if (tc.position_local_m) {
+    r.fail(csv, key + ".track_csv", "give position_enu_m, position_geodetic or track_csv, only one");
+  }
+  tc.track_csv = r.text(csv, key + ".track_csv");
+  const std::filesystem::path path = std::filesystem::path(tc.track_csv).is_absolute()
+                                         ? std::filesystem::path(tc.track_csv)
+                                         : base_dir / tc.track_csv;
+  tc.track = read_reference_track(path, TrackContext{config.local_frame(), config.recording_start_utc});
+  if (offset.IsDefined() && !offset.IsNull()) {
+    tc.track_offset_m = r.vector3(offset, key + ".track_offset_m");
+    if (!tc.track->has_attitude && tc.track_offset_m != Eigen::Vector3d::Zero()) {
+      r.fail(offset, key + ".track_offset_m",
+             "turning the offset needs the carrier's attitude: " + tc.track_csv +
+                 " has no heading_deg, pitch_deg, roll_deg columns");
+    }
+  }
+}
+
+void read_transponders(const Reader& r, const YAML::Node& root, const std::filesystem::path& base_dir,
+                       SystemConfig& config) {
   const YAML::Node transponders = r.required(root, "", "transponders");
   if (!transponders.IsSequence() || transponders.size() == 0) {
     r.fail(transponders, "transponders", "expected a non-empty list of transponders");
@@ -236,7 +265,8 @@ void read_transponders(const Reader& r, const YAML::Node& root, SystemConfig& co
   for (std::size_t k = 0; k < transponders.size(); ++k) {
     const std::string key = "transponders[" + std::to_string(k) + "]";
     const YAML::Node t = transponders[k];
-    r.check_keys(t, key, {"id", "reply", "turnaround_s", "position_enu_m", "position_geodetic"});
+    r.check_keys(t, key,
+                 {"id", "reply", "turnaround_s", "position_enu_m", "position_geodetic", "track_csv", "track_offset_m"});
     TransponderConfig tc;
     tc.id = r.text(r.required(t, key, "id"), key + ".id");
     if (tc.id.empty() || tc.id.find_first_of(", \t\"'") != std::string::npos || core::has_control_character(tc.id)) {
@@ -254,6 +284,7 @@ void read_transponders(const Reader& r, const YAML::Node& root, SystemConfig& co
       tc.position_local_m = r.vector3(pos, key + ".position_enu_m");
     }
     read_transponder_geodetic(r, t, key, config, tc);
+    read_transponder_track(r, t, key, base_dir, config, tc);
     for (std::size_t j = 0; j < config.transponders.size(); ++j) {
       const auto& other = config.transponders[j].reply;
       if (tc.reply.band_low_hz() < other.band_high_hz() && other.band_low_hz() < tc.reply.band_high_hz()) {
@@ -378,7 +409,7 @@ SystemConfig parse_root(const YAML::Node& root, const std::string& source_name, 
   }
   read_array(r, root, config);
   read_installation(r, root, config);
-  read_transponders(r, root, config);
+  read_transponders(r, root, base_dir, config);
   read_pings(r, root, base_dir, config);
   read_processing(r, root, config);
   read_sound_velocity(r, root, source_name, base_dir, config);
@@ -430,6 +461,13 @@ std::string system_config_to_yaml(const SystemConfig& config) {
     } else if (t.position_local_m) {
       out << YAML::Key << "position_enu_m" << YAML::Value;
       vec(*t.position_local_m);
+    }
+    if (!t.track_csv.empty()) {
+      out << YAML::Key << "track_csv" << YAML::Value << t.track_csv;
+      if (t.track_offset_m != Eigen::Vector3d::Zero()) {
+        out << YAML::Key << "track_offset_m" << YAML::Value;
+        vec(t.track_offset_m);
+      }
     }
     out << YAML::EndMap;
   }

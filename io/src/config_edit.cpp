@@ -211,6 +211,9 @@ std::string edit_system_config_text(const std::string& yaml_text, const std::str
   }
   edit_path(yaml_text, root["pings"], "times_csv", edit, edits);
   edit_path(yaml_text, root["sound_velocity"], "profile_csv", edit, edits);
+  if (const YAML::Node transponders = root["transponders"]; transponders.IsSequence()) {
+    for (const auto& t : transponders) edit_path(yaml_text, t, "track_csv", edit, edits);
+  }
   std::stable_sort(edits.begin(), edits.end(), [](const TextEdit& a, const TextEdit& b) { return a.start > b.start; });
   std::string result = yaml_text;
   for (const auto& e : edits) result.replace(e.start, e.end - e.start, e.text);

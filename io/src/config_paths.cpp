@@ -14,6 +14,7 @@ void rebase_relative_paths(SystemConfig& config, const std::filesystem::path& fr
   };
   if (config.sound_velocity) rebase(config.sound_velocity->profile_csv);
   rebase(config.pings.times_csv);
+  for (auto& t : config.transponders) rebase(t.track_csv);
 }
 
 }  // namespace usbl::io

@@ -1,5 +1,6 @@
 #include <usbl/core/units.hpp>
 #include <usbl/io/navigation_file.hpp>
+#include <usbl/io/reference_track.hpp>
 #include <usbl/ocean/sound_profile.hpp>
 #include <usbl/simulation/outputs.hpp>
 
@@ -46,8 +47,10 @@ core::Json truth_json(const ScenarioSimulator& simulator, const SimulationFiles&
   core::Json transponders = core::Json::array();
   for (std::size_t j = 0; j < s.transponders.size(); ++j) {
     const auto& t = s.transponders[j];
+    const ReferenceTrajectory* moving = simulator.reference_trajectory(j);
     transponders.push_back({{"id", t.id},
-                            {"position_enu_m", json_vector(*t.position_local_m)},
+                            {moving ? "position_enu_m_at_0_s" : "position_enu_m", json_vector(*t.position_local_m)},
+                            {"moving", moving != nullptr},
                             {"turnaround_s", json_number(t.turnaround_s)},
                             {"centre_frequency_hz", json_number(t.reply.centre_frequency_hz())},
                             {"amplitude_at_1m_fs", json_number(simulator.amplitude_at_1m_fs()[j])},
@@ -111,6 +114,13 @@ SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::
     config.sound_velocity = system_sound_velocity(simulator, files.profile.filename().string());
   }
   io::write_system_config(files.system, config);
+  for (std::size_t j = 0; j < s.transponders.size(); ++j) {
+    if (const ReferenceTrajectory* moving = simulator.reference_trajectory(j)) {
+      // What the carrier's GNSS logged: the antenna with its errors, over the whole recording.
+      io::write_reference_track_csv(directory / reference_track_file_name(s.transponders[j]),
+                                    moving->gnss_records(simulator.duration_s()));
+    }
+  }
   io::write_navigation_csv(files.navigation, simulator.navigation_records());
   io::write_navigation_csv(files.navigation_true, simulator.true_navigation_records());
   write_truth_csv(files.truth_csv, simulator.truth(), simulator.channel_count());

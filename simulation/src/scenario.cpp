@@ -6,6 +6,7 @@
 #include <usbl/io/sound_profile_file.hpp>
 #include <usbl/ocean/sound_profile.hpp>
 #include <usbl/ocean/sound_speed.hpp>
+#include <usbl/simulation/reference_trajectory.hpp>
 #include <usbl/simulation/scenario.hpp>
 
 #include <usbl/array/geometry.hpp>
@@ -76,12 +77,30 @@ void parse_array(const Reader& r, const YAML::Node& node, Scenario& s) {
   }
 }
 
+void parse_track_spec(const Reader& r, const YAML::Node& node, const std::string& key, TrackSpec& t,
+                      const std::set<std::string>& extra_keys);
+
+// A moving reference: its track (the vessel track's keys) and the carrier's own keys.
+ReferenceTrajectorySpec parse_reference_trajectory(const Reader& r, const YAML::Node& node, const std::string& key) {
+  ReferenceTrajectorySpec spec;
+  spec.track.speed_mps = 1.5;
+  spec.track.radius_m = 30.0;
+  parse_track_spec(r, node, key, spec.track, {"antenna_up_m", "offset_m", "gnss_sigma_m", "gnss_rate_hz"});
+  spec.antenna_up_m = r.number_or(node, key, "antenna_up_m", spec.antenna_up_m);
+  if (Reader::present(node, "offset_m")) spec.offset_m = r.vector3(node["offset_m"], key + ".offset_m");
+  spec.gnss_sigma_m = r.bounded_or(node, key, "gnss_sigma_m", spec.gnss_sigma_m, 0.0, false);
+  if (spec.gnss_sigma_m > 10.0) r.fail(node["gnss_sigma_m"], key + ".gnss_sigma_m", "must be <= 10 m");
+  spec.gnss_rate_hz = r.bounded_or(node, key, "gnss_rate_hz", spec.gnss_rate_hz, 0.0, true);
+  if (spec.gnss_rate_hz > 1000.0) r.fail(node["gnss_rate_hz"], key + ".gnss_rate_hz", "must be <= 1000 Hz");
+  return spec;
+}
+
 void parse_transponders(const Reader& r, const YAML::Node& node, Scenario& s) {
   if (!node.IsSequence() || node.size() == 0) r.fail(node, "transponders", "expected a non-empty list of transponders");
   for (std::size_t k = 0; k < node.size(); ++k) {
     const std::string key = "transponders[" + std::to_string(k) + "]";
     const YAML::Node t = node[k];
-    r.check_keys(t, key, {"id", "reply", "turnaround_s", "position_enu_m"});
+    r.check_keys(t, key, {"id", "reply", "turnaround_s", "position_enu_m", "trajectory"});
     io::TransponderConfig tc;
     tc.id = r.text(r.required(t, key, "id"), key + ".id");
     if (tc.id.empty() || tc.id.find_first_of(", \t") != std::string::npos) {
@@ -93,7 +112,16 @@ void parse_transponders(const Reader& r, const YAML::Node& node, Scenario& s) {
     tc.reply = io::read_reply(r, r.required(t, key, "reply"), key + ".reply");
     tc.turnaround_s = r.bounded_or(t, key, "turnaround_s", 0.0, 0.0, false);
     if (!Reader::present(t, "turnaround_s")) r.fail(t, key + ".turnaround_s", "missing required key");
-    tc.position_local_m = r.vector3(r.required(t, key, "position_enu_m"), key + ".position_enu_m");
+    if (Reader::present(t, "trajectory")) {
+      if (Reader::present(t, "position_enu_m")) {
+        r.fail(t["position_enu_m"], key + ".position_enu_m", "give position_enu_m or trajectory, not both");
+      }
+      s.reference_trajectories.push_back(parse_reference_trajectory(r, t["trajectory"], key + ".trajectory"));
+      tc.position_local_m = ReferenceTrajectory(*s.reference_trajectories.back(), 0).transducer_local_m(0.0);
+    } else {
+      tc.position_local_m = r.vector3(r.required(t, key, "position_enu_m"), key + ".position_enu_m");
+      s.reference_trajectories.emplace_back();
+    }
     for (const auto& other : s.transponders) {
       if (tc.reply.band_low_hz() < other.reply.band_high_hz() && other.reply.band_low_hz() < tc.reply.band_high_hz()) {
         r.fail(t["reply"], key + ".reply", "reply band overlaps transponder '" + other.id +
@@ -129,13 +157,16 @@ void parse_pings(const Reader& r, const YAML::Node& node, Scenario& s) {
   s.pings.count = static_cast<int>(count);
 }
 
-void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) {
-  r.check_keys(node, "track",
-               {"type", "centre_enu_m", "radius_m", "clockwise", "width_m", "height_m", "rotation_deg", "start_enu_m",
+// A track's keys under `key` (the vessel's `track`, or a moving reference's `trajectory` with
+// its own keys besides).
+void parse_track_spec(const Reader& r, const YAML::Node& node, const std::string& key, TrackSpec& t,
+                      const std::set<std::string>& extra_keys) {
+  std::set<std::string> keys{"type", "centre_enu_m", "radius_m", "clockwise", "width_m", "height_m", "rotation_deg", "start_enu_m",
                 "direction_deg", "length_m", "spacing_m", "count", "points_enu_m", "harmonics", "speed_mps",
-                "start_fraction", "heading", "heading_deg", "crab_deg", "position_enu_m", "turn_radius_m"});
-  auto& t = s.track;
-  const std::string type = r.text(r.required(node, "track", "type"), "track.type");
+                "start_fraction", "heading", "heading_deg", "crab_deg", "position_enu_m", "turn_radius_m"};
+  keys.insert(extra_keys.begin(), extra_keys.end());
+  r.check_keys(node, key, keys);
+  const std::string type = r.text(r.required(node, key, "type"), key + ".type");
   const std::vector<std::pair<std::string, TrackType>> types{
       {"stationary", TrackType::stationary}, {"circle", TrackType::circle},    {"lines", TrackType::lines},
       {"box", TrackType::box},               {"figure_eight", TrackType::figure_eight},
@@ -148,71 +179,73 @@ void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) {
     }
   }
   if (!known) {
-    r.fail(node["type"], "track.type",
+    r.fail(node["type"], key + ".type",
            "'" + type + "' is not a track type (stationary, circle, lines, box, figure_eight, waypoints, wander)");
   }
-  if (Reader::present(node, "centre_enu_m")) t.centre_local_m = r.vector2(node["centre_enu_m"], "track.centre_enu_m");
+  if (Reader::present(node, "centre_enu_m")) t.centre_local_m = r.vector2(node["centre_enu_m"], key + ".centre_enu_m");
   if (Reader::present(node, "position_enu_m")) {
-    t.centre_local_m = r.vector2(node["position_enu_m"], "track.position_enu_m");
+    t.centre_local_m = r.vector2(node["position_enu_m"], key + ".position_enu_m");
   }
-  t.radius_m = r.bounded_or(node, "track", "radius_m", t.radius_m, 0.0, true);
-  t.clockwise = r.boolean_or(node, "track", "clockwise", t.clockwise);
-  t.width_m = r.bounded_or(node, "track", "width_m", t.width_m, 0.0, true);
-  t.height_m = r.bounded_or(node, "track", "height_m", t.height_m, 0.0, true);
-  t.rotation_deg = r.number_or(node, "track", "rotation_deg", t.rotation_deg);
-  if (Reader::present(node, "start_enu_m")) t.start_local_m = r.vector2(node["start_enu_m"], "track.start_enu_m");
-  t.line_direction_deg = r.number_or(node, "track", "direction_deg", t.line_direction_deg);
-  t.line_length_m = r.bounded_or(node, "track", "length_m", t.line_length_m, 0.0, true);
-  t.line_spacing_m = r.number_or(node, "track", "spacing_m", t.line_spacing_m);
-  const double lines = r.bounded_or(node, "track", "count", t.line_count, 1.0, false);
-  if (lines != std::floor(lines) || lines > 1000) r.fail(node["count"], "track.count", "must be a whole number <= 1000");
+  t.radius_m = r.bounded_or(node, key, "radius_m", t.radius_m, 0.0, true);
+  t.clockwise = r.boolean_or(node, key, "clockwise", t.clockwise);
+  t.width_m = r.bounded_or(node, key, "width_m", t.width_m, 0.0, true);
+  t.height_m = r.bounded_or(node, key, "height_m", t.height_m, 0.0, true);
+  t.rotation_deg = r.number_or(node, key, "rotation_deg", t.rotation_deg);
+  if (Reader::present(node, "start_enu_m")) t.start_local_m = r.vector2(node["start_enu_m"], key + ".start_enu_m");
+  t.line_direction_deg = r.number_or(node, key, "direction_deg", t.line_direction_deg);
+  t.line_length_m = r.bounded_or(node, key, "length_m", t.line_length_m, 0.0, true);
+  t.line_spacing_m = r.number_or(node, key, "spacing_m", t.line_spacing_m);
+  const double lines = r.bounded_or(node, key, "count", t.line_count, 1.0, false);
+  if (lines != std::floor(lines) || lines > 1000) r.fail(node["count"], key + ".count", "must be a whole number <= 1000");
   t.line_count = static_cast<int>(lines);
   if (t.type == TrackType::lines && t.line_count < 2 && t.line_spacing_m == 0.0) {
-    r.fail(node, "track", "lines needs count >= 2 with a non-zero spacing_m");
+    r.fail(node, key, "lines needs count >= 2 with a non-zero spacing_m");
   }
   if (t.type == TrackType::waypoints) {
-    const YAML::Node points = r.required(node, "track", "points_enu_m");
+    const YAML::Node points = r.required(node, key, "points_enu_m");
     if (!points.IsSequence() || points.size() < 2) {
-      r.fail(points, "track.points_enu_m", "expected a list of at least 2 points [east, north]");
+      r.fail(points, key + ".points_enu_m", "expected a list of at least 2 points [east, north]");
     }
     for (std::size_t k = 0; k < points.size(); ++k) {
-      t.waypoints_local_m.push_back(r.vector2(points[k], "track.points_enu_m[" + std::to_string(k) + "]"));
+      t.waypoints_local_m.push_back(r.vector2(points[k], key + ".points_enu_m[" + std::to_string(k) + "]"));
       if (k > 0 && (t.waypoints_local_m[k] - t.waypoints_local_m[k - 1]).norm() < 1e-3) {
-        r.fail(points[k], "track.points_enu_m[" + std::to_string(k) + "]", "repeats the previous point");
+        r.fail(points[k], key + ".points_enu_m[" + std::to_string(k) + "]", "repeats the previous point");
       }
     }
   }
-  const double harmonics = r.bounded_or(node, "track", "harmonics", t.wander_harmonics, 1.0, false);
+  const double harmonics = r.bounded_or(node, key, "harmonics", t.wander_harmonics, 1.0, false);
   if (harmonics != std::floor(harmonics) || harmonics > 20) {
-    r.fail(node["harmonics"], "track.harmonics", "must be a whole number from 1 to 20");
+    r.fail(node["harmonics"], key + ".harmonics", "must be a whole number from 1 to 20");
   }
   t.wander_harmonics = static_cast<int>(harmonics);
-  t.speed_mps = r.bounded_or(node, "track", "speed_mps", t.type == TrackType::stationary ? 0.0 : t.speed_mps, 0.0,
+  t.speed_mps = r.bounded_or(node, key, "speed_mps", t.type == TrackType::stationary ? 0.0 : t.speed_mps, 0.0,
                              false);
-  if (t.speed_mps > 20.0) r.fail(node["speed_mps"], "track.speed_mps", "must be <= 20 m/s");
+  if (t.speed_mps > 20.0) r.fail(node["speed_mps"], key + ".speed_mps", "must be <= 20 m/s");
   if (t.type != TrackType::stationary && t.speed_mps == 0.0) {
-    r.fail(node["speed_mps"], "track.speed_mps", "must be positive for a moving track (use type: stationary)");
+    r.fail(node["speed_mps"], key + ".speed_mps", "must be positive for a moving track (use type: stationary)");
   }
-  t.start_fraction = r.number_or(node, "track", "start_fraction", t.start_fraction);
-  t.turn_radius_m = r.bounded_or(node, "track", "turn_radius_m", t.turn_radius_m, 0.0, true);
+  t.start_fraction = r.number_or(node, key, "start_fraction", t.start_fraction);
+  t.turn_radius_m = r.bounded_or(node, key, "turn_radius_m", t.turn_radius_m, 0.0, true);
   if (t.start_fraction < 0.0 || t.start_fraction > 1.0) {
-    r.fail(node["start_fraction"], "track.start_fraction", "must be within 0..1");
+    r.fail(node["start_fraction"], key + ".start_fraction", "must be within 0..1");
   }
   if (Reader::present(node, "heading")) {
-    const std::string mode = r.text(node["heading"], "track.heading");
+    const std::string mode = r.text(node["heading"], key + ".heading");
     if (mode == "along_track") {
       t.heading_mode = HeadingMode::along_track;
     } else if (mode == "fixed") {
       t.heading_mode = HeadingMode::fixed;
     } else {
-      r.fail(node["heading"], "track.heading", "'" + mode + "' is not along_track or fixed");
+      r.fail(node["heading"], key + ".heading", "'" + mode + "' is not along_track or fixed");
     }
   } else if (t.type == TrackType::stationary) {
     t.heading_mode = HeadingMode::fixed;
   }
-  t.heading_deg = r.number_or(node, "track", "heading_deg", t.heading_deg);
-  t.crab_deg = r.number_or(node, "track", "crab_deg", t.crab_deg);
+  t.heading_deg = r.number_or(node, key, "heading_deg", t.heading_deg);
+  t.crab_deg = r.number_or(node, key, "crab_deg", t.crab_deg);
 }
+
+void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) { parse_track_spec(r, node, "track", s.track, {}); }
 
 void parse_motion(const Reader& r, const YAML::Node& node, Scenario& s) {
   r.check_keys(node, "motion",
@@ -543,10 +576,22 @@ io::SystemConfig system_config_for(const Scenario& scenario, const std::string& 
   config.installation.angles = positioning::InstallationAngles{};  // before calibration: zero
   config.installation.lever_arm_vessel_m = scenario.installation.lever_arm_vessel_m;
   config.transponders = scenario.transponders;
+  for (std::size_t k = 0; k < config.transponders.size() && k < scenario.reference_trajectories.size(); ++k) {
+    if (const auto& moving = scenario.reference_trajectories[k]) {
+      auto& t = config.transponders[k];
+      t.position_local_m.reset();
+      t.track_csv = reference_track_file_name(t);
+      t.track_offset_m = moving->offset_m;
+    }
+  }
   config.pings.times_csv = times_csv;
   config.pings.times_s = scenario.pings.transmit_times_s();
   config.processing = scenario.processing;
   return config;
+}
+
+std::string reference_track_file_name(const io::TransponderConfig& transponder) {
+  return transponder.id + "_track.csv";
 }
 
 void write_ping_times_csv(const std::filesystem::path& path, const std::vector<double>& times_s) {

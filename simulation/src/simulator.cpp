@@ -71,6 +71,12 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
   set_up_levels();
 
   const bool layered = s.sound_velocity.has_value();
+  for (std::size_t j = 0; j < s.reference_trajectories.size(); ++j) {
+    references_.emplace_back();
+    if (!s.reference_trajectories[j]) continue;
+    if (layered) throw std::invalid_argument("a moving reference (trajectory) is not simulated with a sound-velocity profile");
+    references_.back().emplace(*s.reference_trajectories[j], s.seed + 7919 * (j + 1));
+  }
   if (layered && s.propagation.surface_reflection) {
     throw std::invalid_argument("surface_reflection is not supported with a sound-velocity profile");
   }
@@ -142,17 +148,25 @@ TruthRow ScenarioSimulator::simulate_reply(std::size_t ping, double t_tx_s, std:
   const int elements = channel_count();
   const bool layered = s.sound_velocity.has_value();
   const auto& tc = s.transponders[j];
-  const Eigen::Vector3d P_local_m = *tc.position_local_m;
   TruthRow row;
   row.ping = static_cast<int>(ping);
   row.transponder = tc.id;
   row.transponder_index = j;
   row.t_tx_s = t_tx_s;
   const Eigen::Vector3d a_tx_local_m = point_local_m(-1, row.t_tx_s);
+  const ReferenceTrajectory* moving = reference_trajectory(j);
+  Eigen::Vector3d P_local_m = moving ? moving->transducer_local_m(t_tx_s) : *tc.position_local_m;
   row.range_at_tx_m = (P_local_m - a_tx_local_m).norm();
   // Outbound leg: straight in uniform water, the eigenray (reciprocal path) with a profile.
-  row.t_interrogated_s = layered ? row.t_tx_s + eigen_arrival(P_local_m, a_tx_local_m).travel_time_s
-                                 : row.t_tx_s + row.range_at_tx_m / c_mps;
+  if (moving) {
+    // Heard where it is when the interrogation arrives; replies from where it is a turnaround later.
+    row.t_interrogated_s = moving->interrogation_arrival_s(t_tx_s, a_tx_local_m, c_mps);
+    row.range_at_tx_m = (moving->transducer_local_m(row.t_interrogated_s) - a_tx_local_m).norm();
+    P_local_m = moving->transducer_local_m(row.t_interrogated_s + tc.turnaround_s);
+  } else {
+    row.t_interrogated_s = layered ? row.t_tx_s + eigen_arrival(P_local_m, a_tx_local_m).travel_time_s
+                                   : row.t_tx_s + row.range_at_tx_m / c_mps;
+  }
   row.t_reply_s = row.t_interrogated_s + tc.turnaround_s;
   if (layered) {
     auto [t_rx_s, arrival] = solve_ray_arrival_s(P_local_m, row.t_reply_s);
@@ -210,7 +224,7 @@ void ScenarioSimulator::add_paths(const TruthRow& row, const RayArrival& ray) {
   const int elements = channel_count();
   const bool layered = s.sound_velocity.has_value();
   const auto& tc = s.transponders[row.transponder_index];
-  const Eigen::Vector3d P_local_m = *tc.position_local_m;
+  const Eigen::Vector3d P_local_m = row.p_local_m;  // where the reply leaves (a moving reference's at t_reply)
   std::vector<std::pair<Eigen::Vector3d, double>> sources{{P_local_m, 1.0}};
   if (s.propagation.surface_reflection) {
     Eigen::Vector3d image_local_m = P_local_m;

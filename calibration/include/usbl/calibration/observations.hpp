@@ -70,7 +70,14 @@ struct Observation {
   /// 1-sigma of each direction cosine of this fix from its SNR (ObservationOptions::
   /// direction_sigma_from_snr); absent: the noise model's fixed value.
   std::optional<double> direction_cosine_sigma;
-  bool has_prediction = false;                  ///< the transponder is surveyed
+  /// A moving reference (track_csv): the transducer in G at its reply time
+  /// (reference_track.hpp), which the prediction uses in place of a fixed position.
+  std::optional<Eigen::Vector3d> reference_local_m;
+  /// Its covariance in G from the track's sigma columns; absent: the noise model's RTK
+  /// covariance times reference_variance_factor (the interpolation between track records).
+  std::optional<Eigen::Matrix3d> reference_covariance_local;
+  double reference_variance_factor = 1.0;
+  bool has_prediction = false;                  ///< the transponder is surveyed or tracked
   Eigen::Vector3d p_vessel_m = Eigen::Vector3d::Zero();  ///< predicted P^B (configured lever arm)
 };
 
@@ -93,6 +100,10 @@ struct ObservationSet {
   std::size_t fixes_without_eigenray = 0;  ///< surveyed, but no downward ray reaches the transponder
   std::size_t fixes_with_snr_sigma = 0;    ///< observations whose direction sigma is from their SNR
   FixExclusions fixes_excluded;            ///< ok rows that cannot be a measurement (fix_checks.hpp)
+  /// Per transponder: a moving reference (track_csv); its position is per observation
+  /// (Observation::reference_local_m) and never estimated.
+  std::vector<bool> transponder_moving;
+  std::size_t fixes_outside_track = 0;     ///< of a moving reference, replying outside its track
 
   /// \brief Number of observations that carry a prediction (surveyed transponder).
   [[nodiscard]] std::size_t predicted_count() const;

@@ -7,6 +7,7 @@
 #include <usbl/core/unknown_keys.hpp>
 #include <usbl/dsp/reply.hpp>
 #include <usbl/io/geodesy.hpp>
+#include <usbl/io/reference_track.hpp>
 #include <usbl/io/utc_time.hpp>
 #include <usbl/ocean/sound_profile.hpp>
 #include <usbl/positioning/frames.hpp>
@@ -28,6 +29,13 @@ struct TransponderConfig {
   /// The surveyed WGS84 position when given as `position_geodetic` (position_local_m is then
   /// its exact conversion into G).
   std::optional<GeodeticPosition> position_geodetic;
+  /// A moving reference (key `track_csv`, in place of a fixed position): the carrier's logged
+  /// antenna track, read at load; position_local_m is then empty.
+  std::optional<ReferenceTrack> track;
+  std::string track_csv;  ///< as written in the file (relative to the configuration's folder)
+  /// Key `track_offset_m`: antenna to transducer in the carrier's frame (x starboard, y bow,
+  /// z up, like B), turned by the track's attitude; non-zero needs the attitude columns.
+  Eigen::Vector3d track_offset_m = Eigen::Vector3d::Zero();
 };
 
 /// \brief When the transceiver interrogated: a fixed schedule or an explicit list.

@@ -62,6 +62,18 @@ struct TrackSpec {
   double crab_deg = 0.0;             ///< added to the along-track heading
 };
 
+/// \brief A moving reference (scenario key `transponders[k].trajectory`): the transponder hangs
+/// below a boat or buoy that sails `track` (its along-track heading turns the offset) and logs
+/// its GNSS antenna with white errors of `gnss_sigma_m` per axis, written as the reference track
+/// a user would get (io/reference_track.hpp).
+struct ReferenceTrajectorySpec {
+  TrackSpec track;
+  double antenna_up_m = 1.0;  ///< height of the antenna in G
+  Eigen::Vector3d offset_m = Eigen::Vector3d(0.0, 0.0, -10.0);  ///< antenna to transducer, carrier frame
+  double gnss_sigma_m = 0.02;  ///< 1-sigma per axis of the logged antenna position
+  double gnss_rate_hz = 10.0;
+};
+
 /// \brief Sinusoidal ship motion added to the track's attitude and height.
 struct MotionSpec {
   double roll_amplitude_deg = 0.0;
@@ -153,6 +165,9 @@ struct Scenario {
   Eigen::Matrix3Xd elements_array_m;         ///< column k = element k+1 = WAV channel k
   positioning::Installation installation;    ///< the TRUE installation
   std::vector<io::TransponderConfig> transponders;
+  /// Per transponder: its trajectory when it is a moving reference (position_local_m then holds
+  /// the transducer at t = 0, for the checks).
+  std::vector<std::optional<ReferenceTrajectorySpec>> reference_trajectories;
   PingSpec pings;
   TrackSpec track;
   MotionSpec motion;
@@ -177,8 +192,12 @@ struct Scenario {
 
 /// \brief The configuration a user has before calibration: installation angles zero, the lever
 /// arm, sound speed, array, transponders (with surveyed positions) and processing true; the
-/// ping times in `times_csv` (a file written beside it, see write_ping_times_csv()).
+/// ping times in `times_csv` (a file written beside it, see write_ping_times_csv()); a moving
+/// reference gets `track_csv` reference_track_file_name() and its offset instead of a position.
 [[nodiscard]] io::SystemConfig system_config_for(const Scenario& scenario, const std::string& times_csv);
+
+/// \brief The track file a moving reference's GNSS log is written to, beside system.yaml.
+[[nodiscard]] std::string reference_track_file_name(const io::TransponderConfig& transponder);
 
 /// \brief `t_tx_s` CSV (header row) as read by the configuration's `pings.times_csv`.
 void write_ping_times_csv(const std::filesystem::path& path, const std::vector<double>& times_s);

@@ -7,7 +7,10 @@
 /// Physics (docs/simulator.md):
 /// - The interrogation leaves the array's acoustic centre at t_tx from where the centre is
 ///   then; the (fixed) transponder hears it at `t_tx + |P_T - a(t_tx)|/c`, waits its
-///   turnaround and starts its reply at t_reply.
+///   turnaround and starts its reply at t_reply. A moving reference (scenario key
+///   `trajectory`, uniform water only) hears it where it is then (the same equation with
+///   P_T(t), solved by fixed-point iteration) and replies from P_T(t_reply), held for the
+///   reply's few milliseconds (3 m/s moves it 15 mm in 5 ms: its own Doppler is left out).
 /// - The pressure at element e at time t is `A(r) * Re s(t - t_reply - r(t)/c)` with
 ///   `r(t) = |x_e(t) - P_T|` and x_e(t) the element's position in G from the true pose at t.
 ///   The waveform s is dsp::reply_analytic() evaluated at that exact (fractional) time, so
@@ -26,6 +29,7 @@
 ///   same on both elements of a symmetric pair, so the TDOAs keep it to far less.
 
 #include <usbl/positioning/navigation.hpp>
+#include <usbl/simulation/reference_trajectory.hpp>
 #include <usbl/simulation/scenario.hpp>
 #include <usbl/simulation/trajectory.hpp>
 
@@ -80,6 +84,10 @@ class ScenarioSimulator {
 
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
   [[nodiscard]] const VesselTrajectory& trajectory() const { return trajectory_; }
+  /// \brief The trajectory of transponder `j` when it is a moving reference, else nullptr.
+  [[nodiscard]] const ReferenceTrajectory* reference_trajectory(std::size_t j) const {
+    return j < references_.size() && references_[j] ? &*references_[j] : nullptr;
+  }
   [[nodiscard]] const std::vector<TruthRow>& truth() const { return truth_; }
   /// \brief Remarks about the simulated data (replies overlapping the next ping, ...).
   [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
@@ -161,6 +169,7 @@ class ScenarioSimulator {
 
   Scenario scenario_;
   VesselTrajectory trajectory_;
+  std::vector<std::optional<ReferenceTrajectory>> references_;  // per transponder: moving references
   Eigen::Matrix3Xd points_vessel_m_;  // column 0: acoustic centre (lever arm); k+1: element k, in B
   std::vector<double> amplitude_at_1m_fs_;
   std::vector<double> absorption_db_per_km_;

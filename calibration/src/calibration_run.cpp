@@ -106,10 +106,10 @@ std::vector<ResidualRow> residual_rows(const CalibrationRun& run) {
     if (set.sound_velocity) {
       row.residual_array_m = residual_array_m(ob, set.installation, chosen.installation, chosen.range_scale);
     } else if (ob.reference_local_m || reference[ob.transponder_index]) {
-      const Eigen::Vector3d p_vessel_m = predicted_p_vessel_m(
-          ob.C_local_from_vessel, ob.origin_local_m,
-          ob.reference_local_m ? *ob.reference_local_m : *reference[ob.transponder_index],
-          chosen.installation.lever_arm_vessel_m);
+      const Eigen::Vector3d p_vessel_m =
+          predicted_p_vessel_m(ob.C_local_from_vessel, ob.origin_local_m,
+                               ob.reference_local_m ? *ob.reference_local_m : *reference[ob.transponder_index],
+                               chosen.installation.lever_arm_vessel_m);
       row.residual_array_m =
           ob.p_array_m -
           chosen.range_scale * (positioning::C_array_from_vessel(chosen.installation.angles) * p_vessel_m);

@@ -34,10 +34,10 @@ std::vector<std::optional<double>> horizontal_errors_m(
   for (std::size_t i = 0; i < set.observations.size(); ++i) {
     const auto& o = set.observations[i];
     // A moving reference is compared with where it replied from.
-    const std::optional<Eigen::Vector3d> reference =
-        o.reference_local_m ? o.reference_local_m
-        : o.transponder_index < positions.size() ? positions[o.transponder_index]
-                                                 : std::nullopt;
+    const std::optional<Eigen::Vector3d> reference = o.reference_local_m ? o.reference_local_m
+                                                     : o.transponder_index < positions.size()
+                                                         ? positions[o.transponder_index]
+                                                         : std::nullopt;
     if (!reference) continue;
     if (const auto p_local_m = repositioned_local_m(set, o, installation, range_scale)) {
       out[i] = (*p_local_m - *reference).head<2>().norm();

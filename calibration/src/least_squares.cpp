@@ -120,10 +120,10 @@ FixModel model_fix(const Observation& o, const State& s, const Eigen::Matrix3d& 
   // A moving reference is where its track puts it at its reply time (reference_track.hpp).
   const Eigen::Vector3d& target_local_m =
       o.reference_local_m ? *o.reference_local_m : *s.positions[o.transponder_index];
-  m.p_vessel_m = s.predictions_held ? o.p_vessel_m
-                                    : Eigen::Vector3d(o.C_local_from_vessel.transpose() *
-                                                          (target_local_m - o.origin_local_m) -
-                                                      s.lever_arm_vessel_m);
+  m.p_vessel_m = s.predictions_held
+                     ? o.p_vessel_m
+                     : Eigen::Vector3d(o.C_local_from_vessel.transpose() * (target_local_m - o.origin_local_m) -
+                                       s.lever_arm_vessel_m);
   m.v = C * m.p_vessel_m;
   // A transponder at the array's centre has no direction; the floor only keeps the numbers finite.
   m.range_m = std::max(m.p_vessel_m.norm(), 1e-9);
@@ -514,7 +514,9 @@ Plan plan_parameters(const ObservationSet& set, const LeastSquaresConfig& config
     const bool moving = t < set.transponder_moving.size() && set.transponder_moving[t];
     const bool surveyed = set.transponder_positions_local_m[t].has_value() || moving;
     plan.any_surveyed_used = plan.any_surveyed_used || surveyed;
-    if (plan.held || moving) continue;  // a moving reference's positions come from its track  // ray-traced predictions: positions held, unsurveyed transponders unused
+    if (plan.held || moving)
+      continue;  // a moving reference's positions come from its track  // ray-traced predictions: positions held,
+                 // unsurveyed transponders unused
     if (!surveyed || config.estimate_transponder_positions) {
       layout.transponder_offset[t] = layout.n_params;
       layout.n_params += 3;

@@ -97,8 +97,8 @@ bool predict_moving_reference(const io::SystemConfig& config, const io::Transpon
                               Observation& o) {
   const auto pose_at_tx = navigation.pose_at(fix.t_tx_s, options.max_nav_gap_s);
   const positioning::VesselPose& pose = pose_at_tx ? *pose_at_tx : pose_at_rx;
-  const Eigen::Vector3d centre_local_m = pose.origin_local_m + positioning::C_local_from_vessel(pose.attitude) *
-                                                                   config.installation.lever_arm_vessel_m;
+  const Eigen::Vector3d centre_local_m =
+      pose.origin_local_m + positioning::C_local_from_vessel(pose.attitude) * config.installation.lever_arm_vessel_m;
   const auto reply = predict_reply(*tc.track, tc.track_offset_m, tc.turnaround_s, fix.t_tx_s, centre_local_m,
                                    config.sound_speed_mps, options.max_nav_gap_s);
   if (!reply) return false;

@@ -242,9 +242,8 @@ void read_transponder_track(const Reader& r, const YAML::Node& t, const std::str
     r.fail(csv, key + ".track_csv", "give position_enu_m, position_geodetic or track_csv, only one");
   }
   tc.track_csv = r.text(csv, key + ".track_csv");
-  const std::filesystem::path path = std::filesystem::path(tc.track_csv).is_absolute()
-                                         ? std::filesystem::path(tc.track_csv)
-                                         : base_dir / tc.track_csv;
+  const std::filesystem::path path =
+      std::filesystem::path(tc.track_csv).is_absolute() ? std::filesystem::path(tc.track_csv) : base_dir / tc.track_csv;
   tc.track = read_reference_track(path, TrackContext{config.local_frame(), config.recording_start_utc});
   if (offset.IsDefined() && !offset.IsNull()) {
     tc.track_offset_m = r.vector3(offset, key + ".track_offset_m");

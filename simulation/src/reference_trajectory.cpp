@@ -31,7 +31,8 @@ Eigen::Vector3d ReferenceTrajectory::transducer_local_m(double time_s) const {
   return pose.origin_local_m + positioning::C_local_from_vessel(pose.attitude) * spec_.offset_m;
 }
 
-double ReferenceTrajectory::interrogation_arrival_s(double t_tx_s, const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
+double ReferenceTrajectory::interrogation_arrival_s(double t_tx_s,
+                                                    const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
                                                     double sound_speed_mps) const {
   double t_s = t_tx_s + (transducer_local_m(t_tx_s) - centre_local_m).norm() / sound_speed_mps;
   for (int iteration = 0; iteration < 60; ++iteration) {

@@ -161,9 +161,10 @@ void parse_pings(const Reader& r, const YAML::Node& node, Scenario& s) {
 // its own keys besides).
 void parse_track_spec(const Reader& r, const YAML::Node& node, const std::string& key, TrackSpec& t,
                       const std::set<std::string>& extra_keys) {
-  std::set<std::string> keys{"type", "centre_enu_m", "radius_m", "clockwise", "width_m", "height_m", "rotation_deg", "start_enu_m",
-                "direction_deg", "length_m", "spacing_m", "count", "points_enu_m", "harmonics", "speed_mps",
-                "start_fraction", "heading", "heading_deg", "crab_deg", "position_enu_m", "turn_radius_m"};
+  std::set<std::string> keys{
+      "type",        "centre_enu_m",   "radius_m", "clockwise",   "width_m",  "height_m",       "rotation_deg",
+      "start_enu_m", "direction_deg",  "length_m", "spacing_m",   "count",    "points_enu_m",   "harmonics",
+      "speed_mps",   "start_fraction", "heading",  "heading_deg", "crab_deg", "position_enu_m", "turn_radius_m"};
   keys.insert(extra_keys.begin(), extra_keys.end());
   r.check_keys(node, key, keys);
   const std::string type = r.text(r.required(node, key, "type"), key + ".type");
@@ -196,7 +197,8 @@ void parse_track_spec(const Reader& r, const YAML::Node& node, const std::string
   t.line_length_m = r.bounded_or(node, key, "length_m", t.line_length_m, 0.0, true);
   t.line_spacing_m = r.number_or(node, key, "spacing_m", t.line_spacing_m);
   const double lines = r.bounded_or(node, key, "count", t.line_count, 1.0, false);
-  if (lines != std::floor(lines) || lines > 1000) r.fail(node["count"], key + ".count", "must be a whole number <= 1000");
+  if (lines != std::floor(lines) || lines > 1000)
+    r.fail(node["count"], key + ".count", "must be a whole number <= 1000");
   t.line_count = static_cast<int>(lines);
   if (t.type == TrackType::lines && t.line_count < 2 && t.line_spacing_m == 0.0) {
     r.fail(node, key, "lines needs count >= 2 with a non-zero spacing_m");
@@ -218,8 +220,7 @@ void parse_track_spec(const Reader& r, const YAML::Node& node, const std::string
     r.fail(node["harmonics"], key + ".harmonics", "must be a whole number from 1 to 20");
   }
   t.wander_harmonics = static_cast<int>(harmonics);
-  t.speed_mps = r.bounded_or(node, key, "speed_mps", t.type == TrackType::stationary ? 0.0 : t.speed_mps, 0.0,
-                             false);
+  t.speed_mps = r.bounded_or(node, key, "speed_mps", t.type == TrackType::stationary ? 0.0 : t.speed_mps, 0.0, false);
   if (t.speed_mps > 20.0) r.fail(node["speed_mps"], key + ".speed_mps", "must be <= 20 m/s");
   if (t.type != TrackType::stationary && t.speed_mps == 0.0) {
     r.fail(node["speed_mps"], key + ".speed_mps", "must be positive for a moving track (use type: stationary)");
@@ -245,7 +246,9 @@ void parse_track_spec(const Reader& r, const YAML::Node& node, const std::string
   t.crab_deg = r.number_or(node, key, "crab_deg", t.crab_deg);
 }
 
-void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) { parse_track_spec(r, node, "track", s.track, {}); }
+void parse_track(const Reader& r, const YAML::Node& node, Scenario& s) {
+  parse_track_spec(r, node, "track", s.track, {});
+}
 
 void parse_motion(const Reader& r, const YAML::Node& node, Scenario& s) {
   r.check_keys(node, "motion",

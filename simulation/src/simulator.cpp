@@ -74,7 +74,8 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
   for (std::size_t j = 0; j < s.reference_trajectories.size(); ++j) {
     references_.emplace_back();
     if (!s.reference_trajectories[j]) continue;
-    if (layered) throw std::invalid_argument("a moving reference (trajectory) is not simulated with a sound-velocity profile");
+    if (layered)
+      throw std::invalid_argument("a moving reference (trajectory) is not simulated with a sound-velocity profile");
     references_.back().emplace(*s.reference_trajectories[j], s.seed + 7919 * (j + 1));
   }
   if (layered && s.propagation.surface_reflection) {

@@ -73,7 +73,8 @@ TEST(ReferenceTrack, ReadsPositionsAttitudeAndSigmas) {
 }
 
 TEST(ReferenceTrack, AttitudeAndSigmasAreOptional) {
-  std::istringstream in("time_s,east_m,north_m,up_m,horizontal_sigma_m,vertical_sigma_m\n0,0,0,0,0.01,0.02\n1,1,0,0,0.01,0.02\n");
+  std::istringstream in(
+      "time_s,east_m,north_m,up_m,horizontal_sigma_m,vertical_sigma_m\n0,0,0,0,0.01,0.02\n1,1,0,0,0.01,0.02\n");
   const auto track = read_reference_track(in, "boat.csv", {});
   EXPECT_FALSE(track.has_attitude);
   ASSERT_EQ(track.sigma_m.size(), 2U);
@@ -125,7 +126,7 @@ TEST(ReferenceTrackConfig, BadConfigurationsNameTheKeyOrTheFileLine) {
   c.write("flat.csv", "time_s,east_m,north_m,up_m\n0,0,0,0\n1,1,0,0\n");
   c.write("bad.csv", "time_s,east_m,north_m,up_m\n0,0,0,0\n1,oops,0,0\n");
   const std::string both = c.error_of("    position_enu_m: [0, 0, -10]\n    track_csv: boat.csv\n");
-  EXPECT_NE(both.find("system.yaml:8: transponders[0].track_csv"), std::string::npos) << both;
+  EXPECT_NE(both.find("system.yaml:9: transponders[0].track_csv"), std::string::npos) << both;
   const std::string offset_alone = c.error_of("    track_offset_m: [0, 0, -8]\n");
   EXPECT_NE(offset_alone.find("transponders[0].track_offset_m: needs track_csv"), std::string::npos) << offset_alone;
   const std::string no_attitude = c.error_of("    track_csv: flat.csv\n    track_offset_m: [0, 0, -8]\n");

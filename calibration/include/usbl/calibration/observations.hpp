@@ -77,7 +77,7 @@ struct Observation {
   /// covariance times reference_variance_factor (the interpolation between track records).
   std::optional<Eigen::Matrix3d> reference_covariance_local;
   double reference_variance_factor = 1.0;
-  bool has_prediction = false;                  ///< the transponder is surveyed or tracked
+  bool has_prediction = false;                           ///< the transponder is surveyed or tracked
   Eigen::Vector3d p_vessel_m = Eigen::Vector3d::Zero();  ///< predicted P^B (configured lever arm)
 };
 
@@ -103,7 +103,7 @@ struct ObservationSet {
   /// Per transponder: a moving reference (track_csv); its position is per observation
   /// (Observation::reference_local_m) and never estimated.
   std::vector<bool> transponder_moving;
-  std::size_t fixes_outside_track = 0;     ///< of a moving reference, replying outside its track
+  std::size_t fixes_outside_track = 0;  ///< of a moving reference, replying outside its track
 
   /// \brief Number of observations that carry a prediction (surveyed transponder).
   [[nodiscard]] std::size_t predicted_count() const;

@@ -19,8 +19,8 @@ namespace usbl::calibration {
 
 /// \brief A moving reference's reply: its times and the transducer's position at t_reply.
 struct ReplyPrediction {
-  double t_interrogated_s = 0.0;  ///< the interrogation reaches the transducer
-  double t_reply_s = 0.0;         ///< the reply leaves it (after the turnaround)
+  double t_interrogated_s = 0.0;                        ///< the interrogation reaches the transducer
+  double t_reply_s = 0.0;                               ///< the reply leaves it (after the turnaround)
   Eigen::Vector3d p_local_m = Eigen::Vector3d::Zero();  ///< transducer in G at t_reply
   /// Covariance in G of p_local_m from the track's sigma columns (records independent, so a
   /// time between records with weights 1 - f and f has ((1 - f)^2 s0^2 + f^2 s1^2)); empty
@@ -43,11 +43,9 @@ struct ReplyPrediction {
 /// at these ranges, a millimetre of boat travel. Empty when t_reply is outside the track (or in
 /// a gap over `max_gap_s`). Throws std::invalid_argument for a non-positive sound speed or a
 /// negative turnaround.
-[[nodiscard]] std::optional<ReplyPrediction> predict_reply(const io::ReferenceTrack& track,
-                                                           const Eigen::Ref<const Eigen::Vector3d>& offset_carrier_m,
-                                                           double turnaround_s, double t_tx_s,
-                                                           const Eigen::Ref<const Eigen::Vector3d>& centre_at_tx_local_m,
-                                                           double sound_speed_mps,
-                                                           std::optional<double> max_gap_s = std::nullopt);
+[[nodiscard]] std::optional<ReplyPrediction> predict_reply(
+    const io::ReferenceTrack& track, const Eigen::Ref<const Eigen::Vector3d>& offset_carrier_m, double turnaround_s,
+    double t_tx_s, const Eigen::Ref<const Eigen::Vector3d>& centre_at_tx_local_m, double sound_speed_mps,
+    std::optional<double> max_gap_s = std::nullopt);
 
 }  // namespace usbl::calibration

@@ -68,9 +68,9 @@ struct TrackSpec {
 /// a user would get (io/reference_track.hpp).
 struct ReferenceTrajectorySpec {
   TrackSpec track;
-  double antenna_up_m = 1.0;  ///< height of the antenna in G
+  double antenna_up_m = 1.0;                                    ///< height of the antenna in G
   Eigen::Vector3d offset_m = Eigen::Vector3d(0.0, 0.0, -10.0);  ///< antenna to transducer, carrier frame
-  double gnss_sigma_m = 0.02;  ///< 1-sigma per axis of the logged antenna position
+  double gnss_sigma_m = 0.02;                                   ///< 1-sigma per axis of the logged antenna position
   double gnss_rate_hz = 10.0;
 };
 

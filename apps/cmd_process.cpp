@@ -100,6 +100,9 @@ void check_process_paths(const ProcessOptions& o, const io::SystemConfig& config
   if (!config.pings.times_csv.empty()) inputs.emplace_back("pings.times_csv", config_dir / config.pings.times_csv);
   if (config.sound_velocity)
     inputs.emplace_back("sound_velocity.profile_csv", config_dir / config.sound_velocity->profile_csv);
+  for (const auto& t : config.transponders) {
+    if (!t.track_csv.empty()) inputs.emplace_back(t.id + " track_csv", config_dir / t.track_csv);
+  }
   std::vector<core::NamedPath> outputs;
   for (const auto& job : jobs) {
     inputs.emplace_back("recording", job.wav_path);

@@ -8,7 +8,7 @@ seconds="${1:-30}"
 build="$USBL_ROOT/build-fuzz"
 CXX=clang++-14 CC=clang-14 cmake -S "$USBL_ROOT" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DUSBL_FUZZ=ON -DUSBL_BUILD_TESTS=OFF -DUSBL_BUILD_BENCHMARKS=OFF >&2
-targets=(${USBL_FUZZ_TARGETS:-fuzz_config fuzz_navigation fuzz_fixes fuzz_wav fuzz_nmea_navigation fuzz_geodetic_navigation fuzz_vendor_log})
+targets=(${USBL_FUZZ_TARGETS:-fuzz_config fuzz_navigation fuzz_fixes fuzz_wav fuzz_nmea_navigation fuzz_geodetic_navigation fuzz_vendor_log fuzz_reference_track})
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]}" >&2
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT

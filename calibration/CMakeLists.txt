@@ -18,6 +18,7 @@ usbl_add_library(calibration
     src/planner.cpp
     src/planner_predict.cpp
     src/planner_report.cpp
+    src/reference_track.cpp
   DEPENDS usbl::positioning usbl::ocean usbl::io Eigen3::Eigen)
 
 # The calibration's validation program (built, not run by ctest): tools/calibration_validation.cpp.

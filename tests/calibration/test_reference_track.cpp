@@ -155,7 +155,11 @@ TEST(MovingReferenceCalibration, PredictionAtReplyTimeRemovesTheBiasOfIgnoringTh
   const auto built = build_observations(scene.config, nav, scene.fixes, options);
   ASSERT_EQ(built.status, ObservationStatus::ok) << built.message;
   ASSERT_EQ(built.set.observations.size(), scene.fixes.size()) << built.message;
-  const LeastSquaresEstimator estimator{LeastSquaresConfig{}};
+  // Fixed weights: the test measures the bias of the geometry alone; estimated noise groups
+  // would re-weight themselves on the wrong geometry's residuals and hide part of it.
+  LeastSquaresConfig lsq_config;
+  lsq_config.variance_components.enabled = false;
+  const LeastSquaresEstimator estimator{lsq_config};
   const auto predicted = estimator.estimate(built.set);
   ASSERT_EQ(predicted.status, CalibrationStatus::ok) << predicted.message;
   // Noise-free fixes: what is left is the 20 Hz interpolation of the circling vessel (chords

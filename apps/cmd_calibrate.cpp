@@ -79,7 +79,7 @@ void print_notes(const CalibrateOptions& o, const calibration::CalibrationRun& r
   if (console().quiet) return;
   if (!run.observations.message.empty()) std::cerr << "usbl calibrate: note: " << run.observations.message << "\n";
   const double s0 = run.lsq.posterior_variance_factor;
-  if (o.v.method == "lsq" && (s0 > 2.0 || s0 < 0.5)) {
+  if ((o.v.method == "lsq" || o.v.method == "all") && (s0 > 2.0 || s0 < 0.5)) {
     std::cerr << "usbl calibrate: note: posterior variance factor " << s0 << ": the residuals are " << std::sqrt(s0)
               << " times the assumed noise ("
               << (o.v.direction_noise == "snr" ? "SNR and --direction-sigma-floor" : "--direction-sigma")
@@ -228,8 +228,10 @@ void register_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--truth", o->truth_path, "truth.json of a simulation: the summary shows each method's error");
   sub->add_flag("--overwrite-config", o->overwrite_config, "let --write-config replace the input configuration");
   sub->add_option("--nav", o->nav_path, "navigation CSV")->required();
-  sub->add_option("--method", o->v.method, "estimator reported at the top level and written by --write-config")
-      ->check(CLI::IsMember({"paper", "wahba", "lsq"}))
+  sub->add_option("--method", o->v.method,
+                  "estimator reported at the top level and written by --write-config; all: the three side by "
+                  "side, lsq at the top level and in --write-config")
+      ->check(CLI::IsMember({"paper", "wahba", "lsq", "all"}))
       ->capture_default_str();
   sub->add_option("--report", o->report_path, "calibration report (JSON); with --wav default <out>/calibration.json");
   sub->add_option("--write-config", o->write_config_path, "write the configuration with the new installation");

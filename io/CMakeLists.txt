@@ -11,7 +11,7 @@ if(NOT TARGET GeographicLib::GeographicLib)
     INTERFACE_LINK_LIBRARIES "${GeographicLib_LIBRARIES}")
 endif()
 usbl_add_library(io
-  SOURCES src/config.cpp src/reply_yaml.cpp src/navigation_file.cpp src/fixes_file.cpp src/sound_profile_file.cpp
+  SOURCES src/config.cpp src/reply_yaml.cpp src/installation_yaml.cpp src/navigation_file.cpp src/fixes_file.cpp src/sound_profile_file.cpp
           src/geodesy.cpp src/utc_time.cpp src/nmea.cpp src/survey_navigation.cpp src/survey_export.cpp
           src/vendor_logs.cpp src/recording_time.cpp src/config_edit.cpp src/gnuplot_figure.cpp src/config_paths.cpp
           src/plausibility.cpp src/truth_file.cpp src/influence_figures.cpp

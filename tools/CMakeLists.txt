@@ -7,3 +7,6 @@ target_link_libraries(process_benchmark PRIVATE usbl::frontend usbl::dsp PkgConf
 
 add_executable(survey_forms survey_forms.cpp)
 target_link_libraries(survey_forms PRIVATE usbl::io usbl_warnings)
+
+add_executable(wahba_outliers wahba_outliers.cpp)
+target_link_libraries(wahba_outliers PRIVATE usbl::calibration usbl_warnings)

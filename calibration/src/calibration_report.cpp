@@ -1,6 +1,7 @@
 #include <usbl/calibration/calibration_run.hpp>
 #include <usbl/calibration/evaluation.hpp>
 #include <usbl/core/units.hpp>
+#include <usbl/positioning/frames.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -69,6 +70,9 @@ void add_lsq_details(core::Json& out, const CalibrationRun& run) {
   const auto& set = run.observations.set;
   out["fixes_used"] = lsq.fixes_used;
   out["fixes_rejected"] = lsq.fixes_rejected;
+  // Of the rejected: the band near the array plane where the front end keeps fixes selectively.
+  out["fixes_near_plane"] = lsq.fixes_near_horizon;
+  out["near_plane_limit_deg"] = deg(lsq.near_plane_limit_deg);
   out["loss"] = std::string(to_string(run.lsq_config.loss));
   out["iterations"] = lsq.iterations;
   out["posterior_variance_factor"] = num(lsq.posterior_variance_factor);
@@ -102,7 +106,10 @@ core::Json method_json(const CalibrationRun& run, const MethodOutcome& m) {
     if (m.method != CalibrationMethod::lsq) out["sigma_source"] = "least-squares information at this estimate";
   }
   if (m.method == CalibrationMethod::paper) add_paper_details(out, run);
-  if (m.method == CalibrationMethod::wahba) out["fixes_used"] = run.wahba.fixes_used;
+  if (m.method == CalibrationMethod::wahba) {
+    out["fixes_used"] = run.wahba.fixes_used;
+    out["fixes_rejected"] = run.wahba.fixes_rejected;
+  }
   if (m.method == CalibrationMethod::lsq && m.has_estimate()) add_lsq_details(out, run);
   return out;
 }
@@ -146,6 +153,36 @@ std::pair<io::PlotSpec, io::PlotSpec> error_figures(const CalibrationRun& run, s
   return {horizontal, vertical};
 }
 
+// The configured mounting the angles are a misalignment on top of (conventions.md).
+core::Json mounting_json(const positioning::Installation& installation) {
+  const auto& m = installation.mounting;
+  core::Json out{{"preset", m.preset.empty() ? core::Json(nullptr) : core::Json(m.preset)},
+                 {"heading_deg", deg(rad_to_deg(m.nominal.heading_rad))},
+                 {"pitch_deg", deg(rad_to_deg(m.nominal.pitch_rad))},
+                 {"roll_deg", deg(rad_to_deg(m.nominal.roll_rad))}};
+  const auto half_space = positioning::target_half_space(m);
+  out["target_half_space"] = half_space == positioning::TargetHalfSpace::positive_z ? "positive_z" : "negative_z";
+  out["target_half_space_source"] = m.half_space ? "configured" : "implied by the mounting";
+  return out;
+}
+
+// --method all: one row per method, in the order paper, wahba, lsq.
+core::Json side_by_side_json(const CalibrationRun& run) {
+  core::Json rows = core::Json::array();
+  for (const auto& m : run.methods) {
+    core::Json row{{"method", std::string(to_string(m.method))}, {"status", std::string(to_string(m.status))}};
+    if (m.has_estimate()) {
+      add_angles(row, m.installation.angles, m.sigma);
+      row["fixes_used"] = m.used_count();
+      row["horizontal_error_after_rms_m"] = metres(m.after_rms_m);
+    } else {
+      row["message"] = m.message;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 }  // namespace
 
 core::Json calibration_report_json(const CalibrationRun& run) {
@@ -153,8 +190,13 @@ core::Json calibration_report_json(const CalibrationRun& run) {
   const auto& chosen = run.chosen();
   const std::size_t used = chosen.used_count();
   core::Json js;
-  js["method"] = std::string(to_string(run.request.method));
+  js["method"] = run.request.all_methods ? std::string("all") : std::string(to_string(run.request.method));
+  if (run.request.all_methods) {
+    js["top_level_method"] = std::string(to_string(run.request.method));
+    js["side_by_side"] = side_by_side_json(run);
+  }
   add_angles(js, chosen.installation.angles, chosen.sigma);
+  js["mounting"] = mounting_json(set.installation);
   js["fixes_used"] = used;
   js["fixes_rejected"] = set.fixes_total - used;
   js["horizontal_error_m"] = {{"before_rms", metres(run.before_rms_m)},
@@ -171,7 +213,8 @@ core::Json calibration_report_json(const CalibrationRun& run) {
   js["fixes_excluded"] = set.fixes_excluded.total();
   js["conventions"] =
       "angles in degrees; heading alpha, pitch beta, roll gamma of the array (U) relative to the vessel (B), C_B^U = "
-      "C(roll) C(pitch) C(heading) with the corrected roll matrix (conventions.md)";
+      "C(roll) C(pitch) C(heading) with the corrected roll matrix, the misalignment on top of the nominal mounting: "
+      "C_B^U = C(mounting) C(misalignment); each angle in (-180, 180] (conventions.md)";
   js["methods"] = core::Json::object();
   for (const auto& m : run.methods) js["methods"][std::string(to_string(m.method))] = method_json(run, m);
   return js;

@@ -1,6 +1,7 @@
 #include <usbl/calibration/calibration_run.hpp>
 
 #include <usbl/calibration/evaluation.hpp>
+#include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/rotations.hpp>
 
 #include <algorithm>
@@ -57,26 +58,29 @@ void run_estimators(CalibrationRun& run) {
 
 void collect_outcomes(CalibrationRun& run) {
   const auto& set = run.observations.set;
+  // Every method estimates the misalignment on top of the configured mounting; the angles
+  // are reported in (-180, 180].
   const auto make = [&set](CalibrationMethod method, CalibrationStatus status, std::string message,
-                           const positioning::Installation& installation) {
+                           const positioning::InstallationAngles& angles, const Eigen::Vector3d& lever_arm_vessel_m) {
     MethodOutcome m;
     m.method = method;
     m.status = status;
     m.message = std::move(message);
-    m.installation = installation;
+    m.installation = set.installation;
+    m.installation.angles = positioning::normalized_angles(angles);
+    m.installation.lever_arm_vessel_m = lever_arm_vessel_m;
     return m;
   };
   const Eigen::Vector3d& lever_arm = set.installation.lever_arm_vessel_m;
   MethodOutcome paper =
-      make(CalibrationMethod::paper, run.paper.status, run.paper.message, {run.paper.angles, lever_arm});
+      make(CalibrationMethod::paper, run.paper.status, run.paper.message, run.paper.angles, lever_arm);
   MethodOutcome wahba =
-      make(CalibrationMethod::wahba, run.wahba.status, run.wahba.message, {run.wahba.angles, lever_arm});
-  for (const auto& ob : set.observations) {
-    paper.used.push_back(ob.has_prediction);
-    wahba.used.push_back(ob.has_prediction);
-  }
+      make(CalibrationMethod::wahba, run.wahba.status, run.wahba.message, run.wahba.angles, lever_arm);
+  for (const auto& ob : set.observations) paper.used.push_back(ob.has_prediction);
+  wahba.used = run.wahba.inlier;
+  wahba.used.resize(set.observations.size(), false);
   MethodOutcome lsq =
-      make(CalibrationMethod::lsq, run.lsq.status, run.lsq.message, {run.lsq.angles, run.lsq.lever_arm_vessel_m});
+      make(CalibrationMethod::lsq, run.lsq.status, run.lsq.message, run.lsq.angles, run.lsq.lever_arm_vessel_m);
   lsq.range_scale = run.lsq.range_scale;
   lsq.used = run.lsq.inlier;
   if (run.lsq.covariance.size() > 0) lsq.sigma = run.lsq.angle_sigmas;
@@ -110,8 +114,7 @@ std::vector<ResidualRow> residual_rows(const CalibrationRun& run) {
           predicted_p_vessel_m(ob.C_local_from_vessel, ob.origin_local_m, *reference[ob.transponder_index],
                                chosen.installation.lever_arm_vessel_m);
       row.residual_array_m =
-          ob.p_array_m -
-          chosen.range_scale * (positioning::C_array_from_vessel(chosen.installation.angles) * p_vessel_m);
+          ob.p_array_m - chosen.range_scale * (positioning::C_array_from_vessel(chosen.installation) * p_vessel_m);
     }
     rows.push_back(std::move(row));
   }
@@ -191,8 +194,10 @@ std::string not_in(const std::string& key, const std::string& value, const char*
 
 CalibrationRequest request_from_options(const CalibrationOptionValues& v) {
   CalibrationRequest r;
-  const auto method = calibration_method_from_string(v.method);
-  if (!method) throw std::invalid_argument(not_in("method", v.method, "paper, wahba, lsq"));
+  // "all" reports every method side by side; least squares stays the one at the top level.
+  const bool all_methods = v.method == "all";
+  const auto method = all_methods ? CalibrationMethod::lsq : calibration_method_from_string(v.method);
+  if (!method) throw std::invalid_argument(not_in("method", v.method, "paper, wahba, lsq, all"));
   if (v.direction_noise != "snr" && v.direction_noise != "fixed") {
     throw std::invalid_argument(not_in("direction_noise", v.direction_noise, "snr, fixed"));
   }
@@ -201,6 +206,7 @@ CalibrationRequest request_from_options(const CalibrationOptionValues& v) {
   }
   if (v.min_fixes < 2) throw std::invalid_argument("min_fixes: must be at least 2, got " + std::to_string(v.min_fixes));
   r.method = *method;
+  r.all_methods = all_methods;
   r.min_fixes = v.min_fixes;
   r.direction_sigma_from_snr = v.direction_noise == "snr";
   r.direction_sigma_floor = v.direction_sigma_floor;

@@ -45,6 +45,11 @@ double angle_of(const positioning::InstallationAngles& a, int axis) {
 
 void method_rows(std::ostringstream& out, const CalibrationRun& run,
                  const std::optional<positioning::InstallationAngles>& truth) {
+  if (run.request.all_methods) {
+    out << "method all: paper, wahba and lsq side by side; the top level of the report, the residuals and "
+           "--write-config are "
+        << to_string(run.request.method) << "'s (*)\n";
+  }
   out << "method    heading (deg)            pitch (deg)              roll (deg)               horizontal rms (m)\n";
   for (const auto& m : run.methods) {
     out << padded(to_string(m.method), 6) << (m.method == run.request.method ? "* " : "  ");
@@ -131,6 +136,10 @@ std::string calibration_summary_text(const CalibrationRun& run,
   out << "fixes: " << set.fixes_total << " in the file, " << run.chosen().used_count() << " used by "
       << to_string(run.request.method) << ", " << run.lsq.fixes_rejected << " rejected by lsq, " << set.fixes_not_ok
       << " not ok, " << set.fixes_outside_navigation << " outside the navigation\n";
+  if (const auto& mounting = set.installation.mounting; mounting.preset != "standard") {
+    out << "mounting: " << (mounting.preset.empty() ? std::string("nominal angles") : mounting.preset)
+        << "; the angles are the misalignment on top of it\n";
+  }
   method_rows(out, run, truth);
   residual_rows(out, run);
   warning_rows(out, run);

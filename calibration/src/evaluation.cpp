@@ -20,7 +20,7 @@ std::optional<Eigen::Vector3d> repositioned_local_m(const ObservationSet& set, c
     if (!traced) return std::nullopt;
     return traced->p_local_m;
   }
-  const Eigen::Matrix3d C_vessel_from_array = positioning::C_array_from_vessel(installation.angles).transpose();
+  const Eigen::Matrix3d C_vessel_from_array = positioning::C_array_from_vessel(installation).transpose();
   const Eigen::Vector3d p_vessel_m = C_vessel_from_array * o.p_array_m / range_scale + installation.lever_arm_vessel_m;
   return Eigen::Vector3d(o.origin_local_m + o.C_local_from_vessel * p_vessel_m);
 }
@@ -60,7 +60,7 @@ std::optional<Eigen::Vector3d> residual_array_m(const Observation& observation,
   const Eigen::Vector3d p_vessel_m =
       observation.p_vessel_m + configured.lever_arm_vessel_m - estimated.lever_arm_vessel_m;
   return Eigen::Vector3d(observation.p_array_m -
-                         range_scale * positioning::C_array_from_vessel(estimated.angles) * p_vessel_m);
+                         range_scale * positioning::C_array_from_vessel(estimated) * p_vessel_m);
 }
 
 }  // namespace usbl::calibration

@@ -1,6 +1,7 @@
 #include <usbl/calibration/least_squares.hpp>
 #include <usbl/calibration/wahba.hpp>
 #include <usbl/core/units.hpp>
+#include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/rotations.hpp>
 
 #include <Eigen/Cholesky>
@@ -85,7 +86,14 @@ struct State {
   // With a sound-velocity profile each observation carries its ray-traced prediction
   // (observations.hpp), used as it is instead of recomputing P^B from the position.
   bool predictions_held = false;
+  // The nominal mounting, fixed: the angles are the misalignment on top of it (frames.hpp).
+  Eigen::Matrix3d C_nominal = Eigen::Matrix3d::Identity();
 };
+
+// C_B^U at a state: nominal mounting times misalignment.
+Eigen::Matrix3d C_of(const State& s) {
+  return s.C_nominal * positioning::C_array_from_vessel(s.angles);
+}
 
 State apply_step(const State& s, const Layout& layout, const Eigen::VectorXd& step) {
   State out = s;
@@ -175,7 +183,7 @@ std::vector<Eigen::Matrix3d> information_matrices(const ObservationSet& set, con
                                                   const State& s, const NoiseModel& noise,
                                                   NavigationErrors model = NavigationErrors::per_fix,
                                                   double correlation_time_s = 0.0) {
-  const Eigen::Matrix3d C = positioning::C_array_from_vessel(s.angles);
+  const Eigen::Matrix3d C = C_of(s);
   const Eigen::Matrix3d sigma_local = navigation_covariance_local(noise);
   std::vector<Eigen::Matrix3d> info(used.size());
   for (std::size_t j = 0; j < used.size(); ++j) {
@@ -199,7 +207,7 @@ struct Normal {
 // Whitened residual norms of the used fixes.
 std::vector<double> whitened_norms(const ObservationSet& set, const std::vector<std::size_t>& used,
                                    const std::vector<Eigen::Matrix3d>& info, const State& s) {
-  const Eigen::Matrix3d C = positioning::C_array_from_vessel(s.angles);
+  const Eigen::Matrix3d C = C_of(s);
   std::vector<double> e(used.size());
   for (std::size_t j = 0; j < used.size(); ++j) {
     const auto& o = set.observations[used[j]];
@@ -214,21 +222,23 @@ std::vector<double> whitened_norms(const ObservationSet& set, const std::vector<
 struct Rotations {
   Eigen::Matrix3d C;
   Eigen::Matrix3d dC[3];
-  explicit Rotations(const positioning::InstallationAngles& angles) {
+  explicit Rotations(const State& s) {
+    const auto& angles = s.angles;
     const Eigen::Matrix3d Ch = positioning::C_array_from_vessel_heading(angles.heading_rad);
     const Eigen::Matrix3d Cp = positioning::C_array_from_vessel_pitch(angles.pitch_rad);
     const Eigen::Matrix3d Cr = positioning::C_array_from_vessel_roll(angles.roll_rad);
-    C = Cr * Cp * Ch;
-    dC[0] = Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch);
-    dC[1] = Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch;
-    dC[2] = (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch;
+    const Eigen::Matrix3d& N = s.C_nominal;
+    C = N * Cr * Cp * Ch;
+    dC[0] = N * Cr * Cp * (-skew(Eigen::Vector3d::UnitZ()) * Ch);
+    dC[1] = N * Cr * (-skew(Eigen::Vector3d::UnitX()) * Cp) * Ch;
+    dC[2] = N * (skew(Eigen::Vector3d::UnitY()) * Cr) * Cp * Ch;
   }
 };
 
 Normal normal_equations(const ObservationSet& set, const std::vector<std::size_t>& used,
                         const std::vector<Eigen::Matrix3d>& info, const std::vector<double>& weight, const State& s,
                         const Layout& layout) {
-  const Rotations R(s.angles);
+  const Rotations R(s);
   const Eigen::Matrix3d& C = R.C;
   const double k = s.range_scale;
   Normal out;
@@ -351,7 +361,7 @@ Eigen::MatrixXd shared_navigation_terms_as(const ObservationSet& set, const std:
     return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s;
   });
   std::vector<GMatrix> G(order.size());
-  const Rotations rotations(s.angles);
+  const Rotations rotations(s);
   GMatrix J;
   Eigen::Matrix3d M_nav;
   for (std::size_t k = 0; k < order.size(); ++k) {
@@ -521,6 +531,7 @@ Plan plan_parameters(const ObservationSet& set, const LeastSquaresConfig& config
 State starting_state(const ObservationSet& set, const LeastSquaresConfig& config, const Plan& plan) {
   State state;
   state.angles = set.installation.angles;
+  state.C_nominal = positioning::C_array_from_vessel_nominal(set.installation.mounting);
   state.lever_arm_vessel_m = set.installation.lever_arm_vessel_m;
   state.predictions_held = plan.held;
   if (config.initial_angles) {
@@ -532,7 +543,7 @@ State starting_state(const ObservationSet& set, const LeastSquaresConfig& config
     if (closed.status == CalibrationStatus::ok) state.angles = closed.angles;
   }
   state.positions = set.transponder_positions_local_m;
-  const Eigen::Matrix3d C_vessel_from_array = positioning::C_array_from_vessel(state.angles).transpose();
+  const Eigen::Matrix3d C_vessel_from_array = C_of(state).transpose();
   for (std::size_t t = 0; t < set.transponder_ids.size(); ++t) {
     if (plan.layout.transponder_offset[t] < 0 || state.positions[t]) continue;
     std::vector<double> east, north, up;
@@ -549,7 +560,7 @@ State starting_state(const ObservationSet& set, const LeastSquaresConfig& config
   return state;
 }
 
-// The sine of the smallest depression angle below the array plane a fix may be predicted at.
+// The sine of the smallest angle off the array plane, on the transponders' side, a fix may be predicted at.
 double horizon_sine(const LeastSquaresConfig& config) {
   return std::sqrt(2.0 * config.horizon_margin_sigmas * config.noise.direction_cosine_sigma);
 }
@@ -561,12 +572,14 @@ double horizon_sine(const LeastSquaresConfig& config) {
 // many fixes it left out.
 std::size_t drop_near_horizon(const ObservationSet& set, const State& state, double s_min,
                               std::vector<std::size_t>& used) {
-  const Eigen::Matrix3d C = positioning::C_array_from_vessel(state.angles);
+  const Eigen::Matrix3d C = C_of(state);
+  // Off-plane sine on the side of the array plane the transponders are configured to be.
+  const double side = positioning::z_sign(positioning::target_half_space(set.installation.mounting));
   const auto before = used.size();
   used.erase(std::remove_if(used.begin(), used.end(),
                             [&](std::size_t i) {
                               const FixModel m = model_fix(set.observations[i], state, C);
-                              return -m.v.z() / m.range_m < s_min;
+                              return side * m.v.z() / m.range_m < s_min;
                             }),
              used.end());
   return before - used.size();
@@ -793,12 +806,14 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
   if (config_.horizon_margin_sigmas > 0.0 && config_.noise.direction_cosine_sigma > 0.0) {
     const double s_min = horizon_sine(config_);
     near_horizon = drop_near_horizon(set, state, s_min, used);
+    result.near_plane_limit_deg = core::rad_to_deg(std::asin(std::min(1.0, s_min)));
     if (too_few(used.size(), layout, geometry)) {
       result.status = CalibrationStatus::too_few_fixes;
       std::ostringstream m;
       m << "too few fixes: " << used.size() << " of " << set.observations.size() << " are more than "
         << core::rad_to_deg(std::asin(std::min(1.0, s_min)))
-        << " deg below the array plane (closer, the front end loses fixes to direction noise selectively)";
+        << " deg off the array plane on the transponders' side (closer, the front end loses fixes to direction noise "
+           "selectively)";
       result.message = m.str();
       return result;
     }
@@ -830,6 +845,7 @@ std::optional<InstallationAngles> angle_sigmas_at(const ObservationSet& set, con
   layout.transponder_offset.assign(set.transponder_ids.size(), -1);
   State state;
   state.angles = angles;
+  state.C_nominal = positioning::C_array_from_vessel_nominal(set.installation.mounting);
   state.positions = set.transponder_positions_local_m;
   state.lever_arm_vessel_m = set.installation.lever_arm_vessel_m;
   state.predictions_held = set.sound_velocity.has_value();

@@ -1,5 +1,6 @@
 #include <usbl/calibration/observability.hpp>
 #include <usbl/core/units.hpp>
+#include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/rotations.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -46,9 +47,13 @@ GeometryAssessment assess_geometry(const ObservationSet& set, const GeometryChec
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   std::size_t n = 0;
+  // Observed lines of sight with the nominal mounting undone, so that "below" means below the vessel.
+  const Eigen::Matrix3d C_vessel_from_nominal =
+      positioning::C_array_from_vessel_nominal(set.installation.mounting).transpose();
   for (const auto& o : set.observations) {
     if (options.use_predictions && !o.has_prediction) continue;
-    const Eigen::Vector3d v = options.use_predictions ? o.p_vessel_m : o.p_array_m;
+    const Eigen::Vector3d v =
+        options.use_predictions ? o.p_vessel_m : Eigen::Vector3d(C_vessel_from_nominal * o.p_array_m);
     const double norm = v.norm();
     if (!(norm > 0.0)) continue;
     const Eigen::Vector3d u = v / norm;

@@ -1,5 +1,6 @@
 #include <usbl/calibration/paper_method.hpp>
 #include <usbl/core/units.hpp>
+#include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/rotations.hpp>
 
 #include <cmath>
@@ -141,9 +142,13 @@ void iterate_single_axis(const ObservationSet& set, const PaperMethodConfig& con
   const double roll_threshold_rad = core::deg_to_rad(config.roll_threshold_deg);
   const double pitch_threshold_rad = core::deg_to_rad(config.pitch_threshold_deg);
   const double heading_threshold_rad = core::deg_to_rad(config.heading_threshold_deg);
-  // The correction: q = C_U^B(accumulated) P^U.
-  const auto corrected = [&set](const Eigen::Matrix3d& C_vessel_from_array, std::size_t i) -> Eigen::Vector3d {
-    return C_vessel_from_array * set.observations[i].p_array_m;
+  // The correction: q = C_U^B(accumulated) C_U^B(nominal) P^U. The nominal mounting is undone
+  // first, so that the single-axis steps see the misalignment about the vessel's axes alone.
+  const Eigen::Matrix3d C_vessel_from_nominal =
+      positioning::C_array_from_vessel_nominal(set.installation.mounting).transpose();
+  const auto corrected = [&set, C_vessel_from_nominal](const Eigen::Matrix3d& C_vessel_from_array,
+                                                       std::size_t i) -> Eigen::Vector3d {
+    return C_vessel_from_array * (C_vessel_from_nominal * set.observations[i].p_array_m);
   };
   for (int iteration = 0; iteration < config.max_iterations; ++iteration) {
     PaperIteration row;

@@ -102,6 +102,7 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
   config.elements_array_m.resize(3, 4);
   config.elements_array_m << arm_m, 0.0, -arm_m, 0.0, 0.0, arm_m, 0.0, -arm_m, 0.0, 0.0, 0.0, 0.0;
   config.installation.lever_arm_vessel_m = c.lever_arm_vessel_m;  // angles: zero, to be calibrated
+  config.installation.mounting = c.mounting;                      // known: the nominal mounting
   for (std::size_t t = 0; t < c.transponders_local_m.size(); ++t) {
     io::TransponderConfig tc;
     tc.id = std::to_string(t + 1);
@@ -116,7 +117,9 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
   }
   config.pings.first_s = 0.05;
   config.pings.interval_s = c.ping_interval_s;
-  const positioning::Installation truth{c.true_angles, c.lever_arm_vessel_m};
+  const positioning::Installation truth{c.true_angles, c.lever_arm_vessel_m, c.mounting};
+  const positioning::TargetHalfSpace half_space = positioning::target_half_space(c.mounting);
+  const double side = positioning::z_sign(half_space);
   const double cycle_slip = c.sound_speed_mps / c.carrier_hz / c.element_spacing_m;  // lambda / d in cos units
   for (std::size_t ping = 0; ping < c.pings; ++ping) {
     const double t_tx_s = config.pings.first_s + static_cast<double>(ping) * c.ping_interval_s;
@@ -152,10 +155,10 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
           cos_y += 0.02 * gauss(rng);
         }
       }
-      // Within 1 deg of the array plane (or above it) the front end's z = -sqrt(...) would
-      // mirror the transponder: such replies are reported degenerate, not as fixes.
-      const bool grazing = u.z() > -0.017452406;
-      const auto p_obs = grazing ? std::nullopt : positioning::position_array_m(range_obs_m, cos_x, cos_y);
+      // Within 1 deg of the array plane (or on its other side) the front end's z, taken on the
+      // configured side, would mirror the transponder: such replies are reported degenerate.
+      const bool grazing = side * u.z() < 0.017452406;
+      const auto p_obs = grazing ? std::nullopt : positioning::position_array_m(range_obs_m, cos_x, cos_y, half_space);
       positioning::Fix fix;
       fix.ping = static_cast<int>(ping);
       fix.transponder = config.transponders[t].id;

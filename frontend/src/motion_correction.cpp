@@ -67,6 +67,14 @@ std::optional<Line> fit_line(const std::vector<double>& dt_s, const std::vector<
   return Line{x(1), x(0), quadratic ? x(2) : 0.0};
 }
 
+// The arrival direction in U on the side of the array plane the configuration puts the
+// transponders (the cosines cannot tell the sides of a planar array apart).
+std::optional<Eigen::Vector3d> arrival_direction(double cos_x, double cos_y, const positioning::Mounting& mounting) {
+  auto u = array::direction_from_cosines(cos_x, cos_y);
+  if (u && positioning::target_half_space(mounting) == positioning::TargetHalfSpace::positive_z) u->z() = -u->z();
+  return u;
+}
+
 }  // namespace
 
 MotionCorrector::MotionCorrector(const io::SystemConfig& config, MotionCorrectionSettings settings)
@@ -153,7 +161,7 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const po
 std::optional<double> MotionCorrector::navigation_range_rate_mps(const positioning::Fix& fix,
                                                                  const positioning::Navigation& navigation,
                                                                  std::optional<double> max_gap_s) const {
-  const auto u_array = array::direction_from_cosines(*fix.cos_x, *fix.cos_y);
+  const auto u_array = arrival_direction(*fix.cos_x, *fix.cos_y, config_.installation.mounting);
   const auto pose = navigation.pose_at(*fix.t_rx_s, max_gap_s);
   if (!u_array || !pose) return std::nullopt;
   const auto v_local = velocity_local_mps(navigation, *fix.t_rx_s, TrackedPoint::acoustic_centre);
@@ -231,7 +239,7 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
     for (std::size_t i : order[k]) {
       positioning::Fix& f = fixes[i];
       const double t_rx_measured_s = *f.t_rx_s;
-      const auto u_array = array::direction_from_cosines(*f.cos_x, *f.cos_y);
+      const auto u_array = arrival_direction(*f.cos_x, *f.cos_y, config_.installation.mounting);
       const auto pose_measured = navigation.pose_at(t_rx_measured_s, max_gap_s);
       if (!u_array || !pose_measured) continue;
       MotionCorrectionRecord record;
@@ -258,7 +266,8 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       const double slant_m = positioning::slant_range_m(c_mps, f.t_tx_s, t_rx_s, transponder.turnaround_s);
       const double range_at_rx_m = slant_m + range_rate_mps * (t_rx_s - f.t_tx_s) / 2.0;
       const double range_at_epoch_m = range_at_rx_m + range_rate_mps * record.epoch_s;
-      const auto p_epoch = positioning::position_array_m(range_at_epoch_m, cos_x_epoch, cos_y_epoch);
+      const auto p_epoch = positioning::position_array_m(range_at_epoch_m, cos_x_epoch, cos_y_epoch,
+                                                         positioning::target_half_space(config_.installation.mounting));
       f.t_rx_s = t_rx_s;
       f.slant_range_m = slant_m;
       if (!p_epoch) {

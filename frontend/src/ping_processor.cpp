@@ -746,7 +746,8 @@ positioning::Fix PingProcessor::finalise(Window& w) {
   }
   f.cos_x = d.u.x();
   f.cos_y = d.u.y();
-  const auto p = positioning::position_array_m(*f.slant_range_m, d.u.x(), d.u.y());
+  const auto p = positioning::position_array_m(*f.slant_range_m, d.u.x(), d.u.y(),
+                                               positioning::target_half_space(config_.installation.mounting));
   if (!p) {
     f.status = positioning::FixStatus::degenerate_geometry;
     return f;

@@ -6,6 +6,7 @@
 #include <usbl/core/units.hpp>
 #include <usbl/core/yaml_reader.hpp>
 #include <usbl/io/config.hpp>
+#include <usbl/io/installation_yaml.hpp>
 #include <usbl/io/plausibility.hpp>
 #include <usbl/io/reply_yaml.hpp>
 #include <usbl/io/sound_profile_file.hpp>
@@ -216,7 +217,9 @@ void read_array(const Reader& r, const YAML::Node& root, SystemConfig& config) {
 
 void read_installation(const Reader& r, const YAML::Node& root, SystemConfig& config) {
   if (const YAML::Node inst = root["installation"]; inst.IsDefined() && !inst.IsNull()) {
-    r.check_keys(inst, "installation", {"heading_deg", "pitch_deg", "roll_deg", "lever_arm_m"});
+    r.check_keys(inst, "installation",
+                 {"heading_deg", "pitch_deg", "roll_deg", "lever_arm_m", kMountingKey, kTargetHalfSpaceKey});
+    config.installation.mounting = read_mounting(r, inst);
     config.installation.angles.heading_rad = core::deg_to_rad(r.number_or(inst, "installation", "heading_deg", 0.0));
     config.installation.angles.pitch_rad = core::deg_to_rad(r.number_or(inst, "installation", "pitch_deg", 0.0));
     config.installation.angles.roll_rad = core::deg_to_rad(r.number_or(inst, "installation", "roll_deg", 0.0));
@@ -391,6 +394,25 @@ SystemConfig load_system_config(const std::filesystem::path& path, core::Unknown
                              path.parent_path().empty() ? "." : path.parent_path(), unknown_keys);
 }
 
+namespace {
+// The nominal mounting as it was given (a preset's name, or the angles); nothing for the
+// standard mounting, so that configurations without the key read back unchanged.
+void write_mounting(YAML::Emitter& out, const positioning::Mounting& mounting) {
+  if (mounting.preset.empty()) {
+    out << YAML::Key << kMountingKey << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "heading_deg" << YAML::Value << core::rad_to_deg(mounting.nominal.heading_rad);
+    out << YAML::Key << "pitch_deg" << YAML::Value << core::rad_to_deg(mounting.nominal.pitch_rad);
+    out << YAML::Key << "roll_deg" << YAML::Value << core::rad_to_deg(mounting.nominal.roll_rad);
+    out << YAML::EndMap;
+  } else if (mounting.preset != "standard") {
+    out << YAML::Key << kMountingKey << YAML::Value << mounting.preset;
+  }
+  if (mounting.half_space) {
+    out << YAML::Key << kTargetHalfSpaceKey << YAML::Value << std::string(to_string(*mounting.half_space));
+  }
+}
+}  // namespace
+
 std::string system_config_to_yaml(const SystemConfig& config) {
   YAML::Emitter out;
   out.SetDoublePrecision(15);
@@ -404,9 +426,11 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   for (Eigen::Index k = 0; k < config.elements_array_m.cols(); ++k) vec(config.elements_array_m.col(k));
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::Key << "installation" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "heading_deg" << YAML::Value << core::rad_to_deg(config.installation.angles.heading_rad);
-  out << YAML::Key << "pitch_deg" << YAML::Value << core::rad_to_deg(config.installation.angles.pitch_rad);
-  out << YAML::Key << "roll_deg" << YAML::Value << core::rad_to_deg(config.installation.angles.roll_rad);
+  write_mounting(out, config.installation.mounting);
+  const auto angles = positioning::normalized_angles(config.installation.angles);
+  out << YAML::Key << "heading_deg" << YAML::Value << core::rad_to_deg(angles.heading_rad);
+  out << YAML::Key << "pitch_deg" << YAML::Value << core::rad_to_deg(angles.pitch_rad);
+  out << YAML::Key << "roll_deg" << YAML::Value << core::rad_to_deg(angles.roll_rad);
   out << YAML::Key << "lever_arm_m" << YAML::Value;
   vec(config.installation.lever_arm_vessel_m);
   out << YAML::EndMap;

@@ -2,6 +2,7 @@
 #include <usbl/core/units.hpp>
 #include <usbl/io/config.hpp>
 #include <usbl/io/config_edit.hpp>
+#include <usbl/positioning/rotations.hpp>
 
 #include <yaml-cpp/yaml.h>
 
@@ -90,7 +91,7 @@ std::string lever_arm_text(const Eigen::Vector3d& lever_arm_vessel_m) {
 
 /// The installation keys to write, in the order they are inserted when missing.
 std::vector<std::pair<std::string, std::string>> installation_values(const ConfigEdit& edit) {
-  const auto& angles = edit.installation.angles;
+  const auto angles = positioning::normalized_angles(edit.installation.angles);
   std::vector<std::pair<std::string, std::string>> values{
       {"heading_deg", fixed(core::rad_to_deg(angles.heading_rad), 6)},
       {"pitch_deg", fixed(core::rad_to_deg(angles.pitch_rad), 6)},
@@ -179,7 +180,7 @@ void edit_path(const std::string& text, const YAML::Node& parent, const std::str
 void check_result(const std::string& result, const std::string& source, const ConfigEdit& edit) {
   const SystemConfig written =
       parse_system_config(result, source + " (edited)", edit.target_dir, core::UnknownKeyPolicy::warn);
-  const auto& want = edit.installation.angles;
+  const auto want = positioning::normalized_angles(edit.installation.angles);
   const auto& got = written.installation.angles;
   const double tolerance_rad = core::deg_to_rad(1e-6);  // the written precision
   const bool angles_ok = std::abs(got.heading_rad - want.heading_rad) <= tolerance_rad &&

@@ -262,8 +262,7 @@ const SoundSpeedProfile& checked_profile(const SoundVelocityConfig& sound_veloci
   return *sound_velocity.profile;
 }
 Eigen::Matrix3d local_from_array(const positioning::VesselPose& pose, const positioning::Installation& installation) {
-  return positioning::C_local_from_vessel(pose.attitude) *
-         positioning::C_array_from_vessel(installation.angles).transpose();
+  return positioning::C_local_from_vessel(pose.attitude) * positioning::C_array_from_vessel(installation).transpose();
 }
 }  // namespace
 

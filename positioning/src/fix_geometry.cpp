@@ -12,12 +12,17 @@ double reply_arrival_s(double sound_speed_mps, double t_tx_s, double slant_range
   return t_tx_s + turnaround_s + 2.0 * slant_range_m / sound_speed_mps;
 }
 
-std::optional<Eigen::Vector3d> position_array_m(double slant_range_m, double cos_x, double cos_y) {
+double z_sign(TargetHalfSpace half_space) {
+  return half_space == TargetHalfSpace::positive_z ? 1.0 : -1.0;
+}
+
+std::optional<Eigen::Vector3d> position_array_m(double slant_range_m, double cos_x, double cos_y,
+                                                TargetHalfSpace half_space) {
   const double horizontal_sq = cos_x * cos_x + cos_y * cos_y;
   if (!(slant_range_m > 0.0) || !std::isfinite(horizontal_sq) || horizontal_sq > 1.0 + 1e-9) return std::nullopt;
   const double x_m = slant_range_m * cos_x;
   const double y_m = slant_range_m * cos_y;
-  const double z_m = -slant_range_m * std::sqrt(std::max(0.0, 1.0 - horizontal_sq));
+  const double z_m = z_sign(half_space) * slant_range_m * std::sqrt(std::max(0.0, 1.0 - horizontal_sq));
   return Eigen::Vector3d(x_m, y_m, z_m);
 }
 

@@ -1,17 +1,46 @@
 #include <usbl/positioning/frames.hpp>
 
 #include <cmath>
+#include <numbers>
 
 namespace usbl::positioning {
 
+std::optional<InstallationAngles> mounting_preset(std::string_view name) {
+  constexpr double kQuarter = std::numbers::pi / 2.0;
+  if (name == "standard") return InstallationAngles{};
+  if (name == "upside_down") return InstallationAngles{0.0, 0.0, std::numbers::pi};
+  if (name == "sideways_starboard") return InstallationAngles{0.0, 0.0, kQuarter};
+  if (name == "sideways_port") return InstallationAngles{0.0, 0.0, -kQuarter};
+  return std::nullopt;
+}
+
+std::vector<std::string> mounting_preset_names() {
+  return {"standard", "upside_down", "sideways_starboard", "sideways_port"};
+}
+
+Eigen::Matrix3d C_array_from_vessel_nominal(const Mounting& mounting) {
+  return C_array_from_vessel(mounting.nominal);
+}
+
+Eigen::Matrix3d C_array_from_vessel(const Installation& installation) {
+  return C_array_from_vessel_nominal(installation.mounting) * C_array_from_vessel(installation.angles);
+}
+
+TargetHalfSpace target_half_space(const Mounting& mounting) {
+  if (mounting.half_space) return *mounting.half_space;
+  // z of the vessel's down direction (0, 0, -1) in U; sin(30 deg) = 0.5.
+  const double down_z = -C_array_from_vessel_nominal(mounting)(2, 2);
+  return down_z > 0.5 ? TargetHalfSpace::positive_z : TargetHalfSpace::negative_z;
+}
+
 Eigen::Vector3d p_array_from_vessel(const Installation& installation,
                                     const Eigen::Ref<const Eigen::Vector3d>& p_vessel_m) {
-  return C_array_from_vessel(installation.angles) * (p_vessel_m - installation.lever_arm_vessel_m);
+  return C_array_from_vessel(installation) * (p_vessel_m - installation.lever_arm_vessel_m);
 }
 
 Eigen::Vector3d p_vessel_from_array(const Installation& installation,
                                     const Eigen::Ref<const Eigen::Vector3d>& p_array_m) {
-  return C_array_from_vessel(installation.angles).transpose() * p_array_m + installation.lever_arm_vessel_m;
+  return C_array_from_vessel(installation).transpose() * p_array_m + installation.lever_arm_vessel_m;
 }
 
 Eigen::Vector3d p_local_from_vessel(const VesselPose& pose, const Eigen::Ref<const Eigen::Vector3d>& p_vessel_m) {

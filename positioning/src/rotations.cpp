@@ -1,7 +1,9 @@
 #include <usbl/positioning/rotations.hpp>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace usbl::positioning {
 
@@ -64,6 +66,24 @@ InstallationAngles installation_angles_from_matrix(const Eigen::Ref<const Eigen:
   angles.heading_rad = std::atan2(-C(1, 0), C(1, 1));
   angles.roll_rad = std::atan2(C(0, 2), C(2, 2));
   return angles;
+}
+
+double normalized_angle_deg(double angle_deg) {
+  if (!std::isfinite(angle_deg)) return angle_deg;
+  // remainder() is exact and lands in [-180, 180]; -180 is the one end the interval leaves out.
+  const double wrapped = std::remainder(angle_deg, 360.0);
+  return wrapped <= -180.0 ? wrapped + 360.0 : wrapped;
+}
+
+double normalized_angle_rad(double angle_rad) {
+  if (!std::isfinite(angle_rad)) return angle_rad;
+  const double wrapped = std::remainder(angle_rad, 2.0 * std::numbers::pi);
+  return wrapped <= -std::numbers::pi ? wrapped + 2.0 * std::numbers::pi : wrapped;
+}
+
+InstallationAngles normalized_angles(const InstallationAngles& angles) {
+  return {normalized_angle_rad(angles.heading_rad), normalized_angle_rad(angles.pitch_rad),
+          normalized_angle_rad(angles.roll_rad)};
 }
 
 Eigen::Matrix3d nearest_rotation(const Eigen::Ref<const Eigen::Matrix3d>& matrix) {

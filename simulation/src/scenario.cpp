@@ -2,6 +2,7 @@
 #include <usbl/core/input_file.hpp>
 #include <usbl/core/units.hpp>
 #include <usbl/io/config.hpp>
+#include <usbl/io/installation_yaml.hpp>
 #include <usbl/io/reply_yaml.hpp>
 #include <usbl/io/sound_profile_file.hpp>
 #include <usbl/ocean/sound_profile.hpp>
@@ -486,7 +487,9 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
     parse_array(r, r.required(root, "", "array"), s);
     if (Reader::present(root, "installation")) {
       const YAML::Node inst = root["installation"];
-      r.check_keys(inst, "installation", {"heading_deg", "pitch_deg", "roll_deg", "lever_arm_m"});
+      r.check_keys(inst, "installation",
+                   {"heading_deg", "pitch_deg", "roll_deg", "lever_arm_m", io::kMountingKey, io::kTargetHalfSpaceKey});
+      s.installation.mounting = io::read_mounting(r, inst);
       s.installation.angles.heading_rad = core::deg_to_rad(r.number_or(inst, "installation", "heading_deg", 0.0));
       s.installation.angles.pitch_rad = core::deg_to_rad(r.number_or(inst, "installation", "pitch_deg", 0.0));
       s.installation.angles.roll_rad = core::deg_to_rad(r.number_or(inst, "installation", "roll_deg", 0.0));
@@ -541,6 +544,7 @@ io::SystemConfig system_config_for(const Scenario& scenario, const std::string& 
   config.sound_speed_mps = scenario.sound_speed_mps;
   config.elements_array_m = scenario.elements_array_m;
   config.installation.angles = positioning::InstallationAngles{};  // before calibration: zero
+  config.installation.mounting = scenario.installation.mounting;   // known to the user; not estimated
   config.installation.lever_arm_vessel_m = scenario.installation.lever_arm_vessel_m;
   config.transponders = scenario.transponders;
   config.pings.times_csv = times_csv;

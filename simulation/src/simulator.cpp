@@ -62,7 +62,7 @@ ScenarioSimulator::ScenarioSimulator(Scenario scenario)
   if (elements < 1) throw std::invalid_argument("scenario has no array elements");
 
   // Points of the array in B: the acoustic centre is the lever arm, elements via C_U^B.
-  const Eigen::Matrix3d C_vessel_from_array = positioning::C_array_from_vessel(s.installation.angles).transpose();
+  const Eigen::Matrix3d C_vessel_from_array = positioning::C_array_from_vessel(s.installation).transpose();
   points_vessel_m_.resize(3, elements + 1);
   points_vessel_m_.col(0) = s.installation.lever_arm_vessel_m;
   for (int k = 0; k < elements; ++k) {

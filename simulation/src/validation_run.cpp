@@ -174,7 +174,8 @@ std::vector<positioning::Fix> reference_fixes(Reference variant, const io::Syste
     const auto t = [&](int element) { return row.t_rx_element_s[static_cast<std::size_t>(element)]; };
     const double cos_x = -config.sound_speed_mps * (t(cross->pair_13.i) - t(cross->pair_13.j)) / cross->baseline_13_m;
     const double cos_y = -config.sound_speed_mps * (t(cross->pair_24.i) - t(cross->pair_24.j)) / cross->baseline_24_m;
-    const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y);
+    const auto p_ideal = positioning::position_array_m(row.slant_range_m, cos_x, cos_y,
+                                                       positioning::target_half_space(config.installation.mounting));
     fix.cos_x = cos_x;
     fix.cos_y = cos_y;
     fix.slant_range_m = row.slant_range_m;

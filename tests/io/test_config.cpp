@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 using namespace usbl::positioning;
 using namespace usbl::core;
@@ -309,4 +310,56 @@ TEST(Config, RectangularReplyWindowIsRefusedNamingTaperFraction) {
                                        "system.yaml");
     EXPECT_DOUBLE_EQ(c.transponders[0].reply.taper_fraction, value);
   }
+}
+
+TEST(Config, MountingPresetAnglesAndHalfSpaceRoundTrip) {
+  const auto standard = parse_system_config(kGood, "system.yaml");
+  EXPECT_EQ(standard.installation.mounting.preset, "standard");
+  EXPECT_FALSE(standard.installation.mounting.half_space);
+  EXPECT_EQ(system_config_to_yaml(standard).find("mounting"), std::string::npos)
+      << "a standard mounting writes no key, so older files read back unchanged";
+
+  const auto upside_down = parse_system_config(
+      replace(kGood, "  heading_deg: 2.0\n", "  mounting: upside_down\n  heading_deg: 2.0\n"), "system.yaml");
+  EXPECT_EQ(upside_down.installation.mounting.preset, "upside_down");
+  EXPECT_DOUBLE_EQ(upside_down.installation.mounting.nominal.roll_rad, std::numbers::pi);
+  EXPECT_NEAR(upside_down.installation.angles.heading_rad, deg_to_rad(2.0), 1e-15) << "the misalignment stays";
+  EXPECT_EQ(target_half_space(upside_down.installation.mounting), TargetHalfSpace::positive_z);
+  const auto again = parse_system_config(system_config_to_yaml(upside_down), "again.yaml");
+  EXPECT_EQ(again.installation.mounting.preset, "upside_down");
+
+  const auto explicit_angles = parse_system_config(
+      replace(kGood, "  heading_deg: 2.0\n",
+              "  mounting: {heading_deg: 90, pitch_deg: 0, roll_deg: 180}\n  target_half_space: negative_z\n"
+              "  heading_deg: 2.0\n"),
+      "system.yaml");
+  EXPECT_TRUE(explicit_angles.installation.mounting.preset.empty());
+  EXPECT_NEAR(explicit_angles.installation.mounting.nominal.heading_rad, deg_to_rad(90.0), 1e-15);
+  ASSERT_TRUE(explicit_angles.installation.mounting.half_space);
+  EXPECT_EQ(target_half_space(explicit_angles.installation.mounting), TargetHalfSpace::negative_z)
+      << "the explicit half-space wins over the one the upside-down angles imply";
+  const auto back = parse_system_config(system_config_to_yaml(explicit_angles), "back.yaml");
+  EXPECT_NEAR(back.installation.mounting.nominal.heading_rad, deg_to_rad(90.0), 1e-12);
+  EXPECT_NEAR(back.installation.mounting.nominal.roll_rad, deg_to_rad(180.0), 1e-12);
+  ASSERT_TRUE(back.installation.mounting.half_space);
+  EXPECT_EQ(*back.installation.mounting.half_space, TargetHalfSpace::negative_z);
+}
+
+TEST(Config, WrittenAnglesAreNormalised) {
+  auto c = parse_system_config(kGood, "system.yaml");
+  c.installation.angles.roll_rad = deg_to_rad(-453.0);
+  const auto back = parse_system_config(system_config_to_yaml(c), "back.yaml");
+  EXPECT_NEAR(back.installation.angles.roll_rad, deg_to_rad(-93.0), 1e-12) << "(-180, 180] on writing";
+}
+
+TEST(Config, BadMountingNamesTheKeyAndThePresets) {
+  const auto e = error_of(replace(kGood, "  heading_deg: 2.0\n", "  mounting: upsidedown\n  heading_deg: 2.0\n"));
+  EXPECT_NE(e.find("system.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("installation.mounting"), std::string::npos) << e;
+  EXPECT_NE(e.find("upside_down"), std::string::npos) << "lists the presets: " << e;
+  const auto h = error_of(replace(kGood, "  heading_deg: 2.0\n", "  target_half_space: below\n  heading_deg: 2.0\n"));
+  EXPECT_NE(h.find("installation.target_half_space"), std::string::npos) << h;
+  EXPECT_NE(h.find("positive_z"), std::string::npos) << h;
+  const auto m = error_of(replace(kGood, "  heading_deg: 2.0\n", "  mounting: {roll: 180}\n  heading_deg: 2.0\n"));
+  EXPECT_NE(m.find("roll_deg"), std::string::npos) << "did you mean: " << m;
 }

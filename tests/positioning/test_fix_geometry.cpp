@@ -41,3 +41,14 @@ TEST(FixGeometry, Eq20AgreesWithEq18AndRoundTrips) {
     EXPECT_NEAR(std::remainder(eq19 + sap.azimuth_rad - std::numbers::pi / 2, 2 * std::numbers::pi), 0.0, 1e-9);
   }
 }
+
+TEST(FixGeometry, PositiveHalfSpaceMirrorsZOnly) {
+  const auto below = usbl::positioning::position_array_m(100.0, 0.3, -0.4);
+  const auto above =
+      usbl::positioning::position_array_m(100.0, 0.3, -0.4, usbl::positioning::TargetHalfSpace::positive_z);
+  ASSERT_TRUE(below && above);
+  EXPECT_DOUBLE_EQ(above->x(), below->x());
+  EXPECT_DOUBLE_EQ(above->y(), below->y());
+  EXPECT_DOUBLE_EQ(above->z(), -below->z());
+  EXPECT_GT(above->z(), 0.0) << "positive_z: the transponder above the array plane";
+}

@@ -41,3 +41,48 @@ TEST(Frames, HomogeneousTransformsOfEq38And39AreInverse) {
   EXPECT_NEAR(T_av(0, 3), -L * std::cos(theta), 1e-9);
   EXPECT_NEAR(T_av(1, 3), L * std::sin(theta), 1e-9);
 }
+
+TEST(Frames, MountingPresetsPointTheArrayFaceWhereTheirNamesSay) {
+  // The array faces its -z axis; C_U^B * (0, 0, -1) is that face in the vessel frame.
+  const auto face_in_vessel = [](const char* preset) {
+    Mounting m;
+    m.nominal = *mounting_preset(preset);
+    return Eigen::Vector3d(C_array_from_vessel_nominal(m).transpose() * Eigen::Vector3d(0.0, 0.0, -1.0));
+  };
+  constexpr double kTol = 1e-15;  // sines and cosines of multiples of 90 deg
+  EXPECT_TRUE(face_in_vessel("standard").isApprox(Eigen::Vector3d(0, 0, -1), kTol)) << "looking down";
+  EXPECT_TRUE(face_in_vessel("upside_down").isApprox(Eigen::Vector3d(0, 0, 1), kTol)) << "looking up";
+  EXPECT_TRUE(face_in_vessel("sideways_starboard").isApprox(Eigen::Vector3d(1, 0, 0), kTol)) << "to starboard (+x)";
+  EXPECT_TRUE(face_in_vessel("sideways_port").isApprox(Eigen::Vector3d(-1, 0, 0), kTol)) << "to port (-x)";
+  EXPECT_FALSE(mounting_preset("upsidedown")) << "unknown names are not guessed";
+}
+
+TEST(Frames, HalfSpaceIsImpliedByTheMountingUnlessConfigured) {
+  Mounting m;
+  EXPECT_EQ(target_half_space(m), TargetHalfSpace::negative_z);
+  m.nominal = *mounting_preset("upside_down");
+  EXPECT_EQ(target_half_space(m), TargetHalfSpace::positive_z) << "targets below the vessel are above the array plane";
+  m.nominal = *mounting_preset("sideways_starboard");
+  EXPECT_EQ(target_half_space(m), TargetHalfSpace::negative_z) << "sideways: the side the array faces";
+  m.half_space = TargetHalfSpace::positive_z;
+  EXPECT_EQ(target_half_space(m), TargetHalfSpace::positive_z) << "the explicit override wins";
+}
+
+TEST(Frames, MisalignmentIsAboutTheVesselAxesForEveryMounting) {
+  // C_B^U = C(nominal) C(misalignment): the misalignment alone turns vessel vectors before the
+  // nominal mounting, so undoing the nominal leaves the standard mounting's relation.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> small(-0.05, 0.05), pos(-100.0, 100.0);
+  for (const char* preset : {"standard", "upside_down", "sideways_starboard", "sideways_port"}) {
+    Installation inst{{small(rng), small(rng), small(rng)}, {1.0, -2.0, 0.5}};
+    inst.mounting.nominal = *mounting_preset(preset);
+    Installation plain = inst;
+    plain.mounting = Mounting{};
+    const Eigen::Vector3d p_vessel_m(pos(rng), pos(rng), -std::abs(pos(rng)));
+    const Eigen::Vector3d mounted = p_array_from_vessel(inst, p_vessel_m);
+    EXPECT_TRUE((C_array_from_vessel_nominal(inst.mounting).transpose() * mounted)
+                    .isApprox(p_array_from_vessel(plain, p_vessel_m), 1e-12))
+        << preset;
+    EXPECT_TRUE(p_vessel_from_array(inst, mounted).isApprox(p_vessel_m, 1e-12)) << preset << ": round trip";
+  }
+}

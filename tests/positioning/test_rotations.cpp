@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <random>
 
 using namespace usbl::positioning;
@@ -89,4 +91,35 @@ TEST(Rotations, NearestRotationReorthonormalises) {
   // A reflection comes back as a proper rotation (determinant guard).
   const Eigen::Matrix3d reflected = Eigen::Vector3d(1, 1, -1).asDiagonal() * C_array_from_vessel({0.1, 0.1, 0.1});
   EXPECT_NEAR(nearest_rotation(reflected).determinant(), 1.0, kRoundOff);
+}
+
+TEST(Rotations, AnglesAreNormalisedIntoTheHalfOpenCircle) {
+  // Exact in binary floating point: remainder() of integers of degrees is exact.
+  EXPECT_EQ(normalized_angle_deg(-453.0), -93.0) << "the malformed run's roll";
+  EXPECT_EQ(normalized_angle_deg(180.0), 180.0) << "the interval is (-180, 180]";
+  EXPECT_EQ(normalized_angle_deg(-180.0), 180.0) << "-180 is outside (-180, 180]";
+  EXPECT_EQ(normalized_angle_deg(540.0), 180.0);
+  EXPECT_EQ(normalized_angle_deg(-540.0), 180.0);
+  EXPECT_EQ(normalized_angle_deg(359.0), -1.0);
+  EXPECT_EQ(normalized_angle_deg(0.0), 0.0);
+  EXPECT_EQ(normalized_angle_deg(2.0), 2.0);
+  EXPECT_NEAR(normalized_angle_rad(-std::numbers::pi), std::numbers::pi, 1e-15) << "radians: -pi maps to pi";
+  EXPECT_NEAR(normalized_angle_rad(deg_to_rad(-453.0)), deg_to_rad(-93.0), 1e-14)
+      << "radians agree with degrees to round-off of the 2 pi remainder";
+  EXPECT_TRUE(std::isnan(normalized_angle_deg(std::nan("")))) << "NaN stays NaN";
+}
+
+TEST(Rotations, NormalisedAnglesKeepTheRotation) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> wide(-1000.0, 1000.0);
+  for (int k = 0; k < 200; ++k) {
+    const InstallationAngles raw{deg_to_rad(wide(rng)), deg_to_rad(wide(rng)), deg_to_rad(wide(rng))};
+    const InstallationAngles n = normalized_angles(raw);
+    for (double a : {n.heading_rad, n.pitch_rad, n.roll_rad}) {
+      EXPECT_GT(a, -std::numbers::pi);
+      EXPECT_LE(a, std::numbers::pi);
+    }
+    // Whole turns only: the matrices agree to round-off of angles up to ~17 rad.
+    EXPECT_TRUE(C_array_from_vessel(n).isApprox(C_array_from_vessel(raw), 1e-12));
+  }
 }

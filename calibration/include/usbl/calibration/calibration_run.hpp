@@ -33,6 +33,9 @@ enum class CalibrationMethod { paper, wahba, lsq };
 /// \brief What to estimate and how the fixes are weighted.
 struct CalibrationRequest {
   CalibrationMethod method = CalibrationMethod::lsq;  ///< whose angles and residuals are reported first
+  /// `--method all`: the report and the summary put the three methods side by side at the
+  /// top; `method` (lsq) still gives the top-level angles, the residuals and --write-config.
+  bool all_methods = false;
   std::size_t min_fixes = 10;
   bool direction_sigma_from_snr =
       true;                             ///< each fix's cosine sigma from its snr_db (else noise.direction_cosine_sigma)
@@ -114,7 +117,7 @@ struct CalibrationRun {
 /// \brief The calibration settings as a user names them (the `usbl calibrate` options, the
 /// Python keywords), with the program's defaults; request_from_options() checks and converts.
 struct CalibrationOptionValues {
-  std::string method = "lsq";  ///< paper, wahba or lsq
+  std::string method = "lsq";  ///< paper, wahba, lsq, or all (side by side; lsq at the top level)
   bool estimate_transponder = false;
   bool estimate_range_scale = false;
   bool estimate_lever_arm = false;

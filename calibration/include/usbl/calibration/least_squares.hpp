@@ -100,6 +100,9 @@ struct LeastSquaresResult {
   std::size_t fixes_used = 0;
   std::size_t fixes_rejected = 0;
   std::size_t fixes_near_horizon = 0;        ///< of the rejected: left out by horizon_margin_sigmas
+  /// The near-plane band left out: fixes predicted closer than this to the array plane (on
+  /// the transponders' side, frames.hpp target_half_space); 0 when the exclusion is off.
+  double near_plane_limit_deg = 0.0;
   int iterations = 0;
   /// Pairs of used fixes whose navigation errors the covariance counts as correlated.
   std::size_t correlated_navigation_pairs = 0;

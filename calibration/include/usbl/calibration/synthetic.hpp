@@ -11,6 +11,7 @@
 
 #include <usbl/io/config.hpp>
 #include <usbl/positioning/fixes.hpp>
+#include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/navigation.hpp>
 #include <usbl/positioning/rotations.hpp>
 
@@ -44,6 +45,9 @@ struct SyntheticScenarioConfig {
   double rtk_ppm = 1e-6;
   double rtk_base_distance_m = 1000.0;  ///< D = base distance + horizontal distance from the origin
   double outlier_fraction = 0.0;     ///< fixes replaced by cycle slips or multipath
+  /// Nominal mounting of the array (true_angles is the misalignment on top of it); fixes on
+  /// the far side of the array plane from its target half-space are reported degenerate.
+  positioning::Mounting mounting{};
 };
 
 /// \brief What the generator produces: the configuration (installation angles zero, lever arm

@@ -2,18 +2,57 @@
 /// \file
 /// \brief Point transforms between U (array), B (vessel), G (local ENU) and A (auxiliary).
 
+#include <usbl/positioning/fix_geometry.hpp>
 #include <usbl/positioning/rotations.hpp>
 
 #include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
 
 namespace usbl::positioning {
 
-/// \brief How the array sits on the vessel: C_B^U from the angles and the lever arm l^B
-/// (acoustic centre of the array in B).
+/// \brief The nominal way the array is mounted (conventions.md "Mounting"): a rotation the
+/// user knows, in the angle convention of InstallationAngles, on top of which the small
+/// misalignment is estimated.
+struct Mounting {
+  /// Preset name ("standard", "upside_down", "sideways_starboard", "sideways_port") or
+  /// empty when the nominal angles were given explicitly.
+  std::string preset = "standard";
+  InstallationAngles nominal;
+  /// Planar arrays: the half-space of U the transponders are in; empty = implied by the
+  /// mounting (mounting_half_space()).
+  std::optional<TargetHalfSpace> half_space;
+};
+
+/// \brief The nominal angles of a preset, or empty for an unknown name. standard: zero
+/// (looking down); upside_down: roll 180 deg (looking up, e.g. from the seabed or under a
+/// frame); sideways_starboard / sideways_port: roll +90 / -90 deg (the array's -z, the side
+/// it looks to, toward starboard / port).
+[[nodiscard]] std::optional<InstallationAngles> mounting_preset(std::string_view name);
+/// \brief The preset names, for messages.
+[[nodiscard]] std::vector<std::string> mounting_preset_names();
+
+/// \brief How the array sits on the vessel: C_B^U = C_B^U(mounting.nominal) * C_B^U(angles)
+/// and the lever arm l^B (acoustic centre of the array in B). `angles` is the misalignment
+/// the calibration estimates, a rotation about the vessel's axes, so that heading, pitch and
+/// roll mean the same for every mounting.
 struct Installation {
   InstallationAngles angles;
   Eigen::Vector3d lever_arm_vessel_m = Eigen::Vector3d::Zero();
+  Mounting mounting{};
 };
+
+/// \brief C_B^U(mounting.nominal): the rotation of the nominal mounting alone.
+[[nodiscard]] Eigen::Matrix3d C_array_from_vessel_nominal(const Mounting& mounting);
+/// \brief The full C_B^U of an installation: nominal mounting times misalignment.
+[[nodiscard]] Eigen::Matrix3d C_array_from_vessel(const Installation& installation);
+/// \brief The half-space of U the transponders are in: the configured one, else negative_z
+/// when the vessel's down direction points into U's -z half (standard), positive_z when it
+/// points into +z (upside down), and negative_z, the side the array faces, when it lies
+/// within 30 deg of the array plane (sideways).
+[[nodiscard]] TargetHalfSpace target_half_space(const Mounting& mounting);
 
 /// \brief P^U = C_B^U (P^B - l^B).
 [[nodiscard]] Eigen::Vector3d p_array_from_vessel(const Installation& installation,

@@ -51,6 +51,14 @@ struct InstallationAngles {
 /// (pitch in [-90, 90] deg; heading and roll in (-180, 180] deg).
 [[nodiscard]] InstallationAngles installation_angles_from_matrix(const Eigen::Ref<const Eigen::Matrix3d>& C_array_from_vessel);
 
+/// \brief An angle in degrees wrapped into (-180, 180]: -453 -> -93, -180 and 180 -> 180.
+/// Every angle the toolkit reports goes through this (or normalized_angle_rad()).
+[[nodiscard]] double normalized_angle_deg(double angle_deg);
+/// \brief An angle in radians wrapped into (-pi, pi].
+[[nodiscard]] double normalized_angle_rad(double angle_rad);
+/// \brief The three angles each wrapped into (-pi, pi] (the rotation is unchanged).
+[[nodiscard]] InstallationAngles normalized_angles(const InstallationAngles& angles);
+
 /// \brief Nearest rotation matrix (SVD, determinant +1): re-orthonormalises an estimate.
 [[nodiscard]] Eigen::Matrix3d nearest_rotation(const Eigen::Ref<const Eigen::Matrix3d>& matrix);
 

@@ -361,5 +361,5 @@ TEST(Config, BadMountingNamesTheKeyAndThePresets) {
   EXPECT_NE(h.find("installation.target_half_space"), std::string::npos) << h;
   EXPECT_NE(h.find("positive_z"), std::string::npos) << h;
   const auto m = error_of(replace(kGood, "  heading_deg: 2.0\n", "  mounting: {roll: 180}\n  heading_deg: 2.0\n"));
-  EXPECT_NE(m.find("roll_deg"), std::string::npos) << "did you mean: " << m;
+  EXPECT_NE(m.find("installation.mounting.roll"), std::string::npos) << "names the unknown key: " << m;
 }

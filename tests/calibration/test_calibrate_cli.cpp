@@ -68,6 +68,26 @@ TEST_F(CalibrateCli, WritesReportResidualsAndConfig) {
   }
 }
 
+TEST_F(CalibrateCli, MethodAllPutsTheThreeSideBySideAndWritesLsq) {
+  const auto r = test::run_usbl(args("--method all --write-config " + (dir_ / "new.yaml").string()));
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const std::string json = test::read_file(dir_ / "calib.json");
+  EXPECT_NE(json.find("\"method\": \"all\""), std::string::npos) << json.substr(0, 200);
+  EXPECT_NE(json.find("\"top_level_method\": \"lsq\""), std::string::npos) << json.substr(0, 300);
+  const auto rows = json.find("\"side_by_side\"");
+  ASSERT_NE(rows, std::string::npos);
+  for (const char* method : {"\"paper\"", "\"wahba\"", "\"lsq\""}) {
+    EXPECT_NE(json.find(method, rows), std::string::npos) << "side_by_side lacks " << method;
+  }
+  EXPECT_NE(r.out.find("method all: paper, wahba and lsq side by side"), std::string::npos) << r.out;
+  // --write-config writes the least squares' angles: the same as --method lsq would.
+  const auto all = io::load_system_config(dir_ / "new.yaml");
+  ASSERT_EQ(test::run_usbl(args("--method lsq --write-config " + (dir_ / "lsq.yaml").string())).exit_status, 0);
+  const auto lsq = io::load_system_config(dir_ / "lsq.yaml");
+  EXPECT_DOUBLE_EQ(all.installation.angles.roll_rad, lsq.installation.angles.roll_rad);
+  EXPECT_DOUBLE_EQ(all.installation.angles.heading_rad, lsq.installation.angles.heading_rad);
+}
+
 TEST_F(CalibrateCli, UnknownTransponderFailsWithOneLineAndNoOutputs) {
   auto fixes = data_.fixes;
   fixes[3].transponder = "T7";

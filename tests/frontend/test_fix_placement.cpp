@@ -1,6 +1,8 @@
 #include <usbl/frontend/fix_placement.hpp>
 #include <usbl/io/config.hpp>
 #include <usbl/ocean/sound_profile.hpp>
+#include <usbl/positioning/fix_geometry.hpp>
+#include <usbl/positioning/frames.hpp>
 
 #include <gtest/gtest.h>
 
@@ -167,5 +169,30 @@ TEST(FixPlacer, RejectsANonPositiveSoundSpeedNamingIt) {
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("-3"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FixPlacer, EveryMountingPlacesTheTransponderWhereItIs) {
+  // The front end knows only the cosines and the range; the side of the array plane comes
+  // from the mounting. With that side the placed fix is the transponder itself, to round-off.
+  const Eigen::Vector3d transponder_local_m(110.0, 190.0, -40.0);  // to starboard (south) of the eastbound vessel
+  for (const char* preset : {"standard", "upside_down", "sideways_starboard"}) {
+    auto config = base_config();
+    config.processing.motion_correction = false;
+    config.installation.mounting.preset = preset;
+    config.installation.mounting.nominal = *positioning::mounting_preset(preset);
+    config.installation.angles = {0.01, -0.02, 0.015};
+    const auto navigation = eastward_navigation();
+    const auto pose = *navigation.pose_at(1.0, std::nullopt);
+    const Eigen::Vector3d p_true = positioning::p_array_from_local(pose, config.installation, transponder_local_m);
+    const double range_m = p_true.norm();
+    const auto p_measured = positioning::position_array_m(range_m, p_true.x() / range_m, p_true.y() / range_m,
+                                                          positioning::target_half_space(config.installation.mounting));
+    ASSERT_TRUE(p_measured) << preset;
+    std::vector<Fix> fixes{ok_fix(1.0, *p_measured)};
+    frontend::FixPlacer(config).place(fixes, &navigation);
+    ASSERT_TRUE(fixes[0].p_local_m) << preset;
+    EXPECT_LT((*fixes[0].p_local_m - transponder_local_m).norm(), 1e-9)
+        << preset << ": placed at " << fixes[0].p_local_m->transpose();
   }
 }

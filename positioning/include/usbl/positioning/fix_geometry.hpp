@@ -27,8 +27,8 @@ enum class TargetHalfSpace { negative_z, positive_z };
 /// z = -sqrt(R^2 - x^2 - y^2)` (transponder below the array; +sqrt for positive_z). Empty
 /// when the cosines describe no real direction (`cos_x^2 + cos_y^2 > 1 + 1e-9`) or the range
 /// is not positive.
-[[nodiscard]] std::optional<Eigen::Vector3d> position_array_m(
-    double slant_range_m, double cos_x, double cos_y, TargetHalfSpace half_space = TargetHalfSpace::negative_z);
+[[nodiscard]] std::optional<Eigen::Vector3d> position_array_m(double slant_range_m, double cos_x, double cos_y,
+                                                              TargetHalfSpace half_space = TargetHalfSpace::negative_z);
 
 /// \brief Eq. 19: horizontal azimuth from the x axis toward y, `atan2(cos_y, cos_x)`.
 [[nodiscard]] double horizontal_azimuth_from_x_rad(double cos_x, double cos_y);

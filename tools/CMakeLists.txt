@@ -10,3 +10,6 @@ target_link_libraries(survey_forms PRIVATE usbl::io usbl_warnings)
 
 add_executable(array3d_accuracy array3d_accuracy.cpp)
 target_link_libraries(array3d_accuracy PRIVATE usbl::frontend usbl_warnings)
+
+add_executable(wahba_outliers wahba_outliers.cpp)
+target_link_libraries(wahba_outliers PRIVATE usbl::calibration usbl_warnings)

@@ -127,6 +127,13 @@ PingProcessor::PingProcessor(const io::SystemConfig& config, double sample_rate_
   if (!(options.clip_level > 0.0)) {
     throw std::invalid_argument("clip_level must be positive, got " + std::to_string(options.clip_level));
   }
+  // A planar array's phases cannot tell the two sides of its plane apart: the mounting says
+  // which side the transponders are on (a 3-D array's solver ignores this and finds the side).
+  options.cycles.half_space =
+      positioning::target_half_space(config.installation.mounting) == positioning::TargetHalfSpace::positive_z
+          ? array::HalfSpace::above
+          : array::HalfSpace::below;
+  options_.cycles.half_space = options.cycles.half_space;
   std::vector<dsp::ReplySpec> replies;
   std::size_t longest = 0;
   for (const auto& t : config.transponders) {

@@ -806,7 +806,7 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
                                               const std::vector<double>& weight, const Layout& layout,
                                               const State& state, const LeastSquaresConfig& config) {
   VarianceComponentSums sums(layout.n_params);
-  const Rotations rotations(state.angles);
+  const Rotations rotations(state);
   Eigen::MatrixXd J;
   Eigen::Matrix3d M_nav;
   for (std::size_t j = 0; j < used.size(); ++j) {

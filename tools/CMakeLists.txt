@@ -7,3 +7,6 @@ target_link_libraries(process_benchmark PRIVATE usbl::frontend usbl::dsp PkgConf
 
 add_executable(survey_forms survey_forms.cpp)
 target_link_libraries(survey_forms PRIVATE usbl::io usbl_warnings)
+
+add_executable(waveform_doppler waveform_doppler.cpp)
+target_link_libraries(waveform_doppler PRIVATE usbl::dsp usbl_warnings)

@@ -16,28 +16,6 @@
 namespace usbl::frontend {
 namespace {
 
-/// Instant whose geometry the matched filter's phase differences describe, after the
-/// reply's first sample: its energy centroid weighted by the instantaneous frequency. Each
-/// element's phase at its peak is -2 pi <f(t) tau(t)> over the reply's energy, so their
-/// difference over 2 pi f0 (with f0 = <f>) is the delay difference at <f t> / <f>. For an
-/// up-chirp the later, higher frequencies weigh more: 12-16 kHz over 5 ms with a 0.2 taper
-/// puts it 95 us after the energy centroid (T/2), 2e-5 of an along-track cosine at 2 m/s
-/// over a transponder 10 m below. A 1 us quadrature.
-double direction_epoch_s(const dsp::ReplySpec& spec) {
-  constexpr double kStep_s = 1e-6;
-  double weighted = 0.0, weight_sum = 0.0;
-  for (double tau_s = 0.5 * kStep_s; tau_s < spec.duration_s; tau_s += kStep_s) {
-    const double envelope = dsp::tukey_weight(tau_s, spec.duration_s, spec.taper_fraction);
-    const double f_hz = spec.type == dsp::ReplyType::lfm
-                            ? spec.f_start_hz + (spec.f_end_hz - spec.f_start_hz) * tau_s / spec.duration_s
-                            : spec.f_hz;
-    const double weight = envelope * envelope * f_hz;
-    weighted += tau_s * weight;
-    weight_sum += weight;
-  }
-  return weight_sum > 0.0 ? weighted / weight_sum : 0.5 * spec.duration_s;
-}
-
 struct Line {
   double slope = 0.0;      // at dt = 0
   double intercept = 0.0;  // at dt = 0
@@ -90,7 +68,7 @@ MotionCorrector::MotionCorrector(const io::SystemConfig& config, MotionCorrectio
   for (const auto& t : config.transponders) {
     t.reply.validate();
     coupling_s_.push_back(dsp::doppler_coupling_s(t.reply));
-    epoch_s_.push_back(direction_epoch_s(t.reply));
+    epoch_s_.push_back(dsp::direction_epoch_s(t.reply));
   }
 }
 

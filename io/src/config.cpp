@@ -415,13 +415,7 @@ std::string system_config_to_yaml(const SystemConfig& config) {
     out << YAML::BeginMap << YAML::Key << "id" << YAML::Value << t.id;
     out << YAML::Key << "reply" << YAML::Value << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "type" << YAML::Value << std::string(dsp::to_string(t.reply.type));
-    if (t.reply.type == dsp::ReplyType::lfm) {
-      out << YAML::Key << "f_start_hz" << YAML::Value << t.reply.f_start_hz;
-      out << YAML::Key << "f_end_hz" << YAML::Value << t.reply.f_end_hz;
-    } else {
-      out << YAML::Key << "f_hz" << YAML::Value << t.reply.f_hz;
-    }
-    out << YAML::Key << "duration_s" << YAML::Value << t.reply.duration_s;
+    write_reply_fields(out, t.reply);
     out << YAML::Key << "taper_fraction" << YAML::Value << t.reply.taper_fraction << YAML::EndMap;
     out << YAML::Key << "turnaround_s" << YAML::Value << t.turnaround_s;
     if (t.position_geodetic) {

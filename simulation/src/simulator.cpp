@@ -35,14 +35,13 @@ std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
   return x ^ (x >> 31);
 }
 
-// Sum over the replica samples of the squared window: the matched filter's |r|^2 energy.
+// Sum over the replica samples of |s|^2: the matched filter's |r|^2 energy (the squared
+// window for a chirp or a tone; a code's crossfades and a template's envelope count too).
 double replica_window_energy(const dsp::ReplySpec& spec, double sample_rate_hz) {
   const std::size_t n = dsp::replica_length_samples(spec, sample_rate_hz);
   double energy = 0.0;
   for (std::size_t k = 0; k < n; ++k) {
-    const double w = dsp::tukey_weight(core::samples_to_seconds(static_cast<double>(k), sample_rate_hz),
-                                       spec.duration_s, spec.taper_fraction);
-    energy += w * w;
+    energy += std::norm(dsp::reply_analytic(spec, core::samples_to_seconds(static_cast<double>(k), sample_rate_hz)));
   }
   return energy;
 }

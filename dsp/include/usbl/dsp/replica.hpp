@@ -5,6 +5,12 @@
 /// Waveform (tau = time since the reply's first sample, T = duration_s):
 ///   lfm: s(tau) = w(tau) * exp(j*2*pi*(f_start*tau + 0.5*k*tau^2)),  k = (f_end - f_start)/T
 ///   cw:  s(tau) = w(tau) * exp(j*2*pi*f*tau)
+///   hfm: s(tau) = w(tau) * exp(j*(2*pi/beta)*ln(1 + beta*f_start*tau)),  beta = (1/f_end - 1/f_start)/T
+///        (instantaneous frequency 1/(1/f_start + beta*tau): 1/f linear in time)
+///   bpsk: s(tau) = w(tau) * c(tau) * exp(j*2*pi*f*tau), c the chips (+-1, chip k centred on
+///        (k + 1/2)/chip_rate) joined by cos^2/sin^2 crossfades one chip long
+///   file: s(tau) = the analytic band-limited interpolation of the template's samples times
+///        w at each sample (WaveformTemplate, make_waveform_template)
 /// and s = 0 outside [0, T). The transmitted (real) reply is Re(s).
 ///
 /// Taper: a Tukey (tapered-cosine) window w with total tapered fraction a = taper_fraction,
@@ -13,13 +19,17 @@
 ///   w(tau) = 0.5*(1 - cos(pi*tau/r))        for 0 <= tau < r,   r = a*T/2
 ///          = 1                              for r <= tau <= T - r
 ///          = 0.5*(1 - cos(pi*(T - tau)/r))  for T - r < tau < T
-/// a = 0 is rectangular, a = 1 is a Hann window. The window is symmetric about T/2, which
-/// makes the baseband autocorrelation real, so the matched-filter phase at the peak is the
-/// carrier phase alone (see docs/front-end.md).
+/// a = 0 is rectangular, a = 1 is a Hann window. For lfm, cw and bpsk the baseband
+/// autocorrelation is real (a symmetric window, a real code), so the matched-filter phase at
+/// the peak is the carrier phase alone; hfm and file use their spectral centroid as the
+/// carrier, which makes the phase flat across the peak (see docs/front-end.md).
 
 #include <usbl/dsp/reply.hpp>
 
 #include <complex>
+#include <memory>
+#include <span>
+#include <string>
 #include <vector>
 
 namespace usbl::dsp {
@@ -50,6 +60,24 @@ struct WaveformMoments {
 
 /// \brief Moments of the continuous waveform (numerical integration on a fine grid).
 [[nodiscard]] WaveformMoments waveform_moments(const ReplySpec& spec);
+
+/// \brief Instant after the reply's first sample whose geometry the matched filter's phase
+/// differences describe: the energy centroid weighted by the instantaneous frequency,
+/// int tau psi' |s|^2 / int psi' |s|^2 (psi' |s|^2 = Im(s* s') for a code or a template).
+[[nodiscard]] double direction_epoch_s(const ReplySpec& spec);
+
+/// \brief Longest template accepted (2^20 samples, 11 s at 96 kHz).
+inline constexpr std::size_t kMaxTemplateSamples = std::size_t{1} << 20;
+
+/// \brief The continuous analytic waveform of a recorded reply (WaveformTemplate): the
+/// positive half of the DFT of the samples, scaled to a peak of 1 and windowed by the Tukey
+/// taper (so the ends reach zero smoothly), zero-padded to a power of two >= 2 n, doubled.
+/// Throws std::invalid_argument (naming the value) for a bad rate, fewer than 8 or more than
+/// kMaxTemplateSamples samples, a sample that is not finite, or silence.
+[[nodiscard]] std::shared_ptr<const WaveformTemplate> make_waveform_template(std::span<const double> samples,
+                                                                             double sample_rate_hz,
+                                                                             double taper_fraction,
+                                                                             std::string source);
 
 /// \brief Range-Doppler coupling: how far the matched-filter peak of a reply received
 /// time-scaled, s(eta (t - t_i)), moves per unit of (eta - 1), in seconds. The apparent

@@ -96,12 +96,18 @@ std::complex<double> template_value(const WaveformTemplate& t, double tau_s) {
   const double first_cycles = cycles_per_bin * static_cast<double>(t.first_bin);
   std::complex<double> rotation = std::polar(1.0, kTwoPi * (first_cycles - std::floor(first_cycles)));
   const std::complex<double> step = std::polar(1.0, kTwoPi * (cycles_per_bin - std::floor(cycles_per_bin)));
-  std::complex<double> sum{};
+  // Written out in reals: std::complex operator* checks for NaN/inf (C99 Annex G) and is
+  // several times slower, and this loop is what simulating a template reply costs.
+  double sum_re = 0.0, sum_im = 0.0, r_re = rotation.real(), r_im = rotation.imag();
+  const double s_re = step.real(), s_im = step.imag();
   for (const auto& a : t.coefficient) {
-    sum += a * rotation;
-    rotation *= step;
+    sum_re += a.real() * r_re - a.imag() * r_im;
+    sum_im += a.real() * r_im + a.imag() * r_re;
+    const double next_re = r_re * s_re - r_im * s_im;
+    r_im = r_re * s_im + r_im * s_re;
+    r_re = next_re;
   }
-  return sum;
+  return {sum_re, sum_im};
 }
 
 std::mutex& fftw_double_planner_mutex() {
@@ -170,8 +176,9 @@ WaveformMoments waveform_moments(const ReplySpec& spec) {
   } else {
     // Codes and templates: Im(s* s') / (2 pi) and |s'|^2 / (4 pi^2) with s' from a central
     // difference of 1 ns (truncation ~(2 pi f h)^2 / 6 = 3e-8 relative at 30 kHz, rounding
-    // 1e-16 / (2 pi f h) = 5e-13). 40k points: a chip or a template sample spans >= 8 of them.
-    const int points = static_cast<int>(std::clamp(spec.duration_s * 2e7, 40000.0, 400000.0));
+    // 1e-16 / (2 pi f h) = 5e-13). 5 points per us, at least 20k: a chip or a template sample
+    // spans several of them, and the integrands are smooth.
+    const int points = static_cast<int>(std::clamp(spec.duration_s * 5e6, 20000.0, 400000.0));
     const double step_s = spec.duration_s / points;
     constexpr double kH = 1e-9;
     for (int k = 0; k < points; ++k) {

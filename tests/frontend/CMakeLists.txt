@@ -1,2 +1,2 @@
 usbl_add_gtest(test_frontend SOURCES test_ping_processor.cpp test_sample_faults.cpp test_fix_placement.cpp
-                             test_motion_correction.cpp test_integrity.cpp DEPENDS usbl::frontend)
+                             test_motion_correction.cpp test_integrity.cpp test_waveforms.cpp DEPENDS usbl::frontend)

@@ -265,7 +265,9 @@ std::shared_ptr<const WaveformTemplate> make_waveform_template(std::span<const d
   for (std::size_t k = 1; k < half; ++k) total += power[k] = std::norm(out[k]);
   if (!(total > 0.0)) throw std::invalid_argument("template has no energy above 0 Hz");
   // Kept bins: all but 1e-12 of the energy (the series is evaluated per sample by the
-  // simulator); band edges: 0.05 % each side.
+  // simulator); band edges: 0.5 % each side, 99 % inside, as the sweeps' nominal bands hold
+  // (a 99.9 % band of a tapered chirp reaches 1 kHz past each end and would make neighbouring
+  // transponders overlap).
   auto edge = [&](double fraction, bool from_top) {
     double sum = 0.0;
     for (std::size_t i = 1; i < half; ++i) {
@@ -291,8 +293,8 @@ std::shared_ptr<const WaveformTemplate> make_waveform_template(std::span<const d
   double kept = 0.0;
   for (std::size_t k = keep_lo; k <= keep_hi; ++k) kept += power[k];
   t->centroid_hz = weighted / kept;
-  t->band_low_hz = static_cast<double>(edge(5e-4, false)) * bin_hz;
-  t->band_high_hz = static_cast<double>(edge(5e-4, true)) * bin_hz;
+  t->band_low_hz = static_cast<double>(edge(5e-3, false)) * bin_hz;
+  t->band_high_hz = static_cast<double>(edge(5e-3, true)) * bin_hz;
   return t;
 }
 

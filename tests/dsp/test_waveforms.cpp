@@ -250,7 +250,7 @@ TEST(Waveforms, FileTemplateReproducesItsSamplesAndResamples) {
   // of the 20 kHz chirp (its spectrum at 0 Hz and 48 kHz) is below 1e-4 of the peak.
   EXPECT_LT(worst, 1e-3) << "template's analytic signal against the chirp's";
   EXPECT_NEAR(spec.centre_frequency_hz(), 22000.0, 20.0);
-  // 99.9 % of the energy: the 0.2 taper's spectral skirts put 0.05 % beyond 18.6 / 25.4 kHz.
+  // 99 % of the energy inside: the 0.2 taper's spectral skirts put 0.5 % beyond each end.
   EXPECT_NEAR(spec.band_low_hz(), 20000.0, 2000.0);
   EXPECT_NEAR(spec.band_high_hz(), 24000.0, 2000.0);
 }

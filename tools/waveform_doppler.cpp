@@ -106,7 +106,9 @@ int main(int argc, char** argv) {
   };
   std::ofstream csv(csv_path);
   csv << "waveform,speed_mps,eta,bias_s,coupling_s,residual_after_linear_s,peak_loss_db,phase13_error_rad\n";
-  std::printf("| waveform | coupling (ms) | speed (m/s) | timing bias (us) | after `t -= coupling (eta - 1)` (ns) | peak loss (dB) | phase_13 error (rad) |\n");
+  std::printf(
+      "| waveform | coupling (ms) | speed (m/s) | timing bias (us) | after `t -= coupling (eta - 1)` (ns) | peak loss "
+      "(dB) | phase_13 error (rad) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const auto& w : waveforms) {
     const double coupling_s = usbl::dsp::doppler_coupling_s(w.spec);
@@ -126,8 +128,8 @@ int main(int argc, char** argv) {
       const std::complex<double> y1 = rx.output(lag_1, t_1_s), y3 = rx.output(lag_3, t_3_s);
       const double phase_1 = std::arg(y1) - 2.0 * std::numbers::pi * f0_hz * lag_1 / rate_hz;
       const double phase_3 = std::arg(y3) - 2.0 * std::numbers::pi * f0_hz * lag_3 / rate_hz;
-      const double phase_error = std::remainder(phase_1 - phase_3 + 2.0 * std::numbers::pi * f0_hz * (t_1_s - t_3_s),
-                                                2.0 * std::numbers::pi);
+      const double phase_error =
+          std::remainder(phase_1 - phase_3 + 2.0 * std::numbers::pi * f0_hz * (t_1_s - t_3_s), 2.0 * std::numbers::pi);
       if (speed_mps == 0.0) reference_peak = std::abs(y1);
       const double bias_s = lag_1 / rate_hz - t_1_s;
       const double residual_s = bias_s - coupling_s * (rx.eta - 1.0);

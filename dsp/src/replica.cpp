@@ -7,8 +7,8 @@
 #include <cmath>
 #include <mutex>
 #include <numbers>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 namespace usbl::dsp {
 
@@ -44,7 +44,8 @@ double phase_rad(const ReplySpec& spec, double tau_s) {
       const double beta = hfm_beta_per_hz_s(spec);
       return kTwoPi / beta * std::log1p(beta * spec.f_start_hz * tau_s);
     }
-    default: return kTwoPi * spec.f_hz * tau_s;
+    default:
+      return kTwoPi * spec.f_hz * tau_s;
   }
 }
 
@@ -54,9 +55,12 @@ bool has_instantaneous_frequency(const ReplySpec& spec) {
 
 double instantaneous_frequency_hz(const ReplySpec& spec, double tau_s) {
   switch (spec.type) {
-    case ReplyType::lfm: return spec.f_start_hz + (spec.f_end_hz - spec.f_start_hz) * tau_s / spec.duration_s;
-    case ReplyType::hfm: return 1.0 / (1.0 / spec.f_start_hz + hfm_beta_per_hz_s(spec) * tau_s);
-    default: return spec.f_hz;
+    case ReplyType::lfm:
+      return spec.f_start_hz + (spec.f_end_hz - spec.f_start_hz) * tau_s / spec.duration_s;
+    case ReplyType::hfm:
+      return 1.0 / (1.0 / spec.f_start_hz + hfm_beta_per_hz_s(spec) * tau_s);
+    default:
+      return spec.f_hz;
   }
 }
 
@@ -126,8 +130,10 @@ std::complex<double> reply_analytic(const ReplySpec& spec, double tau_s) {
   const double w = tukey_weight(tau_s, spec.duration_s, spec.taper_fraction);
   if (w == 0.0) return {0.0, 0.0};
   switch (spec.type) {
-    case ReplyType::bpsk: return std::polar(w * bpsk_code(spec, tau_s), phase_rad(spec, tau_s));
-    default: return std::polar(w, phase_rad(spec, tau_s));
+    case ReplyType::bpsk:
+      return std::polar(w * bpsk_code(spec, tau_s), phase_rad(spec, tau_s));
+    default:
+      return std::polar(w, phase_rad(spec, tau_s));
   }
 }
 
@@ -184,7 +190,8 @@ WaveformMoments waveform_moments(const ReplySpec& spec) {
     for (int k = 0; k < points; ++k) {
       const double tau_s = (k + 0.5) * step_s;
       const std::complex<double> v = reply_analytic(spec, tau_s);
-      const std::complex<double> dv = (reply_analytic(spec, tau_s + kH) - reply_analytic(spec, tau_s - kH)) / (2.0 * kH);
+      const std::complex<double> dv =
+          (reply_analytic(spec, tau_s + kH) - reply_analytic(spec, tau_s - kH)) / (2.0 * kH);
       energy += std::norm(v);
       first += (std::conj(v) * dv).imag() / kTwoPi;
       second += std::norm(dv) / (kTwoPi * kTwoPi);
@@ -213,7 +220,8 @@ double direction_epoch_s(const ReplySpec& spec) {
       weight = envelope * envelope * instantaneous_frequency_hz(spec, tau_s);
     } else {
       const std::complex<double> v = reply_analytic(spec, tau_s);
-      const std::complex<double> dv = (reply_analytic(spec, tau_s + kH) - reply_analytic(spec, tau_s - kH)) / (2.0 * kH);
+      const std::complex<double> dv =
+          (reply_analytic(spec, tau_s + kH) - reply_analytic(spec, tau_s - kH)) / (2.0 * kH);
       weight = (std::conj(v) * dv).imag() / kTwoPi;
     }
     weighted += tau_s * weight;

@@ -11,9 +11,12 @@ std::string_view to_string(ReplyType type) {
   switch (type) {
     case ReplyType::lfm: return "lfm";
     case ReplyType::cw: return "cw";
-    case ReplyType::hfm: return "hfm";
-    case ReplyType::bpsk: return "bpsk";
-    case ReplyType::file: return "file";
+    case ReplyType::hfm:
+      return "hfm";
+    case ReplyType::bpsk:
+      return "bpsk";
+    case ReplyType::file:
+      return "file";
   }
   return "unknown";
 }
@@ -44,11 +47,15 @@ double hfm_centroid_hz(const ReplySpec& s) {
 
 double ReplySpec::centre_frequency_hz() const {
   switch (type) {
-    case ReplyType::lfm: return 0.5 * (f_start_hz + f_end_hz);
-    case ReplyType::hfm: return hfm_centroid_hz(*this);
-    case ReplyType::file: return waveform ? waveform->centroid_hz : 0.0;
+    case ReplyType::lfm:
+      return 0.5 * (f_start_hz + f_end_hz);
+    case ReplyType::hfm:
+      return hfm_centroid_hz(*this);
+    case ReplyType::file:
+      return waveform ? waveform->centroid_hz : 0.0;
     case ReplyType::cw:
-    case ReplyType::bpsk: return f_hz;
+    case ReplyType::bpsk:
+      return f_hz;
   }
   return f_hz;
 }
@@ -56,10 +63,14 @@ double ReplySpec::centre_frequency_hz() const {
 double ReplySpec::band_low_hz() const {
   switch (type) {
     case ReplyType::lfm:
-    case ReplyType::hfm: return std::min(f_start_hz, f_end_hz);
-    case ReplyType::cw: return f_hz - 1.0 / duration_s;
-    case ReplyType::bpsk: return f_hz - chip_rate_hz;
-    case ReplyType::file: return waveform ? waveform->band_low_hz : 0.0;
+    case ReplyType::hfm:
+      return std::min(f_start_hz, f_end_hz);
+    case ReplyType::cw:
+      return f_hz - 1.0 / duration_s;
+    case ReplyType::bpsk:
+      return f_hz - chip_rate_hz;
+    case ReplyType::file:
+      return waveform ? waveform->band_low_hz : 0.0;
   }
   return 0.0;
 }
@@ -67,10 +78,14 @@ double ReplySpec::band_low_hz() const {
 double ReplySpec::band_high_hz() const {
   switch (type) {
     case ReplyType::lfm:
-    case ReplyType::hfm: return std::max(f_start_hz, f_end_hz);
-    case ReplyType::cw: return f_hz + 1.0 / duration_s;
-    case ReplyType::bpsk: return f_hz + chip_rate_hz;
-    case ReplyType::file: return waveform ? waveform->band_high_hz : 0.0;
+    case ReplyType::hfm:
+      return std::max(f_start_hz, f_end_hz);
+    case ReplyType::cw:
+      return f_hz + 1.0 / duration_s;
+    case ReplyType::bpsk:
+      return f_hz + chip_rate_hz;
+    case ReplyType::file:
+      return waveform ? waveform->band_high_hz : 0.0;
   }
   return 0.0;
 }
@@ -86,7 +101,8 @@ void ReplySpec::validate() const {
     case ReplyType::hfm:
       if (!(f_start_hz > 0.0) || !std::isfinite(f_start_hz)) fail("f_start_hz must be positive,", f_start_hz);
       if (!(f_end_hz > 0.0) || !std::isfinite(f_end_hz)) fail("f_end_hz must be positive,", f_end_hz);
-      if (f_start_hz == f_end_hz) fail(std::string(to_string(type)) + " needs f_start_hz != f_end_hz, both", f_start_hz);
+      if (f_start_hz == f_end_hz)
+        fail(std::string(to_string(type)) + " needs f_start_hz != f_end_hz, both", f_start_hz);
       break;
     case ReplyType::cw:
       if (!(f_hz > 0.0) || !std::isfinite(f_hz)) fail("f_hz must be positive,", f_hz);
@@ -95,7 +111,8 @@ void ReplySpec::validate() const {
     case ReplyType::bpsk: {
       if (!(f_hz > 0.0) || !std::isfinite(f_hz)) fail("f_hz must be positive,", f_hz);
       if (!(chip_rate_hz > 0.0) || !std::isfinite(chip_rate_hz)) fail("chip_rate_hz must be positive,", chip_rate_hz);
-      if (!(chip_rate_hz < f_hz)) fail("bpsk band (f_hz - chip_rate_hz) must stay above 0 Hz, chip_rate_hz", chip_rate_hz);
+      if (!(chip_rate_hz < f_hz))
+        fail("bpsk band (f_hz - chip_rate_hz) must stay above 0 Hz, chip_rate_hz", chip_rate_hz);
       if (chips.size() < 2) fail("bpsk needs at least 2 chips,", static_cast<double>(chips.size()));
       for (std::size_t k = 0; k < chips.size(); ++k) {
         if (chips[k] != 1 && chips[k] != -1) fail("bpsk chip " + std::to_string(k) + " must be +1 or -1,", chips[k]);
@@ -110,7 +127,8 @@ void ReplySpec::validate() const {
       if (!waveform || waveform->samples == 0 || waveform->coefficient.empty()) {
         fail("file needs a template with samples,", 0.0);
       }
-      if (std::abs(duration_s - static_cast<double>(waveform->samples) / waveform->sample_rate_hz) > 1e-12 * duration_s) {
+      if (std::abs(duration_s - static_cast<double>(waveform->samples) / waveform->sample_rate_hz) >
+          1e-12 * duration_s) {
         fail("file duration_s must be the template's samples / rate,", duration_s);
       }
       break;
@@ -120,11 +138,27 @@ void ReplySpec::validate() const {
 std::vector<int> default_m_sequence_taps(int degree) {
   // Primitive polynomials 1 + sum x^t, one per degree (Xilinx XAPP052's maximal-length
   // taps); m_sequence() checks the period, and tests/dsp runs every degree.
-  static const std::vector<std::vector<int>> kTaps = {
-      {},           {},           {2, 1},        {3, 2},         {4, 3},        {5, 3},  {6, 5},
-      {7, 6},       {8, 6, 5, 4}, {9, 5},        {10, 7},        {11, 9},       {12, 6, 4, 1},
-      {13, 4, 3, 1}, {14, 5, 3, 1}, {15, 14},    {16, 15, 13, 4}, {17, 14},     {18, 11},
-      {19, 6, 2, 1}, {20, 17}};
+  static const std::vector<std::vector<int>> kTaps = {{},
+                                                      {},
+                                                      {2, 1},
+                                                      {3, 2},
+                                                      {4, 3},
+                                                      {5, 3},
+                                                      {6, 5},
+                                                      {7, 6},
+                                                      {8, 6, 5, 4},
+                                                      {9, 5},
+                                                      {10, 7},
+                                                      {11, 9},
+                                                      {12, 6, 4, 1},
+                                                      {13, 4, 3, 1},
+                                                      {14, 5, 3, 1},
+                                                      {15, 14},
+                                                      {16, 15, 13, 4},
+                                                      {17, 14},
+                                                      {18, 11},
+                                                      {19, 6, 2, 1},
+                                                      {20, 17}};
   if (degree < 2 || degree > 20) {
     throw std::invalid_argument("m-sequence degree must be in 2..20, got " + std::to_string(degree));
   }

@@ -34,8 +34,9 @@ void read_code(const core::YamlReader& r, const YAML::Node& node, const std::str
   const bool listed = core::YamlReader::present(node, "chips");
   const bool generated = core::YamlReader::present(node, "mseq_degree");
   if (listed == generated) {
-    r.fail(node, key, listed ? "give either chips or mseq_degree, not both"
-                             : "bpsk needs its code: chips: [1, -1, ...] or mseq_degree: 2..20");
+    r.fail(node, key,
+           listed ? "give either chips or mseq_degree, not both"
+                  : "bpsk needs its code: chips: [1, -1, ...] or mseq_degree: 2..20");
   }
   if (listed) {
     const YAML::Node list = node["chips"];
@@ -51,7 +52,8 @@ void read_code(const core::YamlReader& r, const YAML::Node& node, const std::str
       if (v != 1.0 && v != -1.0) r.fail(list[k], chip_key, number_text(v) + " is not a chip (+1 or -1)");
       spec.chips.push_back(v > 0.0 ? std::int8_t{1} : std::int8_t{-1});
     }
-    if (core::YamlReader::present(node, "mseq_taps")) r.fail(node["mseq_taps"], key + ".mseq_taps", "needs mseq_degree");
+    if (core::YamlReader::present(node, "mseq_taps"))
+      r.fail(node["mseq_taps"], key + ".mseq_taps", "needs mseq_degree");
     return;
   }
   spec.mseq_degree = integer_in(r, node["mseq_degree"], key + ".mseq_degree", 2, 20);
@@ -118,7 +120,8 @@ void read_template(const core::YamlReader& r, const YAML::Node& node, const std:
   spec.duration_s = static_cast<double>(samples.size()) / rate_hz;
 }
 
-void check_taper(const core::YamlReader& r, const YAML::Node& node, const std::string& key, const dsp::ReplySpec& spec) {
+void check_taper(const core::YamlReader& r, const YAML::Node& node, const std::string& key,
+                 const dsp::ReplySpec& spec) {
   // A window this abrupt (rectangular at 0) spreads the reply's spectrum over more than half
   // the recording's band, which the matched filter's decimated baseband output cannot hold.
   constexpr double kMinTaperFraction = 0.05;
@@ -166,7 +169,8 @@ dsp::ReplySpec read_reply(const core::YamlReader& r, const YAML::Node& node, con
   spec.taper_fraction = r.number_or(node, key, "taper_fraction", spec.taper_fraction);
   check_taper(r, node, key, spec);
   if (spec.type == dsp::ReplyType::file) {
-    if (!(spec.taper_fraction <= 1.0)) r.fail(node["taper_fraction"], key + ".taper_fraction", number_text(spec.taper_fraction) + " is above 1");
+    if (!(spec.taper_fraction <= 1.0))
+      r.fail(node["taper_fraction"], key + ".taper_fraction", number_text(spec.taper_fraction) + " is above 1");
     read_template(r, node, key, spec);
   }
   try {
@@ -202,7 +206,8 @@ void write_reply_fields(YAML::Emitter& out, const dsp::ReplySpec& reply) {
       break;
     case dsp::ReplyType::file:
       out << YAML::Key << "path" << YAML::Value << (reply.waveform ? reply.waveform->source : std::string());
-      if (reply.waveform && reply.waveform->channel != 1) out << YAML::Key << "channel" << YAML::Value << reply.waveform->channel;
+      if (reply.waveform && reply.waveform->channel != 1)
+        out << YAML::Key << "channel" << YAML::Value << reply.waveform->channel;
       break;
   }
 }

@@ -75,7 +75,7 @@ struct Receiver {
     for (std::size_t k = 0; k < replica.size(); ++k) {
       const double t_s = (lag_samples + static_cast<double>(k)) / kRateHz;
       acc += (analytic ? usbl::dsp::reply_analytic(spec, eta * (t_s - t_i_s))
-                      : std::complex<double>(usbl::dsp::reply_real(spec, eta * (t_s - t_i_s)))) *
+                       : std::complex<double>(usbl::dsp::reply_real(spec, eta * (t_s - t_i_s)))) *
              std::conj(std::complex<double>(replica[k]));
     }
     return acc;
@@ -141,7 +141,8 @@ TEST_P(Waveform, NoiseFreeTimingAndPhaseAtThreeMetresPerSecond) {
     }
     // Every element hears the same eta, so its reply is the same scaled copy shifted by its
     // own t_i: the envelope TDOA is exact to the search's 1e-5 sample (0.1 ns) at any speed.
-    EXPECT_NEAR(peak_s[0] - peak_s[1], t_1_s - t_3_s, 1e-9) << GetParam().name << " at " << speed_mps << " m/s: tdoa_13";
+    EXPECT_NEAR(peak_s[0] - peak_s[1], t_1_s - t_3_s, 1e-9)
+        << GetParam().name << " at " << speed_mps << " m/s: tdoa_13";
     // Under Doppler each phase carries a common term (the same eta on every element), so the
     // difference is still -2 pi f0 (t_1 - t_3): that is what the direction is made of.
     const double expected = -2.0 * std::numbers::pi * f0_hz * (t_1_s - t_3_s);
@@ -150,14 +151,15 @@ TEST_P(Waveform, NoiseFreeTimingAndPhaseAtThreeMetresPerSecond) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    EveryReplyType, Waveform,
-    ::testing::Values(WaveformCase{"lfm", sweep(ReplyType::lfm, 20000.0, 24000.0, 0.004)},
-                      WaveformCase{"hfm", sweep(ReplyType::hfm, 20000.0, 24000.0, 0.004)},
-                      WaveformCase{"hfm_down", sweep(ReplyType::hfm, 26000.0, 22000.0, 0.006)},
-                      WaveformCase{"bpsk", bpsk(5, 24000.0, 4000.0)},
-                      WaveformCase{"file", file_reply()}),
-    [](const ::testing::TestParamInfo<WaveformCase>& param_info) { return param_info.param.name; });
+INSTANTIATE_TEST_SUITE_P(EveryReplyType, Waveform,
+                         ::testing::Values(WaveformCase{"lfm", sweep(ReplyType::lfm, 20000.0, 24000.0, 0.004)},
+                                           WaveformCase{"hfm", sweep(ReplyType::hfm, 20000.0, 24000.0, 0.004)},
+                                           WaveformCase{"hfm_down", sweep(ReplyType::hfm, 26000.0, 22000.0, 0.006)},
+                                           WaveformCase{"bpsk", bpsk(5, 24000.0, 4000.0)},
+                                           WaveformCase{"file", file_reply()}),
+                         [](const ::testing::TestParamInfo<WaveformCase>& param_info) {
+                           return param_info.param.name;
+                         });
 
 }  // namespace
 
@@ -206,8 +208,9 @@ TEST(Waveforms, HfmSweepsOneOverFLinearlyAndItsCarrierIsTheCentroid) {
   // Instantaneous frequency from the phase of the analytic waveform at the middle: 2 f1 f2 /
   // (f1 + f2) = 21818 Hz where 1/f is half way.
   const double h = 1e-8, tau = 0.002;
-  const double f_mid = std::arg(usbl::dsp::reply_analytic(spec, tau + h) * std::conj(usbl::dsp::reply_analytic(spec, tau - h))) /
-                       (4.0 * std::numbers::pi * h);
+  const double f_mid =
+      std::arg(usbl::dsp::reply_analytic(spec, tau + h) * std::conj(usbl::dsp::reply_analytic(spec, tau - h))) /
+      (4.0 * std::numbers::pi * h);
   EXPECT_NEAR(f_mid, 2.0 * 20000.0 * 24000.0 / 44000.0, 0.01) << "harmonic mean at mid-sweep";
   const auto m = usbl::dsp::waveform_moments(spec);
   EXPECT_NEAR(spec.centre_frequency_hz(), m.centroid_hz, 1e-3) << "carrier = spectral centroid";
@@ -232,7 +235,8 @@ TEST(Waveforms, FileTemplateReproducesItsSamplesAndResamples) {
   const double rate_hz = 96000.0;
   const auto chirp = sweep(ReplyType::lfm, 20000.0, 24000.0, 0.004);
   std::vector<double> samples(usbl::dsp::replica_length_samples(chirp, rate_hz));
-  for (std::size_t k = 0; k < samples.size(); ++k) samples[k] = usbl::dsp::reply_real(chirp, static_cast<double>(k) / rate_hz);
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    samples[k] = usbl::dsp::reply_real(chirp, static_cast<double>(k) / rate_hz);
   // The chirp's samples already carry its 0.2 taper: template taper_fraction must then be
   // small not to window twice; 0.05 changes only the first and last 4 samples.
   ReplySpec spec;

@@ -96,8 +96,7 @@ TEST_P(MovingArray, MotionCorrectionRemovesMotionBiasesAtThreeMetresPerSecond) {
         const Eigen::Vector3d x0 = config.elements_array_m.col(ch);
         const double t_first = solve_arrival_s(s, x0, velocity_mps, t_emit);
         const auto first = usbl::core::first_sample_at_or_after(t_first, rate_hz);
-        const auto last =
-            std::min(frames, first + static_cast<std::int64_t>((tr.reply.duration_s + 0.0005) * rate_hz));
+        const auto last = std::min(frames, first + static_cast<std::int64_t>((tr.reply.duration_s + 0.0005) * rate_hz));
         for (std::int64_t n = first; n < last; ++n) {
           const double t = usbl::core::samples_to_seconds(static_cast<double>(n), rate_hz);
           const double tau = t - t_emit - (s - x0 - velocity_mps * t).norm() / kC_mps;
@@ -137,8 +136,7 @@ TEST_P(MovingArray, MotionCorrectionRemovesMotionBiasesAtThreeMetresPerSecond) {
 INSTANTIATE_TEST_SUITE_P(
     NewReplyTypes, MovingArray,
     ::testing::Values(Case{"hfm", "{type: hfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}"},
-                      Case{"bpsk", "{type: bpsk, f_hz: 22000, chip_rate_hz: 2000, mseq_degree: 4}"},
-                      Case{"file", ""}),
+                      Case{"bpsk", "{type: bpsk, f_hz: 22000, chip_rate_hz: 2000, mseq_degree: 4}"}, Case{"file", ""}),
     [](const ::testing::TestParamInfo<Case>& param_info) { return param_info.param.name; });
 
 }  // namespace

@@ -5,12 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -56,7 +56,8 @@ void write_template(const std::filesystem::path& path, int channels, std::size_t
   std::vector<double> interleaved(frames * static_cast<std::size_t>(channels));
   for (std::size_t k = 0; k < frames; ++k) {
     const double t = static_cast<double>(k) / 96000.0;
-    interleaved[k * static_cast<std::size_t>(channels)] = 0.5 * std::sin(2.0 * std::numbers::pi * (21000.0 + 5e5 * t) * t);
+    interleaved[k * static_cast<std::size_t>(channels)] =
+        0.5 * std::sin(2.0 * std::numbers::pi * (21000.0 + 5e5 * t) * t);
   }
   out.write(std::span<const double>(interleaved));
 }
@@ -77,9 +78,7 @@ TEST(ReplyYaml, NewTypesAreRead) {
 TEST(ReplyYaml, FileTemplateIsReadRelativeToTheConfigurationAndWrittenBack) {
   TempDir dir;
   write_template(dir.path() / "reply.wav", 2, 480);
-  {
-    std::ofstream(dir.path() / "system.yaml") << config_with("{type: file, path: reply.wav, channel: 1}");
-  }
+  { std::ofstream(dir.path() / "system.yaml") << config_with("{type: file, path: reply.wav, channel: 1}"); }
   const auto c = usbl::io::load_system_config(dir.path() / "system.yaml");
   const auto& reply = c.transponders[0].reply;
   ASSERT_EQ(reply.type, ReplyType::file);
@@ -142,9 +141,7 @@ TEST(ReplyYaml, BadTemplatesNameTheFileAndTheReason) {
   TempDir dir;
   write_template(dir.path() / "mono.wav", 1, 480);
   write_template(dir.path() / "short.wav", 1, 4);
-  {
-    std::ofstream(dir.path() / "text.wav") << "not a sound file\n";
-  }
+  { std::ofstream(dir.path() / "text.wav") << "not a sound file\n"; }
   const std::string base = (dir.path() / "system.yaml").string();
   EXPECT_NE(error_of("{type: file, path: mono.wav, channel: 2}", base).find("has 1 channel"), std::string::npos);
   EXPECT_NE(error_of("{type: file, path: short.wav}", base).find("got 4"), std::string::npos);

@@ -76,8 +76,7 @@ inline constexpr std::size_t kMaxTemplateSamples = std::size_t{1} << 20;
 /// kMaxTemplateSamples samples, a sample that is not finite, or silence.
 [[nodiscard]] std::shared_ptr<const WaveformTemplate> make_waveform_template(std::span<const double> samples,
                                                                              double sample_rate_hz,
-                                                                             double taper_fraction,
-                                                                             std::string source);
+                                                                             double taper_fraction, std::string source);
 
 /// \brief Range-Doppler coupling: how far the matched-filter peak of a reply received
 /// time-scaled, s(eta (t - t_i)), moves per unit of (eta - 1), in seconds. The apparent

@@ -34,8 +34,8 @@ struct WaveformTemplate {
   std::int64_t first_bin = 0;
   std::vector<std::complex<double>> coefficient;
   double centroid_hz = 0.0;   ///< energy-weighted mean frequency of the (windowed) template
-  double band_low_hz = 0.0;   ///< 0.05 % of the energy below
-  double band_high_hz = 0.0;  ///< 0.05 % of the energy above
+  double band_low_hz = 0.0;   ///< 0.5 % of the energy below
+  double band_high_hz = 0.0;  ///< 0.5 % of the energy above
   std::string source;         ///< the file it came from (absolute path), for messages and write-back
   int channel = 1;            ///< the file's channel it came from (1 = first)
 };
@@ -49,10 +49,10 @@ struct ReplySpec {
   double f_hz = 0.0;        ///< cw: tone frequency; bpsk: carrier
   double duration_s = 0.0;  ///< bpsk: chips / chip_rate_hz; file: template samples / its rate
   double taper_fraction = 0.2;
-  double chip_rate_hz = 0.0;            ///< bpsk: chips per second
-  std::vector<std::int8_t> chips;       ///< bpsk: the code, each +1 or -1
-  int mseq_degree = 0;                  ///< bpsk: the m-sequence's degree when the code is one (0: a chip list)
-  std::vector<int> mseq_taps;           ///< bpsk: its feedback taps (exponents of the polynomial)
+  double chip_rate_hz = 0.0;       ///< bpsk: chips per second
+  std::vector<std::int8_t> chips;  ///< bpsk: the code, each +1 or -1
+  int mseq_degree = 0;             ///< bpsk: the m-sequence's degree when the code is one (0: a chip list)
+  std::vector<int> mseq_taps;      ///< bpsk: its feedback taps (exponents of the polynomial)
   std::shared_ptr<const WaveformTemplate> waveform;  ///< file: the template
 
   /// \brief Carrier used for phase differences: lfm, cw and bpsk the mid-band (carrier)
@@ -60,7 +60,7 @@ struct ReplySpec {
   /// phase is then flat across the peak).
   [[nodiscard]] double centre_frequency_hz() const;
   /// \brief Lowest and highest frequency of the occupied band (cw: f +- 1/duration; bpsk:
-  /// f +- chip_rate, the chip spectrum's main lobe; file: 99.9 % of the template's energy).
+  /// f +- chip_rate, the chip spectrum's main lobe; file: 99 % of the template's energy).
   [[nodiscard]] double band_low_hz() const;
   [[nodiscard]] double band_high_hz() const;
   /// \brief Throws std::invalid_argument naming the bad field and value.

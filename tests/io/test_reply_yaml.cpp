@@ -111,6 +111,8 @@ TEST(ReplyYaml, BadNewKeysNameTheFileLineKeyAndValue) {
       {"{type: sonar, f_hz: 1}", "transponders[0].reply.type", "'sonar'"},
       {"{type: bpsk, f_hz: 24000, chip_rate_hz: -4000, mseq_degree: 5}", "transponders[0].reply.chip_rate_hz", "-4000"},
       {"{type: bpsk, f_hz: 3000, chip_rate_hz: 4000, mseq_degree: 5}", "transponders[0].reply", "4000"},
+      {"{type: bpsk, f_hz: -24000, chip_rate_hz: 4000, mseq_degree: 5}", "transponders[0].reply", "-24000"},
+      {"{type: hfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: -0.004}", "transponders[0].reply", "-0.004"},
       {"{type: bpsk, f_hz: 24000, chip_rate_hz: 4000, mseq_degree: 25}", "transponders[0].reply.mseq_degree", "25"},
       {"{type: bpsk, f_hz: 24000, chip_rate_hz: 4000, mseq_degree: 4.5}", "transponders[0].reply.mseq_degree", "4.5"},
       {"{type: bpsk, f_hz: 24000, chip_rate_hz: 4000, mseq_degree: 4, mseq_taps: [4, 2]}",

@@ -13,3 +13,6 @@ target_link_libraries(array3d_accuracy PRIVATE usbl::frontend usbl_warnings)
 
 add_executable(wahba_outliers wahba_outliers.cpp)
 target_link_libraries(wahba_outliers PRIVATE usbl::calibration usbl_warnings)
+
+add_executable(waveform_doppler waveform_doppler.cpp)
+target_link_libraries(waveform_doppler PRIVATE usbl::dsp usbl_warnings)

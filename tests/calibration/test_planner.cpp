@@ -33,7 +33,10 @@ io::SystemConfig planner_config(double depth_m = 30.0) {
   c.installation.angles = {core::deg_to_rad(1.0), core::deg_to_rad(-0.5), core::deg_to_rad(0.7)};
   io::TransponderConfig t1;
   t1.id = "T1";
-  t1.reply = {dsp::ReplyType::lfm, 20000.0, 24000.0, 0.0, 0.004, 0.2};
+  t1.reply.type = dsp::ReplyType::lfm;
+  t1.reply.f_start_hz = 20000.0;
+  t1.reply.f_end_hz = 24000.0;
+  t1.reply.duration_s = 0.004;
   t1.position_local_m = Eigen::Vector3d(0.0, 0.0, -depth_m);
   io::TransponderConfig t2 = t1;
   t2.id = "T2";

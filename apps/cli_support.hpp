@@ -1,22 +1,25 @@
 #pragma once
 /// \file
 /// \brief What the sub-commands share: --quiet/--verbose/--progress/--lenient, output checks
-/// made before any work, and the exception meaning "exit 2, the command line is wrong".
+/// made before any work, the figures they draw, and "exit 2, the command line is wrong".
 #include <CLI/CLI.hpp>
+#include <usbl/core/errors.hpp>
+#include <usbl/core/output_checks.hpp>
 #include <usbl/core/unknown_keys.hpp>
+#include <usbl/io/gnuplot_figure.hpp>
 
 #include <unistd.h>
 #include <cstdio>
 #include <filesystem>
-#include <stdexcept>
+#include <iostream>
 #include <string>
+#include <vector>
 
 namespace usbl::app {
 
-/// \brief A command line that parses but cannot be right (main() exits with 2).
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using core::check_output_file;
+using core::check_output_folder;
+using core::UsageError;
 
 /// \brief How much the program says on stderr, and how it reads configurations.
 struct Console {
@@ -42,26 +45,29 @@ inline void add_console_flags(CLI::App* sub, bool progress, bool lenient) {
   }
 }
 
-/// \brief A file to be written: its folder exists and is writable, and it is not a folder.
-inline void check_output_file(const std::string& option, const std::filesystem::path& path) {
-  namespace fs = std::filesystem;
-  if (path.empty()) return;
-  if (fs::is_directory(path)) throw UsageError(option + " " + path.string() + ": is a folder, expected a file name");
-  const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
-  if (!fs::is_directory(folder)) {
-    throw std::runtime_error(option + " " + path.string() + ": folder " + folder.string() + " does not exist");
-  }
-  if (::access(folder.c_str(), W_OK) != 0) {
-    throw std::runtime_error(option + " " + path.string() + ": folder " + folder.string() + " is not writable");
-  }
+/// \brief `usbl NAME: warning: ...` for each, unless --quiet.
+inline void print_warnings(const std::string& name, const std::vector<std::string>& warnings) {
+  if (console().quiet) return;
+  for (const auto& warning : warnings) std::cerr << "usbl " << name << ": warning: " << warning << "\n";
 }
 
-/// \brief A folder to be written into (created if its parent exists): it is not a file.
-inline void check_output_folder(const std::string& option, const std::filesystem::path& path) {
-  namespace fs = std::filesystem;
-  if (fs::exists(path) && !fs::is_directory(path)) throw UsageError(option + " " + path.string() + ": is a file");
-  if (!fs::is_directory(path)) return check_output_file(option, path);  // the folder it is created in
-  if (::access(path.c_str(), W_OK) != 0) throw std::runtime_error(option + " " + path.string() + ": not writable");
+/// \brief Draws each figure (`.file`, `.spec`) into `dir`; one line per missing plot, one per
+/// written plot when `list_written`. Returns 1 when a plot is missing.
+template <class Figures>
+int render_figures(const std::string& name, const std::filesystem::path& dir, const Figures& figures,
+                   bool list_written) {
+  std::filesystem::create_directories(dir);
+  int failures = 0;
+  for (const auto& figure : figures) {
+    const auto png = dir / figure.file;
+    if (const auto error = io::render_png(figure.spec, png)) {
+      std::cerr << "usbl " << name << ": plot " << png.string() << " missing: " << *error << "\n";
+      ++failures;
+    } else if (list_written) {
+      std::cerr << "usbl " << name << ": wrote " << png.string() << "\n";
+    }
+  }
+  return failures == 0 ? 0 : 1;
 }
 
 }  // namespace usbl::app

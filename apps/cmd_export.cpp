@@ -1,4 +1,5 @@
 // `usbl export`: ok fixes out to survey software ($PSIMSSB, $GPGGA, GeoJSON); docs/survey.md.
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <usbl/io/config.hpp>
@@ -31,8 +32,8 @@ int run_export(const ExportOptions& o) {
   try {
     const auto format = io::export_format_from_string(o.format);
     if (!format) throw std::runtime_error("--format must be psimssb, gga or geojson, got '" + o.format + "'");
-    const io::SystemConfig config = io::load_system_config(o.config_path);
-    for (const auto& warning : config.warnings) std::cerr << name << "warning: " << warning << "\n";
+    const io::SystemConfig config = io::load_system_config(o.config_path, console().key_policy());
+    print_warnings("export", config.warnings);
     io::NavigationContext context = io::NavigationContext::from_config(config);
     if (!context.start_utc && !o.wav_path.empty()) context.start_utc = io::recording_start_utc(config, o.wav_path);
     std::optional<io::SurveyNavigation> nav;
@@ -40,7 +41,7 @@ int run_export(const ExportOptions& o) {
     const auto fixes = io::read_fixes_csv(o.fixes_path);
     const auto summary = io::export_fixes(o.out_path, *format, config, fixes, nav ? &nav->navigation : nullptr,
                                           context.start_utc, o.fixes_path, o.time_decimals);
-    std::cerr << name << "wrote " << summary.written << " " << o.format << " records to " << o.out_path << " ("
+    if (!console().quiet) std::cerr << name << "wrote " << summary.written << " " << o.format << " records to " << o.out_path << " ("
               << summary.not_ok << " fixes not ok, " << summary.skipped << " ok fixes without navigation)\n";
     return 0;
   } catch (const std::exception& e) {
@@ -65,6 +66,7 @@ void register_export(CLI::App& app, Action& action) {
   sub->add_option("--time-decimals", options->time_decimals,
                   "digits of the second in NMEA times (0-6), default 3; 6 keeps fast turns exact on re-import")
       ->check(CLI::Range(0, 6));
+  add_console_flags(sub, false, true);
   sub->callback([options, &action] { action = [options] { return run_export(*options); }; });
 }
 

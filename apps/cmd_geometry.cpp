@@ -1,4 +1,5 @@
 // `usbl geometry`: array geometry and reply band tuning (docs/geometry.md).
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <usbl/core/atomic_file.hpp>
@@ -32,12 +33,12 @@ void write_text_file(const std::filesystem::path& path, const std::string& text)
   core::AtomicOutputFile file(path);
   file.stream() << text;
   file.commit();
-  std::cerr << "usbl geometry: wrote " << path.string() << "\n";
+  if (console().verbose) std::cerr << "usbl geometry: wrote " << path.string() << "\n";
 }
 
 int run_geometry(const GeometryOptions& o) {
   design::DesignSpec spec = design::load_design(o.design_path);
-  for (const auto& w : spec.warnings) std::cerr << "usbl geometry: warning: " << w << "\n";
+  print_warnings("geometry", spec.warnings);
   // Command-line overrides.
   if (!o.cross_spacings_m.empty()) {
     spec.arrays.clear();
@@ -61,7 +62,7 @@ int run_geometry(const GeometryOptions& o) {
 
   const design::DesignStudy study(spec);
   const auto result = study.run([](std::size_t done, std::size_t total) {
-    std::cerr << "usbl geometry: candidate " << done << "/" << total << " done\n";
+    if (console().show_progress()) std::cerr << "usbl geometry: candidate " << done << "/" << total << " done\n";
   });
   const std::filesystem::path dir(o.out_dir);
   std::filesystem::create_directories(dir);
@@ -70,19 +71,15 @@ int run_geometry(const GeometryOptions& o) {
   write_text_file(dir / "analytic.csv", design::analytic_csv(spec, result));
   if (spec.monte_carlo.enabled) write_text_file(dir / "monte_carlo.csv", design::monte_carlo_csv(spec, result));
   std::cout << (o.format == "csv" ? design::summary_csv(spec, result) : design::summary_table(spec, result));
-  int failures = 0;
-  for (const auto& figure : design::study_figures(spec, result)) {
-    const auto png = dir / figure.file;
-    if (figure.not_drawn_reason) {
-      std::cerr << "usbl geometry: " << png.string() << " not drawn: " << *figure.not_drawn_reason << "\n";
-    } else if (const auto error = io::render_png(figure.spec, png)) {
-      std::cerr << "usbl geometry: plot " << png.string() << " missing: " << *error << "\n";
-      ++failures;
-    } else {
-      std::cerr << "usbl geometry: wrote " << png.string() << "\n";
+  auto figures = design::study_figures(spec, result);
+  for (const auto& figure : figures) {
+    if (figure.not_drawn_reason && !console().quiet) {
+      std::cerr << "usbl geometry: " << (dir / figure.file).string() << " not drawn: " << *figure.not_drawn_reason
+                << "\n";
     }
   }
-  return failures == 0 ? 0 : 1;
+  std::erase_if(figures, [](const design::StudyFigure& figure) { return figure.not_drawn_reason.has_value(); });
+  return render_figures("geometry", dir, figures, console().verbose);
 }
 
 }  // namespace
@@ -112,6 +109,7 @@ void register_geometry(CLI::App& app, Action& action) {
                   "largest acceptable wrong-cycle probability at the design SNR")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--seed", options->seed, "Monte Carlo seed")->check(CLI::NonNegativeNumber);
+  add_console_flags(sub, true, false);
   sub->callback([options, &action] { action = [options] { return run_geometry(*options); }; });
 }
 

@@ -1,6 +1,7 @@
 // `usbl import`: a commercial USBL's fix log ($PSIMSSB, EvoLogics USBLLONG) becomes a fixes
 // file in the array frame, and survey navigation (NMEA, geodetic CSV) the ENU navigation CSV,
 // so `usbl calibrate` works on both; docs/survey.md.
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <usbl/io/config.hpp>
@@ -31,6 +32,7 @@ struct ImportOptions {
 
 void print_remarks(const char* name, std::size_t bad, const std::vector<std::string>& examples,
                    const std::vector<std::string>& notes) {
+  if (console().quiet) return;
   if (bad > 0) std::cerr << name << bad << " bad lines refused, e.g. " << examples.front() << "\n";
   for (const auto& note : notes) std::cerr << name << note << "\n";
 }
@@ -38,14 +40,15 @@ void print_remarks(const char* name, std::size_t bad, const std::vector<std::str
 int run_import(const ImportOptions& o) {
   const char* const name = "usbl import: ";
   try {
-    const io::SystemConfig config = io::load_system_config(o.config_path);
-    for (const auto& warning : config.warnings) std::cerr << name << "warning: " << warning << "\n";
+    const io::SystemConfig config = io::load_system_config(o.config_path, console().key_policy());
+    print_warnings("import", config.warnings);
     io::NavigationContext context = io::NavigationContext::from_config(config);
     if (!context.start_utc && !o.wav_path.empty()) context.start_utc = io::recording_start_utc(config, o.wav_path);
     if (o.format == "nav") {
       const auto nav = io::read_survey_navigation(o.in_path, context);
       io::write_navigation_csv(o.out_path, nav.navigation.records());
       print_remarks(name, nav.bad_sentences, nav.bad_examples, nav.notes);
+      if (console().quiet) return 0;
       for (const auto& gap : nav.gaps) std::cerr << name << "gap: " << gap << "\n";
       std::cerr << name << "wrote " << nav.navigation.records().size() << " navigation records from the "
                 << io::to_string(nav.format) << " to " << o.out_path << "\n";
@@ -62,7 +65,7 @@ int run_import(const ImportOptions& o) {
     const auto result = io::read_vendor_log(o.in_path, options, config, nav ? &nav->navigation : nullptr);
     io::write_fixes_csv(o.out_path, result.fixes);
     print_remarks(name, result.bad_lines, result.bad_examples, result.notes);
-    std::cerr << name << "wrote " << result.fixes.size() << " fixes to " << o.out_path << " (" << result.compensated
+    if (!console().quiet) std::cerr << name << "wrote " << result.fixes.size() << " fixes to " << o.out_path << " (" << result.compensated
               << " with the attitude compensation undone, " << result.no_navigation << " without navigation)\n";
     return 0;
   } catch (const std::exception& e) {
@@ -89,6 +92,7 @@ void register_import(CLI::App& app, Action& action) {
   sub->add_option("--wav", options->wav_path, "recording whose BWF time reference dates the log (no start_utc)");
   sub->add_option("--clock-offset-s", options->clock_offset_s,
                   "usbllong: recording time = device measurement time + this (s), default 0");
+  add_console_flags(sub, false, true);
   sub->callback([options, &action] { action = [options] { return run_import(*options); }; });
 }
 

@@ -1,4 +1,5 @@
 // `usbl influence`: positioning error caused by each installation angle alone (paper III.B).
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <usbl/core/atomic_file.hpp>
@@ -13,8 +14,6 @@
 
 namespace usbl::app {
 namespace {
-
-using io::render_png;
 
 using positioning::InstallationAxis;
 
@@ -35,22 +34,6 @@ std::vector<InstallationAxis> parse_axes(const std::string& axis) {
   return {InstallationAxis::heading, InstallationAxis::pitch, InstallationAxis::roll};
 }
 
-int draw_plots(const InfluenceOptions& o, const std::vector<InstallationAxis>& axes) {
-  const std::filesystem::path dir(o.plot_dir);
-  std::filesystem::create_directories(dir);
-  int failures = 0;
-  for (const auto& figure : io::influence_figures(axes, o.angles_deg, o.depth_m)) {
-    const auto png = dir / figure.file;
-    if (const auto error = render_png(figure.spec, png)) {
-      std::cerr << "usbl influence: plot " << png.string() << " missing: " << *error << "\n";
-      ++failures;
-    } else {
-      std::cerr << "usbl influence: wrote " << png.string() << "\n";
-    }
-  }
-  return failures == 0 ? 0 : 1;
-}
-
 int run_influence(const InfluenceOptions& o) {
   const auto axes = parse_axes(o.axis);
   const auto rows = positioning::influence_table(axes, o.angles_deg, o.horizontal_distance_m, o.depth_m);
@@ -63,9 +46,11 @@ int run_influence(const InfluenceOptions& o) {
     core::AtomicOutputFile file(o.out_path);
     file.stream() << text;
     file.commit();
-    std::cerr << "usbl influence: wrote " << o.out_path << "\n";
+    if (console().verbose) std::cerr << "usbl influence: wrote " << o.out_path << "\n";
   }
-  return o.plot_dir.empty() ? 0 : draw_plots(o, axes);
+  if (o.plot_dir.empty()) return 0;
+  return render_figures("influence", o.plot_dir, io::influence_figures(axes, o.angles_deg, o.depth_m),
+                        console().verbose);
 }
 
 }  // namespace
@@ -91,6 +76,7 @@ void register_influence(CLI::App& app, Action& action) {
       ->capture_default_str();
   sub->add_option("--out", options->out_path, "write the table to this file instead of standard output");
   sub->add_option("--plot", options->plot_dir, "draw the paper's Fig. 13-18 as PNG files into this folder");
+  add_console_flags(sub, false, false);
   sub->callback([options, &action] { action = [options] { return run_influence(*options); }; });
 }
 

@@ -1,4 +1,5 @@
 // `usbl simulate`: a scenario with known truth becomes the files a real system records.
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <usbl/simulation/outputs.hpp>
@@ -9,7 +10,6 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <unistd.h>
 
 namespace usbl::app {
 namespace {
@@ -21,11 +21,11 @@ struct SimulateOptions {
 
 int run_simulate(const SimulateOptions& o) {
   auto scenario = simulation::load_scenario(o.scenario_path);
-  for (const auto& w : scenario.warnings) std::cerr << "usbl simulate: warning: " << w << "\n";
+  print_warnings("simulate", scenario.warnings);
   const auto started = std::chrono::steady_clock::now();
   const simulation::ScenarioSimulator simulator(std::move(scenario));
-  for (const auto& w : simulator.warnings()) std::cerr << "usbl simulate: warning: " << w << "\n";
-  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  print_warnings("simulate", simulator.warnings());
+  const bool terminal = console().show_progress();
   std::function<void(double)> progress;
   if (terminal) {
     progress = [](double fraction) {
@@ -36,6 +36,13 @@ int run_simulate(const SimulateOptions& o) {
   const auto files = simulation::write_simulation(simulator, o.out_dir, progress);
   if (terminal) std::fprintf(stderr, "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (console().verbose) {
+    for (const auto& file : {files.recording, files.navigation, files.navigation_true, files.system, files.ping_times,
+                             files.truth_csv, files.truth_json, files.profile}) {
+      if (!file.empty()) std::cerr << "usbl simulate: wrote " << file.string() << "\n";
+    }
+  }
+  if (console().quiet) return 0;
   std::cerr << "usbl simulate: " << simulator.truth().size() << " replies, " << simulator.channel_count()
             << " channels, " << simulator.duration_s() << " s of recording written to " << o.out_dir << " in "
             << seconds << " s";
@@ -56,6 +63,7 @@ void register_simulate(CLI::App& app, Action& action) {
                                  "angles zero), truth.csv and truth.json (docs/simulator.md)");
   sub->add_option("--scenario", options->scenario_path, "scenario YAML file")->required();
   sub->add_option("--out", options->out_dir, "output folder (created if needed)")->required();
+  add_console_flags(sub, true, false);
   sub->callback([options, &action] { action = [options] { return run_simulate(*options); }; });
 }
 

@@ -1,4 +1,5 @@
 // `usbl soundspeed`: sound speed from temperature, salinity and depth or pressure.
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <usbl/ocean/sound_speed.hpp>
@@ -31,7 +32,7 @@ int run_soundspeed(const SoundSpeedOptions& o) {
   if (o.has_depth) point.depth_m = o.depth_m;
   if (o.has_pressure) point.pressure_dbar = o.pressure_dbar;
   const double speed_mps = sound_speed_mps(*equation, point);
-  if (const auto warning = outside_validity_range(*equation, point)) {
+  if (const auto warning = outside_validity_range(*equation, point); warning && !console().quiet) {
     std::cerr << "usbl soundspeed: warning: " << *warning << "\n";
   }
   std::cout << std::fixed << std::setprecision(3) << speed_mps << "\n";
@@ -58,6 +59,7 @@ void register_soundspeed(CLI::App& app, Action& action) {
   sub->add_option("--latitude-deg", o->latitude_deg, "latitude for the depth/pressure conversion (Saunders 1981)")
       ->check(CLI::Range(-90.0, 90.0))
       ->capture_default_str();
+  add_console_flags(sub, false, false);
   sub->callback([o, depth, pressure, &action] {
     o->has_depth = depth->count() > 0;
     o->has_pressure = pressure->count() > 0;

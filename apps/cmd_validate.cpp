@@ -1,5 +1,6 @@
 // `usbl validate`: simulate -> process -> calibrate -> compare against the truth, with a
 // report (markdown + JSON) and the paper's Fig. 22-24 as PNG plots.
+#include "cli_support.hpp"
 #include "commands.hpp"
 
 #include <usbl/core/atomic_file.hpp>
@@ -7,7 +8,6 @@
 #include <usbl/io/gnuplot_figure.hpp>
 #include <usbl/simulation/validation_run.hpp>
 
-#include <unistd.h>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -24,8 +24,9 @@ struct ValidateOptions {
 };
 
 int run_validate(const ValidateOptions& o) {
-  const bool terminal = ::isatty(STDERR_FILENO) != 0;
+  const bool terminal = console().show_progress();
   const auto say = [terminal](const std::string& text) {
+    if (console().quiet) return;
     if (terminal) std::cerr << "\r" << std::string(60, ' ') << "\r";
     std::cerr << "usbl validate: " << text << "\n";
   };
@@ -44,6 +45,7 @@ int run_validate(const ValidateOptions& o) {
       run.missing.push_back("plot " + figure.file + ": " + *error);
     } else {
       figure.drawn = true;
+      if (console().verbose) say("wrote " + (dir / figure.file).string());
     }
   }
   run.seconds["plots"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -70,6 +72,7 @@ void register_validate(CLI::App& app, Action& action) {
   sub->add_option("--out", options->out_dir, "output folder (created if needed)")->required();
   sub->add_flag("!--drop-recording", options->keep_recording,
                 "delete simulated/recording.wav at the end (it is the large file)");
+  add_console_flags(sub, true, false);
   sub->callback([options, &action] { action = [options] { return run_validate(*options); }; });
 }
 

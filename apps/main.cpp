@@ -4,7 +4,7 @@
 #include "commands.hpp"
 
 #include <usbl/core/messages.hpp>
-
+#include <usbl/core/output_checks.hpp>
 #include <usbl/core/suggest.hpp>
 
 #include <algorithm>
@@ -121,19 +121,7 @@ int main(int argc, char** argv) {
     // The stack is unwound, so the run's buffers are free again; still, a second failure must
     // not leave the user with nothing.
     try {
-      std::string inputs;
-      bool input_option = false;
-      for (int k = 2; k < argc; ++k) {
-        const std::string word = argv[k];
-        if (word.rfind("-", 0) == 0) {
-          const std::string name = word.substr(0, word.find('='));
-          input_option = name == "--config" || name == "--wav" || name == "--nav" || name == "--fixes" ||
-                         name == "--scenario" || name == "--design" || name == "--in" || name == "--truth";
-          if (input_option && name != word) inputs += (inputs.empty() ? "" : ", ") + word.substr(name.size() + 1);
-        } else if (input_option) {
-          inputs += (inputs.empty() ? "" : ", ") + word;
-        }
-      }
+      const std::string inputs = usbl::core::input_arguments(std::vector<std::string>(argv + std::min(argc, 2), argv + argc));
       const bool has_limit = chosen != nullptr && chosen->get_option_no_throw("--max-memory") != nullptr;
       std::cerr << where << ": out of memory while processing "
                 << usbl::core::printable(inputs.empty() ? "the inputs" : inputs, usbl::core::max_message_length)

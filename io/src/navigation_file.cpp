@@ -1,3 +1,4 @@
+#include <usbl/core/precision.hpp>
 #include <usbl/core/atomic_file.hpp>
 #include <usbl/core/csv.hpp>
 #include <usbl/core/errors.hpp>
@@ -47,11 +48,15 @@ positioning::Navigation read_navigation_csv(std::istream& in, const std::string&
 void write_navigation_csv(const std::filesystem::path& path, const std::vector<positioning::NavRecord>& records) {
   core::AtomicOutputFile file(path);
   auto& out = file.stream();
-  out.precision(12);
+  using core::fixed_text;
   out << "time_s,east_m,north_m,up_m,heading_deg,pitch_deg,roll_deg\n";
   for (const auto& r : records) {
-    out << r.time_s << ',' << r.origin_local_m.x() << ',' << r.origin_local_m.y() << ',' << r.origin_local_m.z() << ','
-        << r.heading_deg << ',' << r.pitch_deg << ',' << r.roll_deg << '\n';
+    out << fixed_text(r.time_s, core::time_decimals);
+    for (int k = 0; k < 3; ++k) out << ',' << fixed_text(r.origin_local_m[k], core::length_decimals);
+    for (const double angle_deg : {r.heading_deg, r.pitch_deg, r.roll_deg}) {
+      out << ',' << fixed_text(angle_deg, core::angle_decimals);
+    }
+    out << '\n';
   }
   file.commit();
 }

@@ -1,3 +1,4 @@
+#include <usbl/core/precision.hpp>
 #include <usbl/core/atomic_file.hpp>
 #include <usbl/core/csv.hpp>
 #include <usbl/core/errors.hpp>
@@ -55,7 +56,11 @@ ocean::SoundSpeedProfile read_sound_speed_profile_csv(const std::filesystem::pat
 void write_sound_speed_profile_csv(const std::filesystem::path& path, const ocean::SoundSpeedProfile& profile) {
   core::AtomicOutputFile file(path);
   file.stream() << "depth_m,speed_mps\n";
-  for (const auto& p : profile.points()) file.stream() << p.depth_m << ',' << p.speed_mps << '\n';
+  // Depth to 0.1 mm, speed to 0.1 mm/s: far below what a profiler measures.
+  for (const auto& p : profile.points()) {
+    file.stream() << core::fixed_text(p.depth_m, core::length_decimals) << ','
+                  << core::fixed_text(p.speed_mps, core::length_decimals) << '\n';
+  }
   file.commit();
 }
 

@@ -1,3 +1,4 @@
+#include <usbl/core/precision.hpp>
 #include <usbl/core/units.hpp>
 #include <usbl/positioning/influence.hpp>
 #include <usbl/positioning/rotations.hpp>
@@ -94,10 +95,15 @@ std::vector<InfluenceRow> influence_table(const std::vector<InstallationAxis>& a
 std::string influence_csv_text(const std::vector<InfluenceRow>& rows) {
   std::ostringstream out;
   out << "axis,angle_deg,eps_x_m,eps_y_m,eps_z_m,eps_h_m,rel_x,rel_y,rel_z,rel_h\n";
-  out << std::setprecision(10);
+  // Angles to 1e-6 deg, errors to 0.1 mm, relative errors to 1e-9 (0.1 mm in 100 km).
+  using core::fixed_text;
   for (const auto& r : rows) {
-    out << to_string(r.axis) << ',' << r.angle_deg << ',' << r.eps_x_m << ',' << r.eps_y_m << ',' << r.eps_z_m << ','
-        << r.eps_h_m << ',' << r.rel_x << ',' << r.rel_y << ',' << r.rel_z << ',' << r.rel_h << '\n';
+    out << to_string(r.axis) << ',' << fixed_text(r.angle_deg, core::angle_decimals);
+    for (const double eps_m : {r.eps_x_m, r.eps_y_m, r.eps_z_m, r.eps_h_m}) {
+      out << ',' << fixed_text(eps_m, core::length_decimals);
+    }
+    for (const double rel : {r.rel_x, r.rel_y, r.rel_z, r.rel_h}) out << ',' << fixed_text(rel, core::unit_decimals);
+    out << '\n';
   }
   return out.str();
 }

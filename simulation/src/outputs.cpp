@@ -1,3 +1,4 @@
+#include <usbl/core/precision.hpp>
 #include <usbl/core/units.hpp>
 #include <usbl/io/navigation_file.hpp>
 #include <usbl/ocean/sound_profile.hpp>
@@ -14,48 +15,55 @@ namespace usbl::simulation {
 namespace {
 
 core::Json json_vector(const Eigen::Vector3d& v) {
-  return core::Json::array({core::json_number(v.x()), core::json_number(v.y()), core::json_number(v.z())});
+  using core::json_fixed;
+  using core::length_decimals;
+  return core::Json::array({json_fixed(v.x(), length_decimals), json_fixed(v.y(), length_decimals),
+                            json_fixed(v.z(), length_decimals)});
 }
 
 core::Json truth_json(const ScenarioSimulator& simulator, const SimulationFiles& files) {
+  using core::json_fixed;
   using core::json_number;
   using core::rad_to_deg;
+  // Physical precision (core/precision.hpp); gains and absorptions to 10 significant digits.
+  const auto deg = [](double rad) { return json_fixed(rad_to_deg(rad), core::angle_decimals); };
+  const auto metres = [](double m) { return json_fixed(m, core::length_decimals); };
   const auto& s = simulator.scenario();
   core::Json out;
   out["scenario"] = {{"name", s.name}, {"description", s.description}, {"source", s.source}, {"seed", s.seed}};
-  out["installation"] = {{"heading_deg", json_number(rad_to_deg(s.installation.angles.heading_rad))},
-                         {"pitch_deg", json_number(rad_to_deg(s.installation.angles.pitch_rad))},
-                         {"roll_deg", json_number(rad_to_deg(s.installation.angles.roll_rad))},
+  out["installation"] = {{"heading_deg", deg(s.installation.angles.heading_rad)},
+                         {"pitch_deg", deg(s.installation.angles.pitch_rad)},
+                         {"roll_deg", deg(s.installation.angles.roll_rad)},
                          {"lever_arm_m", json_vector(s.installation.lever_arm_vessel_m)}};
   out["sound_speed_mps"] = json_number(s.sound_speed_mps);
   if (s.sound_velocity) {
     core::Json profile = core::Json::array();
     for (const auto& point : s.sound_velocity->profile.points()) {
-      profile.push_back({json_number(point.depth_m), json_number(point.speed_mps)});
+      profile.push_back({metres(point.depth_m), metres(point.speed_mps)});
     }
     out["sound_velocity"] = {{"profile_csv", s.sound_velocity->profile_csv},
-                             {"array_depth_m", json_number(simulator.mean_array_depth_m())},
+                             {"array_depth_m", metres(simulator.mean_array_depth_m())},
                              {"profile", profile}};
   }
   out["recording"] = {{"sample_rate_hz", json_number(simulator.sample_rate_hz())},
                       {"sample_format", std::string(to_string(s.recording.sample_format))},
                       {"channels", simulator.channel_count()},
                       {"frames", simulator.frame_count()},
-                      {"duration_s", json_number(simulator.duration_s())},
+                      {"duration_s", json_fixed(simulator.duration_s(), core::time_decimals)},
                       {"noise_rms_fs", json_number(s.noise.rms_fs)}};
   core::Json transponders = core::Json::array();
   for (std::size_t j = 0; j < s.transponders.size(); ++j) {
     const auto& t = s.transponders[j];
     transponders.push_back({{"id", t.id},
                             {"position_enu_m", json_vector(*t.position_local_m)},
-                            {"turnaround_s", json_number(t.turnaround_s)},
+                            {"turnaround_s", json_fixed(t.turnaround_s, core::time_decimals)},
                             {"centre_frequency_hz", json_number(t.reply.centre_frequency_hz())},
-                            {"amplitude_at_1m_fs", json_number(simulator.amplitude_at_1m_fs()[j])},
-                            {"absorption_db_per_km", json_number(simulator.absorption_db_per_km()[j])}});
+                            {"amplitude_at_1m_fs", json_number(simulator.amplitude_at_1m_fs()[j], 10)},
+                            {"absorption_db_per_km", json_number(simulator.absorption_db_per_km()[j], 10)}});
   }
   out["transponders"] = transponders;
   out["track"] = {{"type", std::string(to_string(s.track.type))},
-                  {"loop_length_m", json_number(simulator.trajectory().loop_length_m())},
+                  {"loop_length_m", metres(simulator.trajectory().loop_length_m())},
                   {"speed_mps", json_number(s.track.speed_mps)}};
   out["pings"] = s.pings.transmit_times_s().size();
   out["replies"] = simulator.truth().size();

@@ -1,3 +1,4 @@
+#include <usbl/core/precision.hpp>
 #include <usbl/core/errors.hpp>
 #include <usbl/core/input_file.hpp>
 #include <usbl/core/units.hpp>
@@ -552,7 +553,7 @@ io::SystemConfig system_config_for(const Scenario& scenario, const std::string& 
 void write_ping_times_csv(const std::filesystem::path& path, const std::vector<double>& times_s) {
   core::AtomicOutputFile file(path);
   file.stream() << "t_tx_s\n";
-  for (const double t_s : times_s) file.stream() << t_s << '\n';
+  for (const double t_s : times_s) file.stream() << core::fixed_text(t_s, core::time_decimals) << '\n';
   file.commit();
 }
 

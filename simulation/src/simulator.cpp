@@ -2,6 +2,7 @@
 #include <usbl/positioning/navigation.hpp>
 #include <usbl/simulation/simulator.hpp>
 
+#include <usbl/core/precision.hpp>
 #include <usbl/core/atomic_file.hpp>
 #include <usbl/core/csv.hpp>
 #include <usbl/core/errors.hpp>
@@ -519,15 +520,29 @@ void write_truth_csv(const std::filesystem::path& path, const std::vector<TruthR
   if (arrival) columns.insert(columns.end(), {"arrival_cos_x", "arrival_cos_y"});
   for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << columns[k];
   out << '\n';
+  using core::fixed_text;
+  // Physical precision (times 1 ns, lengths 0.1 mm, SNR 0.01 dB); the per-element arrivals to
+  // 1 ps because their differences are the TDOAs.
+  const auto put = [&out](double value, int decimals) { out << ',' << fixed_text(value, decimals); };
   for (const auto& r : rows) {
-    out << r.ping << ',' << core::csv_field(r.transponder) << ',' << r.t_tx_s << ',' << r.t_interrogated_s << ','
-        << r.t_reply_s << ',' << r.t_rx_s << ',' << r.slant_range_m << ',' << r.range_at_tx_m << ',' << r.range_at_rx_m
-        << ',' << r.cos_x << ',' << r.cos_y << ',' << r.p_array_m.x() << ',' << r.p_array_m.y() << ','
-        << r.p_array_m.z() << ',' << r.p_local_m.x() << ',' << r.p_local_m.y() << ',' << r.p_local_m.z() << ','
-        << r.doppler_factor << ',' << r.amplitude_fs << ',';
-    if (std::isfinite(r.expected_snr_db)) out << r.expected_snr_db;
-    for (int e = 0; e < element_count; ++e) out << ',' << r.t_rx_element_s[static_cast<std::size_t>(e)];
-    if (arrival) out << ',' << r.arrival_cos_x.value_or(NAN) << ',' << r.arrival_cos_y.value_or(NAN);
+    out << r.ping << ',' << core::csv_field(r.transponder);
+    for (const double t_s : {r.t_tx_s, r.t_interrogated_s, r.t_reply_s, r.t_rx_s}) put(t_s, core::time_decimals);
+    for (const double d_m : {r.slant_range_m, r.range_at_tx_m, r.range_at_rx_m}) put(d_m, core::length_decimals);
+    put(r.cos_x, core::unit_decimals);
+    put(r.cos_y, core::unit_decimals);
+    for (int k = 0; k < 3; ++k) put(r.p_array_m[k], core::length_decimals);
+    for (int k = 0; k < 3; ++k) put(r.p_local_m[k], core::length_decimals);
+    put(r.doppler_factor, core::element_time_decimals);  // 1e-12: a speed of 1.5 nm/s
+    put(r.amplitude_fs, core::unit_decimals);
+    out << ',';
+    if (std::isfinite(r.expected_snr_db)) out << fixed_text(r.expected_snr_db, core::snr_decimals);
+    for (int e = 0; e < element_count; ++e) {
+      put(r.t_rx_element_s[static_cast<std::size_t>(e)], core::element_time_decimals);
+    }
+    if (arrival) {
+      put(r.arrival_cos_x.value_or(NAN), core::unit_decimals);
+      put(r.arrival_cos_y.value_or(NAN), core::unit_decimals);
+    }
     out << '\n';
   }
   file.commit();

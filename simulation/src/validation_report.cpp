@@ -1,3 +1,4 @@
+#include <usbl/core/precision.hpp>
 #include <usbl/core/units.hpp>
 #include <usbl/simulation/validation_run.hpp>
 
@@ -112,7 +113,7 @@ void markdown_angles(std::ostream& md, const ValidationRun& run) {
   md << "\nPaper method increments (Table 5 layout, degrees):\n\n| iteration | roll | pitch | heading "
         "|\n|---|---|---|---|\n";
   for (std::size_t k = 0; k < std::min<std::size_t>(iterations.size(), 25); ++k) {
-    md << std::setprecision(10) << "| " << k + 1 << " | " << rad_to_deg(iterations[k].roll_increment_rad) << " | "
+    md << std::setprecision(core::angle_decimals) << "| " << k + 1 << " | " << rad_to_deg(iterations[k].roll_increment_rad) << " | "
        << rad_to_deg(iterations[k].pitch_increment_rad) << " | " << rad_to_deg(iterations[k].heading_increment_rad)
        << " |\n";
   }
@@ -134,11 +135,18 @@ void markdown_positions(std::ostream& md, const ValidationRun& run) {
   }
 }
 
-core::Json stats_json(const ErrorStats& s) {
-  using core::json_number;
-  return {{"count", s.count},          {"mean", json_number(s.mean)}, {"rms", json_number(s.rms)},
-          {"p95", json_number(s.p95)}, {"p99", json_number(s.p99)},   {"max", json_number(s.max)}};
+/// `decimals`: the physical precision of the quantity (core/precision.hpp).
+core::Json stats_json(const ErrorStats& s, int decimals) {
+  using core::json_fixed;
+  return {{"count", s.count},
+          {"mean", json_fixed(s.mean, decimals)},
+          {"rms", json_fixed(s.rms, decimals)},
+          {"p95", json_fixed(s.p95, decimals)},
+          {"p99", json_fixed(s.p99, decimals)},
+          {"max", json_fixed(s.max, decimals)}};
 }
+
+core::Json deg(double angle_rad) { return core::json_fixed(rad_to_deg(angle_rad), core::angle_decimals); }
 
 core::Json installation_json(const InstallationOutcome& outcome) {
   using core::json_number;
@@ -146,17 +154,17 @@ core::Json installation_json(const InstallationOutcome& outcome) {
   core::Json o{{"name", outcome.name},
                {"status", outcome.status},
                {"message", outcome.message},
-               {"heading_deg", json_number(rad_to_deg(a.heading_rad))},
-               {"pitch_deg", json_number(rad_to_deg(a.pitch_rad))},
-               {"roll_deg", json_number(rad_to_deg(a.roll_rad))}};
+               {"heading_deg", deg(a.heading_rad)},
+               {"pitch_deg", deg(a.pitch_rad)},
+               {"roll_deg", deg(a.roll_rad)}};
   if (outcome.sigma) {
-    o["sigma_heading_deg"] = json_number(rad_to_deg(outcome.sigma->heading_rad));
-    o["sigma_pitch_deg"] = json_number(rad_to_deg(outcome.sigma->pitch_rad));
-    o["sigma_roll_deg"] = json_number(rad_to_deg(outcome.sigma->roll_rad));
+    o["sigma_heading_deg"] = deg(outcome.sigma->heading_rad);
+    o["sigma_pitch_deg"] = deg(outcome.sigma->pitch_rad);
+    o["sigma_roll_deg"] = deg(outcome.sigma->roll_rad);
   }
   core::Json horizontal = core::Json::object(), vertical = core::Json::object();
-  for (const auto& [id, h] : outcome.horizontal_m) horizontal[id] = stats_json(h);
-  for (const auto& [id, v] : outcome.vertical_m) vertical[id] = stats_json(v);
+  for (const auto& [id, h] : outcome.horizontal_m) horizontal[id] = stats_json(h, core::length_decimals);
+  for (const auto& [id, v] : outcome.vertical_m) vertical[id] = stats_json(v, core::length_decimals);
   o["horizontal_error_m"] = horizontal;
   o["vertical_error_m"] = vertical;
   return o;
@@ -188,25 +196,25 @@ core::Json validation_report_json(const ValidationRun& run) {
   core::Json js;
   js["scenario"] = run.scenario_name;
   js["scenario_file"] = run.scenario_path;
-  js["true_angles_deg"] = {{"heading", json_number(rad_to_deg(run.true_angles.heading_rad))},
-                           {"pitch", json_number(rad_to_deg(run.true_angles.pitch_rad))},
-                           {"roll", json_number(rad_to_deg(run.true_angles.roll_rad))}};
+  js["true_angles_deg"] = {{"heading", deg(run.true_angles.heading_rad)},
+                           {"pitch", deg(run.true_angles.pitch_rad)},
+                           {"roll", deg(run.true_angles.roll_rad)}};
   js["seconds"] = core::Json::object();
-  for (const auto& [stage, s] : run.seconds) js["seconds"][stage] = json_number(s);
+  for (const auto& [stage, s] : run.seconds) js["seconds"][stage] = core::json_fixed(s, 3);  // wall time, 1 ms
   js["fix_status"] = core::Json::object();
   for (const auto& [name, count] : run.fix_status_counts) js["fix_status"][name] = count;
   js["front_end"] = core::Json::object();
   for (const auto& e : run.front_end) {
-    core::Json t{{"t_rx_s", stats_json(e.t_rx_s)},
-                 {"slant_range_m", stats_json(e.slant_range_m)},
-                 {"bearing_deg", stats_json(e.bearing_deg)},
-                 {"cos_x", stats_json(e.cos_x)},
-                 {"cos_y", stats_json(e.cos_y)},
-                 {"range_at_rx_m", stats_json(e.range_at_rx_m)}};
+    core::Json t{{"t_rx_s", stats_json(e.t_rx_s, core::time_decimals)},
+                 {"slant_range_m", stats_json(e.slant_range_m, core::length_decimals)},
+                 {"bearing_deg", stats_json(e.bearing_deg, core::angle_decimals)},
+                 {"cos_x", stats_json(e.cos_x, core::unit_decimals)},
+                 {"cos_y", stats_json(e.cos_y, core::unit_decimals)},
+                 {"range_at_rx_m", stats_json(e.range_at_rx_m, core::length_decimals)}};
     if (!run.motion_corrected) {
-      t["t_rx_less_lfm_coupling_s"] = stats_json(e.t_rx_less_lfm_coupling_s);
-      t["cos_x_vs_true_tdoa"] = stats_json(e.cos_x_vs_true_tdoa);
-      t["cos_y_vs_true_tdoa"] = stats_json(e.cos_y_vs_true_tdoa);
+      t["t_rx_less_lfm_coupling_s"] = stats_json(e.t_rx_less_lfm_coupling_s, core::time_decimals);
+      t["cos_x_vs_true_tdoa"] = stats_json(e.cos_x_vs_true_tdoa, core::unit_decimals);
+      t["cos_y_vs_true_tdoa"] = stats_json(e.cos_y_vs_true_tdoa, core::unit_decimals);
     }
     js["front_end"][e.transponder] = t;
   }
@@ -214,9 +222,9 @@ core::Json validation_report_json(const ValidationRun& run) {
   for (const auto& outcome : run.installations) js["installations"].push_back(installation_json(outcome));
   js["paper_iterations_deg"] = core::Json::array();
   for (const auto& it : run.paper_iterations) {
-    js["paper_iterations_deg"].push_back(core::Json::array({json_number(rad_to_deg(it.roll_increment_rad)),
-                                                            json_number(rad_to_deg(it.pitch_increment_rad)),
-                                                            json_number(rad_to_deg(it.heading_increment_rad))}));
+    js["paper_iterations_deg"].push_back(core::Json::array({deg(it.roll_increment_rad),
+                                                            deg(it.pitch_increment_rad),
+                                                            deg(it.heading_increment_rad)}));
   }
   js["figures"] = core::Json::array();
   for (const auto& f : run.figures) {

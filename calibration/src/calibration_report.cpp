@@ -138,10 +138,16 @@ std::pair<io::PlotSpec, io::PlotSpec> error_figures(const CalibrationRun& run, s
     v_before.x.push_back(n), v_before.y.push_back(before.z());
     v_after.x.push_back(n), v_after.y.push_back(after.z());
   }
-  // Drawn last so that the clouds do not hide where the transponder is.
-  const io::PlotSeries reference{
-      run.reference_surveyed ? "transponder (survey)" : "transponder (estimated)", {0.0}, {0.0}};
+  // Drawn last so that the clouds do not hide where the transponder is; the after cloud gets
+  // its own panel and scale, at the before scale it is a blob over the transponder.
+  const io::PlotSeries reference{run.reference_surveyed ? "transponder (survey)" : "transponder (estimated)",
+                                 {0.0},
+                                 {0.0},
+                                 io::SeriesStyle::marker};
+  h_before.style = h_after.style = io::SeriesStyle::points;
+  h_before.in_zoom = false;
   horizontal.series = {h_before, h_after, reference};
+  horizontal.zoom_title = "after calibration, own scale";
   vertical.series = {v_before, v_after};
   return {horizontal, vertical};
 }
@@ -204,12 +210,7 @@ std::vector<CalibrationFigure> calibration_figures(const CalibrationRun& run) {
     const std::string suffix = first ? "" : "_" + set.transponder_ids[t];
     first = false;
     auto [horizontal, vertical] = error_figures(run, t);
-    // The after cloud on its own scale: at the before scale it is a blob hiding the transponder.
-    auto after_only = horizontal;
-    after_only.title = "Transponder " + set.transponder_ids[t] + ": horizontal position after calibration (Fig. 23, zoom)";
-    after_only.series.erase(after_only.series.begin());
     figures.push_back({"fig23_horizontal" + suffix + ".png", std::move(horizontal)});
-    figures.push_back({"fig23_horizontal_after" + suffix + ".png", std::move(after_only)});
     figures.push_back({"fig24_vertical" + suffix + ".png", std::move(vertical)});
   }
   return figures;

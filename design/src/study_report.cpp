@@ -248,10 +248,12 @@ std::vector<StudyFigure> study_figures(const DesignSpec& spec, const StudyResult
                       false,
                       false,
                       true};
+    int colour = 0;  // one hue per reply band: analytic solid, Monte Carlo dashed with points
     for (const auto& c : r.candidates) {
       if (c.array_name != array_name) continue;
       const std::string name = plot_label(c.reply_name);
-      io::PlotSeries b{name, {}, {}}, w{name, {}, {}}, l{name, {}, {}};
+      const int hue = colour++;
+      io::PlotSeries b{name, {}, {}, io::SeriesStyle::line, hue}, w = b, l = b;
       for (const auto& p : c.analytic.front()) {
         b.x.push_back(p.snr_db);
         b.y.push_back(budget ? p.bearing_std_budget_deg : p.bearing_std_noise_deg);
@@ -268,7 +270,7 @@ std::vector<StudyFigure> study_figures(const DesignSpec& spec, const StudyResult
       wrong.series.push_back(w);
       lost.series.push_back(l);
       if (c.monte_carlo.empty()) continue;
-      io::PlotSeries bm{name + " (MC)", {}, {}}, wm{name + " (MC)", {}, {}}, lm{name + " (MC)", {}, {}};
+      io::PlotSeries bm{name + " (MC)", {}, {}, io::SeriesStyle::dashed_points, hue}, wm = bm, lm = bm;
       for (std::size_t k = 0; k < c.monte_carlo.size(); ++k) {
         const auto& m = c.monte_carlo[k];
         if (m.correct >= 10) {  // fewer correct fixes give no usable rms

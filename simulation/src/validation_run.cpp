@@ -310,9 +310,15 @@ void add_figures(ValidationRun& run, const std::string& first_id) {
                      true,
                      false};
   fig23.series.push_back(series("before calibration (angles 0)", before.east_m, before.north_m, first_id));
-  if (after)
+  fig23.series.back().style = io::SeriesStyle::points;
+  fig23.series.back().in_zoom = false;
+  if (after) {
     fig23.series.push_back(series("after calibration (" + after->name + ")", after->east_m, after->north_m, first_id));
-  fig23.series.push_back({"truth", {0.0}, {0.0}});
+    fig23.series.back().style = io::SeriesStyle::points;
+    // At the before scale the after cloud is a blob over the truth: its own panel and scale.
+    fig23.zoom_title = "after calibration (" + after->name + "), own scale";
+  }
+  fig23.series.push_back({"truth", {0.0}, {0.0}, io::SeriesStyle::marker});  // last: on top
   run.figures.push_back({"fig23_horizontal.png",
                          "Horizontal position of " + first_id + " before and after calibration (paper Fig. 23)",
                          fig23});

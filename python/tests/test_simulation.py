@@ -21,14 +21,17 @@ def test_simulate_matches_usbl_simulate(program, tmp_path):
     # The file is PCM16: the array is the signal before it is quantised to steps of 1/32768,
     # so they differ by less than one step (the writer does not round to nearest).
     assert np.max(np.abs(survey["recording"] - samples)) <= 1.0 / 32768 + 1e-9
+    # nav.csv states times to 1 ns, positions to 0.1 mm and angles to 1e-6 deg.
+    tolerance = {"time_s": 0.5e-9, "heading_deg": 0.5e-6, "pitch_deg": 0.5e-6, "roll_deg": 0.5e-6}
     nav = usbl.read_navigation(tmp_path / "nav.csv")
     for column, values in nav.items():
-        assert np.allclose(survey["navigation"][column], values, rtol=1e-12, atol=1e-9), column
+        atol = tolerance.get(column, 0.5e-4) + 1e-12
+        assert np.allclose(survey["navigation"][column], values, rtol=0.0, atol=atol), column
     with open(tmp_path / "truth.csv", newline="") as f:
         truth = list(csv.DictReader(f))
     assert len(truth) == len(survey["truth"]["ping"])
     for i, row in enumerate(truth):
-        assert float(row["t_rx_s"]) == pytest.approx(survey["truth"]["t_rx_s"][i], abs=1e-15)
+        assert float(row["t_rx_s"]) == pytest.approx(survey["truth"]["t_rx_s"][i], abs=0.5e-9 + 1e-15)
         assert row["transponder"] == survey["truth"]["transponder"][i]
     angles = json.loads((tmp_path / "truth.json").read_text())
     assert survey["config"].installation_angles_deg == {"heading_deg": 0.0, "pitch_deg": 0.0, "roll_deg": 0.0}

@@ -229,7 +229,8 @@ TEST(LayeredSimulator, SystemYamlCarriesTheProfile) {
   const auto truth = read_truth_csv(files.truth_csv);
   ASSERT_EQ(truth.size(), sim.truth().size());
   ASSERT_TRUE(truth.front().arrival_cos_x);
-  EXPECT_NEAR(*truth.front().arrival_cos_x, *sim.truth().front().arrival_cos_x, 1e-15);
+  EXPECT_NEAR(*truth.front().arrival_cos_x, *sim.truth().front().arrival_cos_x, 0.5e-9)
+      << "truth.csv states cosines to 1e-9";
   const auto config = usbl::io::load_system_config(files.system);
   EXPECT_DOUBLE_EQ(config.sound_speed_mps, sim.scenario().sound_speed_mps) << "the straight-line speed is kept";
   ASSERT_TRUE(config.sound_velocity && config.sound_velocity->profile) << "the processor reads the profile back";

@@ -273,7 +273,7 @@ TEST(Simulator, WritesEveryOutputFile) {
   EXPECT_NEAR(config.pings.times_s[1], 0.22, 1e-12);
   const auto back = read_truth_csv(files.truth_csv);
   ASSERT_EQ(back.size(), sim.truth().size());
-  EXPECT_DOUBLE_EQ(back[3].t_rx_s, sim.truth()[3].t_rx_s) << "17 significant digits round-trip doubles";
+  EXPECT_NEAR(back[3].t_rx_s, sim.truth()[3].t_rx_s, 0.5e-9) << "truth.csv states times to 1 ns";
   EXPECT_EQ(back[3].t_rx_element_s.size(), 4u);
   const auto nav = usbl::io::read_navigation_csv(files.navigation);
   EXPECT_GE(nav.last_time_s(), sim.duration_s() - 1e-9);

@@ -36,9 +36,9 @@ int run_calibrate(simulation::CalibrationJobRequest& r) {
   }
   simulation::write_calibration_outputs(r, job);
   const int plot_status =
-      r.plot_dir.empty() ? 0
-                         : render_figures("calibrate", r.plot_dir, calibration::calibration_figures(job.run),
-                                          console().verbose);
+      r.plot_dir.empty()
+          ? 0
+          : render_figures("calibrate", r.plot_dir, calibration::calibration_figures(job.run), console().verbose);
   if (!console().quiet) {
     std::cout << calibration::calibration_summary_text(job.run, job.truth) << "wrote " << r.report_path
               << (r.write_config_path.empty() ? std::string() : ", " + r.write_config_path)
@@ -76,9 +76,12 @@ void register_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--plot", o->plot_dir, "draw Fig. 22-24 of this run as PNG files into this folder");
   sub->add_flag("--estimate-transponder", o->values.estimate_transponder,
                 "lsq: estimate surveyed transponder positions too (unsurveyed ones always are)");
-  sub->add_flag("--estimate-range-scale", o->values.estimate_range_scale, "lsq: estimate a slant-range (sound-speed) scale");
+  sub->add_flag("--estimate-range-scale", o->values.estimate_range_scale,
+                "lsq: estimate a slant-range (sound-speed) scale");
   sub->add_flag("--estimate-lever-arm", o->values.estimate_lever_arm, "lsq: estimate the horizontal lever arm");
-  sub->add_option("--loss", o->values.loss, "lsq robust loss")->check(CLI::IsMember({"huber", "cauchy", "none"}))->capture_default_str();
+  sub->add_option("--loss", o->values.loss, "lsq robust loss")
+      ->check(CLI::IsMember({"huber", "cauchy", "none"}))
+      ->capture_default_str();
   sub->add_option("--reject", o->values.rejection_sigmas, "lsq: reject fixes beyond this many robust sigmas")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -98,7 +101,8 @@ void register_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--range-sigma", o->values.range_sigma_m, "1-sigma of the slant range (m)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_option("--rtk-horizontal-sigma", o->values.rtk_horizontal_sigma_m, "1-sigma of the vessel position per horizontal axis (m)")
+  sub->add_option("--rtk-horizontal-sigma", o->values.rtk_horizontal_sigma_m,
+                  "1-sigma of the vessel position per horizontal axis (m)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--rtk-vertical-sigma", o->values.rtk_vertical_sigma_m, "1-sigma of the vessel height (m)")
@@ -112,7 +116,9 @@ void register_calibrate(CLI::App& app, Action& action) {
   sub->add_option("--max-nav-gap", o->max_nav_gap_s, "skip fixes in navigation gaps longer than this (s; 0: no limit; default: the configuration's "
                   "processing.max_nav_gap_s, 2 s unless set)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--min-fixes", o->values.min_fixes, "fewest usable fixes")->check(CLI::Range(2, 100000000))->capture_default_str();
+  sub->add_option("--min-fixes", o->values.min_fixes, "fewest usable fixes")
+      ->check(CLI::Range(2, 100000000))
+      ->capture_default_str();
   add_console_flags(sub, true, true);
   sub->callback([o, &action] {
     if (o->fixes_path.empty() && o->wav_path.empty()) throw CLI::RequiredError("--fixes or --wav");

@@ -41,8 +41,9 @@ int run_export(const ExportOptions& o) {
     const auto fixes = io::read_fixes_csv(o.fixes_path);
     const auto summary = io::export_fixes(o.out_path, *format, config, fixes, nav ? &nav->navigation : nullptr,
                                           context.start_utc, o.fixes_path, o.time_decimals);
-    if (!console().quiet) std::cerr << name << "wrote " << summary.written << " " << o.format << " records to " << o.out_path << " ("
-              << summary.not_ok << " fixes not ok, " << summary.skipped << " ok fixes without navigation)\n";
+    if (!console().quiet)
+      std::cerr << name << "wrote " << summary.written << " " << o.format << " records to " << o.out_path << " ("
+                << summary.not_ok << " fixes not ok, " << summary.skipped << " ok fixes without navigation)\n";
     return 0;
   } catch (const std::exception& e) {
     std::cerr << name << e.what() << "\n";

@@ -65,8 +65,9 @@ int run_import(const ImportOptions& o) {
     const auto result = io::read_vendor_log(o.in_path, options, config, nav ? &nav->navigation : nullptr);
     io::write_fixes_csv(o.out_path, result.fixes);
     print_remarks(name, result.bad_lines, result.bad_examples, result.notes);
-    if (!console().quiet) std::cerr << name << "wrote " << result.fixes.size() << " fixes to " << o.out_path << " (" << result.compensated
-              << " with the attitude compensation undone, " << result.no_navigation << " without navigation)\n";
+    if (!console().quiet)
+      std::cerr << name << "wrote " << result.fixes.size() << " fixes to " << o.out_path << " (" << result.compensated
+                << " with the attitude compensation undone, " << result.no_navigation << " without navigation)\n";
     return 0;
   } catch (const std::exception& e) {
     std::cerr << name << e.what() << "\n";

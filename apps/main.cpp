@@ -121,7 +121,8 @@ int main(int argc, char** argv) {
     // The stack is unwound, so the run's buffers are free again; still, a second failure must
     // not leave the user with nothing.
     try {
-      const std::string inputs = usbl::core::input_arguments(std::vector<std::string>(argv + std::min(argc, 2), argv + argc));
+      const std::string inputs =
+          usbl::core::input_arguments(std::vector<std::string>(argv + std::min(argc, 2), argv + argc));
       const bool has_limit = chosen != nullptr && chosen->get_option_no_throw("--max-memory") != nullptr;
       std::cerr << where << ": out of memory while processing "
                 << usbl::core::printable(inputs.empty() ? "the inputs" : inputs, usbl::core::max_message_length)

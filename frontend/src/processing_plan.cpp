@@ -50,7 +50,8 @@ std::vector<RecordingJob> plan_recording_jobs(const std::vector<std::string>& wa
     }
   }
   if (out_dir.has_extension() && !fs::is_directory(out_dir)) {
-    throw core::UsageError("--out " + out_path + " looks like a file name, but several recordings need an output folder");
+    throw core::UsageError("--out " + out_path +
+                           " looks like a file name, but several recordings need an output folder");
   }
   core::check_output_folder("--out", out_dir);
   std::vector<RecordingJob> jobs;

@@ -51,11 +51,16 @@ std::string title_text(const std::string& text) {
 std::string style_text(const PlotSpec& spec, const PlotSeries& s, int colour) {
   const std::string lc = std::string(" lc rgb '") + kPalette[static_cast<std::size_t>(colour) % kPalette.size()] + "'";
   switch (s.style) {
-    case SeriesStyle::line: return "lines lw 2" + lc;
-    case SeriesStyle::dashed_points: return "linespoints dt 2 lw 1.5 pt 7 ps 0.8" + lc;
-    case SeriesStyle::points: return "points pt 7 ps 0.4" + lc;
-    case SeriesStyle::marker: return "points pt 3 ps 3.5 lw 3 lc rgb '#000000'";
-    case SeriesStyle::automatic: break;
+    case SeriesStyle::line:
+      return "lines lw 2" + lc;
+    case SeriesStyle::dashed_points:
+      return "linespoints dt 2 lw 1.5 pt 7 ps 0.8" + lc;
+    case SeriesStyle::points:
+      return "points pt 7 ps 0.4" + lc;
+    case SeriesStyle::marker:
+      return "points pt 3 ps 3.5 lw 3 lc rgb '#000000'";
+    case SeriesStyle::automatic:
+      break;
   }
   return (spec.points ? "points pt 7 ps 0.4" : "linespoints pt 7 ps 0.6") + lc;
 }
@@ -73,8 +78,10 @@ void equal_ranges(std::ostream& gp, const PlotSpec& spec, bool zoom, double aspe
   }
   if (!(x1 >= x0) || !(y1 >= y0)) return;
   double w = std::max(x1 - x0, 1e-9) * 1.08, h = std::max(y1 - y0, 1e-9) * 1.08;
-  if (w / h < aspect) w = h * aspect;
-  else h = w / aspect;
+  if (w / h < aspect)
+    w = h * aspect;
+  else
+    h = w / aspect;
   const double xc = 0.5 * (x0 + x1), yc = 0.5 * (y0 + y1);
   gp << "set xrange [" << xc - w / 2 << ":" << xc + w / 2 << "]\nset yrange [" << yc - h / 2 << ":" << yc + h / 2
      << "]\nset size ratio -1\n";

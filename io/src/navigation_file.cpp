@@ -1,7 +1,7 @@
-#include <usbl/core/precision.hpp>
 #include <usbl/core/atomic_file.hpp>
 #include <usbl/core/csv.hpp>
 #include <usbl/core/errors.hpp>
+#include <usbl/core/precision.hpp>
 #include <usbl/io/navigation_file.hpp>
 #include <usbl/positioning/navigation.hpp>
 

@@ -30,7 +30,9 @@ calibration::CalibrationRequest calibration_request(const CalibrationJobRequest&
   return calibration::request_from_options(values);
 }
 
-const std::string& data_path(const CalibrationJobRequest& r) { return r.fixes_path.empty() ? r.wav_path : r.fixes_path; }
+const std::string& data_path(const CalibrationJobRequest& r) {
+  return r.fixes_path.empty() ? r.wav_path : r.fixes_path;
+}
 
 /// The runs of a recording (one per pass, each pass's fixes written), or the one run of a fixes file.
 calibration::CalibrationRun calibrate(const CalibrationJobRequest& r, const io::SystemConfig& config,
@@ -109,7 +111,8 @@ void plan_calibration_outputs(CalibrationJobRequest& r) {
   if (!r.fixes_path.empty()) inputs.emplace_back("--fixes", r.fixes_path);
   if (!r.wav_path.empty()) inputs.emplace_back("--wav", r.wav_path);
   core::check_output_paths(
-      inputs, {{"--report", r.report_path}, {"--residuals", r.residuals_path}, {"--write-config", r.write_config_path}});
+      inputs,
+      {{"--report", r.report_path}, {"--residuals", r.residuals_path}, {"--write-config", r.write_config_path}});
 }
 
 CalibrationJob run_calibration_job(const CalibrationJobRequest& r) {

@@ -17,8 +17,8 @@ namespace {
 core::Json json_vector(const Eigen::Vector3d& v) {
   using core::json_fixed;
   using core::length_decimals;
-  return core::Json::array({json_fixed(v.x(), length_decimals), json_fixed(v.y(), length_decimals),
-                            json_fixed(v.z(), length_decimals)});
+  return core::Json::array(
+      {json_fixed(v.x(), length_decimals), json_fixed(v.y(), length_decimals), json_fixed(v.z(), length_decimals)});
 }
 
 core::Json truth_json(const ScenarioSimulator& simulator, const SimulationFiles& files) {

@@ -1,6 +1,6 @@
-#include <usbl/core/precision.hpp>
 #include <usbl/core/errors.hpp>
 #include <usbl/core/input_file.hpp>
+#include <usbl/core/precision.hpp>
 #include <usbl/core/units.hpp>
 #include <usbl/io/config.hpp>
 #include <usbl/io/reply_yaml.hpp>

@@ -2,10 +2,10 @@
 #include <usbl/positioning/navigation.hpp>
 #include <usbl/simulation/simulator.hpp>
 
-#include <usbl/core/precision.hpp>
 #include <usbl/core/atomic_file.hpp>
 #include <usbl/core/csv.hpp>
 #include <usbl/core/errors.hpp>
+#include <usbl/core/precision.hpp>
 #include <usbl/core/units.hpp>
 #include <usbl/dsp/replica.hpp>
 #include <usbl/dsp/wav_io.hpp>

@@ -113,9 +113,9 @@ void markdown_angles(std::ostream& md, const ValidationRun& run) {
   md << "\nPaper method increments (Table 5 layout, degrees):\n\n| iteration | roll | pitch | heading "
         "|\n|---|---|---|---|\n";
   for (std::size_t k = 0; k < std::min<std::size_t>(iterations.size(), 25); ++k) {
-    md << std::setprecision(core::angle_decimals) << "| " << k + 1 << " | " << rad_to_deg(iterations[k].roll_increment_rad) << " | "
-       << rad_to_deg(iterations[k].pitch_increment_rad) << " | " << rad_to_deg(iterations[k].heading_increment_rad)
-       << " |\n";
+    md << std::setprecision(core::angle_decimals) << "| " << k + 1 << " | "
+       << rad_to_deg(iterations[k].roll_increment_rad) << " | " << rad_to_deg(iterations[k].pitch_increment_rad)
+       << " | " << rad_to_deg(iterations[k].heading_increment_rad) << " |\n";
   }
   if (iterations.size() > 25) md << "\n(" << iterations.size() << " iterations in all; report.json lists every one.)\n";
 }
@@ -146,17 +146,16 @@ core::Json stats_json(const ErrorStats& s, int decimals) {
           {"max", json_fixed(s.max, decimals)}};
 }
 
-core::Json deg(double angle_rad) { return core::json_fixed(rad_to_deg(angle_rad), core::angle_decimals); }
+core::Json deg(double angle_rad) {
+  return core::json_fixed(rad_to_deg(angle_rad), core::angle_decimals);
+}
 
 core::Json installation_json(const InstallationOutcome& outcome) {
   using core::json_number;
   const auto& a = outcome.installation.angles;
-  core::Json o{{"name", outcome.name},
-               {"status", outcome.status},
-               {"message", outcome.message},
-               {"heading_deg", deg(a.heading_rad)},
-               {"pitch_deg", deg(a.pitch_rad)},
-               {"roll_deg", deg(a.roll_rad)}};
+  core::Json o{{"name", outcome.name},          {"status", outcome.status},
+               {"message", outcome.message},    {"heading_deg", deg(a.heading_rad)},
+               {"pitch_deg", deg(a.pitch_rad)}, {"roll_deg", deg(a.roll_rad)}};
   if (outcome.sigma) {
     o["sigma_heading_deg"] = deg(outcome.sigma->heading_rad);
     o["sigma_pitch_deg"] = deg(outcome.sigma->pitch_rad);
@@ -222,9 +221,8 @@ core::Json validation_report_json(const ValidationRun& run) {
   for (const auto& outcome : run.installations) js["installations"].push_back(installation_json(outcome));
   js["paper_iterations_deg"] = core::Json::array();
   for (const auto& it : run.paper_iterations) {
-    js["paper_iterations_deg"].push_back(core::Json::array({deg(it.roll_increment_rad),
-                                                            deg(it.pitch_increment_rad),
-                                                            deg(it.heading_increment_rad)}));
+    js["paper_iterations_deg"].push_back(
+        core::Json::array({deg(it.roll_increment_rad), deg(it.pitch_increment_rad), deg(it.heading_increment_rad)}));
   }
   js["figures"] = core::Json::array();
   for (const auto& f : run.figures) {

@@ -54,9 +54,8 @@ int check_csv_decimals(const fs::path& path, const std::map<std::string, int>& b
     for (std::size_t k = 0; k < fields.size() && k < columns.size(); ++k) {
       const auto it = by_column.find(columns[k]);
       if (it == by_column.end() || fields[k].empty()) continue;
-      EXPECT_LE(decimals_of(fields[k]), it->second)
-          << path.filename().string() << " column " << columns[k] << ": '" << fields[k] << "' beyond "
-          << it->second << " decimals";
+      EXPECT_LE(decimals_of(fields[k]), it->second) << path.filename().string() << " column " << columns[k] << ": '"
+                                                    << fields[k] << "' beyond " << it->second << " decimals";
       ++checked;
     }
   }
@@ -66,14 +65,14 @@ int check_csv_decimals(const fs::path& path, const std::map<std::string, int>& b
 }  // namespace
 
 TEST(Console, EverySubcommandTakesQuietAndVerboseAndTheLongOnesProgress) {
-  for (const std::string sub : {"process", "calibrate", "simulate", "validate", "geometry", "influence", "export",
-                                "import", "soundspeed"}) {
+  for (const std::string sub :
+       {"process", "calibrate", "simulate", "validate", "geometry", "influence", "export", "import", "soundspeed"}) {
     const auto r = run_usbl(sub + " --help");
     ASSERT_EQ(r.exit_status, 0) << sub;
     EXPECT_NE(r.out.find("--quiet"), std::string::npos) << sub << " --help lists no --quiet";
     EXPECT_NE(r.out.find("--verbose"), std::string::npos) << sub << " --help lists no --verbose";
-    const bool long_work = sub == "process" || sub == "calibrate" || sub == "simulate" || sub == "validate" ||
-                           sub == "geometry";
+    const bool long_work =
+        sub == "process" || sub == "calibrate" || sub == "simulate" || sub == "validate" || sub == "geometry";
     EXPECT_EQ(r.out.find("--progress") != std::string::npos, long_work) << sub << ": --progress only on long work";
   }
 }
@@ -95,8 +94,13 @@ TEST(Console, QuietSilencesNotesAndVerboseNamesTheWrittenFile) {
   EXPECT_EQ(quiet.err, "") << "--quiet prints errors only";
   EXPECT_EQ(quiet.out, warned.out) << "--quiet changes the messages, not the result";
   // The influence table: angles 1e-6 deg, errors 0.1 mm, relative errors 1e-9.
-  EXPECT_GT(check_csv_decimals(dir / "table.csv", {{"angle_deg", 6}, {"eps_x_m", 4}, {"eps_y_m", 4}, {"eps_z_m", 4},
-                                                   {"eps_h_m", 4}, {"rel_x", 9}, {"rel_h", 9}}),
+  EXPECT_GT(check_csv_decimals(dir / "table.csv", {{"angle_deg", 6},
+                                                   {"eps_x_m", 4},
+                                                   {"eps_y_m", 4},
+                                                   {"eps_z_m", 4},
+                                                   {"eps_h_m", 4},
+                                                   {"rel_x", 9},
+                                                   {"rel_h", 9}}),
             0);
   fs::remove_all(dir);
 }
@@ -104,11 +108,12 @@ TEST(Console, QuietSilencesNotesAndVerboseNamesTheWrittenFile) {
 TEST(Console, SimulateProgressOffATerminalAndFilesAtPhysicalPrecision) {
   const auto dir = temp_dir("simulate");
   const auto scenario = fs::path(USBL_SOURCE_DIR) / "samples" / "sample_scenario.yaml";
-  const auto r = run_usbl("simulate --scenario " + scenario.string() + " --out " + dir.string() + " --progress --verbose");
+  const auto r =
+      run_usbl("simulate --scenario " + scenario.string() + " --out " + dir.string() + " --progress --verbose");
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_NE(r.err.find('\r'), std::string::npos) << "--progress shows progress although stderr is a file";
   EXPECT_NE(r.err.find("wrote " + (dir / "truth.csv").string()), std::string::npos) << "--verbose lists the files";
-  const std::map<std::string, int> navigation{{"time_s", 9},     {"east_m", 4},    {"north_m", 4},  {"up_m", 4},
+  const std::map<std::string, int> navigation{{"time_s", 9},      {"east_m", 4},    {"north_m", 4}, {"up_m", 4},
                                               {"heading_deg", 6}, {"pitch_deg", 6}, {"roll_deg", 6}};
   EXPECT_GT(check_csv_decimals(dir / "nav.csv", navigation), 0);
   EXPECT_GT(check_csv_decimals(dir / "nav_true.csv", navigation), 0);

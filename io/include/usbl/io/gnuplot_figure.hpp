@@ -13,11 +13,11 @@ namespace usbl::io {
 
 /// \brief How one series is drawn.
 enum class SeriesStyle {
-  automatic,     ///< the plot's default: lines with points, or points when PlotSpec::points
-  line,          ///< a solid line (an analytic curve)
-  dashed_points, ///< points joined by a dashed line (a Monte Carlo estimate of a solid curve)
-  points,        ///< dots (a cloud of fixes)
-  marker,        ///< one large black symbol drawn over everything (a true position)
+  automatic,      ///< the plot's default: lines with points, or points when PlotSpec::points
+  line,           ///< a solid line (an analytic curve)
+  dashed_points,  ///< points joined by a dashed line (a Monte Carlo estimate of a solid curve)
+  points,         ///< dots (a cloud of fixes)
+  marker,         ///< one large black symbol drawn over everything (a true position)
 };
 
 /// \brief One curve or point cloud.

@@ -40,7 +40,7 @@ struct CalibrationJob {
   calibration::CalibrationRun run;
   std::string passes_text;  ///< recording form: one line per pass and its fixes file
   std::string error;
-  std::vector<std::string> notes;  ///< observability, noise-model and method remarks
+  std::vector<std::string> notes;                       ///< observability, noise-model and method remarks
   std::string report_json, residuals_csv, config_text;  ///< residuals/config empty when not asked
 };
 

@@ -1,5 +1,6 @@
 #include <usbl/core/errors.hpp>
 #include <usbl/core/input_file.hpp>
+#include <usbl/core/precision.hpp>
 #include <usbl/core/units.hpp>
 #include <usbl/io/config.hpp>
 #include <usbl/io/installation_yaml.hpp>
@@ -604,7 +605,7 @@ std::string reference_track_file_name(const io::TransponderConfig& transponder) 
 void write_ping_times_csv(const std::filesystem::path& path, const std::vector<double>& times_s) {
   core::AtomicOutputFile file(path);
   file.stream() << "t_tx_s\n";
-  for (const double t_s : times_s) file.stream() << t_s << '\n';
+  for (const double t_s : times_s) file.stream() << core::fixed_text(t_s, core::time_decimals) << '\n';
   file.commit();
 }
 

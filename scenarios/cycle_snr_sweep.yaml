@@ -28,7 +28,7 @@ transponders:
 pings:
   first_s: 0.05
   interval_s: 0.2                  # 140 m of slant range before the next ping's replies
-  count: 1000
+  count: 2000
 track:
   type: lines                      # 30-95 m slant range, depressions 18-90 deg
   start_enu_m: [-40.0, -80.0]

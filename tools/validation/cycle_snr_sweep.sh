@@ -11,6 +11,9 @@
 #   AIDS       processing.cycle_aid values to try (default "auto prior tracker off"); each is
 #              run only if the build's configuration accepts the key (a build that refuses it
 #              is measured single-ping only, as `default`)
+#   EXTRA_PROCESSING  more processing keys for every run, as YAML mapping entries, e.g.
+#              "min_snr_db: 10, detection_threshold_db: 10" (below min_snr_db, 15 dB by default,
+#              a fix is low_snr whatever its cycles)
 #   KEEP=1     keep the recordings (about 0.4 MB per second of recording)
 # Per SNR: `usbl simulate` (seed = scenario seed + SNR), then `usbl process` with --nav and
 # without, once with the configuration as simulated (`default`) and once per accepted
@@ -33,13 +36,17 @@ csv="$out/sweep.csv"
 rm -f "$csv"
 declare -A refused
 
-with_cycle_aid() {  # system.yaml copy with processing.cycle_aid set (same folder: relative paths hold)
-  "$py" - "$1" "$2" "$3" <<'EOF'
+with_cycle_aid() {  # system.yaml copy with processing.cycle_aid and EXTRA_PROCESSING set (same folder: relative paths hold)
+  "$py" - "$1" "$2" "$3" "${EXTRA_PROCESSING:-}" <<'EOF'
 import sys, yaml
-src, value, dst = sys.argv[1:]
+src, value, dst, extra = sys.argv[1:]
 with open(src, encoding="utf-8") as f:
     config = yaml.safe_load(f)
-config.setdefault("processing", {})["cycle_aid"] = value
+processing = config.setdefault("processing", {})
+if extra:
+    processing.update(yaml.safe_load("{" + extra + "}"))
+if value != "default":
+    processing["cycle_aid"] = value
 with open(dst, "w", encoding="utf-8") as f:
     yaml.safe_dump(config, f, sort_keys=False)
 EOF
@@ -68,7 +75,7 @@ EOF
   for aid in default ${AIDS:-auto prior tracker off}; do
     [ -n "${refused[$aid]:-}" ] && continue
     config="$sim/simulated/system.yaml"
-    if [ "$aid" != default ]; then
+    if [ "$aid" != default ] || [ -n "${EXTRA_PROCESSING:-}" ]; then
       config="$sim/simulated/system_$aid.yaml"
       with_cycle_aid "$sim/simulated/system.yaml" "$aid" "$config"
     fi

@@ -80,15 +80,24 @@ EOF
       with_cycle_aid "$sim/simulated/system.yaml" "$aid" "$config"
     fi
     for nav in yes no; do
+      [ -n "${refused[$aid,$nav]:-}" ] && continue
       fixes="$sim/fixes_${aid}_nav_$nav.csv"
       args=(process --config "$config" --wav "$sim/simulated/recording.wav" --out "$fixes")
       [ "$nav" = yes ] && args+=(--nav "$sim/simulated/nav.csv")
       t0=$SECONDS
       if ! nice -n 10 "$usbl" "${args[@]}" > "$sim/process_${aid}_nav_$nav.log" 2>&1; then
-        if [ "$aid" != default ] && grep -q cycle_aid "$sim/process_${aid}_nav_$nav.log"; then
-          echo "  cycle_aid: $aid refused by this build ($(grep -m1 cycle_aid "$sim/process_${aid}_nav_$nav.log"))"
-          refused[$aid]=1
-          break
+        log="$sim/process_${aid}_nav_$nav.log"
+        if [ "$aid" != default ] && grep -q cycle_aid "$log"; then
+          # An unknown key is refused whatever the navigation; any other complaint about the
+          # key (a value that needs --nav, say) only for this navigation setting.
+          if grep -q 'cycle_aid: unknown key' "$log"; then
+            echo "  cycle_aid: $aid refused by this build ($(grep -m1 cycle_aid "$log"))"
+            refused[$aid]=1
+            break
+          fi
+          echo "  cycle_aid: $aid refused with nav=$nav ($(grep -m1 cycle_aid "$log"))"
+          refused[$aid,$nav]=1
+          continue
         fi
         echo "cycle_snr_sweep: usbl process failed, see $sim/process_${aid}_nav_$nav.log" >&2
         exit 1

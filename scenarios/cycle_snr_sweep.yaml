@@ -30,7 +30,7 @@ pings:
   interval_s: 0.2                  # 140 m of slant range before the next ping's replies
   count: 2000
 track:
-  type: lines                      # 30-95 m slant range, depressions 18-90 deg
+  type: lines                      # 29-94 m slant range, 14-89 deg below the array plane
   start_enu_m: [-40.0, -80.0]
   direction_deg: 0
   length_m: 160

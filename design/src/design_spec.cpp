@@ -3,12 +3,14 @@
 #include <usbl/design/design_spec.hpp>
 
 #include <usbl/array/geometry.hpp>
+#include <usbl/io/reply_yaml.hpp>
 #include <usbl/positioning/navigation.hpp>
 
 #include <yaml-cpp/yaml.h>
 #include <usbl/core/yaml_reader.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -104,35 +106,28 @@ ArrayCandidate parse_array(const Reader& r, const YAML::Node& node, const std::s
   return a;
 }
 
+// The reply block is the configuration's (io::read_reply: every reply type, a file
+// template relative to the design file), plus the candidate's optional name.
 ReplyCandidate parse_reply(const Reader& r, const YAML::Node& node, const std::string& key) {
   if (!node.IsMap()) r.fail(node, key, "expected a mapping");
   ReplyCandidate c;
-  const std::string type = r.text(r.required(node, key, "type"), key + ".type");
-  if (type == "lfm") {
-    r.check_keys(node, key, {"name", "type", "f_start_hz", "f_end_hz", "duration_s", "taper_fraction"});
-    c.reply.type = dsp::ReplyType::lfm;
-    c.reply.f_start_hz = r.number(r.required(node, key, "f_start_hz"), key + ".f_start_hz");
-    c.reply.f_end_hz = r.number(r.required(node, key, "f_end_hz"), key + ".f_end_hz");
-  } else if (type == "cw") {
-    r.check_keys(node, key, {"name", "type", "f_hz", "duration_s", "taper_fraction"});
-    c.reply.type = dsp::ReplyType::cw;
-    c.reply.f_hz = r.number(r.required(node, key, "f_hz"), key + ".f_hz");
-  } else {
-    r.fail(node["type"], key + ".type", "'" + type + "' is not a reply type (lfm or cw)");
-  }
-  c.reply.duration_s = r.number(r.required(node, key, "duration_s"), key + ".duration_s");
-  if (Reader::present(node, "taper_fraction"))
-    c.reply.taper_fraction = r.number(node["taper_fraction"], key + ".taper_fraction");
-  try {
-    c.reply.validate();
-  } catch (const std::invalid_argument& e) {
-    r.fail(node, key, e.what());
-  }
+  c.reply = io::read_reply(r, node, key, {"name"});
   std::ostringstream name;
-  if (c.reply.type == dsp::ReplyType::lfm) {
-    name << "lfm_" << c.reply.f_start_hz / 1000.0 << "-" << c.reply.f_end_hz / 1000.0 << "kHz";
-  } else {
-    name << "cw_" << c.reply.f_hz / 1000.0 << "kHz";
+  name << dsp::to_string(c.reply.type) << "_";
+  switch (c.reply.type) {
+    case dsp::ReplyType::lfm:
+    case dsp::ReplyType::hfm:
+      name << c.reply.f_start_hz / 1000.0 << "-" << c.reply.f_end_hz / 1000.0 << "kHz";
+      break;
+    case dsp::ReplyType::cw:
+      name << c.reply.f_hz / 1000.0 << "kHz";
+      break;
+    case dsp::ReplyType::bpsk:
+      name << c.reply.f_hz / 1000.0 << "kHz_" << c.reply.chips.size() << "chips";
+      break;
+    case dsp::ReplyType::file:
+      name << std::filesystem::path(c.reply.waveform->source).stem().string();
+      break;
   }
   c.name = Reader::present(node, "name") ? r.text(node["name"], key + ".name") : name.str();
   return c;

@@ -341,4 +341,8 @@ double doppler_coupling_s(const ReplySpec& spec) {
   return (peak_s(1.0 + kStep) - peak_s(1.0 - kStep)) / (2.0 * kStep);
 }
 
+double doppler_peak_shift_s(const ReplySpec& spec, double coupling_s, double eta) {
+  return spec.type == ReplyType::hfm ? coupling_s * (1.0 - 1.0 / eta) : coupling_s * (eta - 1.0);
+}
+
 }  // namespace usbl::dsp

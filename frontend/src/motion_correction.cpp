@@ -249,8 +249,8 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       record.eta = 1.0 + closing_mps / c_mps;
       record.epoch_s = epoch_s_[k];
       const double range_rate_mps = -closing_mps;
-      // (1) The peak moved by coupling x (eta - 1).
-      const double t_rx_s = t_rx_measured_s - coupling_s_[k] * (record.eta - 1.0);
+      // (1) The peak moved by coupling x (eta - 1) (an HFM: exactly coupling x (1 - 1/eta)).
+      const double t_rx_s = t_rx_measured_s - dsp::doppler_peak_shift_s(transponder.reply, coupling_s_[k], record.eta);
       // (2) Cosines at the epoch, undoing the aperture compression. Only the array's own
       // motion compresses the aperture: a moving reference's speed along the line of sight is
       // in the range rate (and the Doppler of (1)) but not here (1e-3 of the cosines at 1.5 m/s).

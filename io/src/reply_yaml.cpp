@@ -135,21 +135,26 @@ void check_taper(const core::YamlReader& r, const YAML::Node& node, const std::s
 
 }  // namespace
 
-dsp::ReplySpec read_reply(const core::YamlReader& r, const YAML::Node& node, const std::string& key) {
+dsp::ReplySpec read_reply(const core::YamlReader& r, const YAML::Node& node, const std::string& key,
+                          const std::set<std::string>& extra_keys) {
   dsp::ReplySpec spec;
+  auto check_keys = [&](std::set<std::string> known) {
+    known.insert(extra_keys.begin(), extra_keys.end());
+    r.check_keys(node, key, known);
+  };
   const std::string type = r.text(r.required(node, key, "type"), key + ".type");
   if (type == "lfm" || type == "hfm") {
     spec.type = type == "lfm" ? dsp::ReplyType::lfm : dsp::ReplyType::hfm;
-    r.check_keys(node, key, {"type", "f_start_hz", "f_end_hz", "duration_s", "taper_fraction"});
+    check_keys({"type", "f_start_hz", "f_end_hz", "duration_s", "taper_fraction"});
     spec.f_start_hz = r.number(r.required(node, key, "f_start_hz"), key + ".f_start_hz");
     spec.f_end_hz = r.number(r.required(node, key, "f_end_hz"), key + ".f_end_hz");
   } else if (type == "cw") {
     spec.type = dsp::ReplyType::cw;
-    r.check_keys(node, key, {"type", "f_hz", "duration_s", "taper_fraction"});
+    check_keys({"type", "f_hz", "duration_s", "taper_fraction"});
     spec.f_hz = r.number(r.required(node, key, "f_hz"), key + ".f_hz");
   } else if (type == "bpsk") {
     spec.type = dsp::ReplyType::bpsk;
-    r.check_keys(node, key, {"type", "f_hz", "chip_rate_hz", "chips", "mseq_degree", "mseq_taps", "taper_fraction"});
+    check_keys({"type", "f_hz", "chip_rate_hz", "chips", "mseq_degree", "mseq_taps", "taper_fraction"});
     spec.f_hz = r.number(r.required(node, key, "f_hz"), key + ".f_hz");
     spec.chip_rate_hz = r.number(r.required(node, key, "chip_rate_hz"), key + ".chip_rate_hz");
     if (!(spec.chip_rate_hz > 0.0) || !std::isfinite(spec.chip_rate_hz)) {
@@ -159,7 +164,7 @@ dsp::ReplySpec read_reply(const core::YamlReader& r, const YAML::Node& node, con
     spec.duration_s = static_cast<double>(spec.chips.size()) / spec.chip_rate_hz;
   } else if (type == "file") {
     spec.type = dsp::ReplyType::file;
-    r.check_keys(node, key, {"type", "path", "channel", "taper_fraction"});
+    check_keys({"type", "path", "channel", "taper_fraction"});
   } else {
     r.fail(node["type"], key + ".type", "'" + type + "' is not a reply type (lfm, hfm, cw, bpsk or file)");
   }

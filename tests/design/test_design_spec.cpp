@@ -1,10 +1,18 @@
 #include <usbl/core/errors.hpp>
 #include <usbl/design/design_spec.hpp>
+#include <usbl/dsp/wav_io.hpp>
 #include <usbl/positioning/navigation.hpp>
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -103,6 +111,58 @@ TEST(DesignSpec, BadConfigurationsNameFileLineKeyAndValue) {
   expect_error(with("    elements_m:", "    cross_spacing_m: 0.2\n    elements_m:"), "exactly one of");
   expect_error("replies: [", "d.yaml:");
   expect_error("42", "expected a YAML mapping");
+}
+
+// The design's replies are read by the configuration's reply parser: every reply type.
+TEST(DesignSpec, EveryReplyTypeOfTheConfigurationIsACandidate) {
+  const auto dir = std::filesystem::temp_directory_path() / ("usbl_design_reply_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    usbl::dsp::WavWriter out(dir / "reply.wav", 96000.0, 1, usbl::dsp::SampleFormat::float32);
+    std::vector<double> samples(480);
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const double t = static_cast<double>(k) / 96000.0;
+      samples[k] = 0.5 * std::sin(2.0 * std::numbers::pi * (21000.0 + 4e5 * t) * t);
+    }
+    out.write(std::span<const double>(samples));
+  }
+  const std::string replies =
+      "replies:\n"
+      "  - {type: hfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}\n"
+      "  - {type: bpsk, f_hz: 24000, chip_rate_hz: 4000, mseq_degree: 5}\n"
+      "  - {name: barker, type: bpsk, f_hz: 24000, chip_rate_hz: 4000, chips: [1, 1, 1, -1, -1, 1, -1]}\n"
+      "  - {type: file, path: reply.wav, taper_fraction: 0.05}\n";
+  std::string text = kGood;
+  const auto from = text.find("replies:"), to = text.find("snr_db:");
+  text.replace(from, to - from, replies);
+  { std::ofstream(dir / "design.yaml") << text; }
+  const auto s = usbl::design::load_design(dir / "design.yaml");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(s.replies.size(), 4u);
+  EXPECT_EQ(s.replies[0].reply.type, usbl::dsp::ReplyType::hfm);
+  EXPECT_EQ(s.replies[0].name, "hfm_20-24kHz");
+  EXPECT_EQ(s.replies[1].reply.chips.size(), 31u) << "m-sequence of degree 5";
+  EXPECT_EQ(s.replies[1].name, "bpsk_24kHz_31chips");
+  EXPECT_EQ(s.replies[2].name, "barker");
+  EXPECT_EQ(s.replies[2].reply.chips[3], -1);
+  EXPECT_EQ(s.replies[3].reply.type, usbl::dsp::ReplyType::file) << "template relative to the design file";
+  EXPECT_EQ(s.replies[3].name, "file_reply");
+  EXPECT_NEAR(s.replies[3].reply.duration_s, 480.0 / 96000.0, 1e-15);
+}
+
+TEST(DesignSpec, BadNewRepliesNameFileLineKeyAndValue) {
+  const std::string lfm = "{type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}";
+  expect_error(with(lfm, "{type: hfm, f_start_hz: 20000, f_end_hz: 20000, duration_s: 0.004}"), "replies[0]");
+  expect_error(with(lfm, "{type: bpsk, f_hz: 24000, chip_rate_hz: 4000}"), "bpsk needs its code");
+  expect_error(with(lfm, "{type: bpsk, f_hz: 24000, chip_rate_hz: -4000, mseq_degree: 5}"),
+               "replies[0].chip_rate_hz: -4000 is not a positive rate");
+  expect_error(with(lfm, "{type: bpsk, f_hz: 24000, chip_rate_hz: 4000, mseq_degree: 4, mseq_taps: [4, 2]}"),
+               "not primitive");
+  expect_error(with(lfm, "{type: bpsk, f_hz: 24000, chip_rate_hz: 4000, chips: [1, 0, -1]}"), "replies[0]");
+  expect_error(with(lfm, "{type: file, path: /nonexistent/reply.wav}"), "replies[0].path");
+  expect_error(with(lfm, "{type: hfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004, taper_fraction: 0.01}"),
+               "replies[0].taper_fraction: 0.01 is below");
+  expect_error(with("type: lfm", "type: fm"), "(lfm, hfm, cw, bpsk or file)");
 }
 
 TEST(DesignSpec, MissingFileNamesThePath) {

@@ -41,6 +41,17 @@ ReplySpec bpsk(int degree, double f_hz, double chip_rate_hz) {
   return s;
 }
 
+// A given chip list (Barker 13) rather than a generated m-sequence.
+ReplySpec barker13(double f_hz, double chip_rate_hz) {
+  ReplySpec s;
+  s.type = ReplyType::bpsk;
+  s.f_hz = f_hz;
+  s.chip_rate_hz = chip_rate_hz;
+  s.chips = {1, 1, 1, 1, 1, -1, -1, 1, 1, -1, 1, -1, 1};
+  s.duration_s = static_cast<double>(s.chips.size()) / chip_rate_hz;
+  return s;
+}
+
 // A "recorded" template: an up-chirp 21-25 kHz with a slow amplitude ripple and a second
 // harmonic-free distortion of its phase, sampled at 192 kHz (not the processing rate, so
 // the replica is resampled from the template's band-limited interpolation).
@@ -69,11 +80,12 @@ struct Receiver {
   ReplySpec spec;
   std::vector<std::complex<float>> replica;
   double eta = 1.0;
+  double rate_hz = kRateHz;
   bool analytic = true;
   [[nodiscard]] std::complex<double> output(double lag_samples, double t_i_s) const {
     std::complex<double> acc{};
     for (std::size_t k = 0; k < replica.size(); ++k) {
-      const double t_s = (lag_samples + static_cast<double>(k)) / kRateHz;
+      const double t_s = (lag_samples + static_cast<double>(k)) / rate_hz;
       acc += (analytic ? usbl::dsp::reply_analytic(spec, eta * (t_s - t_i_s))
                        : std::complex<double>(usbl::dsp::reply_real(spec, eta * (t_s - t_i_s)))) *
              std::conj(std::complex<double>(replica[k]));
@@ -100,6 +112,7 @@ struct Receiver {
 struct WaveformCase {
   std::string name;
   ReplySpec spec;
+  double rate_hz = kRateHz;
 };
 
 class Waveform : public ::testing::TestWithParam<WaveformCase> {};
@@ -109,9 +122,10 @@ TEST_P(Waveform, NoiseFreeTimingAndPhaseAtThreeMetresPerSecond) {
   const double f0_hz = spec.centre_frequency_hz();
   const double coupling_s = usbl::dsp::doppler_coupling_s(spec);
   for (const double speed_mps : {0.0, 3.0, -3.0}) {
-    Receiver rx{spec, usbl::dsp::make_replica(spec, kRateHz), 1.0 + speed_mps / kC_mps};
+    const double rate_hz = GetParam().rate_hz;
+    Receiver rx{spec, usbl::dsp::make_replica(spec, rate_hz), 1.0 + speed_mps / kC_mps, rate_hz};
     // Two elements 0.3 m apart seen at 40 deg off broadside: 154 us, 3.1 carrier cycles.
-    const double t_1_s = 0.0104 + 0.37 / kRateHz;
+    const double t_1_s = 0.0104 + 0.37 / rate_hz;
     const double t_3_s = t_1_s - 0.3 * std::sin(40.0 * std::numbers::pi / 180.0) / kC_mps;
     double phase[2] = {0.0, 0.0}, peak_s[2] = {0.0, 0.0};
     const double t_i[2] = {t_1_s, t_3_s};
@@ -120,18 +134,33 @@ TEST_P(Waveform, NoiseFreeTimingAndPhaseAtThreeMetresPerSecond) {
       // exact scaling of an HFM sweep is a shift by coupling (1 - 1/eta), which the others
       // follow to second order too.
       const double predicted_s = t_i[e] + coupling_s * (1.0 - 1.0 / rx.eta);
-      const double lag = rx.peak_lag(predicted_s * kRateHz, t_i[e]);
-      peak_s[e] = lag / kRateHz;
+      const double lag = rx.peak_lag(predicted_s * rate_hz, t_i[e]);
+      peak_s[e] = lag / rate_hz;
       // At rest the peak is the documented reference t_i to 1 ns (analytic input: the real
       // input's mirror image adds 1-5 ns, docs/front-end.md). Under Doppler the envelope's
       // own scaling adds a term in (eta - 1)^2: 10-20 ns for the sweeps and the template, 0.15 us
       // for the 31-chip code at 3 m/s (0.1 mm of range; the sweep -3..3 m/s is in the docs).
-      const double tolerance_s = speed_mps == 0.0 ? 1e-9 : (spec.type == ReplyType::bpsk ? 2e-7 : 3e-8);
+      // The 13-chip list is the exception at rest: its sampled correlation peaks 10.7 ns off
+      // t_i at 96 kHz and 2.8 ns at 192 kHz (the continuous one exactly at t_i: the error
+      // falls as 1 / rate^2, a discretisation of the C1 chip crossfade that the 31-chip
+      // m-sequence averages out); docs/front-end.md says the 1 ns is not met for it.
+      const bool short_list = spec.type == ReplyType::bpsk && spec.mseq_degree == 0 && spec.chips.size() < 16;
+      const double rest_tolerance_s = short_list ? 1.5e-8 : 1e-9;
+      const double tolerance_s =
+          speed_mps == 0.0 ? rest_tolerance_s : (spec.type == ReplyType::bpsk ? 2e-7 : 3e-8);
       EXPECT_NEAR(peak_s[e], predicted_s, tolerance_s)
           << GetParam().name << " at " << speed_mps << " m/s: peak at t_i + coupling (1 - 1/eta), coupling "
           << coupling_s << " s";
+      // The front end's known-speed correction (dsp::doppler_peak_shift_s): exact for an HFM,
+      // so it leaves the same as above; first order for the others, which leaves in addition
+      // the second-order term coupling (eta - 1)^2 (75 ns for the 4 ms chirp at 3 m/s).
+      const double front_end_s = t_i[e] + usbl::dsp::doppler_peak_shift_s(spec, coupling_s, rx.eta);
+      const double second_order_s =
+          spec.type == ReplyType::hfm ? 0.0 : std::abs(coupling_s) * (rx.eta - 1.0) * (rx.eta - 1.0);
+      EXPECT_NEAR(peak_s[e], front_end_s, tolerance_s + second_order_s)
+          << GetParam().name << " at " << speed_mps << " m/s: left after the front end's correction";
       const std::complex<double> y = rx.output(lag, t_i[e]);
-      phase[e] = std::arg(y) - 2.0 * std::numbers::pi * f0_hz * lag / kRateHz;
+      phase[e] = std::arg(y) - 2.0 * std::numbers::pi * f0_hz * lag / rate_hz;
       if (speed_mps == 0.0) {
         // The documented reference: phi = -2 pi f0 t_i at the peak (float replica: ~1e-6 rad).
         EXPECT_NEAR(std::remainder(phase[e] + 2.0 * std::numbers::pi * f0_hz * t_i[e], 2.0 * std::numbers::pi), 0.0,
@@ -156,6 +185,7 @@ INSTANTIATE_TEST_SUITE_P(EveryReplyType, Waveform,
                                            WaveformCase{"hfm", sweep(ReplyType::hfm, 20000.0, 24000.0, 0.004)},
                                            WaveformCase{"hfm_down", sweep(ReplyType::hfm, 26000.0, 22000.0, 0.006)},
                                            WaveformCase{"bpsk", bpsk(5, 24000.0, 4000.0)},
+                                           WaveformCase{"bpsk_chips", barker13(24000.0, 4000.0)},
                                            WaveformCase{"file", file_reply()}),
                          [](const ::testing::TestParamInfo<WaveformCase>& param_info) {
                            return param_info.param.name;

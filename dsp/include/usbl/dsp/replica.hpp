@@ -85,4 +85,10 @@ inline constexpr std::size_t kMaxTemplateSamples = std::size_t{1} << 20;
 /// up-chirp it is close to -(f_c T / B + T / 4), for a tone close to 0.
 [[nodiscard]] double doppler_coupling_s(const ReplySpec& spec);
 
+/// \brief How far the matched-filter peak of a reply received time-scaled by `eta` moves
+/// from t_i, given its doppler_coupling_s(): the front end's known-speed correction. An
+/// HFM received scaled is exactly the same HFM shifted by (1 - 1/eta) / (beta f_start), so
+/// hfm uses coupling (1 - 1/eta); every other type the first-order coupling (eta - 1).
+[[nodiscard]] double doppler_peak_shift_s(const ReplySpec& spec, double coupling_s, double eta);
+
 }  // namespace usbl::dsp

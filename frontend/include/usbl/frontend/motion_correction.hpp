@@ -5,7 +5,8 @@
 ///
 /// A receiver moving toward a static transponder at radial speed s_closing_mps hears the
 /// reply time-scaled by eta = 1 + s_closing / c. Four effects follow, all removed here:
-///  1. the LFM matched-filter peak moves by coupling x (eta - 1) (dsp::doppler_coupling_s);
+///  1. the matched-filter peak moves by coupling x (eta - 1), an HFM's by coupling x (1 - 1/eta)
+///     (dsp::doppler_coupling_s, dsp::doppler_peak_shift_s);
 ///  2. the wave crosses the moving aperture at c + s, so TDOAs and phase differences are
 ///     1/eta of the geometric ones: the cosines come out divided by eta;
 ///  3. Eq. 10 gives the mean of the outbound and return legs, the position at t_rx needs

@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <set>
 #include <string>
 
 namespace usbl::io {
@@ -14,8 +15,10 @@ namespace usbl::io {
 /// \brief A transponder reply `{type: lfm|hfm|cw|bpsk|file, ...}` (docs/formats.md); reads a
 /// file reply's template (a path relative to the folder of `r.source()`); checks it with
 /// ReplySpec::validate()
-/// and fails through `r` (file:line: key: reason).
-[[nodiscard]] dsp::ReplySpec read_reply(const core::YamlReader& r, const YAML::Node& node, const std::string& key);
+/// and fails through `r` (file:line: key: reason). `extra_keys` are the caller's own keys
+/// allowed beside the reply's (a design candidate's `name`); read_reply() leaves them alone.
+[[nodiscard]] dsp::ReplySpec read_reply(const core::YamlReader& r, const YAML::Node& node, const std::string& key,
+                                        const std::set<std::string>& extra_keys = {});
 
 /// \brief The fields of a reply after its `type` and before its `taper_fraction`, as
 /// read_reply() reads them (a file reply by its template's absolute path, a bpsk code by its

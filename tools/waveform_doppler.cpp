@@ -218,8 +218,13 @@ int main(int argc, char** argv) {
       const double bias_s = lag_1 / rate_hz - t_1_s;
       // The replica's centre is at lag + T/2, the received reply's at t_i + T / (2 eta).
       const double from_centre_s = bias_s + 0.5 * w.spec.duration_s * (1.0 - 1.0 / eta);
-      const double first_order_s = -(eta - 1.0) * w.spec.duration_s * f0_hz /
-                                   (w.spec.type == ReplyType::bpsk ? 1e300 : std::abs(w.spec.f_end_hz - w.spec.f_start_hz));
+      // (v/c) T f_c / B with f_c the mid-band: the first-order shift of any sweep from its centre
+      // (docs/front-end.md); not defined for a code.
+      const double first_order_s =
+          w.spec.type == ReplyType::bpsk
+              ? 0.0
+              : -(eta - 1.0) * w.spec.duration_s * 0.5 * (w.spec.f_start_hz + w.spec.f_end_hz) /
+                    std::abs(w.spec.f_end_hz - w.spec.f_start_hz);
       const double residual_linear_s = bias_s - coupling_s * (eta - 1.0);
       const double residual_exact_s = bias_s - coupling_s * (1.0 - 1.0 / eta);
       const double residual_front_end_s = bias_s - usbl::dsp::doppler_peak_shift_s(w.spec, coupling_s, eta);

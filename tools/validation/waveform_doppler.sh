@@ -1,41 +1,20 @@
 #!/usr/bin/env bash
-# Timing bias, its residual after the front end's coupling correction and the peak loss of
-# LFM, HFM and BPSK replies against radial speed -3..3 m/s (tools/waveform_doppler.cpp);
-# prints the markdown table and draws docs/figures/waveform_doppler.png with gnuplot.
+# HFM against LFM (and the codes) under Doppler, noise-free at -15..15 m/s and at 20 dB after
+# the matched filter (tools/waveform_doppler.cpp): the raw peak shift, what the front end's
+# known-speed correction leaves, the peak loss and the timing spread; prints the markdown
+# table and draws docs/figures/waveforms/hfm_vs_lfm_doppler.png.
 #   bash tools/validation/waveform_doppler.sh [BUILD_DIR] [OUT_DIR]
+# About 6 min on the shared 2-core machine (40 s of CPU); TRIALS (100) and SNR_DB (20) as
+# environment variables.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${1:-$root/build}"
 out="${2:-$root/out/waveform_doppler}"
 mkdir -p "$out"
-# USBL_REUSE=1 redraws the figure from an earlier run's CSV.
+# USBL_REUSE=1 redraws the figure from an earlier run's CSVs.
 if [ "${USBL_REUSE:-0}" != 1 ]; then
-  "$build/tools/waveform_doppler" --csv "$out/waveform_doppler.csv" | tee "$out/waveform_doppler.md"
+  "$build/tools/waveform_doppler" --csv "$out/waveform_doppler.csv" --noise-csv "$out/waveform_doppler_noise.csv" \
+    --trials "${TRIALS:-100}" --snr-db "${SNR_DB:-20}" --noise-speeds 0,3,10,15 | tee "$out/waveform_doppler.md"
 fi
-csv="$out/waveform_doppler.csv"
-sel() { awk -F, -v w="$1" 'NR > 1 && $1 == "\"" w "\"" {print $2, $6 * 1e9, $7}' "$csv" | sort -g > "$out/$2.dat"; }
-sel "lfm 20-24 kHz 4 ms" lfm4
-sel "hfm 20-24 kHz 4 ms" hfm4
-sel "lfm 18-30 kHz 40 ms" lfm40
-sel "hfm 18-30 kHz 40 ms" hfm40
-sel "bpsk 24 kHz 31 chips at 4 kHz" bpsk
-gnuplot <<GP
-set terminal pngcairo size 1100,450 font ",10"
-set output "$root/docs/figures/waveform_doppler.png"
-set multiplot layout 1,2
-set grid
-set key top center
-set xlabel "radial speed (m/s, + closing)"
-set ylabel "peak time - (t_i + coupling (eta - 1)) (ns)"
-set title "Timing left after the coupling correction"
-plot "$out/lfm4.dat" u 1:2 w lp t "lfm 20-24 kHz 4 ms", "$out/hfm4.dat" u 1:2 w lp t "hfm 20-24 kHz 4 ms", \
-     "$out/lfm40.dat" u 1:2 w lp t "lfm 18-30 kHz 40 ms", "$out/hfm40.dat" u 1:2 w lp t "hfm 18-30 kHz 40 ms", \
-     "$out/bpsk.dat" u 1:2 w lp t "bpsk 31 chips"
-set ylabel "matched-filter peak against at rest (dB)"
-set title "Peak loss"
-set key bottom center
-plot "$out/lfm4.dat" u 1:3 w lp t "lfm 4 ms", "$out/hfm4.dat" u 1:3 w lp t "hfm 4 ms", \
-     "$out/lfm40.dat" u 1:3 w lp t "lfm 40 ms", "$out/hfm40.dat" u 1:3 w lp t "hfm 40 ms", "$out/bpsk.dat" u 1:3 w lp t "bpsk"
-unset multiplot
-GP
-echo "wrote $root/docs/figures/waveform_doppler.png"
+/usr/bin/python3 "$root/tools/validation/waveforms/plot_doppler.py" "$out/waveform_doppler.csv" \
+  "$out/waveform_doppler_noise.csv" "$root/docs/figures/waveforms/hfm_vs_lfm_doppler.png"

@@ -220,11 +220,10 @@ int main(int argc, char** argv) {
       const double from_centre_s = bias_s + 0.5 * w.spec.duration_s * (1.0 - 1.0 / eta);
       // (v/c) T f_c / B with f_c the mid-band: the first-order shift of any sweep from its centre
       // (docs/front-end.md); not defined for a code.
-      const double first_order_s =
-          w.spec.type == ReplyType::bpsk
-              ? 0.0
-              : -(eta - 1.0) * w.spec.duration_s * 0.5 * (w.spec.f_start_hz + w.spec.f_end_hz) /
-                    std::abs(w.spec.f_end_hz - w.spec.f_start_hz);
+      const double first_order_s = w.spec.type == ReplyType::bpsk ? 0.0
+                                                                  : -(eta - 1.0) * w.spec.duration_s * 0.5 *
+                                                                        (w.spec.f_start_hz + w.spec.f_end_hz) /
+                                                                        std::abs(w.spec.f_end_hz - w.spec.f_start_hz);
       const double residual_linear_s = bias_s - coupling_s * (eta - 1.0);
       const double residual_exact_s = bias_s - coupling_s * (1.0 - 1.0 / eta);
       const double residual_front_end_s = bias_s - usbl::dsp::doppler_peak_shift_s(w.spec, coupling_s, eta);
@@ -258,8 +257,9 @@ int main(int argc, char** argv) {
       }
       const double n = trials, mean = sum / n, sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
       noise_csv << '"' << w.name << "\"," << speed_mps << ',' << snr_db << ',' << trials << ',' << mean << ','
-                << sd / std::sqrt(n) << ',' << sd << ',' << mean - usbl::dsp::doppler_peak_shift_s(w.spec, coupling_s, eta)
-                << ',' << clean_bias_s << ',' << sum_loss / n << '\n';
+                << sd / std::sqrt(n) << ',' << sd << ','
+                << mean - usbl::dsp::doppler_peak_shift_s(w.spec, coupling_s, eta) << ',' << clean_bias_s << ','
+                << sum_loss / n << '\n';
       std::fprintf(stderr, "%s %+.1f m/s at %.0f dB: mean %+.3f us (se %.3f), sd %.3f us, noise-free %+.3f us\n",
                    w.name.c_str(), speed_mps, snr_db, 1e6 * mean, 1e6 * sd / std::sqrt(n), 1e6 * sd,
                    1e6 * clean_bias_s);

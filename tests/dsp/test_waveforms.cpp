@@ -146,8 +146,7 @@ TEST_P(Waveform, NoiseFreeTimingAndPhaseAtThreeMetresPerSecond) {
       // m-sequence averages out); docs/front-end.md says the 1 ns is not met for it.
       const bool short_list = spec.type == ReplyType::bpsk && spec.mseq_degree == 0 && spec.chips.size() < 16;
       const double rest_tolerance_s = short_list ? 1.5e-8 : 1e-9;
-      const double tolerance_s =
-          speed_mps == 0.0 ? rest_tolerance_s : (spec.type == ReplyType::bpsk ? 2e-7 : 3e-8);
+      const double tolerance_s = speed_mps == 0.0 ? rest_tolerance_s : (spec.type == ReplyType::bpsk ? 2e-7 : 3e-8);
       EXPECT_NEAR(peak_s[e], predicted_s, tolerance_s)
           << GetParam().name << " at " << speed_mps << " m/s: peak at t_i + coupling (1 - 1/eta), coupling "
           << coupling_s << " s";

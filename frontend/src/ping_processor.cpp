@@ -779,7 +779,13 @@ positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, 
   const bool closes = !cross || std::abs(cross_phase_closure_rad(geometry_, *cross, plane_phase_rad, d.u,
                                                                  k_rad_per_m)) <= max_cross_closure_rad;
   if (!closes) return positioning::FixStatus::inconsistent_phases;
-  const auto half_null = std::lround(sample_rate_hz_ / (2.0 * (reply.band_high_hz() - reply.band_low_hz())));
+  // Half the first null of the reply's autocorrelation: 1 / (2B) for a sweep, a tone or a
+  // template. A code's first null is one chip while its band (f +- chip rate) is two chip
+  // rates wide, so 1 / (2B) would fall a quarter chip from the peak, where a code's peak is
+  // still flat (0.79-0.81 of the peak power for 13-31 chips, against the 0.8 limit).
+  const double half_null_s = reply.type == dsp::ReplyType::bpsk ? 0.5 / reply.chip_rate_hz
+                                                                : 0.5 / (reply.band_high_hz() - reply.band_low_hz());
+  const auto half_null = std::lround(sample_rate_hz_ * half_null_s);
   const bool compressed = !(peak_flatness(chosen.capture, chosen.have, channels_, half_null) > max_peak_flatness);
   return compressed ? positioning::FixStatus::ok : positioning::FixStatus::replica_mismatch;
 }

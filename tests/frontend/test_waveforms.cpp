@@ -136,7 +136,11 @@ TEST_P(MovingArray, MotionCorrectionRemovesMotionBiasesAtThreeMetresPerSecond) {
 INSTANTIATE_TEST_SUITE_P(
     NewReplyTypes, MovingArray,
     ::testing::Values(Case{"hfm", "{type: hfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}"},
-                      Case{"bpsk", "{type: bpsk, f_hz: 22000, chip_rate_hz: 2000, mseq_degree: 4}"}, Case{"file", ""}),
+                      Case{"bpsk", "{type: bpsk, f_hz: 22000, chip_rate_hz: 2000, mseq_degree: 4}"},
+                      Case{"bpsk_chips",
+                           "{type: bpsk, f_hz: 22000, chip_rate_hz: 2000, chips: [1, 1, 1, 1, 1, -1, -1, 1, 1, -1, 1, "
+                           "-1, 1]}"},
+                      Case{"file", ""}),
     [](const ::testing::TestParamInfo<Case>& param_info) { return param_info.param.name; });
 
 }  // namespace

@@ -788,6 +788,10 @@ std::int64_t PingProcessor::hop_samples() const {
   return static_cast<std::int64_t>(bank_->hop_samples());
 }
 
+std::int64_t PingProcessor::segment_lead_in_frames() const {
+  return spread_samples_ + 3 * hop_samples();
+}
+
 void PingProcessor::restrict_to_segment(std::int64_t lag_from, std::int64_t lag_to) {
   if (frames_seen_ != 0 || role_ != StreamRole::whole) {
     throw std::logic_error("PingProcessor::restrict_to_segment after a push or a change of role");

@@ -35,7 +35,9 @@ using Reader = core::YamlReader;
 // fills a disk or runs for hours, so a typing slip fails at once naming its key.
 constexpr double kMaxElementRadiusM = 10.0;       // USBL arrays are decimetres across
 constexpr double kMaxTailS = 60.0;                // after the last reply
-constexpr double kMaxRecordingSamples = 1.0e9;    // frames x channels (4 GB as float)
+// Frames x channels: the recording is rendered and written block by block, so what bounds it
+// is the file (12 GB of PCM16), not memory; over two hours of 4 channels at 192 kHz.
+constexpr double kMaxRecordingSamples = 6.0e9;
 constexpr double kMaxNavigationRows = 1.0e7;      // navigation rate x recording duration
 constexpr std::size_t kMaxPingList = 10'000'000;  // like pings.count
 constexpr double kMinPingIntervalS = 1e-3;        // and never shorter than the longest reply

@@ -277,7 +277,7 @@ void ScenarioSimulator::check_schedule(const std::vector<double>& t_tx_list) {
   const double end_s = std::max(t_tx_list.back() + interval_s, last_arrival_s + s.recording.tail_s);
   // The scenario parser bounds the schedule; a transponder far from the track can still push
   // the last arrival out by hours, so the same limit (frames x channels) is checked here.
-  constexpr double kMaxRecordingSamples = 1.0e9;
+  constexpr double kMaxRecordingSamples = 6.0e9;
   const double samples = core::seconds_to_samples(end_s, fs_hz) * static_cast<double>(s.elements_array_m.cols());
   if (!(samples <= kMaxRecordingSamples)) {
     std::ostringstream msg;

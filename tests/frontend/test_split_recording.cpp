@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -57,8 +58,10 @@ std::string read_text(const std::filesystem::path& path) {
 
 // Both transponders every ping (ranges 20-140 m, directions over the hemisphere), an echo
 // 0.8 m behind T1's reply on odd pings, and a 40-sample dropout inside ping 4's T1 reply on
-// channel 2; written as PCM16.
-std::filesystem::path write_recording(const SystemConfig& c) {
+// channel 2; written as PCM16, or as float with an absurd sample (zeroed by the sample checks
+// of every thread) inside ping 6's T1 reply on channel 1.
+std::filesystem::path write_recording(const SystemConfig& c,
+                                      usbl::dsp::SampleFormat format = usbl::dsp::SampleFormat::pcm16) {
   std::vector<SynthReply> replies;
   for (int p = 0; p < kPings; ++p) {
     const double t_tx = 0.05 + kInterval_s * p;
@@ -73,8 +76,13 @@ std::filesystem::path write_recording(const SystemConfig& c) {
   const double t_rx = usbl::test::true_centre_arrival_s(c, replies[10]);  // ping 4, T1 (odd pings also hold an echo)
   const std::int64_t first = usbl::core::first_sample_at_or_after(t_rx, kRate_hz) + 150;
   for (std::int64_t n = first; n < first + 40; ++n) rec.interleaved[static_cast<std::size_t>(n) * 4 + 2] = 0.0f;
-  const auto path = temp_path("split.wav");
-  usbl::dsp::WavWriter writer(path, kRate_hz, 4, usbl::dsp::SampleFormat::pcm16);
+  if (format != usbl::dsp::SampleFormat::pcm16) {
+    const double t6 = usbl::test::true_centre_arrival_s(c, replies[15]);  // ping 6, T1
+    const std::int64_t n6 = usbl::core::first_sample_at_or_after(t6, kRate_hz) + 100;
+    rec.interleaved[static_cast<std::size_t>(n6) * 4 + 1] = 5.0e4f;
+  }
+  const auto path = temp_path(format == usbl::dsp::SampleFormat::pcm16 ? "split.wav" : "split_float.wav");
+  usbl::dsp::WavWriter writer(path, kRate_hz, 4, format);
   writer.write(std::span<const float>(rec.interleaved));
   writer.close();
   return path;
@@ -110,6 +118,45 @@ TEST(SplitRecording, FixesFileIsTheSameForAnyThreadCount) {
       EXPECT_EQ(fixes_text(c, wav, threads), one) << processing << ": " << threads << " threads";
     }
   }
+  // A float file is checked for absurd samples on every thread (integer PCM cannot hold them).
+  const auto c = config("");
+  const auto float_wav = write_recording(c, usbl::dsp::SampleFormat::float32);
+  const std::string one = fixes_text(c, float_wav, 1);
+  for (const std::size_t threads : {2U, 20U}) {
+    EXPECT_EQ(fixes_text(c, float_wav, threads), one) << "float file, " << threads << " threads";
+  }
+  std::filesystem::remove_all(temp_path("x").parent_path());
+}
+
+TEST(SplitRecording, ChunksCoverTheRecordingOnTheBlockGridAndShrinkTowardsItsEnd) {
+  const auto c = config("");
+  const auto wav = write_recording(c);
+  const usbl::dsp::WavReader probe(wav);
+  for (const std::size_t threads : {2U, 3U}) {
+    PingProcessor whole(c, probe.sample_rate_hz(), probe.channel_count(), probe.frame_count());
+    SplitRecording split(c, wav, whole, threads, {});
+    // The identity test above means something only if the recording is cut into more chunks
+    // than threads, so that chunks change hands.
+    ASSERT_GT(split.chunk_count(), 2 * threads) << threads << " threads";
+    const std::int64_t hop = whole.hop_samples();
+    EXPECT_EQ(split.chunk_lag_range(0).first, std::numeric_limits<std::int64_t>::min());
+    EXPECT_EQ(split.chunk_lag_range(split.chunk_count() - 1).second, std::numeric_limits<std::int64_t>::max());
+    std::int64_t previous_length = std::numeric_limits<std::int64_t>::max();
+    for (std::size_t k = 1; k < split.chunk_count(); ++k) {
+      const auto [from, to] = split.chunk_lag_range(k);
+      EXPECT_EQ(from, split.chunk_lag_range(k - 1).second) << "chunk " << k << " starts where the one before ends";
+      EXPECT_EQ(from % hop, 0) << "chunk " << k << " starts on the block grid";
+      if (k + 1 == split.chunk_count()) break;
+      EXPECT_LE(to - from, previous_length) << "chunk " << k << ": guided sizes do not grow";
+      previous_length = to - from;
+    }
+    // No frame pushed: join() searches what the workers did not take, so every window of the
+    // recording still gets its fix.
+    split.join();
+    EXPECT_EQ(whole.finish().size(), static_cast<std::size_t>(2 * kPings)) << threads << " threads";
+  }
+  PingProcessor whole(c, probe.sample_rate_hz(), probe.channel_count(), probe.frame_count());
+  EXPECT_THROW(SplitRecording(c, wav, whole, 0, {}), std::invalid_argument) << "threads must be at least 1";
   std::filesystem::remove_all(temp_path("x").parent_path());
 }
 

@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <optional>
 #include <span>
@@ -99,6 +100,9 @@ class PingProcessor {
 
   /// \brief Lags the filter bank advances per block; segments start on multiples of it.
   [[nodiscard]] std::int64_t hop_samples() const;
+  /// \brief At most this many frames before the first lag of its range does a segment start
+  /// (restrict_to_segment): the element spread and two hops of tails, on the hop grid.
+  [[nodiscard]] std::int64_t segment_lead_in_frames() const;
   /// \brief Makes this processor the segment that searches the windows whose first lag lies
   /// in [lag_from, lag_to); frames are then pushed from first_frame(), and the sample-health
   /// monitor is off. Call before the first push. Throws std::logic_error after one.
@@ -231,12 +235,16 @@ void check_recording_fits(const io::SystemConfig& config, const std::string& nam
                                                               const std::function<void(double)>& progress = {},
                                                               std::vector<std::string>* warnings = nullptr,
                                                               std::size_t threads = 1);
-/// \brief The segments of one recording on `threads` threads: `whole` (constructed for the
-/// recording, before any push) becomes the health-only processor fed by the caller's reading
-/// loop, the first segment is fed by the same loop (push_reading), and each other segment
-/// runs on its own thread with its own reader of `path`, until join() hands their fixes to
-/// `whole`. The destructor stops and joins threads still running (after an error in the
-/// caller's loop).
+/// \brief One recording on `threads` threads: `whole` (constructed for the recording, before
+/// any push) becomes the health-only processor fed by the caller's reading loop, and the
+/// recording's windows are cut into chunks of consecutive lag ranges, each searched by its
+/// own segment processor. The chunks shrink towards the end of the recording and are taken
+/// in order by whichever thread is free: the caller's loop takes the next chunk when its read
+/// position reaches it (push_reading), each of the `threads` - 1 worker threads takes the
+/// next one with its own reader of `path`. So the share of each thread follows from the
+/// cost it actually meets (the reading thread also checks every sample) rather than from a
+/// fixed split. join() hands the fixes to `whole`. The destructor stops and joins threads
+/// still running (after an error in the caller's loop).
 class SplitRecording {
  public:
   SplitRecording(const io::SystemConfig& config, const std::filesystem::path& path, PingProcessor& whole,
@@ -244,17 +252,40 @@ class SplitRecording {
   ~SplitRecording();
   SplitRecording(const SplitRecording&) = delete;
   SplitRecording& operator=(const SplitRecording&) = delete;
-  /// \brief The caller's checked frames from `first_frame` on, in order: fed to the first segment.
+  /// \brief The caller's checked frames from `first_frame` on, in order: fed to the chunks the
+  /// reading thread takes.
   void push_reading(std::span<const float> interleaved, std::int64_t first_frame, int channels);
-  /// \brief Waits for every segment and gives its fixes to the whole-recording processor;
-  /// rethrows the first exception of a segment thread.
+  /// \brief Waits for every chunk and gives its fixes to the whole-recording processor;
+  /// rethrows the first exception of a worker thread.
   void join();
+  /// \brief How many chunks the recording is cut into (chunk_lag_range(k) for each).
+  [[nodiscard]] std::size_t chunk_count() const { return ranges_.size(); }
+  /// \brief The lags [first, last) whose windows chunk k searches.
+  [[nodiscard]] std::pair<std::int64_t, std::int64_t> chunk_lag_range(std::size_t k) const { return ranges_.at(k); }
+  /// \brief How many chunks the reading thread searched (the rest were the workers').
+  [[nodiscard]] std::size_t chunks_on_reading_thread() const { return reading_taken_; }
 
  private:
-  struct Segment;
+  struct Worker;
+  io::SystemConfig config_;
+  std::filesystem::path path_;
+  FrontEndOptions options_;
   PingProcessor& whole_;
-  std::vector<std::unique_ptr<Segment>> segments_;
+  double sample_rate_hz_ = 0.0;
+  int channels_ = 0;
+  std::int64_t frames_ = 0;
+  std::int64_t lead_in_frames_ = 0;
+  std::vector<std::pair<std::int64_t, std::int64_t>> ranges_;
+  std::atomic<std::size_t> next_chunk_{0};
+  std::size_t reading_taken_ = 0;
+  std::vector<std::unique_ptr<PingProcessor>> reading_;
+  std::mutex finished_mutex_;
+  std::vector<std::unique_ptr<PingProcessor>> finished_;
+  std::vector<std::unique_ptr<Worker>> workers_;
   std::atomic<bool> stop_{false};
+  [[nodiscard]] std::unique_ptr<PingProcessor> make_chunk(std::size_t k) const;
+  void run_worker();
+  void adopt_finished();
   void stop_and_wait();
 };
 

@@ -39,11 +39,9 @@ std::vector<std::pair<std::int64_t, std::int64_t>> chunk_ranges(std::int64_t fra
   const std::int64_t min_frames = std::clamp(short_frames, hop, kMinChunkHops * hop);
   std::vector<std::int64_t> cuts;
   std::int64_t at = 0;
-  for (;;) {
-    const std::int64_t remaining = frames - at;
-    const std::int64_t length = std::max(min_frames, remaining / divisor / hop * hop);
-    if (remaining - length < min_frames) break;
-    at += length;
+  // The last chunk is what is left under the minimum, so the smallest chunk is taken last.
+  while (frames - at > min_frames) {
+    at += std::max(min_frames, (frames - at) / divisor / hop * hop);
     cuts.push_back(at);
   }
   std::vector<std::pair<std::int64_t, std::int64_t>> ranges;

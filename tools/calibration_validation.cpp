@@ -396,6 +396,7 @@ struct NoiseStudyCase {
   double rtk_vertical_sigma_m;
   bool estimate_noise;
   const char* direction_noise = "snr";  // fixed: --direction-sigma 2e-4, the simulated value
+  double navigation_record_interval_s = 0.0;  // > 0: a receiver's records, shared by a ping's fixes
 };
 
 struct NoiseStudyOutcome {
@@ -403,6 +404,9 @@ struct NoiseStudyOutcome {
   Stats ratio[3];                              // error / sigma per axis
   Stats estimated[calibration::kNoiseGroups];  // estimated sigma / simulated sigma
   Stats redundancy[calibration::kNoiseGroups];
+  Stats reported_sd[calibration::kNoiseGroups];               // the report's sd of the sigma, relative
+  double expected_within_20[calibration::kNoiseGroups] = {};  // sum of P(|N(0, sd)| <= 0.2)
+  int within_20[calibration::kNoiseGroups] = {};
   int runs_all_within_20 = 0;
   int failures = 0;
 };
@@ -413,6 +417,7 @@ NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& b
   scenario.rtk_horizontal_sigma_m = c.rtk_horizontal_sigma_m;
   scenario.rtk_vertical_sigma_m = c.rtk_vertical_sigma_m;
   scenario.rtk_ppm = 0.0;  // the simulated sigma is then exactly the one given
+  scenario.navigation_record_interval_s = c.navigation_record_interval_s;
   const double simulated[calibration::kNoiseGroups] = {scenario.direction_cosine_sigma, scenario.slant_range_sigma_m,
                                                        scenario.rtk_horizontal_sigma_m, scenario.rtk_vertical_sigma_m};
   calibration::CalibrationOptionValues options;  // `usbl calibrate` without noise options
@@ -440,6 +445,10 @@ NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& b
       const auto k = static_cast<std::size_t>(g.group);
       out.estimated[k].add(g.estimated_sigma / simulated[k]);
       out.redundancy[k].add(g.redundancy);
+      const double relative_sd = g.estimated_sigma_sd / g.estimated_sigma;
+      out.reported_sd[k].add(relative_sd);
+      out.expected_within_20[k] += relative_sd > 0.0 ? std::erf(0.2 / (relative_sd * std::sqrt(2.0))) : 1.0;
+      out.within_20[k] += std::abs(g.estimated_sigma / simulated[k] - 1.0) <= 0.2 ? 1 : 0;
       all_within = all_within && std::abs(g.estimated_sigma / simulated[k] - 1.0) <= 0.2;
     }
     out.runs_all_within_20 += all_within ? 1 : 0;
@@ -468,7 +477,15 @@ void variance_component_study(int runs) {
                                   {"1x", 0.010, 0.020, false},
                                   {"2x", 0.020, 0.040, false},
                                   {"0.5x, cos fixed 2e-4", 0.005, 0.010, false, "fixed"},
-                                  {"0.5x, cos fixed 2e-4", 0.005, 0.010, true, "fixed"}};
+                                  {"0.5x, cos fixed 2e-4", 0.005, 0.010, true, "fixed"},
+                                  {"0.5x, 20 Hz records", 0.005, 0.010, true, "snr", 0.05},
+                                  {"1x, 20 Hz records", 0.010, 0.020, true, "snr", 0.05},
+                                  {"2x, 20 Hz records", 0.020, 0.040, true, "snr", 0.05}};
+  struct Accuracy {
+    const char* name;
+    NoiseStudyOutcome outcome;
+  };
+  std::vector<Accuracy> accuracy;
   std::uint64_t seed = 20000;
   for (const auto& c : cases) {
     const auto out = noise_study_case(scenario, c, runs, seed);
@@ -488,10 +505,32 @@ void variance_component_study(int runs) {
       }
       std::printf(" | %d / %d | %.0f / %.0f / %.0f / %.0f |\n", out.runs_all_within_20, done, out.redundancy[0].mean(),
                   out.redundancy[1].mean(), out.redundancy[2].mean(), out.redundancy[3].mean());
+      accuracy.push_back({c.name, out});
     } else {
       std::printf("- | - | - |\n");
     }
     std::fflush(stdout);
+  }
+  // The estimate's scatter over the runs against the sd the report gives (2 H^-1, the
+  // Cramer-Rao bound of the variance components at the estimate): when they agree, the runs
+  // within 20 % are what the information in the fixes allows, which the expected count says.
+  std::printf(
+      "\nScatter of the estimate against its reported sd (the Cramer-Rao bound of the variance components), per "
+      "group: sd over the runs of estimated / simulated sigma; mean reported relative sd; runs within 20 %% "
+      "measured / expected from the reported sd.\n\n| case | direction | range | RTK h | RTK v "
+      "|\n|---|---|---|---|---|\n");
+  for (const auto& a : accuracy) {
+    std::printf("| %s |", a.name);
+    const int done = static_cast<int>(a.outcome.estimated[0].values.size());
+    for (std::size_t k = 0; k < calibration::kNoiseGroups; ++k) {
+      const auto& v = a.outcome.estimated[k];
+      double ss = 0.0;
+      for (const double x : v.values) ss += (x - v.mean()) * (x - v.mean());
+      const double sd = v.values.size() > 1 ? std::sqrt(ss / static_cast<double>(v.values.size() - 1)) : 0.0;
+      std::printf(" %.3f / %.3f; %d / %.1f of %d |", sd, a.outcome.reported_sd[k].mean(), a.outcome.within_20[k],
+                  a.outcome.expected_within_20[k], done);
+    }
+    std::printf("\n");
   }
   std::printf("\n");
 }

@@ -801,7 +801,50 @@ std::array<Eigen::Matrix3d, kNoiseGroups> group_covariances(const Observation& o
   return parts;
 }
 
-// The sums of one variance-component step over the fixes the final solve kept.
+// Fixes whose navigation errors come from the same records (NavigationErrors::per_record): the
+// two transponders of a ping between the same two records. Runs of fixes in time order, each
+// sharing a record with one before it in the run; at most kMaxCluster fixes (beyond that the
+// weaker links are dropped: a slow navigation under a fast ping rate). Records correlated
+// only through the correlation time are left apart (the covariance's sandwich counts them).
+constexpr std::size_t kMaxCluster = 32;
+
+std::vector<std::vector<std::size_t>> navigation_clusters(const ObservationSet& set,
+                                                          const std::vector<std::size_t>& used,
+                                                          const std::vector<double>& weight) {
+  std::vector<std::size_t> order;
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    if (weight[j] > 0.0) order.push_back(j);
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s;
+  });
+  std::vector<std::vector<std::size_t>> clusters;
+  for (const std::size_t j : order) {
+    const Observation& o = set.observations[used[j]];
+    bool joined = false;
+    if (!clusters.empty() && clusters.back().size() < kMaxCluster) {
+      for (const std::size_t k : clusters.back()) {
+        if (navigation_covariance_factor(set.observations[used[k]], o, NavigationErrors::per_record, 0.0) > 0.0) {
+          joined = true;
+          break;
+        }
+      }
+    }
+    if (joined) {
+      clusters.back().push_back(j);
+    } else {
+      clusters.push_back({j});
+    }
+  }
+  return clusters;
+}
+
+// The sums of one variance-component step over the fixes the final solve kept. Fixes that share
+// navigation records go in together with the cross blocks of their common error: the two
+// transponders of a ping see one vessel error, and the difference of their ranges (nearly the
+// same line of sight) is free of it, which is what tells the range noise from the vertical
+// navigation noise. Taken one by one, the range's share of the range residual is a few percent
+// under 40 mm of vertical RTK noise and its variance is barely determined.
 VarianceComponentSums variance_component_sums(const ObservationSet& set, const std::vector<std::size_t>& used,
                                               const std::vector<double>& weight, const Layout& layout,
                                               const State& state, const LeastSquaresConfig& config) {
@@ -809,12 +852,59 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
   const Rotations rotations(state);
   Eigen::MatrixXd J;
   Eigen::Matrix3d M_nav;
-  for (std::size_t j = 0; j < used.size(); ++j) {
-    if (weight[j] <= 0.0) continue;
-    const auto& o = set.observations[used[j]];
-    fix_jacobians(o, state, layout, rotations, J, M_nav);
-    const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
-    sums.add(r, J, group_covariances(o, M_nav, config));
+  if (config.navigation_errors != NavigationErrors::per_record) {
+    for (std::size_t j = 0; j < used.size(); ++j) {
+      if (weight[j] <= 0.0) continue;
+      const auto& o = set.observations[used[j]];
+      fix_jacobians(o, state, layout, rotations, J, M_nav);
+      const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+      sums.add(r, J, group_covariances(o, M_nav, config));
+    }
+    return sums;
+  }
+  const NoiseModel& noise = config.noise;
+  const Eigen::Vector3d horizontal(noise.horizontal_position_sigma_m * noise.horizontal_position_sigma_m,
+                                   noise.horizontal_position_sigma_m * noise.horizontal_position_sigma_m, 0.0);
+  const Eigen::Vector3d vertical(0.0, 0.0, noise.vertical_position_sigma_m * noise.vertical_position_sigma_m);
+  std::vector<Eigen::Matrix3d> M(kMaxCluster);
+  for (const auto& cluster : navigation_clusters(set, used, weight)) {
+    if (cluster.size() == 1) {
+      const auto& o = set.observations[used[cluster[0]]];
+      fix_jacobians(o, state, layout, rotations, J, M_nav);
+      const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+      sums.add(r, J, group_covariances(o, M_nav, config));
+      continue;
+    }
+    const auto m = static_cast<Eigen::Index>(3 * cluster.size());
+    Eigen::VectorXd r(m);
+    Eigen::MatrixXd Jc(m, layout.n_params);
+    std::array<Eigen::MatrixXd, kNoiseGroups> parts;
+    for (auto& part : parts) part = Eigen::MatrixXd::Zero(m, m);
+    for (std::size_t a = 0; a < cluster.size(); ++a) {
+      const auto& o = set.observations[used[cluster[a]]];
+      fix_jacobians(o, state, layout, rotations, J, M[a]);
+      const auto ia = static_cast<Eigen::Index>(3 * a);
+      r.segment<3>(ia) = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+      Jc.middleRows(ia, 3) = J;
+      const auto own = group_covariances(o, M[a], config);
+      parts[0].block<3, 3>(ia, ia) = own[0];
+      parts[1].block<3, 3>(ia, ia) = own[1];
+      for (std::size_t b = 0; b <= a; ++b) {
+        const auto& ob = set.observations[used[cluster[b]]];
+        const double c =
+            navigation_covariance_factor(o, ob, NavigationErrors::per_record, config.navigation_correlation_time_s);
+        const auto ib = static_cast<Eigen::Index>(3 * b);
+        const Eigen::Matrix3d h = c * (M[a] * horizontal.asDiagonal() * M[b].transpose());
+        const Eigen::Matrix3d v = c * (M[a] * vertical.asDiagonal() * M[b].transpose());
+        parts[2].block<3, 3>(ia, ib) = h;
+        parts[3].block<3, 3>(ia, ib) = v;
+        if (b != a) {
+          parts[2].block<3, 3>(ib, ia) = h.transpose();
+          parts[3].block<3, 3>(ib, ia) = v.transpose();
+        }
+      }
+    }
+    sums.add_cluster(r, Jc, parts);
   }
   return sums;
 }
@@ -948,7 +1038,6 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
         "too few fixes: " + std::to_string(used.size()) + " for " + std::to_string(layout.n_params) + " parameters";
     return result;
   }
-
   State state = starting_state(set, config_, plan);
   used.erase(std::remove_if(used.begin(), used.end(),
                             [&](std::size_t i) {

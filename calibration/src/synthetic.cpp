@@ -13,6 +13,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace usbl::calibration {
 
@@ -50,6 +51,7 @@ SyntheticScenario::SyntheticScenario(SyntheticScenarioConfig config) : config_(s
   non_negative(config_.rtk_vertical_sigma_m, "rtk_vertical_sigma_m");
   non_negative(config_.rtk_ppm, "rtk_ppm");
   non_negative(config_.rtk_base_distance_m, "rtk_base_distance_m");
+  non_negative(config_.navigation_record_interval_s, "navigation_record_interval_s");
   if (!(config_.outlier_fraction >= 0.0 && config_.outlier_fraction <= 1.0)) {
     throw std::invalid_argument("SyntheticScenarioConfig.outlier_fraction must be in [0, 1], got " +
                                 std::to_string(config_.outlier_fraction));
@@ -121,6 +123,7 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
   const positioning::TargetHalfSpace half_space = positioning::target_half_space(c.mounting);
   const double side = positioning::z_sign(half_space);
   const double cycle_slip = c.sound_speed_mps / c.carrier_hz / c.element_spacing_m;  // lambda / d in cos units
+  std::vector<long long> grid_records;  // with navigation_record_interval_s: the records needed
   for (std::size_t ping = 0; ping < c.pings; ++ping) {
     const double t_tx_s = config.pings.first_s + static_cast<double>(ping) * c.ping_interval_s;
     for (std::size_t t = 0; t < c.transponders_local_m.size(); ++t) {
@@ -176,6 +179,12 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
       }
       data.fixes.push_back(fix);
       data.outlier.push_back(outlier);
+      if (c.navigation_record_interval_s > 0.0) {
+        const auto k = static_cast<long long>(std::floor(t_rx_s / c.navigation_record_interval_s));
+        grid_records.push_back(k);
+        grid_records.push_back(k + 1);
+        continue;
+      }
       // Navigation at exactly t_rx: the RTK error of this record is the error of this fix.
       const double d_m = c.rtk_base_distance_m + pose.origin_local_m.head<2>().norm();
       const double sh = c.rtk_horizontal_sigma_m + c.rtk_ppm * d_m;
@@ -188,6 +197,24 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
       rec.roll_deg = rad_to_deg(pose.attitude.roll_rad);
       data.navigation.push_back(rec);
     }
+  }
+  // The receiver's records around the arrivals (the others change nothing), each with its
+  // own error and the true pose at its time.
+  std::sort(grid_records.begin(), grid_records.end());
+  grid_records.erase(std::unique(grid_records.begin(), grid_records.end()), grid_records.end());
+  for (const long long k : grid_records) {
+    const double t_s = static_cast<double>(k) * c.navigation_record_interval_s;
+    const TruePose pose = true_pose(c, t_s);
+    const double d_m = c.rtk_base_distance_m + pose.origin_local_m.head<2>().norm();
+    const double sh = c.rtk_horizontal_sigma_m + c.rtk_ppm * d_m;
+    const double sv = c.rtk_vertical_sigma_m + c.rtk_ppm * d_m;
+    positioning::NavRecord rec;
+    rec.time_s = t_s;
+    rec.origin_local_m = pose.origin_local_m + Eigen::Vector3d(sh * gauss(rng), sh * gauss(rng), sv * gauss(rng));
+    rec.heading_deg = rad_to_deg(pose.attitude.heading_rad);
+    rec.pitch_deg = rad_to_deg(pose.attitude.pitch_rad);
+    rec.roll_deg = rad_to_deg(pose.attitude.roll_rad);
+    data.navigation.push_back(rec);
   }
   std::sort(data.navigation.begin(), data.navigation.end(),
             [](const positioning::NavRecord& a, const positioning::NavRecord& b) { return a.time_s < b.time_s; });

@@ -94,6 +94,36 @@ void VarianceComponentSums::add(const Eigen::Ref<const Eigen::Vector3d>& residua
   ++fixes_;
 }
 
+void VarianceComponentSums::add_cluster(const Eigen::Ref<const Eigen::VectorXd>& residual,
+                                        const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
+                                        const std::array<Eigen::MatrixXd, kNoiseGroups>& group_covariance) {
+  const Eigen::Index m = residual.size();
+  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(m, m);
+  for (const auto& part : group_covariance) sigma += part;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(sigma);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) return;
+  const Eigen::MatrixXd P = ldlt.solve(Eigen::MatrixXd::Identity(m, m));
+  if (!P.allFinite()) return;
+  const Eigen::MatrixXd PA = P * jacobian;
+  N_.noalias() += jacobian.transpose() * PA;
+  const Eigen::VectorXd Pv = P * residual;
+  std::array<Eigen::MatrixXd, kNoiseGroups> PS;
+  for (std::size_t g = 0; g < kNoiseGroups; ++g) {
+    PS[g] = P * group_covariance[g];
+    trace_[g] += PS[g].trace();
+    q_[g] += Pv.dot(group_covariance[g] * Pv);
+    S_[g].noalias() += PA.transpose() * group_covariance[g] * PA;
+  }
+  for (std::size_t g = 0; g < kNoiseGroups; ++g) {
+    for (std::size_t h = g; h < kNoiseGroups; ++h) {
+      const double t = (PS[g].array() * PS[h].transpose().array()).sum();  // tr(PS_g PS_h)
+      helmert_(static_cast<Eigen::Index>(g), static_cast<Eigen::Index>(h)) += t;
+      if (h != g) helmert_(static_cast<Eigen::Index>(h), static_cast<Eigen::Index>(g)) += t;
+    }
+  }
+  fixes_ += static_cast<std::size_t>(m / 3);
+}
+
 std::array<double, kNoiseGroups> VarianceComponentSums::redundancies() const {
   std::array<double, kNoiseGroups> r = trace_;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(N_);

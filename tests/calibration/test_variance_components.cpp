@@ -9,6 +9,7 @@
 #include <usbl/positioning/navigation.hpp>
 
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 #include <array>
 #include <cmath>
@@ -112,6 +113,87 @@ TEST(VarianceComponents, SigmasHonestWithoutTuning) {
   EXPECT_LT(sum_padded, 7.0) << "without the estimate the 10x direction prior should pad the sigmas";
 }
 
+// The two transponders of a ping between the same two navigation records (a receiver's 20 Hz)
+// share the vessel's error; their ranges, nearly along one line of sight, differ by their own
+// noise alone. Fitted jointly the range noise (5 mm) is then determined under 40 mm of vertical
+// RTK noise; with each fix's own record (the errors independent) it is not.
+TEST(VarianceComponents, SharedNavigationRecordsDetermineTheRangeNoise) {
+  auto c = scenario(600);
+  c.rtk_horizontal_sigma_m = 0.020;
+  c.rtk_vertical_sigma_m = 0.040;
+  LeastSquaresConfig config;
+  config.navigation_errors = NavigationErrors::per_record;
+  const auto independent = LeastSquaresEstimator(config).estimate(observations_of(SyntheticScenario(c).generate(41)));
+  c.navigation_record_interval_s = 0.05;
+  const auto shared = LeastSquaresEstimator(config).estimate(observations_of(SyntheticScenario(c).generate(41)));
+  ASSERT_EQ(independent.status, CalibrationStatus::ok) << independent.message;
+  ASSERT_EQ(shared.status, CalibrationStatus::ok) << shared.message;
+  ASSERT_EQ(shared.noise_groups.size(), kNoiseGroups);
+  const auto& range_independent = independent.noise_groups[1];
+  const auto& range_shared = shared.noise_groups[1];
+  const double sd_independent = range_independent.estimated_sigma_sd / range_independent.estimated_sigma;
+  const double sd_shared = range_shared.estimated_sigma_sd / range_shared.estimated_sigma;
+  // Independent: the range's redundancy is a few % of the range residuals' (its share of their
+  // variance); shared: about one per ping, from the difference of the two ranges.
+  EXPECT_GT(range_shared.redundancy, 0.5 * static_cast<double>(c.pings)) << "redundancy of the range noise";
+  EXPECT_LT(range_independent.redundancy, 0.2 * static_cast<double>(c.pings)) << "redundancy of the range noise";
+  EXPECT_LT(sd_shared, 0.3 * sd_independent) << "the shared error should determine the range noise far better";
+  // sd of a sigma from r degrees of freedom: at least 1 / sqrt(2 r).
+  EXPECT_GE(sd_shared, 0.9 / std::sqrt(2.0 * range_shared.redundancy));
+  EXPECT_NEAR(range_shared.estimated_sigma / c.slant_range_sigma_m, 1.0, 4.5 * sd_shared)
+      << "range noise estimated " << range_shared.estimated_sigma << " m against the simulated 0.005";
+  const double simulated[kNoiseGroups] = {c.direction_cosine_sigma, c.slant_range_sigma_m, c.rtk_horizontal_sigma_m,
+                                          c.rtk_vertical_sigma_m};
+  double redundancy_sum = 0.0;
+  for (const auto& g : shared.noise_groups) {
+    redundancy_sum += g.redundancy;
+    EXPECT_NEAR(g.estimated_sigma / simulated[static_cast<std::size_t>(g.group)], 1.0,
+                4.5 * g.estimated_sigma_sd / g.estimated_sigma)
+        << to_string(g.group);
+  }
+  // With the cross blocks the redundancy numbers still add up to 3 n - u.
+  EXPECT_NEAR(redundancy_sum, 3.0 * static_cast<double>(shared.fixes_used) - 3.0, 1e-6 * redundancy_sum);
+}
+
+// A cluster whose cross blocks are zero is two fixes added one by one.
+TEST(VarianceComponents, ClusterWithoutCrossTermsIsTheFixesAlone) {
+  const Eigen::Vector3d r1(1e-4, -2e-4, 0.01), r2(-3e-4, 1e-4, -0.02);
+  Eigen::MatrixXd J1(3, 2), J2(3, 2);
+  J1 << 1.0, 0.2, -0.3, 1.0, 0.1, 0.05;
+  J2 << 0.8, -0.4, 0.2, 0.9, -0.1, 0.3;
+  const auto parts_of = [](double s) {
+    std::array<Eigen::Matrix3d, kNoiseGroups> p;
+    p[0] = Eigen::Vector3d(4e-8, 4e-8, 0.0).asDiagonal();
+    p[1] = Eigen::Vector3d(0.0, 0.0, 2.5e-5).asDiagonal();
+    p[2] = s * Eigen::Matrix3d::Identity() * 1e-8;
+    p[3] = Eigen::Matrix3d::Zero();
+    p[3](2, 2) = s * 1e-4;
+    return p;
+  };
+  VarianceComponentSums alone(2), together(2);
+  alone.add(r1, J1, parts_of(1.0));
+  alone.add(r2, J2, parts_of(2.0));
+  std::array<Eigen::MatrixXd, kNoiseGroups> stacked;
+  for (std::size_t g = 0; g < kNoiseGroups; ++g) {
+    stacked[g] = Eigen::MatrixXd::Zero(6, 6);
+    stacked[g].topLeftCorner<3, 3>() = parts_of(1.0)[g];
+    stacked[g].bottomRightCorner<3, 3>() = parts_of(2.0)[g];
+  }
+  Eigen::VectorXd r(6);
+  r << r1, r2;
+  Eigen::MatrixXd J(6, 2);
+  J << J1, J2;
+  together.add_cluster(r, J, stacked);
+  EXPECT_EQ(together.fixes(), 2U);
+  for (std::size_t g = 0; g < kNoiseGroups; ++g) {
+    EXPECT_NEAR(together.square_sums()[g], alone.square_sums()[g], 1e-9 * alone.square_sums()[g]) << g;
+    EXPECT_NEAR(together.redundancies()[g], alone.redundancies()[g], 1e-9) << g;
+    for (std::size_t h = 0; h < kNoiseGroups; ++h) {
+      EXPECT_NEAR(together.helmert(g, h), alone.helmert(g, h), 1e-9 * (1.0 + std::abs(alone.helmert(g, h)))) << g << h;
+    }
+  }
+}
+
 TEST(VarianceComponents, HeldGroupsKeepTheirPrior) {
   const auto set = observations_of(SyntheticScenario(scenario(300)).generate(3));
   NoiseModel prior;
@@ -176,6 +258,13 @@ TEST(VarianceComponents, BadSettingsThrowWithTheValue) {
   throws_with(with([](VarianceComponentConfig& v) { v.tolerance = 0.0; }), "tolerance");
   throws_with(with([](VarianceComponentConfig& v) { v.floor_fraction = 1.0; }), "floor_fraction");
   throws_with([] { (void)VarianceComponentSums(0); }, "n_params");
+  throws_with(
+      [] {
+        SyntheticScenarioConfig c;
+        c.navigation_record_interval_s = -0.05;
+        (void)SyntheticScenario(c);
+      },
+      "navigation_record_interval_s");
   throws_with(
       [] {
         NoiseModel n;

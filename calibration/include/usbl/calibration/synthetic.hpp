@@ -44,6 +44,11 @@ struct SyntheticScenarioConfig {
   double rtk_vertical_sigma_m = 0.020;
   double rtk_ppm = 1e-6;
   double rtk_base_distance_m = 1000.0;  ///< D = base distance + horizontal distance from the origin
+  /// 0: one navigation record at each fix's arrival time with its own RTK error, so the two
+  /// transponders of a ping have independent errors. > 0: records on this grid (s), each with
+  /// its own error, as a receiver gives them; a fix interpolates between the two around its
+  /// arrival, so the fixes of one ping (1.3 ms apart) share nearly all of their error.
+  double navigation_record_interval_s = 0.0;
   double outlier_fraction = 0.0;     ///< fixes replaced by cycle slips or multipath
   /// Nominal mounting of the array (true_angles is the misalignment on top of it); fixes on
   /// the far side of the array plane from its target half-space are reported degenerate.

@@ -82,6 +82,12 @@ class VarianceComponentSums {
   /// four group covariances at the current variances (their sum is the fix's covariance).
   void add(const Eigen::Ref<const Eigen::Vector3d>& residual, const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
            const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance);
+  /// \brief A cluster of k fixes whose errors are correlated (fixes sharing navigation records):
+  /// the stacked residual (3k), Jacobian (3k x n_params) and the four group covariances
+  /// (3k x 3k, with the cross blocks), so that the common part of their errors is told apart
+  /// from each fix's own. A cluster of one fix is the same as add().
+  void add_cluster(const Eigen::Ref<const Eigen::VectorXd>& residual, const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
+                   const std::array<Eigen::MatrixXd, kNoiseGroups>& group_covariance);
   /// \brief r_g of every group (needs the fixes' N to be invertible; else the naive sum tr(Sigma_g P)).
   [[nodiscard]] std::array<double, kNoiseGroups> redundancies() const;
   /// \brief q_g of every group.

@@ -4,11 +4,12 @@
 // 30 % outliers. Prints Markdown tables; not run by ctest (it takes tens of seconds).
 //
 //   calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR]
-//   calibration_validation --variance-components [--runs N]
+//   calibration_validation --variance-components [--runs N] [--cases TEXT]
 //
 // --variance-components runs only the study of the estimated noise levels (section 9): the
 // whole `usbl calibrate` calibration (run_calibration with the command's defaults) on the
-// paper scenario with the navigation noise at 0.5x, 1x and 2x the assumed values.
+// paper scenario with the navigation noise at 0.5x, 1x and 2x the assumed values; --cases runs
+// only the cases whose name contains TEXT (e.g. "20 Hz": the navigation records of a receiver).
 //
 // --direction-sigma sets sigma(cos) of the main scenario (default 2e-4, the Cramer-Rao level
 // at 44 dB); section 8 always repeats the Monte Carlo at 1e-3 (the front end at 30 dB).
@@ -456,7 +457,7 @@ NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& b
   return out;
 }
 
-void variance_component_study(int runs) {
+void variance_component_study(int runs, const std::string& case_filter) {
   const auto scenario = section_v_scenario(kDirectionCosineSigma);
   std::printf("## 9. Noise levels estimated (variance components), %d runs per case\n\n", runs);
   std::printf(
@@ -488,8 +489,10 @@ void variance_component_study(int runs) {
   std::vector<Accuracy> accuracy;
   std::uint64_t seed = 20000;
   for (const auto& c : cases) {
-    const auto out = noise_study_case(scenario, c, runs, seed);
-    seed += 1000;
+    const std::uint64_t case_seed = seed;
+    seed += 1000;  // each case its seeds, whichever cases run
+    if (std::string(c.name).find(case_filter) == std::string::npos) continue;
+    const auto out = noise_study_case(scenario, c, runs, case_seed);
     const int pooled = out.within_2_sigma[0] + out.within_2_sigma[1] + out.within_2_sigma[2];
     const int done = runs - out.failures;
     std::printf("| %.3f / %.3f (%s) | %s | %d / %d / %d of %d | %d / %d = %.1f %% | %.2f / %.2f / %.2f | ",
@@ -542,10 +545,13 @@ int main(int argc, char** argv) {
   double direction_cosine_sigma = kDirectionCosineSigma;
   std::string sample_dir;
   bool only_variance_components = false;
+  std::string case_filter;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--variance-components") {
       only_variance_components = true;
+    } else if (arg == "--cases" && i + 1 < argc) {
+      case_filter = argv[++i];
     } else if (arg == "--runs" && i + 1 < argc) {
       runs = std::max(1, std::atoi(argv[++i]));
     } else if (arg == "--direction-sigma" && i + 1 < argc) {
@@ -561,13 +567,13 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR] "
-                   "[--variance-components]\n");
+                   "[--variance-components [--cases TEXT]]\n");
       return 2;
     }
   }
   const auto t_start = std::chrono::steady_clock::now();
   if (only_variance_components) {
-    variance_component_study(runs);
+    variance_component_study(runs, case_filter);
     std::printf("Total time %.1f s.\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
     return 0;
@@ -707,7 +713,7 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
-  variance_component_study(runs);
+  variance_component_study(runs, "");
   std::printf("Total time %.1f s.\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   return 0;

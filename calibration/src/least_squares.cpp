@@ -808,35 +808,38 @@ std::array<Eigen::Matrix3d, kNoiseGroups> group_covariances(const Observation& o
 // only through the correlation time are left apart (the covariance's sandwich counts them).
 constexpr std::size_t kMaxCluster = 32;
 
-std::vector<std::vector<std::size_t>> navigation_clusters(const ObservationSet& set,
-                                                          const std::vector<std::size_t>& used,
-                                                          const std::vector<double>& weight) {
+// The clusters flat (1e6 fixes: no allocation per cluster): cluster c is
+// order[start[c]] .. order[start[c + 1] - 1], indices into `used`.
+struct NavigationClusters {
   std::vector<std::size_t> order;
+  std::vector<std::size_t> start;
+};
+
+NavigationClusters navigation_clusters(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                       const std::vector<double>& weight) {
+  NavigationClusters out;
   for (std::size_t j = 0; j < used.size(); ++j) {
-    if (weight[j] > 0.0) order.push_back(j);
+    if (weight[j] > 0.0) out.order.push_back(j);
   }
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+  const auto earlier = [&](std::size_t a, std::size_t b) {
     return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s;
-  });
-  std::vector<std::vector<std::size_t>> clusters;
-  for (const std::size_t j : order) {
-    const Observation& o = set.observations[used[j]];
+  };
+  if (!std::is_sorted(out.order.begin(), out.order.end(), earlier)) {
+    std::sort(out.order.begin(), out.order.end(), earlier);
+  }
+  for (std::size_t i = 0; i < out.order.size(); ++i) {
+    const Observation& o = set.observations[used[out.order[i]]];
     bool joined = false;
-    if (!clusters.empty() && clusters.back().size() < kMaxCluster) {
-      for (const std::size_t k : clusters.back()) {
-        if (navigation_covariance_factor(set.observations[used[k]], o, NavigationErrors::per_record, 0.0) > 0.0) {
-          joined = true;
-          break;
-        }
+    if (!out.start.empty() && i - out.start.back() < kMaxCluster) {
+      for (std::size_t k = out.start.back(); k < i && !joined; ++k) {
+        joined = navigation_covariance_factor(set.observations[used[out.order[k]]], o, NavigationErrors::per_record,
+                                              0.0) > 0.0;
       }
     }
-    if (joined) {
-      clusters.back().push_back(j);
-    } else {
-      clusters.push_back({j});
-    }
+    if (!joined) out.start.push_back(i);
   }
-  return clusters;
+  out.start.push_back(out.order.size());
+  return out;
 }
 
 // The sums of one variance-component step over the fixes the final solve kept. Fixes that share
@@ -867,20 +870,23 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
                                    noise.horizontal_position_sigma_m * noise.horizontal_position_sigma_m, 0.0);
   const Eigen::Vector3d vertical(0.0, 0.0, noise.vertical_position_sigma_m * noise.vertical_position_sigma_m);
   std::vector<Eigen::Matrix3d> M(kMaxCluster);
-  for (const auto& cluster : navigation_clusters(set, used, weight)) {
-    if (cluster.size() == 1) {
+  const NavigationClusters clusters = navigation_clusters(set, used, weight);
+  for (std::size_t c = 0; c + 1 < clusters.start.size(); ++c) {
+    const std::size_t* cluster = clusters.order.data() + clusters.start[c];
+    const std::size_t size = clusters.start[c + 1] - clusters.start[c];
+    if (size == 1) {
       const auto& o = set.observations[used[cluster[0]]];
       fix_jacobians(o, state, layout, rotations, J, M_nav);
       const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
       sums.add(r, J, group_covariances(o, M_nav, config));
       continue;
     }
-    const auto m = static_cast<Eigen::Index>(3 * cluster.size());
+    const auto m = static_cast<Eigen::Index>(3 * size);
     Eigen::VectorXd r(m);
     Eigen::MatrixXd Jc(m, layout.n_params);
     std::array<Eigen::MatrixXd, kNoiseGroups> parts;
     for (auto& part : parts) part = Eigen::MatrixXd::Zero(m, m);
-    for (std::size_t a = 0; a < cluster.size(); ++a) {
+    for (std::size_t a = 0; a < size; ++a) {
       const auto& o = set.observations[used[cluster[a]]];
       fix_jacobians(o, state, layout, rotations, J, M[a]);
       const auto ia = static_cast<Eigen::Index>(3 * a);
@@ -891,11 +897,11 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
       parts[1].block<3, 3>(ia, ia) = own[1];
       for (std::size_t b = 0; b <= a; ++b) {
         const auto& ob = set.observations[used[cluster[b]]];
-        const double c =
+        const double factor =
             navigation_covariance_factor(o, ob, NavigationErrors::per_record, config.navigation_correlation_time_s);
         const auto ib = static_cast<Eigen::Index>(3 * b);
-        const Eigen::Matrix3d h = c * (M[a] * horizontal.asDiagonal() * M[b].transpose());
-        const Eigen::Matrix3d v = c * (M[a] * vertical.asDiagonal() * M[b].transpose());
+        const Eigen::Matrix3d h = factor * (M[a] * horizontal.asDiagonal() * M[b].transpose());
+        const Eigen::Matrix3d v = factor * (M[a] * vertical.asDiagonal() * M[b].transpose());
         parts[2].block<3, 3>(ia, ib) = h;
         parts[3].block<3, 3>(ia, ib) = v;
         if (b != a) {

@@ -4,12 +4,14 @@
 // 30 % outliers. Prints Markdown tables; not run by ctest (it takes tens of seconds).
 //
 //   calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR]
-//   calibration_validation --variance-components [--runs N] [--cases TEXT]
+//   calibration_validation --variance-components [--runs N] [--cases TEXT] [--seed-offset K]
 //
 // --variance-components runs only the study of the estimated noise levels (section 9): the
 // whole `usbl calibrate` calibration (run_calibration with the command's defaults) on the
 // paper scenario with the navigation noise at 0.5x, 1x and 2x the assumed values; --cases runs
-// only the cases whose name contains TEXT (e.g. "20 Hz": the navigation records of a receiver).
+// only the cases whose name contains TEXT (e.g. "20 Hz": the navigation records of a receiver);
+// --seed-offset adds K to every case's seeds (other samples of the same cases; K < 900 keeps
+// the cases' seeds apart).
 //
 // --direction-sigma sets sigma(cos) of the main scenario (default 2e-4, the Cramer-Rao level
 // at 44 dB); section 8 always repeats the Monte Carlo at 1e-3 (the front end at 30 dB).
@@ -457,7 +459,7 @@ NoiseStudyOutcome noise_study_case(const calibration::SyntheticScenarioConfig& b
   return out;
 }
 
-void variance_component_study(int runs, const std::string& case_filter) {
+void variance_component_study(int runs, const std::string& case_filter, std::uint64_t seed_offset) {
   const auto scenario = section_v_scenario(kDirectionCosineSigma);
   std::printf("## 9. Noise levels estimated (variance components), %d runs per case\n\n", runs);
   std::printf(
@@ -489,7 +491,7 @@ void variance_component_study(int runs, const std::string& case_filter) {
   std::vector<Accuracy> accuracy;
   std::uint64_t seed = 20000;
   for (const auto& c : cases) {
-    const std::uint64_t case_seed = seed;
+    const std::uint64_t case_seed = seed + seed_offset;
     seed += 1000;  // each case its seeds, whichever cases run
     if (std::string(c.name).find(case_filter) == std::string::npos) continue;
     const auto out = noise_study_case(scenario, c, runs, case_seed);
@@ -546,10 +548,13 @@ int main(int argc, char** argv) {
   std::string sample_dir;
   bool only_variance_components = false;
   std::string case_filter;
+  std::uint64_t seed_offset = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--variance-components") {
       only_variance_components = true;
+    } else if (arg == "--seed-offset" && i + 1 < argc) {
+      seed_offset = std::strtoull(argv[++i], nullptr, 10);
     } else if (arg == "--cases" && i + 1 < argc) {
       case_filter = argv[++i];
     } else if (arg == "--runs" && i + 1 < argc) {
@@ -567,13 +572,13 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR] "
-                   "[--variance-components [--cases TEXT]]\n");
+                   "[--variance-components [--cases TEXT] [--seed-offset K]]\n");
       return 2;
     }
   }
   const auto t_start = std::chrono::steady_clock::now();
   if (only_variance_components) {
-    variance_component_study(runs, case_filter);
+    variance_component_study(runs, case_filter, seed_offset);
     std::printf("Total time %.1f s.\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
     return 0;
@@ -713,7 +718,7 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
-  variance_component_study(runs, "");
+  variance_component_study(runs, "", 0);
   std::printf("Total time %.1f s.\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   return 0;

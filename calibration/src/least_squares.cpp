@@ -801,7 +801,53 @@ std::array<Eigen::Matrix3d, kNoiseGroups> group_covariances(const Observation& o
   return parts;
 }
 
-// The sums of one variance-component step over the fixes the final solve kept.
+// Fixes whose navigation errors come from the same records (NavigationErrors::per_record): the
+// two transponders of a ping between the same two records. Runs of fixes in time order, each
+// sharing a record with one before it in the run; at most kMaxCluster fixes (beyond that the
+// weaker links are dropped: a slow navigation under a fast ping rate). Records correlated
+// only through the correlation time are left apart (the covariance's sandwich counts them).
+constexpr std::size_t kMaxCluster = 32;
+
+// The clusters flat (1e6 fixes: no allocation per cluster): cluster c is
+// order[start[c]] .. order[start[c + 1] - 1], indices into `used`.
+struct NavigationClusters {
+  std::vector<std::size_t> order;
+  std::vector<std::size_t> start;
+};
+
+NavigationClusters navigation_clusters(const ObservationSet& set, const std::vector<std::size_t>& used,
+                                       const std::vector<double>& weight) {
+  NavigationClusters out;
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    if (weight[j] > 0.0) out.order.push_back(j);
+  }
+  const auto earlier = [&](std::size_t a, std::size_t b) {
+    return set.observations[used[a]].t_rx_s < set.observations[used[b]].t_rx_s;
+  };
+  if (!std::is_sorted(out.order.begin(), out.order.end(), earlier)) {
+    std::sort(out.order.begin(), out.order.end(), earlier);
+  }
+  for (std::size_t i = 0; i < out.order.size(); ++i) {
+    const Observation& o = set.observations[used[out.order[i]]];
+    bool joined = false;
+    if (!out.start.empty() && i - out.start.back() < kMaxCluster) {
+      for (std::size_t k = out.start.back(); k < i && !joined; ++k) {
+        joined = navigation_covariance_factor(set.observations[used[out.order[k]]], o, NavigationErrors::per_record,
+                                              0.0) > 0.0;
+      }
+    }
+    if (!joined) out.start.push_back(i);
+  }
+  out.start.push_back(out.order.size());
+  return out;
+}
+
+// The sums of one variance-component step over the fixes the final solve kept. Fixes that share
+// navigation records go in together with the cross blocks of their common error: the two
+// transponders of a ping see one vessel error, and the difference of their ranges (nearly the
+// same line of sight) is free of it, which is what tells the range noise from the vertical
+// navigation noise. Taken one by one, the range's share of the range residual is a few percent
+// under 40 mm of vertical RTK noise and its variance is barely determined.
 VarianceComponentSums variance_component_sums(const ObservationSet& set, const std::vector<std::size_t>& used,
                                               const std::vector<double>& weight, const Layout& layout,
                                               const State& state, const LeastSquaresConfig& config) {
@@ -809,12 +855,62 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
   const Rotations rotations(state);
   Eigen::MatrixXd J;
   Eigen::Matrix3d M_nav;
-  for (std::size_t j = 0; j < used.size(); ++j) {
-    if (weight[j] <= 0.0) continue;
-    const auto& o = set.observations[used[j]];
-    fix_jacobians(o, state, layout, rotations, J, M_nav);
-    const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
-    sums.add(r, J, group_covariances(o, M_nav, config));
+  if (config.navigation_errors != NavigationErrors::per_record) {
+    for (std::size_t j = 0; j < used.size(); ++j) {
+      if (weight[j] <= 0.0) continue;
+      const auto& o = set.observations[used[j]];
+      fix_jacobians(o, state, layout, rotations, J, M_nav);
+      const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+      sums.add(r, J, group_covariances(o, M_nav, config));
+    }
+    return sums;
+  }
+  const NoiseModel& noise = config.noise;
+  const Eigen::Vector3d horizontal(noise.horizontal_position_sigma_m * noise.horizontal_position_sigma_m,
+                                   noise.horizontal_position_sigma_m * noise.horizontal_position_sigma_m, 0.0);
+  const Eigen::Vector3d vertical(0.0, 0.0, noise.vertical_position_sigma_m * noise.vertical_position_sigma_m);
+  std::vector<Eigen::Matrix3d> M(kMaxCluster);
+  const NavigationClusters clusters = navigation_clusters(set, used, weight);
+  for (std::size_t c = 0; c + 1 < clusters.start.size(); ++c) {
+    const std::size_t* cluster = clusters.order.data() + clusters.start[c];
+    const std::size_t size = clusters.start[c + 1] - clusters.start[c];
+    if (size == 1) {
+      const auto& o = set.observations[used[cluster[0]]];
+      fix_jacobians(o, state, layout, rotations, J, M_nav);
+      const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+      sums.add(r, J, group_covariances(o, M_nav, config));
+      continue;
+    }
+    const auto m = static_cast<Eigen::Index>(3 * size);
+    Eigen::VectorXd r(m);
+    Eigen::MatrixXd Jc(m, layout.n_params);
+    std::array<Eigen::MatrixXd, kNoiseGroups> parts;
+    for (auto& part : parts) part = Eigen::MatrixXd::Zero(m, m);
+    for (std::size_t a = 0; a < size; ++a) {
+      const auto& o = set.observations[used[cluster[a]]];
+      fix_jacobians(o, state, layout, rotations, J, M[a]);
+      const auto ia = static_cast<Eigen::Index>(3 * a);
+      r.segment<3>(ia) = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+      Jc.middleRows(ia, 3) = J;
+      const auto own = group_covariances(o, M[a], config);
+      parts[0].block<3, 3>(ia, ia) = own[0];
+      parts[1].block<3, 3>(ia, ia) = own[1];
+      for (std::size_t b = 0; b <= a; ++b) {
+        const auto& ob = set.observations[used[cluster[b]]];
+        const double factor =
+            navigation_covariance_factor(o, ob, NavigationErrors::per_record, config.navigation_correlation_time_s);
+        const auto ib = static_cast<Eigen::Index>(3 * b);
+        const Eigen::Matrix3d h = factor * (M[a] * horizontal.asDiagonal() * M[b].transpose());
+        const Eigen::Matrix3d v = factor * (M[a] * vertical.asDiagonal() * M[b].transpose());
+        parts[2].block<3, 3>(ia, ib) = h;
+        parts[3].block<3, 3>(ia, ib) = v;
+        if (b != a) {
+          parts[2].block<3, 3>(ib, ia) = h.transpose();
+          parts[3].block<3, 3>(ib, ia) = v.transpose();
+        }
+      }
+    }
+    sums.add_cluster(r, Jc, parts);
   }
   return sums;
 }
@@ -948,7 +1044,6 @@ LeastSquaresResult LeastSquaresEstimator::estimate(const ObservationSet& set) co
         "too few fixes: " + std::to_string(used.size()) + " for " + std::to_string(layout.n_params) + " parameters";
     return result;
   }
-
   State state = starting_state(set, config_, plan);
   used.erase(std::remove_if(used.begin(), used.end(),
                             [&](std::size_t i) {

@@ -136,17 +136,16 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const po
 
 namespace {
 
-// A moving reference's (io::ReferenceTrack) speed along the line of sight u_local (array to
-// transponder, in G): a central difference of its track over +-1 s, where 2 cm of GNSS noise
-// per record is 0.01 m/s (7e-6 of c). Empty for a fixed transponder or outside its track.
-std::optional<double> reference_radial_speed_mps(const io::TransponderConfig& transponder, double t_s,
-                                                 const Eigen::Vector3d& u_local) {
+// A moving reference's (io::ReferenceTrack) velocity in G: a central difference of its track
+// over +-1 s, where 2 cm of GNSS noise per record is 0.01 m/s (7e-6 of c). Empty for a fixed
+// transponder or outside its track.
+std::optional<Eigen::Vector3d> reference_velocity_local_mps(const io::TransponderConfig& transponder, double t_s) {
   if (!transponder.track) return std::nullopt;
   constexpr double kHalf_s = 1.0;
   const auto before = transponder.track->path.pose_at(t_s - kHalf_s);
   const auto after = transponder.track->path.pose_at(t_s + kHalf_s);
   if (!before || !after) return std::nullopt;
-  return u_local.dot(after->origin_local_m - before->origin_local_m) / (2.0 * kHalf_s);
+  return Eigen::Vector3d((after->origin_local_m - before->origin_local_m) / (2.0 * kHalf_s));
 }
 
 }  // namespace
@@ -236,12 +235,23 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       const auto pose_measured = navigation.pose_at(t_rx_measured_s, max_gap_s);
       if (!u_array || !pose_measured) continue;
       MotionCorrectionRecord record;
+      // A tracked reference's velocity and its speed along the line of sight (array to it, in G).
+      const auto v_reference_mps = reference_velocity_local_mps(transponder, t_rx_measured_s);
+      double reference_radial_mps = 0.0;
+      if (v_reference_mps) {
+        const Eigen::Vector3d u_local =
+            positioning::p_local_from_array(*pose_measured, config_.installation, *u_array) -
+            positioning::p_local_from_array(*pose_measured, config_.installation, Eigen::Vector3d::Zero());
+        reference_radial_mps = u_local.dot(*v_reference_mps);
+      }
       double closing_mps = 0.0;
       if (range_rate[i]) {
+        // The ranges' rate is the relative one: the reference's own motion is in it.
         closing_mps = -*range_rate[i];
         record.source = RadialSpeedSource::range_rate;
       } else if (navigation_rate[i]) {
-        closing_mps = -*navigation_rate[i];
+        // The navigation gives the array's motion only; the reference's is added from its track.
+        closing_mps = -*navigation_rate[i] - reference_radial_mps;
         record.source = RadialSpeedSource::navigation;
       } else {
         continue;
@@ -254,21 +264,18 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       // (2) Cosines at the epoch, undoing the aperture compression. Only the array's own
       // motion compresses the aperture: a moving reference's speed along the line of sight is
       // in the range rate (and the Doppler of (1)) but not here (1e-3 of the cosines at 1.5 m/s).
-      double aperture_eta = record.eta;
-      if (transponder.track) {
-        const Eigen::Vector3d u_local =
-            positioning::p_local_from_array(*pose_measured, config_.installation, *u_array) -
-            positioning::p_local_from_array(*pose_measured, config_.installation, Eigen::Vector3d::Zero());
-        if (const auto v_mps = reference_radial_speed_mps(transponder, t_rx_measured_s, u_local)) {
-          aperture_eta = 1.0 + (closing_mps + *v_mps) / c_mps;
-        }
-      }
+      const double aperture_eta = 1.0 + (closing_mps + reference_radial_mps) / c_mps;
       const double cos_x_epoch = aperture_eta * *f.cos_x;
       const double cos_y_epoch = aperture_eta * *f.cos_y;
       // (3) Eq. 10 with the corrected t_rx is the mean of the legs; the return leg at t_rx
       // is longer by range_rate (t_rx - t_tx) / 2, and at the epoch by range_rate x epoch more.
+      // A moving reference's share of the range rate acts only over the turnaround (the legs
+      // join it at t_i and t_reply): over the two legs' travel time it is taken back, or the
+      // return leg comes out v_radial R / c long (4 cm at 1.5 m/s and 40 m).
       const double slant_m = positioning::slant_range_m(c_mps, f.t_tx_s, t_rx_s, transponder.turnaround_s);
-      const double range_at_rx_m = slant_m + range_rate_mps * (t_rx_s - f.t_tx_s) / 2.0;
+      const double travel_s = t_rx_s - f.t_tx_s - transponder.turnaround_s;
+      const double range_at_rx_m =
+          slant_m + range_rate_mps * (t_rx_s - f.t_tx_s) / 2.0 - reference_radial_mps * travel_s / 2.0;
       const double range_at_epoch_m = range_at_rx_m + range_rate_mps * record.epoch_s;
       const auto u_epoch = array::direction_from_cosines(cos_x_epoch, cos_y_epoch, fix_side(f));
       const auto p_epoch = range_at_epoch_m > 0.0 && u_epoch
@@ -291,9 +298,11 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
         // Attitude interpolated (attitude sensors are quiet), position stepped by the fitted
         // velocity (positions carry white noise).
         pose_epoch->origin_local_m = pose_rx->origin_local_m + *v_origin * record.epoch_s;
-        p_array_at_rx_m = positioning::p_array_from_local(
-            *pose_rx, config_.installation,
-            positioning::p_local_from_array(*pose_epoch, config_.installation, *p_epoch));
+        Eigen::Vector3d reference_local_m = positioning::p_local_from_array(*pose_epoch, config_.installation, *p_epoch);
+        // A moving reference sent the reply's energy centroid an epoch after its first sample,
+        // from v x epoch further on (3.9 mm at 1.5 m/s): the fix is where the reply started.
+        if (v_reference_mps) reference_local_m -= *v_reference_mps * record.epoch_s;
+        p_array_at_rx_m = positioning::p_array_from_local(*pose_rx, config_.installation, reference_local_m);
       }
       const double range_m = p_array_at_rx_m.norm();
       f.p_array_m = p_array_at_rx_m;

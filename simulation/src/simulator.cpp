@@ -198,9 +198,20 @@ TruthRow ScenarioSimulator::simulate_reply(std::size_t ping, double t_tx_s, std:
                                          : solve_arrival_s(e, P_local_m, row.t_reply_s));
   }
   // d tau / d t with tau = t - r(t)/c (or t - s.a(t) through a profile), by a central
-  // difference over +-1 ms.
+  // difference over +-1 ms. A moving reference's tau solves tau = t - |a(t) - P(tau)|/c.
   const double h_s = 1e-3;
-  if (layered) {
+  if (moving) {
+    const auto emission_s = [&](double t_s) {
+      const Eigen::Vector3d a_m = point_local_m(-1, t_s);
+      double tau_s = row.t_reply_s;
+      // Contraction |v_P|/c per step from an error of at most the 1 ms step.
+      for (int iteration = 0; iteration < 6; ++iteration) {
+        tau_s = t_s - (a_m - moving->transducer_local_m(tau_s)).norm() / c_mps;
+      }
+      return tau_s;
+    };
+    row.doppler_factor = (emission_s(row.t_rx_s + h_s) - emission_s(row.t_rx_s - h_s)) / (2.0 * h_s);
+  } else if (layered) {
     const Eigen::Vector3d da_m = point_local_m(-1, row.t_rx_s + h_s) - point_local_m(-1, row.t_rx_s - h_s);
     row.doppler_factor = 1.0 - ray.slowness_s_per_m.dot(da_m) / (2.0 * h_s);
   } else {
@@ -232,11 +243,34 @@ void ScenarioSimulator::add_paths(const TruthRow& row, const RayArrival& ray) {
     image_local_m.z() = 2.0 * s.propagation.surface_up_m - P_local_m.z();
     sources.emplace_back(image_local_m, s.propagation.surface_reflection_coefficient);
   }
-  for (const auto& [source_local_m, coefficient] : sources) {
+  // A moving reference's motion during the reply: the quadratic through its trajectory at the
+  // reply's start, middle and end (its third-order term, jerk x T^3 / 6, is 2e-10 m for a
+  // 1.5 m/s boat on a 20 m circle over 5 ms).
+  const ReferenceTrajectory* moving = reference_trajectory(row.transponder_index);
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration_mps2 = Eigen::Vector3d::Zero();
+  if (moving) {
+    const double T_s = tc.reply.duration_s;
+    const Eigen::Vector3d to_middle_m = moving->transducer_local_m(row.t_reply_s + 0.5 * T_s) - P_local_m;
+    const Eigen::Vector3d to_end_m = moving->transducer_local_m(row.t_reply_s + T_s) - P_local_m;
+    velocity_mps = (4.0 * to_middle_m - to_end_m) / T_s;
+    acceleration_mps2 = 2.0 * (to_end_m - velocity_mps * T_s) / (T_s * T_s);
+  }
+  for (std::size_t source = 0; source < sources.size(); ++source) {
+    const auto& [source_local_m, coefficient] = sources[source];
     Path path;
     path.truth_index = truth_.size();
     path.source_local_m = source_local_m;
     path.coefficient = coefficient;
+    if (moving) {
+      // The surface image (the second source) moves as the mirror image of the direct one.
+      const double mirror = source == 0 ? 1.0 : -1.0;
+      path.moving_source = true;
+      path.source_velocity_mps = velocity_mps;
+      path.source_velocity_mps.z() *= mirror;
+      path.source_acceleration_mps2 = acceleration_mps2;
+      path.source_acceleration_mps2.z() *= mirror;
+    }
     path.t_first_s = std::numeric_limits<double>::infinity();
     path.t_last_s = -std::numeric_limits<double>::infinity();
     path.has_ray = layered;
@@ -247,7 +281,8 @@ void ScenarioSimulator::add_paths(const TruthRow& row, const RayArrival& ray) {
     }
     for (int e = 0; e < elements && !layered; ++e) {
       path.t_first_s = std::min(path.t_first_s, solve_arrival_s(e, source_local_m, row.t_reply_s));
-      path.t_last_s = std::max(path.t_last_s, solve_arrival_s(e, source_local_m, row.t_reply_s + tc.reply.duration_s));
+      path.t_last_s = std::max(path.t_last_s, solve_arrival_s(e, path.source_at_m(tc.reply.duration_s),
+                                                              row.t_reply_s + tc.reply.duration_s));
     }
     paths_.push_back(path);
   }
@@ -394,10 +429,20 @@ std::pair<double, ScenarioSimulator::RayArrival> ScenarioSimulator::solve_ray_ar
 double ScenarioSimulator::path_contribution(const Path& path, const Eigen::Vector3d& x_local_m, double time_s) const {
   const TruthRow& row = truth_[path.truth_index];
   const auto& spec = scenario_.transponders[row.transponder_index].reply;
-  const double range_m = (x_local_m - path.source_local_m).norm();
-  const double tau_s = path.has_ray ? time_s - row.t_reply_s - path.ray.travel_time_s -
-                                          path.ray.slowness_s_per_m.dot(x_local_m - path.ray.reference_local_m)
-                                    : time_s - row.t_reply_s - range_m / scenario_.sound_speed_mps;
+  const double c_mps = scenario_.sound_speed_mps;
+  double range_m = (x_local_m - path.source_local_m).norm();
+  double tau_s = path.has_ray ? time_s - row.t_reply_s - path.ray.travel_time_s -
+                                    path.ray.slowness_s_per_m.dot(x_local_m - path.ray.reference_local_m)
+                              : time_s - row.t_reply_s - range_m / c_mps;
+  if (path.moving_source) {
+    // Emitted at t_reply + tau from where the source is then: tau = t - t_reply - |x - P(tau)|/c,
+    // a contraction |v_P|/c (1e-3) from an error of at most |v_P| T / c (7 us): three steps
+    // reach 1e-14 s.
+    for (int iteration = 0; iteration < 3; ++iteration) {
+      range_m = (x_local_m - path.source_at_m(tau_s)).norm();
+      tau_s = time_s - row.t_reply_s - range_m / c_mps;
+    }
+  }
   if (!(tau_s >= 0.0 && tau_s < spec.duration_s)) return 0.0;
   return path.coefficient * amplitude_fs(row.transponder_index, range_m) * dsp::reply_real(spec, tau_s);
 }

@@ -15,6 +15,9 @@ first="${4:-1}"
 usbl="$build/apps/usbl"
 [ -x "$usbl" ] || { echo "calibration_monte_carlo: $usbl not found (build first)" >&2; exit 1; }
 scenario="${USBL_MC_SCENARIO:-$root/scenarios/paper_section_v.yaml}"
+# The noise options of `usbl calibrate` (priors of its variance-component estimate); set
+# USBL_MC_CALIBRATE_OPTIONS (empty for the command's defaults) to change them.
+calibrate_options="${USBL_MC_CALIBRATE_OPTIONS---direction-noise snr --range-sigma 0.002}"
 mkdir -p "$out"
 csv="$out/runs.csv"
 echo "seed,method,err_heading_deg,err_pitch_deg,err_roll_deg,sigma_heading_deg,sigma_pitch_deg,sigma_roll_deg,h_after_rms_m" > "$csv"
@@ -33,7 +36,7 @@ for ((i = 0; i < runs; ++i)); do
     "$usbl" process --config "$cfg" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
       --out "$dir/fixes_pass$pass.csv" > "$dir/process_pass$pass.log" 2>&1
     "$usbl" calibrate --config "$cfg" --fixes "$dir/fixes_pass$pass.csv" --nav "$dir/sim/nav.csv" \
-      --method lsq --direction-noise snr --range-sigma 0.002 --report "$dir/calib_pass$pass.json" \
+      --method lsq $calibrate_options --report "$dir/calib_pass$pass.json" \
       --write-config "$dir/system_pass$pass.yaml" > "$dir/calibrate_pass$pass.log" 2>&1
     cfg="$dir/system_pass$pass.yaml"
   done

@@ -12,7 +12,10 @@ build="${1:-$root/build}"
 out="${2:-$root/out/moving_reference_mc}"
 runs="${3:-50}"
 first="${4:-1}"
+# No noise options: `usbl calibrate`'s defaults, whose variance-component estimate fits every
+# group's noise from the residuals (what a survey without tuning gets).
 USBL_MC_SCENARIO="${USBL_MC_SCENARIO:-$root/scenarios/moving_reference.yaml}" \
+USBL_MC_CALIBRATE_OPTIONS="${USBL_MC_CALIBRATE_OPTIONS-}" \
   bash "$root/tools/validation/calibration_monte_carlo.sh" "$build" "$out" "$runs" "$first"
 /usr/bin/python3 - "$out/runs.csv" <<'PY'
 import csv, sys

@@ -156,6 +156,16 @@ class ScenarioSimulator {
     double t_last_s = 0.0;           // latest end of the reply at any element
     bool has_ray = false;            // with a profile: rendered as the plane wave of `ray`
     RayArrival ray;
+    // A moving reference emits the reply while it moves: the source at emission time
+    // t_reply + d is source_local_m + d source_velocity_mps + d^2 / 2 source_acceleration_mps2
+    // (the trajectory through the reply's start, middle and end; zero for a fixed one).
+    bool moving_source = false;
+    Eigen::Vector3d source_velocity_mps = Eigen::Vector3d::Zero();
+    Eigen::Vector3d source_acceleration_mps2 = Eigen::Vector3d::Zero();
+    [[nodiscard]] Eigen::Vector3d source_at_m(double since_reply_s) const {
+      return source_local_m + since_reply_s * source_velocity_mps +
+             (0.5 * since_reply_s * since_reply_s) * source_acceleration_mps2;
+    }
   };
 
   void set_up_levels();

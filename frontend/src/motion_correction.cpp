@@ -136,16 +136,20 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const po
 
 namespace {
 
-// A moving reference's (io::ReferenceTrack) velocity in G: a central difference of its track
-// over +-1 s, where 2 cm of GNSS noise per record is 0.01 m/s (7e-6 of c). Empty for a fixed
-// transponder or outside its track.
+// A moving reference's (io::ReferenceTrack) velocity in G: a difference of its track over
+// +-1 s, where 2 cm of GNSS noise per record is 0.01 m/s (7e-6 of c), cut to the track at
+// its ends (at least 1 s of it). Empty for a fixed transponder or outside its track.
 std::optional<Eigen::Vector3d> reference_velocity_local_mps(const io::TransponderConfig& transponder, double t_s) {
   if (!transponder.track) return std::nullopt;
   constexpr double kHalf_s = 1.0;
-  const auto before = transponder.track->path.pose_at(t_s - kHalf_s);
-  const auto after = transponder.track->path.pose_at(t_s + kHalf_s);
+  const auto& path = transponder.track->path;
+  const double t0_s = std::max(t_s - kHalf_s, path.first_time_s());
+  const double t1_s = std::min(t_s + kHalf_s, path.last_time_s());
+  if (!(t1_s - t0_s >= kHalf_s)) return std::nullopt;
+  const auto before = path.pose_at(t0_s);
+  const auto after = path.pose_at(t1_s);
   if (!before || !after) return std::nullopt;
-  return Eigen::Vector3d((after->origin_local_m - before->origin_local_m) / (2.0 * kHalf_s));
+  return Eigen::Vector3d((after->origin_local_m - before->origin_local_m) / (t1_s - t0_s));
 }
 
 }  // namespace
@@ -298,7 +302,8 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
         // Attitude interpolated (attitude sensors are quiet), position stepped by the fitted
         // velocity (positions carry white noise).
         pose_epoch->origin_local_m = pose_rx->origin_local_m + *v_origin * record.epoch_s;
-        Eigen::Vector3d reference_local_m = positioning::p_local_from_array(*pose_epoch, config_.installation, *p_epoch);
+        Eigen::Vector3d reference_local_m =
+            positioning::p_local_from_array(*pose_epoch, config_.installation, *p_epoch);
         // A moving reference sent the reply's energy centroid an epoch after its first sample,
         // from v x epoch further on (3.9 mm at 1.5 m/s): the fix is where the reply started.
         if (v_reference_mps) reference_local_m -= *v_reference_mps * record.epoch_s;

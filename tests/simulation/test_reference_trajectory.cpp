@@ -4,7 +4,10 @@
 #include "scenario_text.hpp"
 
 #include <usbl/core/errors.hpp>
+#include <usbl/dsp/wav_io.hpp>
+#include <usbl/frontend/ping_processor.hpp>
 #include <usbl/io/config.hpp>
+#include <usbl/io/navigation_file.hpp>
 #include <usbl/simulation/outputs.hpp>
 #include <usbl/simulation/reference_trajectory.hpp>
 #include <usbl/simulation/simulator.hpp>
@@ -14,6 +17,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 using namespace usbl::simulation;
 using usbl::simulation::test::kScenario;
@@ -80,6 +84,86 @@ TEST(ReferenceTrajectory, SimulationWritesTheTrackAndAConfigurationThatReadsIt) 
   for (const auto& r : track.path.records()) {
     EXPECT_LT((r.origin_local_m - moving->antenna_pose_at(r.time_s).origin_local_m).cwiseAbs().maxCoeff(), 0.1);
   }
+  std::filesystem::remove_all(dir);
+}
+
+// A reference sailing straight away from a stationary vessel, 2.0-2.2 m/s along the line of
+// sight (2.8 m/s at 45 deg below the array), practically noise-free (1e-7 of full scale against
+// 0.03 at 30 m: exact zeros would read as a dropout), so the front end's range is only as far
+// from the truth as its own modelling leaves it.
+const char* kRadialScenario = R"(name: radial
+seed: 3
+sound_speed_mps: 1500.0
+array:
+  cross_spacing_m: 0.3
+installation:
+  heading_deg: 0.0
+  pitch_deg: 0.0
+  roll_deg: 0.0
+  lever_arm_m: [0.0, 0.0, -2.0]
+transponders:
+  - id: T1
+    reply: {type: lfm, f_start_hz: 12000, f_end_hz: 16000, duration_s: 0.005}
+    turnaround_s: 0.010
+    trajectory: {type: waypoints, points_enu_m: [[20, 0], [120, 0]], speed_mps: 2.8, heading: along_track,
+                 antenna_up_m: 1.0, offset_m: [0, 0, -22], gnss_sigma_m: 0.0, gnss_rate_hz: 10}
+pings:
+  first_s: 0.05
+  interval_s: 0.2
+  count: 12
+track:
+  type: stationary
+  position_enu_m: [0.0, 0.0]
+  heading_deg: 0.0
+recording:
+  sample_rate_hz: 48000
+  sample_format: float32
+  tail_s: 0.05
+noise:
+  rms_fs: 1.0e-7
+  amplitude_at_1m_fs: 1.0
+navigation:
+  rate_hz: 20
+)";
+
+TEST(ReferenceTrajectory, FrontEndRangeOfAReferenceMovingRadiallyMatchesTheTruth) {
+  const auto dir = std::filesystem::temp_directory_path() / ("usbl_test_radial_" + std::to_string(::getpid()));
+  const ScenarioSimulator sim(parse_scenario(kRadialScenario, "s.yaml"));
+  const auto files = write_simulation(sim, dir);
+  const auto config = usbl::io::load_system_config(files.system);
+  const auto navigation = usbl::io::read_navigation_csv(files.navigation_true);
+  usbl::dsp::WavReader reader(files.recording);
+  const auto fixes = usbl::frontend::process_recording(config, reader, &navigation);
+  std::map<int, const TruthRow*> truth;
+  for (const auto& row : sim.truth()) truth[row.ping] = &row;
+  const double c_mps = sim.scenario().sound_speed_mps;
+  // Noise-free, what is left is the sub-sample peak interpolation (< 0.5 us of t_rx, 0.4 mm
+  // of range, CommittedSample) and the range rate's fit (exact for this straight track):
+  // 0.5 mm. Without the reference's own Doppler in the recording, the front end's coupling
+  // correction for the relative range rate is off by 17.5 ms x v / c, 1.2 cm of Eq. 10 at
+  // 2 m/s; a return leg stepped by the relative range rate over the whole round trip is off
+  // by v R / c, 4 cm at 30 m.
+  constexpr double kRangeTolerance_m = 0.5e-3;
+  // The direction is measured at the reply's energy centroid, 2.6 ms after its first sample,
+  // when the reference is v x 2.6 ms further on (7 mm here, 5 of them along the line of sight); the fix
+  // must be where the reply started (what the calibration predicts): 1 mm, a fifth of that.
+  constexpr double kPositionTolerance_m = 1e-3;
+  std::size_t compared = 0;
+  for (const auto& fix : fixes) {
+    ASSERT_EQ(fix.status, usbl::positioning::FixStatus::ok) << "ping " << fix.ping;
+    const TruthRow& row = *truth.at(fix.ping);
+    const double radial_mps = (1.0 - row.doppler_factor) * c_mps;  // opening speed
+    ASSERT_TRUE(fix.slant_range_m && fix.p_array_m);
+    EXPECT_GT(radial_mps, 1.9) << "the reference opens at about 2 m/s (truth.csv's Doppler includes its motion)";
+    EXPECT_NEAR(*fix.slant_range_m, row.slant_range_m, kRangeTolerance_m)
+        << "ping " << fix.ping << " at " << radial_mps << " m/s: Eq. 10 after the range-Doppler coupling";
+    EXPECT_NEAR(fix.p_array_m->norm(), row.range_at_rx_m, kRangeTolerance_m)
+        << "ping " << fix.ping << " at " << radial_mps << " m/s: the return leg from P(t_reply) to a(t_rx)";
+    EXPECT_LT((*fix.p_array_m - row.p_array_m).norm(), kPositionTolerance_m)
+        << "ping " << fix.ping << ": the fix is the reference where its reply started";
+    ++compared;
+  }
+  EXPECT_EQ(compared, sim.truth().size());
   std::filesystem::remove_all(dir);
 }
 

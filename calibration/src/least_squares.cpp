@@ -814,7 +814,23 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
     const auto& o = set.observations[used[j]];
     fix_jacobians(o, state, layout, rotations, J, M_nav);
     const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
-    sums.add(r, J, group_covariances(o, M_nav, config));
+    // A moving reference's track error is in the fix's covariance as information_matrices()
+    // has it: with its own sigma a known part (left out, the navigation groups took the
+    // reference's 2 cm GNSS noise as their own and the final solve counted it twice), else
+    // a share of the navigation groups.
+    auto parts = group_covariances(o, M_nav, config);
+    Eigen::Matrix3d known = Eigen::Matrix3d::Zero();
+    if (o.reference_local_m && o.reference_covariance_local) {
+      known = M_nav * *o.reference_covariance_local * M_nav.transpose();
+    } else if (o.reference_local_m) {
+      const double nav_factor =
+          navigation_covariance_factor(o, o, config.navigation_errors, config.navigation_correlation_time_s);
+      if (nav_factor > 0.0) {
+        parts[2] *= (nav_factor + o.reference_variance_factor) / nav_factor;
+        parts[3] *= (nav_factor + o.reference_variance_factor) / nav_factor;
+      }
+    }
+    sums.add(r, J, parts, known);
   }
   return sums;
 }

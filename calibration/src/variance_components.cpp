@@ -69,8 +69,9 @@ VarianceComponentSums::VarianceComponentSums(int n_params)
 
 void VarianceComponentSums::add(const Eigen::Ref<const Eigen::Vector3d>& residual,
                                 const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
-                                const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance) {
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+                                const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance,
+                                const Eigen::Matrix3d& known_covariance) {
+  Eigen::Matrix3d sigma = known_covariance;
   for (const auto& part : group_covariance) sigma += part;
   const Eigen::Matrix3d P = sigma.inverse();
   if (!P.allFinite()) return;  // a fix without noise in some direction carries no variance information

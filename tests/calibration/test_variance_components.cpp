@@ -13,6 +13,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <stdexcept>
 
 namespace usbl::calibration {
@@ -110,6 +111,42 @@ TEST(VarianceComponents, SigmasHonestWithoutTuning) {
   EXPECT_GT(sum_estimated, 7.0) << "sigmas padded with the noise estimated";
   EXPECT_LT(sum_estimated, 51.2) << "sigmas optimistic with the noise estimated";
   EXPECT_LT(sum_padded, 7.0) << "without the estimate the 10x direction prior should pad the sigmas";
+}
+
+TEST(VarianceComponents, ATrackedReferencesOwnErrorIsNotTakenByTheNavigationGroups) {
+  const auto c = scenario();
+  const auto data = SyntheticScenario(c).generate(23);
+  auto set = observations_of(data);
+  // Every transponder as if carried and logged: each fix predicts it at its surveyed position
+  // plus a 2 cm GNSS error per axis, and carries that as the track's stated covariance.
+  constexpr double kTrackSigma_m = 0.02;
+  std::mt19937_64 rng(99);
+  std::normal_distribution<double> gauss(0.0, kTrackSigma_m);
+  for (std::size_t k = 0; k < set.transponder_moving.size(); ++k) set.transponder_moving[k] = true;
+  std::size_t tracked = 0;
+  for (auto& o : set.observations) {
+    const auto& surveyed = data.config.transponders[o.transponder_index].position_local_m;
+    if (!o.has_prediction || !surveyed) continue;
+    o.reference_local_m = *surveyed + Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
+    o.reference_covariance_local = Eigen::Matrix3d::Identity() * (kTrackSigma_m * kTrackSigma_m);
+    ++tracked;
+  }
+  ASSERT_GT(tracked, 100U);
+  const auto result = estimate(set, true);
+  ASSERT_EQ(result.status, CalibrationStatus::ok) << result.message;
+  // The track's error is a known part of each fix's covariance: the navigation groups must
+  // come out at the vessel's simulated noise, not at sqrt(0.005^2 + 0.02^2) = 4x it, and the
+  // final weights (which add the track's term) must then match the residuals.
+  for (const auto& g : result.noise_groups) {
+    if (g.group != NoiseGroup::navigation_horizontal && g.group != NoiseGroup::navigation_vertical) continue;
+    const double simulated =
+        g.group == NoiseGroup::navigation_horizontal ? c.rtk_horizontal_sigma_m : c.rtk_vertical_sigma_m;
+    EXPECT_NEAR(g.estimated_sigma / simulated, 1.0, 4.5 * g.estimated_sigma_sd / g.estimated_sigma)
+        << to_string(g.group) << ": estimated " << g.estimated_sigma << " against the vessel's " << simulated
+        << " beside the track's " << kTrackSigma_m;
+  }
+  // s0^2 from 3 n - u ~ 1800 degrees of freedom: sd sqrt(2 / 1800) = 0.033; 4.5 sd.
+  EXPECT_NEAR(result.posterior_variance_factor, 1.0, 0.15) << "the track's error counted once";
 }
 
 TEST(VarianceComponents, HeldGroupsKeepTheirPrior) {

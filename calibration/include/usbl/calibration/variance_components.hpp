@@ -78,10 +78,12 @@ struct NoiseGroupEstimate {
 class VarianceComponentSums {
  public:
   explicit VarianceComponentSums(int n_params);
-  /// \brief One fix: its residual (measured - predicted), its Jacobian (3 x n_params) and the
-  /// four group covariances at the current variances (their sum is the fix's covariance).
+  /// \brief One fix: its residual (measured - predicted), its Jacobian (3 x n_params), the
+  /// four group covariances at the current variances and a known part no group scales (a
+  /// moving reference's track error); their sum is the fix's covariance.
   void add(const Eigen::Ref<const Eigen::Vector3d>& residual, const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
-           const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance);
+           const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance,
+           const Eigen::Matrix3d& known_covariance = Eigen::Matrix3d::Zero());
   /// \brief r_g of every group (needs the fixes' N to be invertible; else the naive sum tr(Sigma_g P)).
   [[nodiscard]] std::array<double, kNoiseGroups> redundancies() const;
   /// \brief q_g of every group.

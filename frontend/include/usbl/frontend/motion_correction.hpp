@@ -28,7 +28,10 @@
 /// navigation supplies the shape (turns, heave), the ranges the level (immune to the
 /// installation error that biases the navigation's projection by up to 5 % of the speed).
 /// Without navigation rates in the window the quadratic fits the ranges alone; without enough
-/// fixes the navigation's rate is used as it is. Transponders are assumed static.
+/// fixes the navigation's rate is used as it is. A tracked moving reference's velocity (its
+/// track, io::ReferenceTrack) is left out of the aperture compression, enters the return leg
+/// over the turnaround only and steps the epoch's position back to where its reply started
+/// (docs/front-end.md, "A moving reference").
 
 #include <usbl/io/config.hpp>
 #include <usbl/positioning/fixes.hpp>

@@ -855,13 +855,36 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
   const Rotations rotations(state);
   Eigen::MatrixXd J;
   Eigen::Matrix3d M_nav;
+  // A moving reference's track error is in the fix's covariance as information_matrices()
+  // has it: with its own sigma a known part that no group scales (else the navigation groups
+  // take the reference's GNSS noise as their own and the final solve counts it twice);
+  // without one, a share of the navigation groups.
+  const auto reference_parts = [&config](const Observation& o, const Eigen::Matrix3d& M,
+                                         std::array<Eigen::Matrix3d, kNoiseGroups>& parts) {
+    Eigen::Matrix3d known = Eigen::Matrix3d::Zero();
+    if (o.reference_local_m && o.reference_covariance_local) {
+      known = M * *o.reference_covariance_local * M.transpose();
+    } else if (o.reference_local_m) {
+      const double nav_factor =
+          navigation_covariance_factor(o, o, config.navigation_errors, config.navigation_correlation_time_s);
+      if (nav_factor > 0.0) {
+        parts[2] *= (nav_factor + o.reference_variance_factor) / nav_factor;
+        parts[3] *= (nav_factor + o.reference_variance_factor) / nav_factor;
+      }
+    }
+    return known;
+  };
+  const auto add_single = [&](const Observation& o) {
+    fix_jacobians(o, state, layout, rotations, J, M_nav);
+    const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
+    auto parts = group_covariances(o, M_nav, config);
+    const Eigen::Matrix3d known = reference_parts(o, M_nav, parts);
+    sums.add(r, J, parts, known);
+  };
   if (config.navigation_errors != NavigationErrors::per_record) {
     for (std::size_t j = 0; j < used.size(); ++j) {
       if (weight[j] <= 0.0) continue;
-      const auto& o = set.observations[used[j]];
-      fix_jacobians(o, state, layout, rotations, J, M_nav);
-      const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
-      sums.add(r, J, group_covariances(o, M_nav, config));
+      add_single(set.observations[used[j]]);
     }
     return sums;
   }
@@ -875,10 +898,7 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
     const std::size_t* cluster = clusters.order.data() + clusters.start[c];
     const std::size_t size = clusters.start[c + 1] - clusters.start[c];
     if (size == 1) {
-      const auto& o = set.observations[used[cluster[0]]];
-      fix_jacobians(o, state, layout, rotations, J, M_nav);
-      const Eigen::Vector3d r = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
-      sums.add(r, J, group_covariances(o, M_nav, config));
+      add_single(set.observations[used[cluster[0]]]);
       continue;
     }
     const auto m = static_cast<Eigen::Index>(3 * size);
@@ -886,15 +906,21 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
     Eigen::MatrixXd Jc(m, layout.n_params);
     std::array<Eigen::MatrixXd, kNoiseGroups> parts;
     for (auto& part : parts) part = Eigen::MatrixXd::Zero(m, m);
+    Eigen::MatrixXd known = Eigen::MatrixXd::Zero(m, m);
     for (std::size_t a = 0; a < size; ++a) {
       const auto& o = set.observations[used[cluster[a]]];
       fix_jacobians(o, state, layout, rotations, J, M[a]);
       const auto ia = static_cast<Eigen::Index>(3 * a);
       r.segment<3>(ia) = measured_vector(o) - model_fix(o, state, rotations.C).predicted;
       Jc.middleRows(ia, 3) = J;
-      const auto own = group_covariances(o, M[a], config);
+      auto own = group_covariances(o, M[a], config);
       parts[0].block<3, 3>(ia, ia) = own[0];
       parts[1].block<3, 3>(ia, ia) = own[1];
+      // The references of one cluster are different transponders, so their track errors are
+      // independent: only the fix's own block gains the reference's part.
+      const Eigen::Matrix3d nav_h = own[2];
+      const Eigen::Matrix3d nav_v = own[3];
+      known.block<3, 3>(ia, ia) = reference_parts(o, M[a], own);
       for (std::size_t b = 0; b <= a; ++b) {
         const auto& ob = set.observations[used[cluster[b]]];
         const double factor =
@@ -909,8 +935,10 @@ VarianceComponentSums variance_component_sums(const ObservationSet& set, const s
           parts[3].block<3, 3>(ib, ia) = v.transpose();
         }
       }
+      parts[2].block<3, 3>(ia, ia) += own[2] - nav_h;
+      parts[3].block<3, 3>(ia, ia) += own[3] - nav_v;
     }
-    sums.add_cluster(r, Jc, parts);
+    sums.add_cluster(r, Jc, parts, known);
   }
   return sums;
 }

@@ -69,8 +69,9 @@ VarianceComponentSums::VarianceComponentSums(int n_params)
 
 void VarianceComponentSums::add(const Eigen::Ref<const Eigen::Vector3d>& residual,
                                 const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
-                                const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance) {
-  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+                                const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance,
+                                const Eigen::Matrix3d& known_covariance) {
+  Eigen::Matrix3d sigma = known_covariance;
   for (const auto& part : group_covariance) sigma += part;
   const Eigen::Matrix3d P = sigma.inverse();
   if (!P.allFinite()) return;  // a fix without noise in some direction carries no variance information
@@ -96,9 +97,10 @@ void VarianceComponentSums::add(const Eigen::Ref<const Eigen::Vector3d>& residua
 
 void VarianceComponentSums::add_cluster(const Eigen::Ref<const Eigen::VectorXd>& residual,
                                         const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
-                                        const std::array<Eigen::MatrixXd, kNoiseGroups>& group_covariance) {
+                                        const std::array<Eigen::MatrixXd, kNoiseGroups>& group_covariance,
+                                        const Eigen::MatrixXd& known_covariance) {
   const Eigen::Index m = residual.size();
-  Eigen::MatrixXd sigma = Eigen::MatrixXd::Zero(m, m);
+  Eigen::MatrixXd sigma = known_covariance.size() == 0 ? Eigen::MatrixXd::Zero(m, m) : known_covariance;
   for (const auto& part : group_covariance) sigma += part;
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(sigma);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) return;

@@ -133,6 +133,7 @@ core::Json method_json(const CalibrationRun& run, const MethodOutcome& m) {
   if (m.method == CalibrationMethod::wahba) {
     out["fixes_used"] = run.wahba.fixes_used;
     out["fixes_rejected"] = run.wahba.fixes_rejected;
+    out["rejection"] = std::string(to_string(run.wahba.rejection));
   }
   if (m.method == CalibrationMethod::lsq && m.has_estimate()) add_lsq_details(out, run);
   return out;

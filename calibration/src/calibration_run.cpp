@@ -39,9 +39,6 @@ void run_estimators(CalibrationRun& run) {
   run.paper_config.min_fixes = request.min_fixes;
   run.paper_config.max_pair_tilt = 0.1;  // Eq. 58-59 need a vertical pair: refuse rather than diverge
   run.paper = PaperMethod(run.paper_config).estimate(set);
-  WahbaConfig wahba_config;
-  wahba_config.geometry.min_fixes = std::max<std::size_t>(request.min_fixes, 2);
-  run.wahba = WahbaEstimator(wahba_config).estimate(set);
   auto& lsq_config = run.lsq_config;
   lsq_config.noise = request.noise;
   lsq_config.estimate_transponder_positions = request.estimate_transponder_positions;
@@ -55,6 +52,11 @@ void run_estimators(CalibrationRun& run) {
   lsq_config.navigation_correlation_time_s = request.navigation_correlation_time_s;
   lsq_config.variance_components.enabled = request.estimate_noise;
   run.lsq = LeastSquaresEstimator(lsq_config).estimate(set);
+  // The closed form on the least squares' inliers: its own rejection, one scale on the
+  // unweighted direction residual, also drops good close-range fixes.
+  WahbaConfig wahba_config;
+  wahba_config.geometry.min_fixes = std::max<std::size_t>(request.min_fixes, 2);
+  run.wahba = wahba_on_least_squares_inliers(set, wahba_config, lsq_config, &run.lsq);
 }
 
 void collect_outcomes(CalibrationRun& run) {

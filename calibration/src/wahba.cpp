@@ -1,4 +1,6 @@
 #include <usbl/calibration/wahba.hpp>
+
+#include <usbl/calibration/least_squares.hpp>
 #include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/rotations.hpp>
 
@@ -94,34 +96,40 @@ WahbaEstimator::WahbaEstimator(WahbaConfig config) : config_(config) {
   }
 }
 
-WahbaResult WahbaEstimator::estimate(const ObservationSet& set) const {
-  WahbaResult result;
+std::string_view to_string(WahbaRejection rejection) {
+  switch (rejection) {
+    case WahbaRejection::none:
+      return "none";
+    case WahbaRejection::own_loop:
+      return "own_loop";
+    case WahbaRejection::least_squares_inliers:
+      return "least_squares_inliers";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// The status and message of the checks every solve starts with; ok when the closed form may run.
+bool check_inputs(const ObservationSet& set, const WahbaConfig& config, WahbaResult& result) {
   if (set.predicted_count() == 0) {
     result.status = CalibrationStatus::no_surveyed_transponder;
     result.message = "the closed form needs a surveyed transponder position (position_enu_m) and no fix has one";
-    return result;
+    return false;
   }
-  GeometryCheckOptions geometry = config_.geometry;
+  GeometryCheckOptions geometry = config.geometry;
   geometry.use_predictions = true;
   const auto assessment = assess_geometry(set, geometry);
   if (assessment.status != CalibrationStatus::ok) {
     result.status = assessment.status;
     result.message = assessment.message;
-    return result;
+    return false;
   }
-  const std::vector<bool> usable = usable_fixes(set);
-  std::vector<bool> keep = usable;
-  ClosedForm closed = solve(set, keep);
-  if (config_.rejection_threshold > 0.0) {
-    for (int round = 0; round < config_.max_rejection_rounds; ++round) {
-      std::vector<bool> next = inliers_of(set, usable, closed.C, config_.rejection_threshold);
-      const auto kept = static_cast<std::size_t>(std::count(next.begin(), next.end(), true));
-      if (next == keep || kept < config_.geometry.min_fixes) break;
-      keep = std::move(next);
-      closed = solve(set, keep);
-      result.rejection_rounds = round + 1;
-    }
-  }
+  return true;
+}
+
+void fill(const ObservationSet& set, const std::vector<bool>& usable, const std::vector<bool>& keep,
+          const ClosedForm& closed, WahbaResult& result) {
   result.C_array_from_vessel = closed.C;
   result.singular_values = closed.singular_values;
   result.fixes_used = closed.used;
@@ -131,7 +139,70 @@ WahbaResult WahbaEstimator::estimate(const ObservationSet& set) const {
   const Eigen::Matrix3d C_misalignment =
       positioning::C_array_from_vessel_nominal(set.installation.mounting).transpose() * closed.C;
   result.angles = positioning::installation_angles_from_matrix(C_misalignment);
+}
+
+}  // namespace
+
+WahbaResult WahbaEstimator::estimate(const ObservationSet& set) const {
+  WahbaResult result;
+  if (!check_inputs(set, config_, result)) return result;
+  const std::vector<bool> usable = usable_fixes(set);
+  std::vector<bool> keep = usable;
+  ClosedForm closed = solve(set, keep);
+  if (config_.rejection_threshold > 0.0) {
+    result.rejection = WahbaRejection::own_loop;
+    for (int round = 0; round < config_.max_rejection_rounds; ++round) {
+      std::vector<bool> next = inliers_of(set, usable, closed.C, config_.rejection_threshold);
+      const auto kept = static_cast<std::size_t>(std::count(next.begin(), next.end(), true));
+      if (next == keep || kept < config_.geometry.min_fixes) break;
+      keep = std::move(next);
+      closed = solve(set, keep);
+      result.rejection_rounds = round + 1;
+    }
+  }
+  fill(set, usable, keep, closed, result);
   return result;
+}
+
+WahbaResult WahbaEstimator::estimate(const ObservationSet& set, const std::vector<bool>& keep) const {
+  if (keep.size() != set.observations.size()) {
+    throw std::invalid_argument("WahbaEstimator::estimate: keep has " + std::to_string(keep.size()) + " flags for " +
+                                std::to_string(set.observations.size()) + " observations");
+  }
+  WahbaResult result;
+  result.rejection = WahbaRejection::least_squares_inliers;
+  if (!check_inputs(set, config_, result)) return result;
+  const std::vector<bool> usable = usable_fixes(set);
+  std::vector<bool> kept(usable.size(), false);
+  for (std::size_t i = 0; i < usable.size(); ++i) kept[i] = usable[i] && keep[i];
+  const auto n_kept = static_cast<std::size_t>(std::count(kept.begin(), kept.end(), true));
+  if (n_kept < config_.geometry.min_fixes) {
+    result.status = CalibrationStatus::too_few_fixes;
+    result.message = "too few fixes: " + std::to_string(n_kept) + " of the given inliers have a prediction, at least " +
+                     std::to_string(config_.geometry.min_fixes) + " needed";
+    return result;
+  }
+  fill(set, usable, kept, solve(set, kept), result);
+  return result;
+}
+
+WahbaResult wahba_on_least_squares_inliers(const ObservationSet& set, const WahbaConfig& config,
+                                           const LeastSquaresConfig& lsq_config, const LeastSquaresResult* lsq) {
+  const WahbaEstimator wahba(config);
+  LeastSquaresResult own;
+  if (lsq == nullptr) {
+    own = LeastSquaresEstimator(lsq_config).estimate(set);
+    lsq = &own;
+  }
+  if (lsq->inlier.size() != set.observations.size()) {
+    WahbaResult result = wahba.estimate(set);
+    if (result.status == CalibrationStatus::ok) {
+      result.message = "the least squares stopped before choosing its inliers (" + std::string(to_string(lsq->status)) +
+                       "); solved with the closed form's own rejection on the direction residual";
+    }
+    return result;
+  }
+  return wahba.estimate(set, lsq->inlier);
 }
 
 }  // namespace usbl::calibration

@@ -1,5 +1,6 @@
 // Any mounting: the three estimators recover the misalignment on top of a nominal mounting
-// from fixes in that mounting's array frame, and Wahba's closed form rejects outliers.
+// from fixes in that mounting's array frame, and Wahba's closed form leaves out the least
+// squares' outliers.
 #include <usbl/calibration/calibration_run.hpp>
 #include <usbl/calibration/least_squares.hpp>
 #include <usbl/calibration/observations.hpp>
@@ -13,7 +14,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace usbl::calibration {
 namespace {
@@ -49,6 +53,18 @@ SyntheticScenarioConfig noise_free(SyntheticScenarioConfig c) {
 
 double axis(const InstallationAngles& a, int k) {
   return k == 0 ? a.heading_rad : k == 1 ? a.pitch_rad : a.roll_rad;
+}
+
+// The generator's outlier flag of each observation (its flags are per fix, and fixes without
+// a position are not observations).
+std::vector<bool> outlier_of_observations(const SyntheticData& data, const ObservationSet& set) {
+  std::map<std::pair<int, std::string>, bool> by_fix;
+  for (std::size_t i = 0; i < data.fixes.size() && i < data.outlier.size(); ++i) {
+    by_fix[{data.fixes[i].ping, data.fixes[i].transponder}] = data.outlier[i];
+  }
+  std::vector<bool> out;
+  for (const auto& o : set.observations) out.push_back(by_fix.at({o.ping, set.transponder_ids[o.transponder_index]}));
+  return out;
 }
 
 LeastSquaresConfig section_v_lsq() {
@@ -133,14 +149,20 @@ TEST(Mounting, ExplicitHalfSpaceOverridesTheImpliedOne) {
 TEST(WahbaRobust, WrongCycleFixesNoLongerPullTheClosedForm) {
   auto scenario = mounted("standard", 600);
   scenario.outlier_fraction = 0.15;
-  const auto set = observations_of(SyntheticScenario(scenario).generate(7));
+  const auto data = SyntheticScenario(scenario).generate(7);
+  const auto set = observations_of(data);
+  const auto replaced = outlier_of_observations(data, set);
   WahbaConfig plain;
   plain.rejection_threshold = 0.0;
   const auto pulled = WahbaEstimator(plain).estimate(set);
-  const auto robust = WahbaEstimator(WahbaConfig{}).estimate(set);
+  const LeastSquaresConfig lsq_config = section_v_lsq();
+  const auto lsq = LeastSquaresEstimator(lsq_config).estimate(set);
+  const auto robust = wahba_on_least_squares_inliers(set, WahbaConfig{}, lsq_config, &lsq);
   ASSERT_EQ(pulled.status, CalibrationStatus::ok) << pulled.message;
+  ASSERT_EQ(lsq.status, CalibrationStatus::ok) << lsq.message;
   ASSERT_EQ(robust.status, CalibrationStatus::ok) << robust.message;
-  const auto sigma = angle_sigmas_at(set, scenario.true_angles, section_v_lsq().noise);
+  EXPECT_EQ(robust.rejection, WahbaRejection::least_squares_inliers);
+  const auto sigma = angle_sigmas_at(set, scenario.true_angles, lsq_config.noise);
   ASSERT_TRUE(sigma);
   double worst_pulled_deg = 0.0;
   for (int k = 0; k < 3; ++k) {
@@ -148,14 +170,56 @@ TEST(WahbaRobust, WrongCycleFixesNoLongerPullTheClosedForm) {
         std::max(worst_pulled_deg, rad_to_deg(std::abs(axis(pulled.angles, k) - axis(scenario.true_angles, k))));
     // The closed form weighs every kept fix alike, so its scatter exceeds the weighted least
     // squares' bound (the sigma at the truth); 10 bound-sigmas leaves room for that and the
-    // outliers' tail of small multipath errors that stay inside the threshold.
+    // outliers' tail of small multipath errors that stay inside the threshold, and is still
+    // far below what one kept wrong cycle per hundred fixes would pull.
     EXPECT_LT(std::abs(axis(robust.angles, k) - axis(scenario.true_angles, k)), 10.0 * axis(*sigma, k))
         << "axis " << k << ": error " << rad_to_deg(axis(robust.angles, k) - axis(scenario.true_angles, k))
         << " deg, bound sigma " << rad_to_deg(axis(*sigma, k)) << " deg";
   }
   EXPECT_GT(worst_pulled_deg, 0.05) << "without rejection the 15 % outliers pull it by tenths of a degree";
-  EXPECT_GT(robust.fixes_rejected, set.observations.size() / 10) << "most of the 15 % are caught";
-  EXPECT_EQ(robust.inlier.size(), set.observations.size());
+  // The closed form keeps exactly the least squares' inliers: no outlier the least squares
+  // rejected, and no good fix dropped by a rejection of its own.
+  ASSERT_EQ(robust.inlier.size(), set.observations.size());
+  std::size_t differ = 0, outliers_kept = 0, outliers = 0;
+  for (std::size_t i = 0; i < set.observations.size(); ++i) {
+    differ += robust.inlier[i] != lsq.inlier[i] ? 1U : 0U;
+    outliers += replaced[i] ? 1U : 0U;
+    outliers_kept += replaced[i] && robust.inlier[i] ? 1U : 0U;
+  }
+  EXPECT_EQ(differ, 0U) << "the closed form's fixes are the least squares' inliers";
+  EXPECT_EQ(robust.fixes_used, lsq.fixes_used);
+  // A wrong cycle is lambda / d = 0.2 in cosine and a multipath reply 0.5-10 m long in range,
+  // hundreds of sigmas of the 2e-4 / 2 mm noise; only a multipath direction error that happens
+  // to be small together with a short extra path can pass, a few per cent at most.
+  EXPECT_LE(outliers_kept, outliers / 20) << outliers_kept << " of " << outliers << " replaced fixes kept";
+}
+
+TEST(WahbaRobust, WithoutALeastSquaresResultItRunsTheLeastSquaresRejection) {
+  auto scenario = mounted("upside_down", 300);
+  scenario.outlier_fraction = 0.15;
+  const auto set = observations_of(SyntheticScenario(scenario).generate(11));
+  const LeastSquaresConfig lsq_config = section_v_lsq();
+  const auto lsq = LeastSquaresEstimator(lsq_config).estimate(set);
+  const auto given = wahba_on_least_squares_inliers(set, WahbaConfig{}, lsq_config, &lsq);
+  const auto alone = wahba_on_least_squares_inliers(set, WahbaConfig{}, lsq_config);
+  ASSERT_EQ(alone.status, CalibrationStatus::ok) << alone.message;
+  EXPECT_EQ(alone.rejection, WahbaRejection::least_squares_inliers);
+  EXPECT_EQ(alone.inlier, given.inlier) << "the same rejection as the least squares run beside it";
+  EXPECT_EQ(alone.angles.heading_rad, given.angles.heading_rad);
+  const auto own = WahbaEstimator(WahbaConfig{}).estimate(set);
+  EXPECT_EQ(own.rejection, WahbaRejection::own_loop);
+}
+
+TEST(WahbaRobust, InlierFlagsOfTheWrongSizeAreRefused) {
+  const auto set = observations_of(SyntheticScenario(mounted("standard", 50)).generate(3));
+  try {
+    (void)WahbaEstimator(WahbaConfig{}).estimate(set, std::vector<bool>(3, true));
+    FAIL() << "three flags for " << set.observations.size() << " observations were accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("3 flags"), std::string::npos) << e.what();
+  }
+  const auto none = WahbaEstimator(WahbaConfig{}).estimate(set, std::vector<bool>(set.observations.size(), false));
+  EXPECT_EQ(none.status, CalibrationStatus::too_few_fixes) << none.message;
 }
 
 TEST(WahbaRobust, BadSettingsAreRejectedWithTheValue) {

@@ -11,8 +11,9 @@
 # A case is MOUNTING@TRACK with TRACK starboard or port. Defaults: build, out/mounting_sweep,
 # 10 seeds from 1, standard@starboard upside_down@starboard sideways_starboard@starboard
 # standard@port sideways_port@port. USBL_SWEEP_JOBS=2 runs two seeds at once;
-# USBL_SWEEP_REUSE=1 keeps the fixes of an earlier sweep in OUT_DIR and only calibrates again.
-# About 1-3 min per seed and case on 2 shared cores (one process pass).
+# USBL_SWEEP_REUSE=1 keeps the fixes of an earlier sweep in OUT_DIR and only calibrates again;
+# USBL_SWEEP_PASSES=2 processes twice, the second time with the first pass's lsq angles.
+# 10 s (quiet) to 1.5 min (load 25) per seed, case and process pass on 2 shared cores.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${1:-$root/build}"
@@ -32,16 +33,29 @@ run_one() {  # CASE SEED: simulate, process and calibrate one seed of one case
   local mounting="${1%@*}" track="${1#*@}" seed="$2"
   local scenario="$root/scenarios/mounting_racetrack.yaml"
   [ "$track" = port ] && scenario="$root/scenarios/mounting_racetrack_port.yaml"
-  local dir="$out/$1/seed$seed"
+  local dir="$out/$1/seed$seed" cfg
   mkdir -p "$dir"
   if [ "${USBL_SWEEP_REUSE:-0}" != 1 ] || [ ! -s "$dir/fixes.csv" ]; then
     sed -e "s/^  mounting: .*/  mounting: $mounting/" -e "s/^seed: .*/seed: $seed/" "$scenario" > "$dir/scenario.yaml"
     "$usbl" simulate --scenario "$dir/scenario.yaml" --out "$dir/sim" > "$dir/simulate.log" 2>&1
-    "$usbl" process --config "$dir/sim/system.yaml" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
+    cfg="$dir/sim/system.yaml"
+    if [ "${USBL_SWEEP_PASSES:-1}" = 2 ]; then
+      # First pass for the angles only: the front end's moving-array correction turns the
+      # array's travel with the configured installation, so the second pass processes with them.
+      "$usbl" process --config "$cfg" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
+        --out "$dir/fixes_pass1.csv" > "$dir/process_pass1.log" 2>&1
+      "$usbl" calibrate --config "$cfg" --fixes "$dir/fixes_pass1.csv" --nav "$dir/sim/nav.csv" \
+        --method lsq --direction-noise snr --range-sigma 0.002 --report "$dir/calibration_pass1.json" \
+        --write-config "$dir/system_pass1.yaml" > "$dir/calibrate_pass1.log" 2>&1
+      cfg="$dir/system_pass1.yaml"
+    fi
+    "$usbl" process --config "$cfg" --wav "$dir/sim/recording.wav" --nav "$dir/sim/nav.csv" \
       --out "$dir/fixes.csv" > "$dir/process.log" 2>&1
+    echo "$cfg" > "$dir/config_used"
     rm -f "$dir/sim/recording.wav"
   fi
-  "$usbl" calibrate --config "$dir/sim/system.yaml" --fixes "$dir/fixes.csv" --nav "$dir/sim/nav.csv" \
+  cfg="$(cat "$dir/config_used" 2>/dev/null || echo "$dir/sim/system.yaml")"
+  "$usbl" calibrate --config "$cfg" --fixes "$dir/fixes.csv" --nav "$dir/sim/nav.csv" \
     --method all --direction-noise snr --range-sigma 0.002 --truth "$dir/sim/truth.json" \
     --report "$dir/calibration.json" > "$dir/calibrate.log" 2>&1
   echo "mounting_sweep: $1 seed $seed done" >&2

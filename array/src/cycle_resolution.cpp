@@ -27,12 +27,13 @@ class Search {
   using Design = Eigen::Matrix<double, Eigen::Dynamic, D + 1>;
 
   Search(const Eigen::Matrix3Xd& p, const ElementObservations& obs, double k, double c,
-         const CycleResolverSettings& settings)
-      : p_(p), obs_(obs), k_(k), c_(c), settings_(settings), n_(static_cast<int>(p.cols())) {}
+         const CycleResolverSettings& settings, const DirectionPrior* prior)
+      : p_(p), obs_(obs), k_(k), c_(c), settings_(settings), prior_(prior), n_(static_cast<int>(p.cols())) {}
 
   DirectionSolution run() {
     fit_coarse();
     fit_fine_model();
+    set_prior();
     if (!integer_ranges()) return result_;
     search();
     if (std::isfinite(best_)) finish();
@@ -57,6 +58,33 @@ class Search {
     info_coarse_ = cov_coarse_.inverse();
     result_.coarse_cosines_xy = coarse_.template head<2>();
     result_.coarse_u_array = coarse_direction();
+  }
+
+  // The prior in the solve's unknowns: a planar array's (u_x, u_y) block; a 3-D array's
+  // tangent plane at u_pred (the radial direction left to |u| = 1, with a unit variance).
+  void set_prior() {
+    if (prior_ == nullptr) return;
+    const Eigen::Vector3d u = prior_->u_array;
+    if constexpr (D == 2) {
+      prior_mean_ = u.head<2>();
+      info_prior_ = (prior_->covariance.topLeftCorner<2, 2>() + cov_fine_).inverse();
+    } else {
+      prior_mean_ = u;
+      info_prior_ = (prior_->covariance + cov_fine_ + u * u.transpose()).inverse();
+    }
+  }
+
+  // 3x3 covariance in U of a direction whose solve unknowns have covariance `cov`: a planar
+  // array's z follows from |u| = 1 (dz = -(x dx + y dy) / z, z kept 0.05 from the plane).
+  Eigen::Matrix3d to_u_covariance(const MatD& cov, const Eigen::Vector3d& u) const {
+    if constexpr (D == 2) {
+      const double z = std::abs(u.z()) < 0.05 ? std::copysign(0.05, u.z() == 0.0 ? -1.0 : u.z()) : u.z();
+      Eigen::Matrix<double, 3, 2> g;
+      g << 1.0, 0.0, 0.0, 1.0, -u.x() / z, -u.y() / z;
+      return g * cov * g.transpose();
+    } else {
+      return cov;
+    }
   }
 
   Eigen::Vector3d coarse_direction() const {
@@ -132,6 +160,12 @@ class Search {
     }
   }
 
+  double prior_cost(const VecD& u) const {
+    if (prior_ == nullptr) return 0.0;
+    const VecD du = u - prior_mean_;
+    return du.dot(info_prior_ * du);
+  }
+
   void search() {
     const double inv_phase_var = 1.0 / (obs_.phase_sigma_rad * obs_.phase_sigma_rad);
     Eigen::VectorXd psi(n_), residual(n_);
@@ -149,14 +183,26 @@ class Search {
       const double extra = direction_cost(u);
       if (std::isfinite(extra)) {
         residual.noalias() = psi - b_ * fit;
-        const double cost = residual.squaredNorm() * inv_phase_var + extra;
+        const double single = residual.squaredNorm() * inv_phase_var + extra;
+        if (single < single_best_) {
+          single_second_ = single_best_;
+          single_best_ = single;
+        } else if (single < single_second_) {
+          single_second_ = single;
+        }
+        const double prior_term = prior_cost(u);
+        const double cost = single + prior_term;
+        // Running sum of exp(-(c_k - c_best)/2), rescaled when the best changes.
         if (cost < best_) {
+          weight_sum_ = (std::isfinite(best_) ? weight_sum_ * std::exp(-0.5 * (best_ - cost)) : 0.0) + 1.0;
           second_ = best_;
           best_ = cost;
           best_psi_ = psi;
           best_u_ = u;
-        } else if (cost < second_) {
-          second_ = cost;
+          best_prior_chi2_ = prior_term;
+        } else {
+          weight_sum_ += std::exp(-0.5 * (cost - best_));
+          if (cost < second_) second_ = cost;
         }
       }
       // Odometer over the integer ranges.
@@ -174,6 +220,9 @@ class Search {
   void finish() {
     result_.best_cost = best_;
     result_.second_cost = second_;
+    result_.wrong_cycle_probability = std::clamp((weight_sum_ - 1.0) / weight_sum_, 0.0, 1.0);
+    result_.single_ping_resolved = single_second_ - single_best_ >= settings_.decision_margin;
+    result_.prior_chi2 = best_prior_chi2_;
     if constexpr (D == 2) {
       result_.cosines_xy = best_u_;
       result_.u_array = direction_from_cosines(best_u_.x(), best_u_.y(), settings_.half_space);
@@ -189,13 +238,20 @@ class Search {
     for (int i = 0; i < n_; ++i) {
       result_.unwrapped_phase_rad[static_cast<std::size_t>(i)] = obs_.phase_rad[0] + best_psi_(i);
     }
-    result_.status = (second_ - best_ >= settings_.decision_margin) ? CycleStatus::resolved : CycleStatus::ambiguous;
+    const bool resolved = settings_.max_wrong_cycle_probability
+                              ? result_.wrong_cycle_probability < *settings_.max_wrong_cycle_probability
+                              : result_.single_ping_resolved;
+    result_.status = resolved ? CycleStatus::resolved : CycleStatus::ambiguous;
+    const Eigen::Vector3d u_dir = result_.u_array.value_or(result_.coarse_u_array);
+    result_.fine_covariance = to_u_covariance(cov_fine_, u_dir);
+    result_.coarse_covariance = to_u_covariance(cov_coarse_, u_dir);
   }
 
   const Eigen::Matrix3Xd& p_;
   const ElementObservations& obs_;
   double k_, c_;
   const CycleResolverSettings& settings_;
+  const DirectionPrior* prior_;
   int n_;
   DirectionSolution result_;
   VecD coarse_ = VecD::Zero();
@@ -206,6 +262,11 @@ class Search {
   std::vector<double> wrapped_;
   std::vector<long> n_low_, n_high_;
   double best_ = std::numeric_limits<double>::infinity(), second_ = std::numeric_limits<double>::infinity();
+  double single_best_ = std::numeric_limits<double>::infinity();
+  double single_second_ = std::numeric_limits<double>::infinity();
+  double weight_sum_ = 0.0, best_prior_chi2_ = 0.0;
+  VecD prior_mean_ = VecD::Zero();
+  MatD info_prior_ = MatD::Zero();
   Eigen::VectorXd best_psi_;
   VecD best_u_ = VecD::Zero();
 };
@@ -223,6 +284,11 @@ CycleResolver::CycleResolver(const ArrayGeometry& geometry, double frequency_hz,
     throw std::invalid_argument("cycle resolver sound speed must be positive, got " + std::to_string(sound_speed_mps) +
                                 " m/s");
   }
+  if (settings.max_wrong_cycle_probability &&
+      !(*settings.max_wrong_cycle_probability > 0.0 && *settings.max_wrong_cycle_probability < 1.0)) {
+    throw std::invalid_argument("cycle resolver max_wrong_cycle_probability must be in (0, 1), got " +
+                                std::to_string(*settings.max_wrong_cycle_probability));
+  }
   if (!(settings.decision_margin >= 0.0) || !(settings.search_sigmas > 0.0) || settings.max_candidates == 0) {
     throw std::invalid_argument("cycle resolver settings invalid: decision_margin " +
                                 std::to_string(settings.decision_margin) + ", search_sigmas " +
@@ -231,6 +297,14 @@ CycleResolver::CycleResolver(const ArrayGeometry& geometry, double frequency_hz,
 }
 
 DirectionSolution CycleResolver::solve(const ElementObservations& obs) const {
+  return solve(obs, nullptr);
+}
+
+DirectionSolution CycleResolver::solve(const ElementObservations& obs, const DirectionPrior* prior) const {
+  if (prior != nullptr && (!(std::abs(prior->u_array.norm() - 1.0) < 1e-6) || !prior->covariance.allFinite())) {
+    throw std::invalid_argument("cycle resolver prior needs a unit direction and a finite covariance, got |u| = " +
+                                std::to_string(prior->u_array.norm()));
+  }
   const int n = geometry_.element_count();
   if (static_cast<int>(obs.phase_rad.size()) != n || static_cast<int>(obs.arrival_s.size()) != n) {
     throw std::invalid_argument("cycle resolver needs one phase and one arrival per element (" + std::to_string(n) +
@@ -244,9 +318,9 @@ DirectionSolution CycleResolver::solve(const ElementObservations& obs) const {
   }
   const double k = kTwoPi * frequency_hz_ / sound_speed_mps_;  // wavenumber, rad/m
   if (geometry_.is_planar()) {
-    return Search<2>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_).run();
+    return Search<2>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_, prior).run();
   }
-  return Search<3>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_).run();
+  return Search<3>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_, prior).run();
 }
 
 Eigen::Matrix2d direction_cosine_crb(const ArrayGeometry& geometry, double snr_per_element, double rms_frequency_hz,

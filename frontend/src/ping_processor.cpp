@@ -143,6 +143,9 @@ PingProcessor::PingProcessor(const io::SystemConfig& config, double sample_rate_
     longest = std::max(longest, replica_length_.back());
     rms_bandwidth_hz_.push_back(dsp::waveform_moments(t.reply).rms_bandwidth_hz);
     resolvers_.emplace_back(geometry_, t.reply.centre_frequency_hz(), config.sound_speed_mps, options.cycles);
+    array::CycleResolverSettings aided = options.cycles;
+    aided.max_wrong_cycle_probability = config.processing.max_wrong_cycle_probability;
+    aided_resolvers_.emplace_back(geometry_, t.reply.centre_frequency_hz(), config.sound_speed_mps, aided);
   }
   // Element arrivals spread by at most 2 max|p|/c around the combined peak; +4 samples for
   // the interpolation neighbours and rounding.
@@ -644,7 +647,8 @@ void PingProcessor::set_range(positioning::Fix& f, std::size_t transponder, doub
                                                config_.transponders[transponder].turnaround_s);
 }
 
-void PingProcessor::refine_near_field(std::size_t transponder, const array::ElementObservations& obs,
+void PingProcessor::refine_near_field(const array::CycleResolver& resolver, const array::DirectionPrior* prior,
+                                      std::size_t transponder, const array::ElementObservations& obs,
                                       PlaneWaveDirection& d, positioning::Fix& f) const {
   // Near field: the wavefront is a sphere of radius ~ the slant range, not a plane. Each
   // element's arrival and phase lose the curvature's extra path (from the plane-wave
@@ -666,7 +670,7 @@ void PingProcessor::refine_near_field(std::size_t transponder, const array::Elem
       pass_phase_rad[ch] = k_rad_per_m * extra_m;  // phi = -2 pi f0 t: a later arrival lowers it
       plane.phase_rad[ch] += pass_phase_rad[ch];
     }
-    const array::DirectionSolution refined = resolvers_[transponder].solve(plane);
+    const array::DirectionSolution refined = resolver.solve(plane, prior);
     if (refined.status != array::CycleStatus::resolved || !refined.u_array) break;
     d.solution = refined;
     d.u = *refined.u_array;
@@ -727,6 +731,12 @@ positioning::Fix PingProcessor::finalise(Window& w) {
     f.status = positioning::FixStatus::clipped;
     return f;
   }
+  const bool is_compressed = compressed(w.transponder, chosen);
+  if (config_.processing.cycle_aid != io::CycleAid::off) {
+    evidence_.emplace_back(static_cast<std::int64_t>(w.ping) * static_cast<std::int64_t>(config_.transponders.size()) +
+                               static_cast<std::int64_t>(w.transponder),
+                           FixEvidence{obs, d.solution, is_compressed});
+  }
   if (*f.snr_db < config_.processing.min_snr_db) {
     f.status = positioning::FixStatus::low_snr;
     return f;
@@ -735,14 +745,23 @@ positioning::Fix PingProcessor::finalise(Window& w) {
     f.status = positioning::FixStatus::ambiguous;
     return f;
   }
+  complete_fix(f, resolvers_[w.transponder], nullptr, w.transponder, obs, d, is_compressed);
+  return f;
+}
+
+void PingProcessor::complete_fix(positioning::Fix& f, const array::CycleResolver& resolver,
+                                 const array::DirectionPrior* prior, std::size_t transponder,
+                                 const array::ElementObservations& obs, PlaneWaveDirection& d,
+                                 bool is_compressed) const {
   const auto& u = d.solution.u_array;
   if (!u) {
     f.status = positioning::FixStatus::degenerate_geometry;
-    return f;
+    return;
   }
   d.u = *u;
-  set_range(f, w.transponder, centre_arrival_s(d.arrival_s, d.u));
-  refine_near_field(w.transponder, obs, d, f);
+  set_range(f, transponder, centre_arrival_s(d.arrival_s, d.u));
+  refine_near_field(resolver, prior, transponder, obs, d, f);
+  const auto& cross = geometry_.cross_pairs();
   if (cross) {
     // The measured phase differences (curvature put back), unwrapped by the solve.
     auto measured = [&](const array::ElementPair& pair) {
@@ -757,17 +776,22 @@ positioning::Fix PingProcessor::finalise(Window& w) {
   f.cos_y = d.u.y();
   if (!(*f.slant_range_m > 0.0)) {
     f.status = positioning::FixStatus::degenerate_geometry;
-    return f;
+    return;
   }
   f.p_array_m = *f.slant_range_m * d.u;  // u carries its half-space (3-D arrays: either)
-  f.status = integrity_status(w.transponder, chosen, obs, d);
-  return f;
+  f.status = integrity_status(transponder, is_compressed, obs, d);
+}
+
+bool PingProcessor::compressed(std::size_t transponder, const Candidate& chosen) const {
+  const auto& reply = config_.transponders[transponder].reply;
+  const auto half_null = std::lround(sample_rate_hz_ / (2.0 * (reply.band_high_hz() - reply.band_low_hz())));
+  return !(peak_flatness(chosen.capture, chosen.have, channels_, half_null) > max_peak_flatness);
 }
 
 // The checks a wiring fault or a wrong replica fails although the solve went through: the
 // cross's phase closure on the plane-wave phases (curvature put back), and a matched-filter
 // peak that the replica did not compress.
-positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, const Candidate& chosen,
+positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, bool is_compressed,
                                                        const array::ElementObservations& obs,
                                                        const PlaneWaveDirection& d) const {
   const auto& reply = config_.transponders[transponder].reply;
@@ -779,9 +803,7 @@ positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, 
   const bool closes = !cross || std::abs(cross_phase_closure_rad(geometry_, *cross, plane_phase_rad, d.u,
                                                                  k_rad_per_m)) <= max_cross_closure_rad;
   if (!closes) return positioning::FixStatus::inconsistent_phases;
-  const auto half_null = std::lround(sample_rate_hz_ / (2.0 * (reply.band_high_hz() - reply.band_low_hz())));
-  const bool compressed = !(peak_flatness(chosen.capture, chosen.have, channels_, half_null) > max_peak_flatness);
-  return compressed ? positioning::FixStatus::ok : positioning::FixStatus::replica_mismatch;
+  return is_compressed ? positioning::FixStatus::ok : positioning::FixStatus::replica_mismatch;
 }
 
 std::int64_t PingProcessor::hop_samples() const {
@@ -822,8 +844,11 @@ void PingProcessor::adopt_segment(PingProcessor& segment) {
   fixes_.insert(fixes_.end(), segment.fixes_.begin(), segment.fixes_.end());
   reply_spans_.insert(reply_spans_.end(), std::make_move_iterator(segment.reply_spans_.begin()),
                       std::make_move_iterator(segment.reply_spans_.end()));
+  evidence_.insert(evidence_.end(), std::make_move_iterator(segment.evidence_.begin()),
+                   std::make_move_iterator(segment.evidence_.end()));
   segment.fixes_.clear();
   segment.reply_spans_.clear();
+  segment.evidence_.clear();
 }
 
 // Silence after the last frame until every lag of the recording (whole stream) or every
@@ -853,6 +878,9 @@ std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigatio
   });
   health_.finish();
   apply_health(fixes_);
+  // After the health checks (a damaged reply is never aided or fed to a track) and before
+  // the placement (which corrects the motion of the ok fixes the aid may add).
+  if (config_.processing.cycle_aid != io::CycleAid::off) aid_cycles(navigation);
   // The estimates are in the array frame; placing them in the vessel and local frames is
   // its own step.
   FixPlacer(config_).place(fixes_, navigation);

@@ -173,6 +173,20 @@ std::optional<double> PingSchedule::time_of_ping_s(std::size_t index) const {
   return first_s + static_cast<double>(index) * interval_s;
 }
 
+std::string_view to_string(CycleAid aid) {
+  switch (aid) {
+    case CycleAid::automatic:
+      return "auto";
+    case CycleAid::prior:
+      return "prior";
+    case CycleAid::tracker:
+      return "tracker";
+    case CycleAid::off:
+      return "off";
+  }
+  return "auto";
+}
+
 std::optional<std::size_t> SystemConfig::transponder_index(const std::string& id) const {
   for (std::size_t k = 0; k < transponders.size(); ++k) {
     if (transponders[k].id == id) return k;
@@ -323,11 +337,62 @@ void read_pings(const Reader& r, const YAML::Node& root, const std::filesystem::
   }
 }
 
+// A positive number under `parent` (the fallback when absent); `below_one` for a probability.
+double positive_or(const Reader& r, const YAML::Node& parent, const std::string& path, const char* key, double fallback,
+                   bool below_one = false) {
+  const YAML::Node n = parent[key];
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  const double v = r.number(n, path + "." + key);
+  if (!(v > 0.0) || (below_one && !(v < 1.0))) {
+    r.fail(n, path + "." + key, std::string(below_one ? "must be in (0, 1)" : "must be positive") + ", got " + n.Scalar());
+  }
+  return v;
+}
+
+void read_cycle_aid(const Reader& r, const YAML::Node& proc, ProcessingConfig& p) {
+  if (const YAML::Node n = proc["cycle_aid"]; n.IsDefined() && !n.IsNull()) {
+    const std::string v = r.text(n, "processing.cycle_aid");
+    if (v == "auto") {
+      p.cycle_aid = CycleAid::automatic;
+    } else if (v == "prior") {
+      p.cycle_aid = CycleAid::prior;
+    } else if (v == "tracker") {
+      p.cycle_aid = CycleAid::tracker;
+    } else if (v == "off") {
+      p.cycle_aid = CycleAid::off;
+    } else {
+      r.fail(n, "processing.cycle_aid", "must be auto, prior, tracker or off, got " + v);
+    }
+  }
+  p.max_wrong_cycle_probability =
+      positive_or(r, proc, "processing", "max_wrong_cycle_probability", p.max_wrong_cycle_probability, true);
+  if (const YAML::Node n = proc["cycle_prior"]; n.IsDefined() && !n.IsNull()) {
+    r.check_keys(n, "processing.cycle_prior",
+                 {"installation_sigma_deg", "attitude_sigma_deg", "navigation_sigma_m", "transponder_sigma_m"});
+    auto& c = p.cycle_prior;
+    const std::string path = "processing.cycle_prior";
+    c.installation_sigma_deg = positive_or(r, n, path, "installation_sigma_deg", c.installation_sigma_deg);
+    c.attitude_sigma_deg = positive_or(r, n, path, "attitude_sigma_deg", c.attitude_sigma_deg);
+    c.navigation_sigma_m = positive_or(r, n, path, "navigation_sigma_m", c.navigation_sigma_m);
+    c.transponder_sigma_m = positive_or(r, n, path, "transponder_sigma_m", c.transponder_sigma_m);
+  }
+  if (const YAML::Node n = proc["tracker"]; n.IsDefined() && !n.IsNull()) {
+    r.check_keys(n, "processing.tracker", {"accel_sigma_mps2", "max_gap_s", "gate_probability", "speed_sigma_mps"});
+    auto& t = p.tracker;
+    const std::string path = "processing.tracker";
+    t.accel_sigma_mps2 = positive_or(r, n, path, "accel_sigma_mps2", t.accel_sigma_mps2);
+    t.max_gap_s = positive_or(r, n, path, "max_gap_s", t.max_gap_s);
+    t.gate_probability = positive_or(r, n, path, "gate_probability", t.gate_probability, true);
+    t.speed_sigma_mps = positive_or(r, n, path, "speed_sigma_mps", t.speed_sigma_mps);
+  }
+}
+
 void read_processing(const Reader& r, const YAML::Node& root, SystemConfig& config) {
   if (const YAML::Node proc = root["processing"]; proc.IsDefined() && !proc.IsNull()) {
     r.check_keys(proc, "processing",
                  {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s", "fft_size",
-                  "coarse_sigma_factor", "cycle_decision_margin", "motion_correction", "first_arrival_db"});
+                  "coarse_sigma_factor", "cycle_decision_margin", "motion_correction", "first_arrival_db",
+                  "cycle_aid", "max_wrong_cycle_probability", "cycle_prior", "tracker"});
     auto& p = config.processing;
     p.detection_threshold_db = r.number_or(proc, "processing", "detection_threshold_db", p.detection_threshold_db);
     p.min_snr_db = r.number_or(proc, "processing", "min_snr_db", p.min_snr_db);
@@ -371,6 +436,7 @@ void read_processing(const Reader& r, const YAML::Node& root, SystemConfig& conf
         r.fail(n, "processing.first_arrival_db", "must be in (0, 30] dB, got " + n.Scalar());
       }
     }
+    read_cycle_aid(r, proc, p);
   }
 }
 
@@ -511,6 +577,36 @@ std::string system_config_to_yaml(const SystemConfig& config) {
   if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;
   if (!p.motion_correction) out << YAML::Key << "motion_correction" << YAML::Value << false;
   if (p.first_arrival_db) out << YAML::Key << "first_arrival_db" << YAML::Value << *p.first_arrival_db;
+  // Defaults are left out, as above.
+  const ProcessingConfig defaults;
+  if (p.cycle_aid != defaults.cycle_aid) {
+    out << YAML::Key << "cycle_aid" << YAML::Value << std::string(to_string(p.cycle_aid));
+  }
+  if (p.max_wrong_cycle_probability != defaults.max_wrong_cycle_probability) {
+    out << YAML::Key << "max_wrong_cycle_probability" << YAML::Value << p.max_wrong_cycle_probability;
+  }
+  const auto& c = p.cycle_prior;
+  const auto& cd = defaults.cycle_prior;
+  if (c.installation_sigma_deg != cd.installation_sigma_deg || c.attitude_sigma_deg != cd.attitude_sigma_deg ||
+      c.navigation_sigma_m != cd.navigation_sigma_m || c.transponder_sigma_m != cd.transponder_sigma_m) {
+    out << YAML::Key << "cycle_prior" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "installation_sigma_deg" << YAML::Value << c.installation_sigma_deg;
+    out << YAML::Key << "attitude_sigma_deg" << YAML::Value << c.attitude_sigma_deg;
+    out << YAML::Key << "navigation_sigma_m" << YAML::Value << c.navigation_sigma_m;
+    out << YAML::Key << "transponder_sigma_m" << YAML::Value << c.transponder_sigma_m;
+    out << YAML::EndMap;
+  }
+  const auto& t = p.tracker;
+  const auto& td = defaults.tracker;
+  if (t.accel_sigma_mps2 != td.accel_sigma_mps2 || t.max_gap_s != td.max_gap_s ||
+      t.gate_probability != td.gate_probability || t.speed_sigma_mps != td.speed_sigma_mps) {
+    out << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "accel_sigma_mps2" << YAML::Value << t.accel_sigma_mps2;
+    out << YAML::Key << "max_gap_s" << YAML::Value << t.max_gap_s;
+    out << YAML::Key << "gate_probability" << YAML::Value << t.gate_probability;
+    out << YAML::Key << "speed_sigma_mps" << YAML::Value << t.speed_sigma_mps;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   if (const auto& sv = config.sound_velocity) {
     out << YAML::Key << "sound_velocity" << YAML::Value << YAML::BeginMap;

@@ -76,7 +76,8 @@ void write_fixes_rows(const std::filesystem::path& path, const std::vector<posit
   auto& out = file.stream();
   const auto& columns = fixes_csv_columns();
   for (std::size_t k = 0; k < columns.size(); ++k) out << (k ? "," : "") << columns[k];
-  out << ",flags" << (frame ? ",time_utc,lat_deg,lon_deg,height_m" : "") << "\n";
+  out << ",flags,tracked,filt_x_m,filt_y_m,filt_z_m,filt_sigma_x_m,filt_sigma_y_m,filt_sigma_z_m"
+      << (frame ? ",time_utc,lat_deg,lon_deg,height_m" : "") << "\n";
   for (const auto& f : fixes) {
     out << f.ping << ',' << core::csv_field(f.transponder) << ',' << to_string(f.status) << ',' << fixed(f.t_tx_s, kTimeDecimals);
     put(out, f.t_rx_s, kTimeDecimals);
@@ -94,7 +95,13 @@ void write_fixes_rows(const std::filesystem::path& path, const std::vector<posit
     for (int k = 0; k < 3; ++k) {
       put(out, f.p_local_m ? std::optional<double>((*f.p_local_m)(k)) : std::nullopt, kLengthDecimals);
     }
-    out << ',' << f.flags;
+    out << ',' << f.flags << ',' << (f.tracked ? 1 : 0);
+    for (int k = 0; k < 3; ++k) {
+      put(out, f.filtered_m ? std::optional<double>((*f.filtered_m)(k)) : std::nullopt, kLengthDecimals);
+    }
+    for (int k = 0; k < 3; ++k) {
+      put(out, f.filtered_sigma_m ? std::optional<double>((*f.filtered_sigma_m)(k)) : std::nullopt, kLengthDecimals);
+    }
     if (frame) put_survey_columns(out, f, *frame, *start_utc);
     out << '\n';
   }
@@ -109,6 +116,10 @@ std::vector<positioning::Fix> fixes_from_table(const core::CsvTable& table) {
   fixes.reserve(table.row_count());
   const std::string& source = table.source();
   const bool has_flags = table.has_column("flags");
+  const bool has_tracked = table.has_column("tracked");
+  const bool has_filtered = table.has_column("filt_x_m") && table.has_column("filt_y_m") &&
+                            table.has_column("filt_z_m") && table.has_column("filt_sigma_x_m") &&
+                            table.has_column("filt_sigma_y_m") && table.has_column("filt_sigma_z_m");
   for (std::size_t row = 0; row < table.row_count(); ++row) {
     const std::string where = source + ":" + std::to_string(table.line_of(row)) + ": ";
     positioning::Fix f;
@@ -140,6 +151,23 @@ std::vector<positioning::Fix> fixes_from_table(const core::CsvTable& table) {
                u = table.optional_number(row, "up_m");
     if (e && n && u) f.p_local_m = Eigen::Vector3d(*e, *n, *u);
     if (has_flags) f.flags = table.text(row, "flags");
+    if (has_tracked) {
+      const std::string tracked = table.text(row, "tracked");
+      if (!tracked.empty() && tracked != "0" && tracked != "1") {
+        throw core::InputError(where + "tracked must be 0 or 1, got '" + core::printable(tracked) + "'");
+      }
+      f.tracked = tracked == "1";
+    }
+    if (has_filtered) {
+      const auto fx = table.optional_number(row, "filt_x_m"), fy = table.optional_number(row, "filt_y_m"),
+                 fz = table.optional_number(row, "filt_z_m");
+      const auto sx = table.optional_number(row, "filt_sigma_x_m"), sy = table.optional_number(row, "filt_sigma_y_m"),
+                 sz = table.optional_number(row, "filt_sigma_z_m");
+      if (fx && fy && fz && sx && sy && sz) {
+        f.filtered_m = Eigen::Vector3d(*fx, *fy, *fz);
+        f.filtered_sigma_m = Eigen::Vector3d(*sx, *sy, *sz);
+      }
+    }
     if (f.status == positioning::FixStatus::ok && (!f.t_rx_s || !f.slant_range_m || !f.p_array_m)) {
       throw core::InputError(where + "status ok but t_rx_s, slant_range_m or x_u_m/y_u_m/z_u_m is empty");
     }

@@ -65,6 +65,21 @@ void write_psimssb(std::ostream& out, const SystemConfig& config, const std::vec
                   -p_h_m.z());
     out << nmea_sentence(body) << "\r\n";
     ++summary.written;
+    if (f.filtered_m && f.filtered_sigma_m) {
+      // The tracker's position beside the measured one, filter F, with its horizontal 1-sigma
+      // as the accuracy: in G when the fixes were made with navigation (they then have
+      // east/north/up), else in U like x_u_m..z_u_m.
+      const Eigen::Vector3d offset_local_m =
+          f.p_local_m ? Eigen::Vector3d(*f.filtered_m - pose->origin_local_m)
+                      : Eigen::Vector3d(positioning::C_local_from_vessel(pose->attitude) *
+                                        positioning::p_vessel_from_array(config.installation, *f.filtered_m));
+      const Eigen::Vector3d f_h_m = positioning::rot_z(pose->attitude.heading_rad) * offset_local_m;
+      const double accuracy_m = f.filtered_sigma_m->head<2>().norm();
+      std::snprintf(body, sizeof body, "PSIMSSB,%s,%s,A,,C,H,F,%.4f,%.4f,%.4f,%.3f,N,",
+                    nmea_time_of_day(t.second_of_day, decimals).c_str(), f.transponder.c_str(), f_h_m.x(), f_h_m.y(),
+                    -f_h_m.z(), accuracy_m);
+      out << nmea_sentence(body) << "\r\n";
+    }
   }
 }
 

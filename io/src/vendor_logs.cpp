@@ -79,6 +79,9 @@ void read_psimssb_line(const NmeaSentence& s, std::size_t line, LogState& st, co
   if (s.fields.size() < 10) return st.bad(line, "PSIMSSB: " + std::to_string(s.fields.size()) + " fields, expected 12");
   if (s.fields[2] != "A") return st.bad(line, "PSIMSSB: status '" + s.fields[2] + "' is not A (valid)");
   if (s.fields[4] != "C") return st.bad(line, "PSIMSSB: coordinate system '" + s.fields[4] + "' (only C, Cartesian)");
+  // A filtered position (filter F) is the USBL's track, not a measurement: calibrating on
+  // it would count each ping again, smoothed.
+  if (s.fields[6] == "F") return;
   const std::string orientation = s.fields[5];
   if (orientation != "H" && orientation != "N" && orientation != "B") {
     return st.bad(line, "PSIMSSB: orientation '" + orientation + "' (H, N or B)");

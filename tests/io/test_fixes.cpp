@@ -112,3 +112,31 @@ TEST(Fixes, FlagsColumnRoundTripsAndIsOptionalOnRead) {
   EXPECT_TRUE(old[0].flags.empty());
   EXPECT_EQ(old[0].status, FixStatus::reply_overlap);
 }
+
+TEST(Fixes, TrackedAndFilteredColumnsRoundTripAndAreOptionalOnRead) {
+  Fix f;
+  f.ping = 2;
+  f.transponder = "T1";
+  f.status = FixStatus::ambiguous;
+  f.t_tx_s = 0.5;
+  f.t_rx_s = 0.56;
+  f.tracked = true;
+  f.filtered_m = Eigen::Vector3d(12.34567, -8.5, -40.25);
+  f.filtered_sigma_m = Eigen::Vector3d(0.25, 0.3, 0.05);
+  const auto path = std::filesystem::temp_directory_path() / "usbl_test_fixes_filtered.csv";
+  usbl::io::write_fixes_csv(path, {f, Fix{}});
+  const auto back = usbl::io::read_fixes_csv(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_TRUE(back[0].tracked);
+  ASSERT_TRUE(back[0].filtered_m && back[0].filtered_sigma_m);
+  // Written to 0.1 mm.
+  EXPECT_NEAR((*back[0].filtered_m - *f.filtered_m).norm(), 0.0, 1e-4);
+  EXPECT_NEAR((*back[0].filtered_sigma_m - *f.filtered_sigma_m).norm(), 0.0, 1e-4);
+  EXPECT_FALSE(back[1].tracked);
+  EXPECT_FALSE(back[1].filtered_m) << "no track: empty columns";
+  std::istringstream bad("ping,transponder,status,t_tx_s,t_rx_s,snr_db,slant_range_m,tdoa_13_s,tdoa_24_s,"
+                         "phase_13_rad,phase_24_rad,cos_x,cos_y,x_u_m,y_u_m,z_u_m,east_m,north_m,up_m,tracked\n"
+                         "0,T1,ok,0.05,0.1,30,20,,,,,0,0,0,0,-20,,,,yes\n");
+  EXPECT_THROW((void)usbl::io::read_fixes_csv(bad, "bad.csv"), usbl::core::InputError);
+}

@@ -43,6 +43,19 @@ struct CycleResolverSettings {
   std::size_t max_candidates = 200000;
   /// The side of a planar array's plane the transponders are on (3-D arrays see all sides).
   HalfSpace half_space = HalfSpace::below;
+  /// When set, a solve is resolved when the posterior probability that the best candidate's
+  /// cycles are wrong (DirectionSolution::wrong_cycle_probability) is below this, instead of
+  /// by decision_margin; the margin still gives DirectionSolution::single_ping_resolved.
+  std::optional<double> max_wrong_cycle_probability;
+};
+
+/// \brief A Gaussian prior on the direction (from a surveyed position and the navigation, or
+/// from a tracker): its mean, a unit vector in U, and covariance (3x3, singular along u).
+/// It adds (u(n) - u_pred)^T (Cov_pred + Cov_fine)^-1 (u(n) - u_pred) to each candidate's
+/// cost (the x, y block for a planar array; for a 3-D array the tangent plane).
+struct DirectionPrior {
+  Eigen::Vector3d u_array = Eigen::Vector3d(0.0, 0.0, -1.0);
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
 
 /// \brief Per-element measurements of one reply.
@@ -78,6 +91,18 @@ struct DirectionSolution {
   double best_cost = 0.0;
   double second_cost = 0.0;  ///< +inf when there was a single candidate
   std::size_t candidates = 0;
+  /// Posterior probability that the best candidate's cycles are wrong, from the candidates'
+  /// costs c_k (likelihood x prior): sum_{k != best} exp(-(c_k - c_best)/2) / sum_k exp(...).
+  double wrong_cycle_probability = 1.0;
+  /// The single-ping decision (phases and envelope alone, decision_margin) would resolve.
+  bool single_ping_resolved = false;
+  /// The prior's chi-square at the best candidate (2 degrees of freedom; 0 without a prior):
+  /// the innovation of the chosen direction against the prediction.
+  double prior_chi2 = 0.0;
+  /// Covariance of the direction from the phases (fine) and from the envelope (coarse), 3x3
+  /// in U; a planar array's z row and column follow from |u| = 1 (empty direction: zero).
+  Eigen::Matrix3d fine_covariance = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d coarse_covariance = Eigen::Matrix3d::Zero();
 };
 
 /// \brief Integer-cycle resolution and least-squares direction from element phases.
@@ -90,6 +115,9 @@ class CycleResolver {
   /// \brief Throws std::invalid_argument when the vectors do not have one entry per element
   /// or the sigmas are not positive.
   [[nodiscard]] DirectionSolution solve(const ElementObservations& observations) const;
+  /// \brief The same with a direction prior (null: none). Throws std::invalid_argument for a
+  /// prior whose direction is not a unit vector or whose covariance is not finite.
+  [[nodiscard]] DirectionSolution solve(const ElementObservations& observations, const DirectionPrior* prior) const;
 
   [[nodiscard]] const ArrayGeometry& geometry() const { return geometry_; }
   [[nodiscard]] double frequency_hz() const { return frequency_hz_; }

@@ -138,11 +138,25 @@ class PingProcessor {
   void note_reply_span(const Window& w, const std::vector<double>& arrival_s);
   [[nodiscard]] double centre_arrival_s(const std::vector<double>& arrival_s, const Eigen::Vector3d& u) const;
   void set_range(positioning::Fix& f, std::size_t transponder, double t_rx_s) const;
-  void refine_near_field(std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
+  void refine_near_field(const array::CycleResolver& resolver, const array::DirectionPrior* prior,
+                         std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
                          positioning::Fix& f) const;
-  [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, const Candidate& chosen,
+  [[nodiscard]] bool compressed(std::size_t transponder, const Candidate& chosen) const;
+  [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, bool compressed,
                                                         const array::ElementObservations& obs,
                                                         const PlaneWaveDirection& d) const;
+  // The fix from a resolved solve: near-field pass, phases, cosines, position and the
+  // integrity checks.
+  void complete_fix(positioning::Fix& f, const array::CycleResolver& resolver, const array::DirectionPrior* prior,
+                    std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
+                    bool compressed) const;
+  // What a fix's cycles can be decided again from, with a prior (cycle_aid.cpp).
+  struct FixEvidence {
+    array::ElementObservations obs;
+    array::DirectionSolution single;  // the ping's own solve
+    bool compressed = true;
+  };
+  void aid_cycles(const positioning::Navigation* navigation);
   void apply_health(std::vector<positioning::Fix>& fixes);
   void activate_windows(std::int64_t upto_lag);
   void drain(bool whole_stream);
@@ -158,6 +172,9 @@ class PingProcessor {
   FrontEndOptions options_;
   std::unique_ptr<dsp::MatchedFilterBank> bank_;
   std::vector<array::CycleResolver> resolvers_;
+  // The same with the probability decision of the aided modes (processing.cycle_aid).
+  std::vector<array::CycleResolver> aided_resolvers_;
+  std::vector<std::pair<std::int64_t, FixEvidence>> evidence_;  // key ping x transponders + k
   std::vector<double> rms_bandwidth_hz_;
   std::vector<std::int64_t> first_arrival_region_samples_;  // per transponder; 0 = strongest peak only
   std::vector<std::size_t> replica_length_;

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace usbl::io {
@@ -54,6 +55,33 @@ struct PingSchedule {
 /// \brief Default of processing.max_nav_gap_s (s).
 inline constexpr double kDefaultMaxNavGap_s = 2.0;
 
+/// \brief How the integer cycles of a fix may use what is known beyond its own ping
+/// (key `processing.cycle_aid`; docs/front-end.md, "Prior-aided cycles and the tracker").
+enum class CycleAid {
+  automatic,  ///< `auto`: the navigation prior where the transponder's position is known, else the tracker
+  prior,      ///< the surveyed (or tracked reference's) position with the navigation only
+  tracker,    ///< the per-transponder tracker only
+  off,        ///< every ping on its own (decision margin), no tracker, no filtered output
+};
+[[nodiscard]] std::string_view to_string(CycleAid aid);
+
+/// \brief Uncertainties of the predicted direction of a transponder whose position is known
+/// (key `processing.cycle_prior:`), 1-sigma.
+struct CyclePriorConfig {
+  double installation_sigma_deg = 2.0;  ///< each installation angle (an uncalibrated mounting)
+  double attitude_sigma_deg = 0.1;      ///< the navigation's heading, pitch and roll
+  double navigation_sigma_m = 0.05;     ///< the navigation's position, lever arm included
+  double transponder_sigma_m = 0.5;     ///< the surveyed position (a track's own sigma when larger)
+};
+
+/// \brief The per-transponder constant-velocity Kalman filter (key `processing.tracker:`).
+struct TrackerConfig {
+  double accel_sigma_mps2 = 0.2;    ///< white acceleration, per axis (process noise)
+  double max_gap_s = 10.0;          ///< longer without an accepted fix: the track restarts
+  double gate_probability = 1e-4;   ///< innovation test: a right fix fails it this often
+  double speed_sigma_mps = 2.0;     ///< per axis, of a new track's velocity
+};
+
 /// \brief Front-end settings (project extension, key `processing:`; every key optional).
 struct ProcessingConfig {
   double detection_threshold_db = 13.0;  ///< peak power over noise floor needed to detect
@@ -73,6 +101,11 @@ struct ProcessingConfig {
   /// Report the earliest arrival within this many dB of the strongest instead of the
   /// strongest (multipath); unset = strongest.
   std::optional<double> first_arrival_db;
+  CycleAid cycle_aid = CycleAid::automatic;
+  /// A fix is ok only when the posterior probability of a wrong cycle is below this (aided modes).
+  double max_wrong_cycle_probability = 1e-4;
+  CyclePriorConfig cycle_prior;
+  TrackerConfig tracker;
 };
 
 /// \brief Everything `usbl process` and `usbl calibrate` need to know about the system.

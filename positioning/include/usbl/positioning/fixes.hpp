@@ -57,6 +57,14 @@ struct Fix {
   std::optional<Eigen::Vector3d> p_local_m;  ///< east_m, north_m, up_m
   /// Extension column `flags`: ';'-separated notes that leave the fix usable (`dc_offset`).
   std::string flags;
+  /// Extension column `tracked`: the cycles were resolved with a prior (surveyed position and
+  /// navigation, or the tracker) where the ping alone would have been ambiguous.
+  bool tracked = false;
+  /// Extension columns `filt_x_m..filt_z_m`, `filt_sigma_x_m..filt_sigma_z_m`: the tracker's
+  /// filtered position at t_rx and its 1-sigma per axis, in the frame of the fix's position
+  /// (G with navigation, else U); empty without a track.
+  std::optional<Eigen::Vector3d> filtered_m;
+  std::optional<Eigen::Vector3d> filtered_sigma_m;
 };
 
 }  // namespace usbl::positioning

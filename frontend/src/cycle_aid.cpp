@@ -27,6 +27,12 @@ double chi2_3_quantile(double p) {
   return 0.5 * (lo + hi);
 }
 
+// Without navigation the track is in U, which turns with the vessel: roll and pitch of a few
+// degrees at 6-9 s periods (2 deg at 8 s: 0.035 rad x (2 pi / 8 s)^2 = 0.02 rad/s^2, with
+// 1 deg of pitch at 6 s about 0.03 together) accelerate a transponder 40 m away by 1.2 m/s^2
+// in U, six times the default accel_sigma_mps2 of a track in G.
+constexpr double kArrayFrameRotationAccel_radps2 = 0.03;
+
 bool aidable(positioning::FixStatus s) {
   return s == positioning::FixStatus::ok || s == positioning::FixStatus::ambiguous ||
          s == positioning::FixStatus::low_snr;
@@ -49,7 +55,8 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
   const std::size_t n_tr = config_.transponders.size();
   std::sort(evidence_.begin(), evidence_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   const TrackFilterSettings track_settings{proc.tracker.accel_sigma_mps2, proc.tracker.max_gap_s,
-                                           proc.tracker.speed_sigma_mps};
+                                           proc.tracker.speed_sigma_mps,
+                                           navigation != nullptr ? 0.0 : kArrayFrameRotationAccel_radps2};
   std::vector<TrackFilter> tracks(n_tr, TrackFilter(track_settings));
   std::vector<bool> track_has_fine(n_tr, false);
   // Innovation gates: the direction prior's chi-square has 2 degrees of freedom (its tail is

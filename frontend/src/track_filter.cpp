@@ -23,6 +23,10 @@ TrackFilter::TrackFilter(TrackFilterSettings settings) : settings_(settings) {
   check_positive(settings.accel_sigma_mps2, "accel_sigma_mps2");
   check_positive(settings.max_gap_s, "max_gap_s");
   check_positive(settings.speed_sigma_mps, "speed_sigma_mps");
+  if (!(settings.rotation_accel_radps2 >= 0.0) || !std::isfinite(settings.rotation_accel_radps2)) {
+    throw std::invalid_argument("tracker rotation_accel_radps2 must be >= 0 and finite, got " +
+                                std::to_string(settings.rotation_accel_radps2));
+  }
 }
 
 void TrackFilter::propagate(double time_s, Vector6& x, Matrix6& p) const {
@@ -31,8 +35,10 @@ void TrackFilter::propagate(double time_s, Vector6& x, Matrix6& p) const {
   const double dt = std::max(time_s - time_s_, 0.0);
   Matrix6 f = Matrix6::Identity();
   f.topRightCorner<3, 3>() = dt * Eigen::Matrix3d::Identity();
-  // Continuous white acceleration of density q = accel_sigma^2 x 1 s.
-  const double q = settings_.accel_sigma_mps2 * settings_.accel_sigma_mps2;
+  // Continuous white acceleration of density q = accel_sigma^2 x 1 s, plus what the frame's
+  // own rotation makes of a position at this distance.
+  const double rotation_mps2 = settings_.rotation_accel_radps2 * x.head<3>().norm();
+  const double q = settings_.accel_sigma_mps2 * settings_.accel_sigma_mps2 + rotation_mps2 * rotation_mps2;
   Matrix6 noise = Matrix6::Zero();
   noise.topLeftCorner<3, 3>() = q * dt * dt * dt / 3.0 * Eigen::Matrix3d::Identity();
   noise.topRightCorner<3, 3>() = q * dt * dt / 2.0 * Eigen::Matrix3d::Identity();

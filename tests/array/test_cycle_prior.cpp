@@ -131,7 +131,9 @@ TEST(CyclePrior, ProbabilityDecisionAgreesWithTheMarginWithoutPrior) {
       EXPECT_TRUE(sol.single_ping_resolved) << snr_db << " dB";
       EXPECT_GE(sol.second_cost - sol.best_cost, -2.0 * std::log(1e-4)) << snr_db << " dB";
     }
-    if (snr_db == 30.0) EXPECT_EQ(sol.status, CycleStatus::resolved) << "30 dB resolves alone";
+    if (snr_db == 30.0) {
+      EXPECT_EQ(sol.status, CycleStatus::resolved) << "30 dB resolves alone";
+    }
   }
 }
 

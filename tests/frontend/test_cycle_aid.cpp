@@ -5,6 +5,7 @@
 #include <usbl/frontend/track_filter.hpp>
 #include <usbl/positioning/frames.hpp>
 
+#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -39,10 +40,11 @@ std::string surveyed(const Eigen::Vector3d& p) {
          "]\n";
 }
 
-// A vessel at rest at the origin, heading north.
+// A vessel at rest at the origin, heading north, 1 Hz records (within max_nav_gap_s).
 Navigation still_vessel() {
-  return Navigation({NavRecord{0.0, Eigen::Vector3d::Zero(), 0.0, 0.0, 0.0},
-                     NavRecord{10.0, Eigen::Vector3d::Zero(), 0.0, 0.0, 0.0}});
+  std::vector<NavRecord> records;
+  for (int i = 0; i <= 10; ++i) records.push_back(NavRecord{1.0 * i, Eigen::Vector3d::Zero(), 0.0, 0.0, 0.0});
+  return Navigation(records);
 }
 
 // Amplitude that gives `snr_db` per element after the matched filter.
@@ -206,7 +208,8 @@ TEST(TrackFilter, FilteredSigmaIsHonestOnAManoeuvringTarget) {
           truth(a, 1) += w(1);
         }
       }
-      const Eigen::Vector3d z = truth.col(0) + noise_m.cwiseProduct(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+      const Eigen::Vector3d z =
+          truth.col(0) + noise_m.cwiseProduct(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
       track.update(i * dt, z, noise_m.cwiseAbs2().asDiagonal().toDenseMatrix());
       if (i < 10) continue;
       const auto estimate = track.predict(i * dt);

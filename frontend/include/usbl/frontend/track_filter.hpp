@@ -21,6 +21,10 @@ struct TrackFilterSettings {
   double max_gap_s = 10.0;
   /// Per-axis std of a new track's velocity.
   double speed_sigma_mps = 2.0;
+  /// Angular acceleration of the frame itself (a track in the array frame turns with the
+  /// vessel's roll, pitch and yaw): adds rotation_accel x |position| to accel_sigma, in
+  /// quadrature. 0 for a track in G.
+  double rotation_accel_radps2 = 0.0;
 };
 
 /// \brief A predicted or filtered position and its covariance.

@@ -68,7 +68,11 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
   const double nav_sigma_m = proc.cycle_prior.navigation_sigma_m;
   const double c_mps = config_.sound_speed_mps;
   const bool use_position = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::prior;
-  const bool use_tracker = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::tracker;
+  // A track in U (no navigation) lost in a turn of the vessel can be picked up again on a
+  // cycle alias and then follows it consistently (docs/front-end.md: 13.5 % wrong cycles at
+  // 16 dB), so `auto` takes the track's prior only in G; `tracker` asks for it in U too.
+  const bool use_tracker = proc.cycle_aid == io::CycleAid::tracker ||
+                           (proc.cycle_aid == io::CycleAid::automatic && navigation != nullptr);
   // A known position's sigma: the configured one, or a reference track's largest logged sigma.
   std::vector<double> transponder_sigma_m(n_tr, proc.cycle_prior.transponder_sigma_m);
   for (std::size_t k = 0; k < n_tr; ++k) {

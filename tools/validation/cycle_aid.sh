@@ -2,7 +2,7 @@
 # Prior-aided cycles and the tracker at low SNR (docs/front-end.md): one simulated recording
 # of scenarios/low_snr_cycles.yaml (or USBL_SCENARIO), processed three ways -- single ping
 # (cycle_aid off), with navigation and the surveyed transponder (auto -> prior), and without
-# navigation (auto -> tracker in U) -- each summarised against truth.csv.
+# navigation (cycle_aid tracker: the track in U) -- each summarised against truth.csv.
 #   bash tools/validation/cycle_aid.sh [BUILD_DIR] [OUT_DIR] [SNR_DB]
 # Defaults: build, out/cycle_aid, the scenario's snr_db. About 1-2 min on 2 shared cores.
 set -euo pipefail
@@ -22,7 +22,7 @@ fi
 "$usbl" simulate --scenario "$out/scenario.yaml" --out "$out/sim" > "$out/simulate.log" 2>&1
 sim="$out/sim"
 # The same configuration with only processing.cycle_aid changed.
-for aid in off auto; do
+for aid in off auto tracker; do
   python3 - "$sim/system.yaml" "$out/system_$aid.yaml" "$aid" <<'PY'
 import sys, yaml
 config = yaml.safe_load(open(sys.argv[1]))
@@ -34,8 +34,8 @@ PY
 done
 "$usbl" process --config "$sim/system_off.yaml" --wav "$sim/recording.wav" --nav "$sim/nav.csv" --out "$out/fixes_off.csv" > "$out/off.log" 2>&1
 "$usbl" process --config "$sim/system_auto.yaml" --wav "$sim/recording.wav" --nav "$sim/nav.csv" --out "$out/fixes_nav.csv" > "$out/nav.log" 2>&1
-"$usbl" process --config "$sim/system_auto.yaml" --wav "$sim/recording.wav" --out "$out/fixes_tracker.csv" > "$out/tracker.log" 2>&1
+"$usbl" process --config "$sim/system_tracker.yaml" --wav "$sim/recording.wav" --out "$out/fixes_tracker.csv" > "$out/tracker.log" 2>&1
 summary="$root/tools/validation/cycle_aid_summary.py"
 python3 "$summary" "$sim/truth.csv" "$out/fixes_off.csv" local "single ping (off)"
 python3 "$summary" "$sim/truth.csv" "$out/fixes_nav.csv" local "navigation + survey (auto)"
-python3 "$summary" "$sim/truth.csv" "$out/fixes_tracker.csv" array "no navigation, tracker (auto)"
+python3 "$summary" "$sim/truth.csv" "$out/fixes_tracker.csv" array "no navigation (tracker)"

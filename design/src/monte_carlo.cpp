@@ -160,6 +160,8 @@ std::vector<std::pair<positioning::Fix, simulation::TruthRow>> MonteCarloRunner:
   sc.processing.detection_threshold_db = -30.0;
   sc.processing.min_snr_db = -30.0;
   sc.processing.max_range_m = 2.0 * settings_.range_m;
+  // The study is the single-ping decision: no prior and no tracker across its pings.
+  sc.processing.cycle_aid = io::CycleAid::off;
   const simulation::ScenarioSimulator simulator(sc);
 
   io::SystemConfig config;

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -149,14 +150,24 @@ py::dict navigation_dict(const std::vector<positioning::NavRecord>& records) {
   return d;
 }
 
+// The tracker's extension columns after `flags` (formats.md), in the file's order.
+constexpr const char* kFilteredColumns[] = {"filt_x_m",       "filt_y_m",       "filt_z_m",
+                                            "filt_sigma_x_m", "filt_sigma_y_m", "filt_sigma_z_m"};
+
 py::dict fixes_dict(const std::vector<positioning::Fix>& fixes) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto& columns = io::fixes_csv_columns();
   std::vector<std::vector<double>> numbers(columns.size());
   std::vector<std::string> transponders, statuses, flags;
-  std::vector<long long> pings;
+  std::vector<long long> pings, tracked;
+  std::vector<std::vector<double>> filtered(6);
   for (const auto& f : fixes) {
     pings.push_back(f.ping);
+    tracked.push_back(f.tracked ? 1 : 0);
+    for (int k = 0; k < 3; ++k) {
+      filtered[static_cast<std::size_t>(k)].push_back(f.filtered_m ? (*f.filtered_m)(k) : nan);
+      filtered[static_cast<std::size_t>(k) + 3].push_back(f.filtered_sigma_m ? (*f.filtered_sigma_m)(k) : nan);
+    }
     transponders.push_back(f.transponder);
     statuses.emplace_back(positioning::to_string(f.status));
     flags.push_back(f.flags);
@@ -184,6 +195,8 @@ py::dict fixes_dict(const std::vector<positioning::Fix>& fixes) {
   d["status"] = to_str_array(statuses);
   for (std::size_t k = 3; k < columns.size(); ++k) d[py::str(columns[k])] = to_array(numbers[k]);
   d["flags"] = to_str_array(flags);
+  d["tracked"] = py::array_t<long long>(static_cast<py::ssize_t>(tracked.size()), tracked.data());
+  for (std::size_t k = 0; k < 6; ++k) d[py::str(kFilteredColumns[k])] = to_array(filtered[k]);
   return d;
 }
 
@@ -202,6 +215,14 @@ std::vector<positioning::Fix> to_fixes(const py::handle& value) {
   const auto flags = text_column(table, "flags", rows);
   std::vector<std::vector<double>> numbers;
   for (std::size_t k = 3; k < columns.size(); ++k) numbers.push_back(column(table, columns[k].c_str(), rows));
+  // The tracker's columns are optional (dicts made before them still convert).
+  std::vector<double> tracked;
+  if (table.contains("tracked")) tracked = column(table, "tracked", rows);
+  std::vector<std::vector<double>> filtered;
+  if (std::all_of(std::begin(kFilteredColumns), std::end(kFilteredColumns),
+                  [&](const char* name) { return table.contains(name); })) {
+    for (const char* name : kFilteredColumns) filtered.push_back(column(table, name, rows));
+  }
   std::vector<positioning::Fix> fixes(rows);
   for (std::size_t i = 0; i < rows; ++i) {
     auto& f = fixes[i];
@@ -221,6 +242,22 @@ std::vector<positioning::Fix> to_fixes(const py::handle& value) {
       f.p_local_m = Eigen::Vector3d(*e, *n, *u);
     }
     f.flags = flags[i];
+    if (!tracked.empty()) f.tracked = tracked[i] != 0.0;
+    if (filtered.size() == 6) {
+      Eigen::Vector3d p, sigma;
+      bool all = true;
+      for (int k = 0; k < 3; ++k) {
+        const auto v = present(filtered[static_cast<std::size_t>(k)][i]);
+        const auto sv = present(filtered[static_cast<std::size_t>(k) + 3][i]);
+        all = all && v && sv;
+        p(k) = v.value_or(0.0);
+        sigma(k) = sv.value_or(0.0);
+      }
+      if (all) {
+        f.filtered_m = p;
+        f.filtered_sigma_m = sigma;
+      }
+    }
   }
   return fixes;
 }

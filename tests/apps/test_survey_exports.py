@@ -85,8 +85,18 @@ for line, row in zip(lines, rows):
 ssb_path = WORK / "fixes.psimssb"
 run(USBL, "export", "--config", config, "--fixes", fixes, "--nav", WORK / "nav.nmea", "--format", "psimssb",
     "--time-decimals", "6", "--out", ssb_path)
-lines = ssb_path.read_text().splitlines()
-check(len(lines) == len(rows), f"{len(lines)} PSIMSSB sentences for {len(rows)} ok fixes")
+all_lines = ssb_path.read_text().splitlines()
+# Filter M (measured) for every ok fix; filter F (the tracker's position) after each ok fix
+# that has one.
+lines = [line for line in all_lines if line.split(",")[7] == "M"]
+filtered_lines = [line for line in all_lines if line.split(",")[7] == "F"]
+check(len(lines) == len(rows), f"{len(lines)} PSIMSSB M sentences for {len(rows)} ok fixes")
+with_track = sum(1 for row in rows if row.get("filt_x_m", ""))
+check(len(filtered_lines) == with_track, f"{len(filtered_lines)} F sentences for {with_track} filtered fixes")
+check(len(all_lines) == len(lines) + len(filtered_lines), "PSIMSSB sentences other than M and F")
+for line in filtered_lines:
+    pynmea2.parse(line, check=True)
+    check(float(line.split(",")[11]) > 0.0, f"F sentence without its accuracy: {line}")
 for line, row in zip(lines, rows):
     msg = pynmea2.parse(line, check=True)
     check(getattr(msg, "manufacturer", "") == "SIM", f"not a Kongsberg (SIM) proprietary sentence: {line}")

@@ -124,7 +124,9 @@ TEST(Fixes, TrackedAndFilteredColumnsRoundTripAndAreOptionalOnRead) {
   f.filtered_m = Eigen::Vector3d(12.34567, -8.5, -40.25);
   f.filtered_sigma_m = Eigen::Vector3d(0.25, 0.3, 0.05);
   const auto path = std::filesystem::temp_directory_path() / "usbl_test_fixes_filtered.csv";
-  usbl::io::write_fixes_csv(path, {f, Fix{}});
+  Fix plain;
+  plain.transponder = "T2";
+  usbl::io::write_fixes_csv(path, {f, plain});
   const auto back = usbl::io::read_fixes_csv(path);
   std::filesystem::remove(path);
   ASSERT_EQ(back.size(), 2u);

@@ -71,8 +71,8 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
   // A track in U (no navigation) lost in a turn of the vessel can be picked up again on a
   // cycle alias and then follows it consistently (docs/front-end.md: 13.5 % wrong cycles at
   // 16 dB), so `auto` takes the track's prior only in G; `tracker` asks for it in U too.
-  const bool use_tracker = proc.cycle_aid == io::CycleAid::tracker ||
-                           (proc.cycle_aid == io::CycleAid::automatic && navigation != nullptr);
+  const bool use_tracker =
+      proc.cycle_aid == io::CycleAid::tracker || (proc.cycle_aid == io::CycleAid::automatic && navigation != nullptr);
   // A known position's sigma: the configured one, or a reference track's largest logged sigma.
   std::vector<double> transponder_sigma_m(n_tr, proc.cycle_prior.transponder_sigma_m);
   for (std::size_t k = 0; k < n_tr; ++k) {
@@ -84,8 +84,8 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
 
   for (auto& f : fixes_) {
     const std::size_t k = *config_.transponder_index(f.transponder);
-    const std::int64_t key = static_cast<std::int64_t>(f.ping) * static_cast<std::int64_t>(n_tr) +
-                             static_cast<std::int64_t>(k);
+    const std::int64_t key =
+        static_cast<std::int64_t>(f.ping) * static_cast<std::int64_t>(n_tr) + static_cast<std::int64_t>(k);
     if (!f.t_rx_s) continue;
     std::optional<positioning::VesselPose> pose;
     if (navigation != nullptr) pose = navigation->pose_at(*f.t_rx_s, proc.max_nav_gap_s);

@@ -99,8 +99,8 @@ array::DirectionPrior direction_prior(const Eigen::Ref<const Eigen::Vector3d>& p
                                       const Eigen::Ref<const Eigen::Matrix3d>& cov_array_m2, double angle_sigma_rad) {
   const double range_m = p_array_m.norm();
   if (!(range_m > 0.0) || !std::isfinite(range_m)) {
-    throw std::invalid_argument("direction prior needs a position away from the array, got |p| = " +
-                                std::to_string(range_m) + " m");
+    throw std::invalid_argument(
+        "direction prior needs a position away from the array, got |p| = " + std::to_string(range_m) + " m");
   }
   if (!(angle_sigma_rad >= 0.0)) {
     throw std::invalid_argument("direction prior angle sigma must be >= 0, got " + std::to_string(angle_sigma_rad));

@@ -5,8 +5,8 @@
 #include <usbl/frontend/track_filter.hpp>
 #include <usbl/positioning/frames.hpp>
 
-#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
+#include <Eigen/Cholesky>
 
 #include <cmath>
 #include <random>
@@ -122,8 +122,8 @@ TEST(CycleAid, SurveyedTransponderResolvesPingsThatAreAmbiguousAlone) {
     if (alone[i].status == FixStatus::ambiguous) ++ambiguous_alone;
     ASSERT_EQ(f.status, FixStatus::ok) << "ping " << f.ping << " (alone: " << to_string(alone[i].status) << ")";
     // A wrong cycle moves a cosine by 0.23 (lambda/d on each axis); the 18 dB CRB is 5e-3.
-    const Eigen::Vector3d u = p_array_from_local(*still_vessel().pose_at(f.t_tx_s), aided.installation, p_local)
-                                  .normalized();
+    const Eigen::Vector3d u =
+        p_array_from_local(*still_vessel().pose_at(f.t_tx_s), aided.installation, p_local).normalized();
     EXPECT_NEAR(*f.cos_x, u.x(), 0.03) << "ping " << f.ping << ": wrong cycle";
     EXPECT_NEAR(*f.cos_y, u.y(), 0.03) << "ping " << f.ping << ": wrong cycle";
     EXPECT_EQ(f.tracked, alone[i].status == FixStatus::ambiguous) << "tracked = the ping alone was ambiguous";
@@ -131,7 +131,7 @@ TEST(CycleAid, SurveyedTransponderResolvesPingsThatAreAmbiguousAlone) {
     ASSERT_TRUE(f.filtered_m && f.filtered_sigma_m) << "ping " << f.ping;
     // Filtered in G with its 1-sigma: the truth within 4 sigma per axis (a 1e-4 event).
     for (int a = 0; a < 3; ++a) {
-      EXPECT_LT(std::abs((*f.filtered_m)(a) - p_local(a)), 4.0 * (*f.filtered_sigma_m)(a) + 1e-3)
+      EXPECT_LT(std::abs((*f.filtered_m)(a)-p_local(a)), 4.0 * (*f.filtered_sigma_m)(a) + 1e-3)
           << "ping " << f.ping << " axis " << a;
     }
   }

@@ -50,7 +50,8 @@ class TrackFilter {
   /// \brief Feeds a position with covariance `r_m2`; starts a new track (at rest, velocity
   /// std speed_sigma_mps) when there is none or the gap is longer than max_gap_s. Throws
   /// std::invalid_argument for a non-finite position or covariance.
-  void update(double time_s, const Eigen::Ref<const Eigen::Vector3d>& z_m, const Eigen::Ref<const Eigen::Matrix3d>& r_m2);
+  void update(double time_s, const Eigen::Ref<const Eigen::Vector3d>& z_m,
+              const Eigen::Ref<const Eigen::Matrix3d>& r_m2);
   /// \brief Forgets the track.
   void reset() { active_ = false; }
   /// \brief Updates since the track (re)started.

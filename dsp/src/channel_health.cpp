@@ -1,6 +1,7 @@
 #include <usbl/dsp/channel_health.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -106,6 +107,89 @@ void ChannelHealthMonitor::close_window(std::int64_t end_exclusive) {
   window_start_ = end_exclusive;
 }
 
+// One channel's run tracking over frames [from, to) of a segment, sample by sample: a run
+// that reaches shortest_run samples is handed to close_run() when it ends.
+void ChannelHealthMonitor::track_runs(std::size_t ch, const float* x, std::int64_t from, std::int64_t to,
+                                      std::int64_t first_frame) {
+  const auto c = static_cast<std::size_t>(channels_);
+  const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
+  Run& run = runs_[ch];
+  std::int64_t start = run.start;
+  float value = run.value;
+  for (std::int64_t f = from; f < to; ++f) {
+    const float v = x[static_cast<std::size_t>(f) * c + ch];
+    if (v != value || start < 0) {
+      const std::int64_t n = first_frame + f;
+      if (start >= 0 && n - start >= shortest_run) {
+        run.start = start;
+        run.value = value;
+        close_run(static_cast<int>(ch), n);
+      }
+      start = n;
+      value = v;
+    }
+  }
+  run.start = start;
+  run.value = value;
+}
+
+// A segment of C interleaved channels (C known at compile time), frame by frame so the C
+// channels' sums are independent chains in vector lanes; each channel still adds its samples
+// in frame order, so the sums are the same doubles as a channel-by-channel loop's for any
+// sample format. Runs: a run of shortest_run (S) equal samples ending at frame f needs
+// x[f] == x[f-1] == x[f-h] == x[f-S+1] (h = (S-1)/2); where no frame of [a, b) passes that
+// test, no run reaching S samples can end inside (a, b), so only frame a (which may end the
+// run carried in) needs the sample-by-sample logic and the run state at b is the last value
+// change. A channel whose test passes somewhere (a real run, or one chance in ~1e7 per sample
+// of PCM noise) takes the sample-by-sample loop for the segment.
+template <std::size_t C>
+void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, std::int64_t history) {
+  const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
+  const std::int64_t far = shortest_run - 1, mid = std::max<std::int64_t>(1, far / 2);
+  std::array<double, C> sum{}, squares{};
+  for (std::int64_t f = 0; f < segment; ++f) {
+    const float* frame = x + static_cast<std::size_t>(f) * C;
+    for (std::size_t ch = 0; ch < C; ++ch) {
+      sum[ch] += frame[ch];
+      squares[ch] += static_cast<double>(frame[ch]) * frame[ch];
+    }
+  }
+  for (std::size_t ch = 0; ch < C; ++ch) {
+    sum_[ch] += sum[ch];
+    sum_squares_[ch] += squares[ch];
+  }
+  // Frames before a lack the history the test needs (or the run has not started yet).
+  std::int64_t a = std::max<std::int64_t>(0, far - history);
+  for (std::size_t ch = 0; ch < C; ++ch) {
+    if (runs_[ch].start < 0) a = std::max<std::int64_t>(a, 1);
+  }
+  a = std::min(a, segment);
+  std::array<int, C> suspect{};
+  for (std::int64_t f = a; f < segment; ++f) {
+    const float* frame = x + static_cast<std::size_t>(f) * C;
+    const float* prev = frame - C;
+    const float* back_mid = frame - static_cast<std::size_t>(mid) * C;
+    const float* back_far = frame - static_cast<std::size_t>(far) * C;
+    for (std::size_t ch = 0; ch < C; ++ch) {
+      suspect[ch] |= static_cast<int>(frame[ch] == prev[ch]) & static_cast<int>(frame[ch] == back_mid[ch]) &
+                     static_cast<int>(frame[ch] == back_far[ch]);
+    }
+  }
+  for (std::size_t ch = 0; ch < C; ++ch) {
+    if (suspect[ch] != 0 || a >= segment) {
+      track_runs(ch, x, 0, segment, frames_seen_);
+      continue;
+    }
+    track_runs(ch, x, 0, a + 1, frames_seen_);
+    // From a + 1 on every run is shorter than S: the run state at the end is the last change.
+    std::int64_t g = segment - 1;
+    while (g > a && x[static_cast<std::size_t>(g) * C + ch] == x[static_cast<std::size_t>(g - 1) * C + ch]) --g;
+    Run& run = runs_[ch];
+    if (g > a) run.start = frames_seen_ + g;
+    run.value = x[static_cast<std::size_t>(segment - 1) * C + ch];
+  }
+}
+
 void ChannelHealthMonitor::push(std::span<const float> interleaved) {
   if (finished_) throw std::logic_error("ChannelHealthMonitor::push after finish");
   const auto c = static_cast<std::size_t>(channels_);
@@ -114,37 +198,27 @@ void ChannelHealthMonitor::push(std::span<const float> interleaved) {
                                 " samples is not a whole number of " + std::to_string(c) + "-channel frames");
   }
   const auto frames = static_cast<std::int64_t>(interleaved.size() / c);
-  const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
   std::int64_t done = 0;
-  // Segments that end at a window boundary; within one, each channel in a tight loop (the
-  // run test is a rarely taken branch, so this costs little more than the two sums).
+  // Segments that end at a window boundary.
   while (done < frames) {
     const std::int64_t segment = std::min(frames - done, window_start_ + settings_.window_samples - frames_seen_);
-    for (std::size_t ch = 0; ch < c; ++ch) {
-      Run& run = runs_[ch];
-      std::int64_t start = run.start;
-      float value = run.value;
-      double sum = 0.0, squares = 0.0;
-      const float* x = interleaved.data() + static_cast<std::size_t>(done) * c + ch;
-      for (std::int64_t f = 0; f < segment; ++f) {
-        const float v = x[static_cast<std::size_t>(f) * c];
-        if (v != value || start < 0) {
-          const std::int64_t n = frames_seen_ + f;
-          if (start >= 0 && n - start >= shortest_run) {
-            run.start = start;
-            run.value = value;
-            close_run(static_cast<int>(ch), n);
-          }
-          start = n;
-          value = v;
+    const float* x = interleaved.data() + static_cast<std::size_t>(done) * c;
+    if (c == 4) {
+      push_segment<4>(x, segment, done);
+    } else if (c == 8) {
+      push_segment<8>(x, segment, done);
+    } else {
+      for (std::size_t ch = 0; ch < c; ++ch) {
+        double sum = 0.0, squares = 0.0;
+        for (std::int64_t f = 0; f < segment; ++f) {
+          const float v = x[static_cast<std::size_t>(f) * c + ch];
+          sum += v;
+          squares += static_cast<double>(v) * v;
         }
-        sum += v;
-        squares += static_cast<double>(v) * v;
+        sum_[ch] += sum;
+        sum_squares_[ch] += squares;
+        track_runs(ch, x, 0, segment, frames_seen_);
       }
-      run.start = start;
-      run.value = value;
-      sum_[ch] += sum;
-      sum_squares_[ch] += squares;
     }
     done += segment;
     frames_seen_ += segment;

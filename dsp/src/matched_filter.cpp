@@ -4,6 +4,7 @@
 #include <fftw3.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <mutex>
 #include <numbers>
@@ -396,6 +397,49 @@ std::complex<float> MatchedFilterBank::interpolate_baseband(std::size_t index, s
     im += taps[t] * v.imag();
   }
   return {re, im};
+}
+
+void MatchedFilterBank::interpolate_baseband_rows(std::size_t index, std::span<const std::complex<float>> z,
+                                                  std::size_t row_length, std::int64_t z_first, std::int64_t lag,
+                                                  std::span<std::complex<float>> out) const {
+  if (!baseband_) throw std::invalid_argument("MatchedFilterBank::interpolate needs the baseband mode");
+  if (index >= bands_.size()) {
+    throw std::invalid_argument("MatchedFilterBank::interpolate: replica " + std::to_string(index) + " of " +
+                                std::to_string(bands_.size()));
+  }
+  const std::size_t series = out.size();
+  if (z.size() < series * row_length) {
+    throw std::invalid_argument("MatchedFilterBank::interpolate_baseband_rows: " + std::to_string(series) +
+                                " rows of " + std::to_string(row_length) + " need " +
+                                std::to_string(series * row_length) + " samples, got " + std::to_string(z.size()));
+  }
+  const Band& band = bands_[index];
+  const auto d = static_cast<std::int64_t>(band.decimation);
+  const std::int64_t j0 = floor_div(lag, d);
+  const std::int64_t first = j0 - kHalfTaps + 1 - z_first;
+  if (first < 0 || first + 2 * kHalfTaps > static_cast<std::int64_t>(row_length)) {
+    throw std::invalid_argument("MatchedFilterBank::interpolate: lag " + std::to_string(lag) + " needs grid samples " +
+                                std::to_string(j0 - kHalfTaps + 1) + " .. " + std::to_string(j0 + kHalfTaps) +
+                                ", have " + std::to_string(z_first) + " .. " +
+                                std::to_string(z_first + static_cast<std::int64_t>(row_length) - 1));
+  }
+  const float* taps = band.kernel.data() + static_cast<std::size_t>(lag - j0 * d) * 2 * kHalfTaps;
+  // Rows in groups whose accumulators are independent chains; each row adds its taps in the
+  // order of interpolate_baseband(), so its value is the same float.
+  constexpr std::size_t kGroup = 4;
+  for (std::size_t s0 = 0; s0 < series; s0 += kGroup) {
+    const std::size_t g = std::min(kGroup, series - s0);
+    std::array<float, kGroup> re{}, im{};
+    for (std::int64_t t = 0; t < 2 * kHalfTaps; ++t) {
+      const float tap = taps[t];
+      for (std::size_t r = 0; r < g; ++r) {
+        const std::complex<float> v = z[(s0 + r) * row_length + static_cast<std::size_t>(first + t)];
+        re[r] += tap * v.real();
+        im[r] += tap * v.imag();
+      }
+    }
+    for (std::size_t r = 0; r < g; ++r) out[s0 + r] = {re[r], im[r]};
+  }
 }
 
 }  // namespace usbl::dsp

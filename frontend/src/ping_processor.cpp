@@ -13,6 +13,7 @@
 #include <usbl/positioning/fix_geometry.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -25,6 +26,7 @@ namespace {
 constexpr std::size_t kNoiseSampleCap = 16384;  // per channel; halved (decimated) when reached
 constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags are correlated anyway
 constexpr std::size_t kMaxCandidates = 8;       // regional maxima kept per window (first-arrival mode)
+constexpr std::size_t kMaxFastChannels = 16;    // channel counts the hot loops hold on the stack
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   const std::int64_t q = a / b;
@@ -293,8 +295,22 @@ void PingProcessor::push(std::span<const float> interleaved) {
       dst[ch] = p.data() + before;
     }
     const float* src = interleaved.data() + offset * c;
-    for (std::size_t f = 0; f < take; ++f, src += c) {
-      for (std::size_t ch = 0; ch < c; ++ch) dst[ch][f] = src[ch];
+    if (c == 4) {
+      // The usual cross: a fixed channel count lets the compiler turn this into shuffles.
+      float* __restrict d0 = dst[0];
+      float* __restrict d1 = dst[1];
+      float* __restrict d2 = dst[2];
+      float* __restrict d3 = dst[3];
+      for (std::size_t f = 0; f < take; ++f) {
+        d0[f] = src[4 * f];
+        d1[f] = src[4 * f + 1];
+        d2[f] = src[4 * f + 2];
+        d3[f] = src[4 * f + 3];
+      }
+    } else {
+      for (std::size_t f = 0; f < take; ++f, src += c) {
+        for (std::size_t ch = 0; ch < c; ++ch) dst[ch][f] = src[ch];
+      }
     }
     // Before run_block(): every sample a finalised reply can span has been seen.
     if (role_ == StreamRole::whole) health_.push(interleaved.subspan(offset * c, take * c));
@@ -412,12 +428,10 @@ struct PingProcessor::BlockView {
       cand.have[static_cast<std::size_t>(slot)] = complete ? 1 : 0;
       if (!complete) continue;
       const std::complex<float> carrier = processor.bank_->carrier(k, m);
-      for (std::size_t ch = 0; ch < c; ++ch) {
-        const std::span<const std::complex<float>> z(cand.baseband.data() + ch * static_cast<std::size_t>(count),
-                                                     static_cast<std::size_t>(count));
-        cand.capture[static_cast<std::size_t>(slot) * c + ch] =
-            carrier * processor.bank_->interpolate_baseband(k, z, cand.grid_first, m);
-      }
+      const std::span<std::complex<float>> row(cand.capture.data() + static_cast<std::size_t>(slot) * c, c);
+      processor.bank_->interpolate_baseband_rows(k, cand.baseband, static_cast<std::size_t>(count), cand.grid_first, m,
+                                                 row);
+      for (auto& v : row) v = carrier * v;
     }
     cand.ready = true;
   }
@@ -477,10 +491,24 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   const std::int64_t region = first_arrival_region_samples_[k];
   const std::int64_t lo = std::max(s, w.lag_begin), hi = std::min(s + hop, w.lag_end);
   const std::int64_t noise_origin = ceil_div(w.lag_begin, D) * D;
-  for (std::int64_t m = ceil_div(lo, D) * D; m < hi; m += D) {
+  // The channels' rows by pointer, and the next noise lag kept as a lag rather than found by a
+  // division per grid lag: this loop runs for every grid lag of every active window.
+  std::array<const std::complex<float>*, kMaxFastChannels> rows{};
+  const bool few_channels = c <= kMaxFastChannels;
+  for (std::size_t ch = 0; ch < c && few_channels; ++ch) rows[ch] = out[ch].data();
+  const std::int64_t first_m = ceil_div(lo, D) * D;
+  std::int64_t next_noise = noise_origin + ceil_div(first_m - noise_origin, w.noise_step) * w.noise_step;
+  for (std::int64_t m = first_m; m < hi; m += D) {
     const auto idx = static_cast<std::size_t>((m - s) / D);
     double power = 0.0;
-    for (std::size_t ch = 0; ch < c; ++ch) power += std::norm(out[ch][idx]);
+    if (few_channels) {
+      for (std::size_t ch = 0; ch < c; ++ch) {
+        const std::complex<float> y = rows[ch][idx];
+        power += y.real() * y.real() + y.imag() * y.imag();
+      }
+    } else {
+      for (std::size_t ch = 0; ch < c; ++ch) power += std::norm(out[ch][idx]);
+    }
     if (region > 0 && w.pending.lag >= 0 && m - w.pending.lag > region) {
       // No stronger lag within `region` after the pending peak: it is a regional maximum.
       view.settle(w.pending);
@@ -493,7 +521,8 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
       w.pending.lag = -1;
     }
     if (w.pending.lag < 0 || power > w.pending.power) start(w.pending, m, power);
-    if ((m - noise_origin) % w.noise_step == 0) {
+    if (m == next_noise) {
+      next_noise += w.noise_step;
       for (std::size_t ch = 0; ch < c; ++ch) w.noise[ch].push_back(std::norm(out[ch][idx]));
       if (w.noise[0].size() >= kNoiseSampleCap) {
         // Bounded memory for long windows: keep every other sample, double the step.
@@ -502,6 +531,7 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
           v.resize((v.size() + 1) / 2);
         }
         w.noise_step *= 2;
+        next_noise = noise_origin + ceil_div(m + 1 - noise_origin, w.noise_step) * w.noise_step;
       }
     }
   }

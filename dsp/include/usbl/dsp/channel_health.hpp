@@ -71,6 +71,9 @@ class ChannelHealthMonitor {
     float value = 0.0f;
   };
   void close_run(int channel, std::int64_t end_exclusive);
+  void track_runs(std::size_t channel, const float* x, std::int64_t from, std::int64_t to, std::int64_t first_frame);
+  template <std::size_t C>
+  void push_segment(const float* x, std::int64_t segment, std::int64_t history);
   void close_window(std::int64_t end_exclusive);
   void record(ChannelFault fault, int channel, std::int64_t first, std::int64_t last);
 

@@ -102,6 +102,11 @@ class MatchedFilterBank {
   /// \brief interpolate() without the carrier: z_r at a full-rate lag (same checks).
   [[nodiscard]] std::complex<float> interpolate_baseband(std::size_t index, std::span<const std::complex<float>> z,
                                                          std::int64_t z_first, std::int64_t lag) const;
+  /// \brief interpolate_baseband() of several series at one lag: `z` holds `series` rows of
+  /// `row_length` samples each (row s's sample i is grid index z_first + i), `out[s]` receives
+  /// row s's value, the same float as interpolate_baseband() on that row (same checks).
+  void interpolate_baseband_rows(std::size_t index, std::span<const std::complex<float>> z, std::size_t row_length,
+                                 std::int64_t z_first, std::int64_t lag, std::span<std::complex<float>> out) const;
   /// \brief exp(i 2 pi k0 lag / fft_size): y_r(lag) = carrier x z_r(lag) (1 in full-rate mode).
   [[nodiscard]] std::complex<float> carrier(std::size_t index, std::int64_t lag) const;
 

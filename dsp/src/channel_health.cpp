@@ -164,19 +164,19 @@ void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, st
     if (runs_[ch].start < 0) a = std::max<std::int64_t>(a, 1);
   }
   a = std::min(a, segment);
-  std::array<int, C> suspect{};
-  for (std::int64_t f = a; f < segment; ++f) {
-    const float* frame = x + static_cast<std::size_t>(f) * C;
-    const float* prev = frame - C;
-    const float* back_mid = frame - static_cast<std::size_t>(mid) * C;
-    const float* back_far = frame - static_cast<std::size_t>(far) * C;
-    for (std::size_t ch = 0; ch < C; ++ch) {
-      suspect[ch] |= static_cast<int>(frame[ch] == prev[ch]) & static_cast<int>(frame[ch] == back_mid[ch]) &
-                     static_cast<int>(frame[ch] == back_far[ch]);
-    }
+  // One flag for all channels (a flat loop over the samples vectorises without shuffles):
+  // when it is set, every channel of the segment takes the sample-by-sample loop.
+  int suspect = 0;
+  const auto width = static_cast<std::ptrdiff_t>(C);
+  const std::ptrdiff_t flat_from = a * width, flat_to = segment * width;
+  const std::ptrdiff_t mid_back = mid * width, far_back = far * width;
+  for (std::ptrdiff_t j = flat_from; j < flat_to; ++j) {
+    const float v = x[j];
+    suspect |= static_cast<int>(v == x[j - width]) & static_cast<int>(v == x[j - mid_back]) &
+               static_cast<int>(v == x[j - far_back]);
   }
   for (std::size_t ch = 0; ch < C; ++ch) {
-    if (suspect[ch] != 0 || a >= segment) {
+    if (suspect != 0 || a >= segment) {
       track_runs(ch, x, 0, segment, frames_seen_);
       continue;
     }

@@ -1,6 +1,8 @@
 #include <usbl/frontend/integrity.hpp>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -82,8 +84,16 @@ void SampleIntegrityMonitor::observe(std::span<float> interleaved, std::int64_t 
   const std::size_t frames = interleaved.size() / c;
   // A branch-free scan first (it vectorises): absurd samples are rare, and the loop that
   // records them costs a noticeable part of a whole run when run on every sample.
-  bool any_absurd = false;
-  for (std::size_t j = 0; j < frames * c; ++j) any_absurd = any_absurd | (std::abs(interleaved[j]) > absurd_limit_);
+  // On the bit patterns: for finite non-negative floats the order of the patterns (as signed
+  // integers) is the order of the values, and integer compares vectorise where the float ones
+  // here did not. A NaN also passes this test; the loop below decides on the floats.
+  const auto limit_bits = std::bit_cast<std::int32_t>(absurd_limit_);
+  std::int32_t absurd_seen = 0;
+  for (std::size_t j = 0; j < frames * c; ++j) {
+    const std::int32_t magnitude_bits = std::bit_cast<std::int32_t>(interleaved[j]) & 0x7fffffff;
+    absurd_seen |= static_cast<std::int32_t>(magnitude_bits > limit_bits);
+  }
+  const bool any_absurd = absurd_seen != 0;
   for (std::size_t j = 0; j < frames * c && any_absurd; ++j) {
     if (std::abs(interleaved[j]) > absurd_limit_) {
       if (absurd_frames_.size() < 100000) {

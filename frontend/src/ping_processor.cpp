@@ -26,7 +26,6 @@ namespace {
 constexpr std::size_t kNoiseSampleCap = 16384;  // per channel; halved (decimated) when reached
 constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags are correlated anyway
 constexpr std::size_t kMaxCandidates = 8;       // regional maxima kept per window (first-arrival mode)
-constexpr std::size_t kMaxFastChannels = 16;    // channel counts the hot loops hold on the stack
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   const std::int64_t q = a / b;
@@ -491,48 +490,61 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   const std::int64_t region = first_arrival_region_samples_[k];
   const std::int64_t lo = std::max(s, w.lag_begin), hi = std::min(s + hop, w.lag_end);
   const std::int64_t noise_origin = ceil_div(w.lag_begin, D) * D;
-  // The channels' rows by pointer, and the next noise lag kept as a lag rather than found by a
-  // division per grid lag: this loop runs for every grid lag of every active window.
-  std::array<const std::complex<float>*, kMaxFastChannels> rows{};
-  const bool few_channels = c <= kMaxFastChannels;
-  for (std::size_t ch = 0; ch < c && few_channels; ++ch) rows[ch] = out[ch].data();
   const std::int64_t first_m = ceil_div(lo, D) * D;
-  std::int64_t next_noise = noise_origin + ceil_div(first_m - noise_origin, w.noise_step) * w.noise_step;
-  for (std::int64_t m = first_m; m < hi; m += D) {
-    const auto idx = static_cast<std::size_t>((m - s) / D);
-    double power = 0.0;
-    if (few_channels) {
-      for (std::size_t ch = 0; ch < c; ++ch) {
-        const std::complex<float> y = rows[ch][idx];
-        power += y.real() * y.real() + y.imag() * y.imag();
-      }
-    } else {
-      for (std::size_t ch = 0; ch < c; ++ch) power += std::norm(out[ch][idx]);
+  // Detection runs for every grid lag of every active window: the channel sum of |y|^2 of a
+  // chunk of lags first (independent lags, each adding its channels in channel order, so it
+  // vectorises), then the scan for the peak.
+  constexpr std::size_t kChunk = 256;
+  std::array<double, kChunk> powers{};
+  for (std::int64_t chunk_m = first_m; chunk_m < hi; chunk_m += static_cast<std::int64_t>(kChunk) * D) {
+    const auto idx0 = static_cast<std::size_t>((chunk_m - s) / D);
+    const auto count = std::min(kChunk, static_cast<std::size_t>(ceil_div(hi - chunk_m, D)));
+    std::fill_n(powers.begin(), count, 0.0);
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      const std::complex<float>* row = out[ch].data() + idx0;
+      for (std::size_t i = 0; i < count; ++i) powers[i] += std::norm(row[i]);
     }
-    if (region > 0 && w.pending.lag >= 0 && m - w.pending.lag > region) {
-      // No stronger lag within `region` after the pending peak: it is a regional maximum.
-      view.settle(w.pending);
-      w.confirmed.push_back(w.pending);
-      if (w.confirmed.size() > kMaxCandidates) {
-        const auto weakest = std::min_element(w.confirmed.begin(), w.confirmed.end(),
-                                              [](const auto& a, const auto& b) { return a.power < b.power; });
-        w.confirmed.erase(weakest);
-      }
-      w.pending.lag = -1;
-    }
-    if (w.pending.lag < 0 || power > w.pending.power) start(w.pending, m, power);
-    if (m == next_noise) {
-      next_noise += w.noise_step;
-      for (std::size_t ch = 0; ch < c; ++ch) w.noise[ch].push_back(std::norm(out[ch][idx]));
-      if (w.noise[0].size() >= kNoiseSampleCap) {
-        // Bounded memory for long windows: keep every other sample, double the step.
-        for (auto& v : w.noise) {
-          for (std::size_t j = 0; 2 * j < v.size(); ++j) v[j] = v[2 * j];
-          v.resize((v.size() + 1) / 2);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::int64_t m = chunk_m + static_cast<std::int64_t>(i) * D;
+      const double power = powers[i];
+      if (region > 0 && w.pending.lag >= 0 && m - w.pending.lag > region) {
+        // No stronger lag within `region` after the pending peak: it is a regional maximum.
+        view.settle(w.pending);
+        w.confirmed.push_back(w.pending);
+        if (w.confirmed.size() > kMaxCandidates) {
+          const auto weakest = std::min_element(w.confirmed.begin(), w.confirmed.end(),
+                                                [](const auto& a, const auto& b) { return a.power < b.power; });
+          w.confirmed.erase(weakest);
         }
-        w.noise_step *= 2;
-        next_noise = noise_origin + ceil_div(m + 1 - noise_origin, w.noise_step) * w.noise_step;
+        w.pending.lag = -1;
       }
+      if (w.pending.lag < 0 || power > w.pending.power) start(w.pending, m, power);
+    }
+  }
+  // Noise samples: every noise_step lags from noise_origin, appended a run at a time up to the
+  // cap; at the cap (bounded memory for long windows) every other sample is kept and the
+  // step doubles from the next lag on.
+  std::int64_t m = noise_origin + ceil_div(first_m - noise_origin, w.noise_step) * w.noise_step;
+  while (m < hi) {
+    const std::size_t room = kNoiseSampleCap - w.noise[0].size();
+    const auto count = std::min(room, static_cast<std::size_t>(ceil_div(hi - m, w.noise_step)));
+    const auto idx0 = static_cast<std::size_t>((m - s) / D), stride = static_cast<std::size_t>(w.noise_step / D);
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      auto& v = w.noise[ch];
+      const std::size_t before = v.size();
+      v.resize(before + count);
+      const std::complex<float>* row = out[ch].data() + idx0;
+      for (std::size_t i = 0; i < count; ++i) v[before + i] = std::norm(row[i * stride]);
+    }
+    const std::int64_t last = m + static_cast<std::int64_t>(count - 1) * w.noise_step;
+    m = last + w.noise_step;
+    if (w.noise[0].size() >= kNoiseSampleCap) {
+      for (auto& v : w.noise) {
+        for (std::size_t j = 0; 2 * j < v.size(); ++j) v[j] = v[2 * j];
+        v.resize((v.size() + 1) / 2);
+      }
+      w.noise_step *= 2;
+      m = noise_origin + ceil_div(last + 1 - noise_origin, w.noise_step) * w.noise_step;
     }
   }
   view.settle(w.pending);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -126,6 +127,57 @@ TEST(ChannelHealth, DigitalSilenceEverywhereIsADropoutNotDead) {
   const auto monitor = run(x);
   ASSERT_EQ(monitor.faults().size(), 4u);
   for (const auto& f : monitor.faults()) EXPECT_EQ(f.fault, ChannelFault::dropout);
+}
+
+// Runs just under, at and over the threshold, at window and push boundaries, on 4 and 8
+// channels (the frame-major paths) and 3 (the general one): fed in large blocks (the
+// pre-tested path) and one frame at a time (sample by sample throughout), the monitor must
+// find the same faults at the same samples.
+TEST(ChannelHealth, BlockPathFindsWhatTheSampleLoopFinds) {
+  for (const int channels : {3, 4, 8}) {
+    std::mt19937_64 rng(static_cast<unsigned>(channels));
+    std::normal_distribution<double> normal(0.0, 0.002);  // ~65 LSB: adjacent equal samples are common
+    const std::int64_t frames = 5 * 2048 + 300;
+    std::vector<float> x(static_cast<std::size_t>(frames * channels));
+    for (auto& v : x) v = static_cast<float>(std::round(normal(rng) * 32768.0) / 32768.0);
+    auto sample = [&](std::int64_t frame, int ch) -> float& {
+      return x[static_cast<std::size_t>(frame * channels + ch)];
+    };
+    const std::int64_t lengths[] = {14, 15, 16, 17, 40};
+    const std::int64_t starts[] = {100, 2040, 2047, 4090, 6000, 8180, 9000};
+    int put = 0;
+    for (const std::int64_t first : starts) {
+      for (const std::int64_t length : lengths) {
+        const int ch = put % channels;
+        const float value = (put % 2 == 0) ? 0.0f : 0.0042f;
+        for (std::int64_t n = first + 60 * (put % 3); n < first + 60 * (put % 3) + length; ++n) sample(n, ch) = value;
+        ++put;
+      }
+    }
+    ChannelHealthMonitor blocks(channels), single(channels);
+    std::size_t offset = 0, block = 5000;
+    while (offset < x.size()) {
+      const std::size_t take = std::min(block * static_cast<std::size_t>(channels), x.size() - offset);
+      blocks.push(std::span<const float>(x.data() + offset, take));
+      offset += take;
+      block = block == 5000 ? 1234 : 5000;
+    }
+    for (std::size_t f = 0; f < x.size(); f += static_cast<std::size_t>(channels)) {
+      single.push(std::span<const float>(x.data() + f, static_cast<std::size_t>(channels)));
+    }
+    blocks.finish();
+    single.finish();
+    ASSERT_EQ(blocks.faults().size(), single.faults().size()) << channels << " channels";
+    EXPECT_GE(single.faults().size(), 10u) << "most of the 21 runs of >= 16 samples must be found (a few overlap)";
+    for (std::size_t i = 0; i < single.faults().size(); ++i) {
+      const auto& a = blocks.faults()[i];
+      const auto& b = single.faults()[i];
+      EXPECT_EQ(a.fault, b.fault) << channels << " channels, fault " << i;
+      EXPECT_EQ(a.channel, b.channel) << channels << " channels, fault " << i;
+      EXPECT_EQ(a.first, b.first) << channels << " channels, fault " << i;
+      EXPECT_EQ(a.last, b.last) << channels << " channels, fault " << i;
+    }
+  }
 }
 
 TEST(ChannelHealth, BadSettingsThrowWithTheValue) {

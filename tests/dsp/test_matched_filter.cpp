@@ -317,6 +317,37 @@ TEST(MatchedFilter, BasebandDecimatesANarrowBand) {
   EXPECT_EQ(bank.output_samples(0) * d, bank.hop_samples());
 }
 
+TEST(MatchedFilter, RowInterpolationIsTheSingleRowValue) {
+  // The batched form the front end uses for all channels at one lag must give each row the
+  // float interpolate_baseband() gives (the same taps added in the same order), for 1 to 9
+  // rows (whole and partial groups) and every kernel phase.
+  const auto spec = lfm(20000.0, 24000.0, 0.004, 0.2);
+  MatchedFilterBank bank({spec}, 192000.0, 8192, usbl::dsp::BasebandSettings{});
+  const auto d = static_cast<std::int64_t>(bank.decimation(0));
+  constexpr std::size_t kRow = 40;
+  std::mt19937 rng(11);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  std::vector<cf> z(9 * kRow);
+  for (auto& v : z) v = {normal(rng), normal(rng)};
+  const std::int64_t z_first = 100;
+  for (std::size_t rows = 1; rows <= 9; ++rows) {
+    std::vector<cf> got(rows);
+    for (std::int64_t lag = (z_first + 8) * d; lag < (z_first + 12) * d; ++lag) {
+      bank.interpolate_baseband_rows(0, std::span<const cf>(z.data(), rows * kRow), kRow, z_first, lag, got);
+      for (std::size_t r = 0; r < rows; ++r) {
+        const cf want = bank.interpolate_baseband(0, std::span<const cf>(z.data() + r * kRow, kRow), z_first, lag);
+        EXPECT_EQ(got[r], want) << "row " << r << " of " << rows << ", lag " << lag;
+      }
+    }
+  }
+  std::vector<cf> out(2);
+  EXPECT_THROW(bank.interpolate_baseband_rows(0, std::span<const cf>(z.data(), kRow), kRow, z_first, 108 * d, out),
+               std::invalid_argument)
+      << "two rows asked of one row's samples";
+  EXPECT_THROW(bank.interpolate_baseband_rows(0, z, kRow, z_first, z_first * d, out), std::invalid_argument)
+      << "lag whose kernel starts before the rows";
+}
+
 TEST(MatchedFilter, BadBasebandConfigurationIsRejected) {
   const auto spec = lfm(20000.0, 24000.0, 0.004, 0.2);
   for (const double bad : {0.0, -1e-5, 0.5, std::nan("")}) {

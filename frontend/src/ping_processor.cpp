@@ -595,17 +595,21 @@ std::optional<PingProcessor::ElementTiming> PingProcessor::time_elements(const W
   e.peak_offset_samples.resize(c);
   // Phase slope across lags, power-weighted over the elements (they share the Doppler shift).
   double power_weighted_slope_sum = 0.0, slope_power_sum = 0.0;
+  std::vector<float> noise_samples;
   for (std::size_t ch = 0; ch < c; ++ch) {
     // Noise from the window minus the reply's own correlation (+-(L + K) lags around the
     // peak), so short windows (small max_range_m) are not biased by the reply's sidelobes.
+    // The excluded samples are one stretch of indices: copied around it, not tested one by one.
     const auto exclusion = static_cast<std::int64_t>(replica_length_[w.transponder]) + K;
-    std::vector<float> noise_samples;
-    noise_samples.reserve(w.noise[ch].size());
-    for (std::size_t j = 0; j < w.noise[ch].size(); ++j) {
-      const std::int64_t lag = w.lag_begin + static_cast<std::int64_t>(j) * w.noise_step;
-      if (std::abs(lag - chosen.lag) > exclusion) noise_samples.push_back(w.noise[ch][j]);
-    }
-    if (noise_samples.size() < 16) noise_samples = w.noise[ch];  // window too short to exclude
+    const auto& all = w.noise[ch];
+    const auto total = static_cast<std::int64_t>(all.size());
+    const std::int64_t cut_first = std::clamp<std::int64_t>(
+        floor_div(chosen.lag - exclusion - w.lag_begin - 1, w.noise_step) + 1, 0, total);
+    const std::int64_t cut_end =
+        std::clamp<std::int64_t>(floor_div(chosen.lag + exclusion - w.lag_begin, w.noise_step) + 1, cut_first, total);
+    noise_samples.assign(all.begin(), all.begin() + cut_first);
+    noise_samples.insert(noise_samples.end(), all.begin() + cut_end, all.end());
+    if (noise_samples.size() < 16) noise_samples = all;  // window too short to exclude
     double noise_power = dsp::noise_power_from_median(noise_samples);
     auto value = [&](std::int64_t slot) { return chosen.capture[static_cast<std::size_t>(slot) * c + ch]; };
     std::int64_t best_slot = -1;

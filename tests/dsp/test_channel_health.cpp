@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <random>
+#include <tuple>
 #include <stdexcept>
 #include <vector>
 
@@ -167,11 +169,20 @@ TEST(ChannelHealth, BlockPathFindsWhatTheSampleLoopFinds) {
     }
     blocks.finish();
     single.finish();
-    ASSERT_EQ(blocks.faults().size(), single.faults().size()) << channels << " channels";
-    EXPECT_GE(single.faults().size(), 10u) << "most of the 21 runs of >= 16 samples must be found (a few overlap)";
-    for (std::size_t i = 0; i < single.faults().size(); ++i) {
-      const auto& a = blocks.faults()[i];
-      const auto& b = single.faults()[i];
+    // The order faults are closed in follows the feeding (channel by channel within a block),
+    // so the two lists are compared sorted.
+    auto sorted = [](std::vector<usbl::dsp::FaultSpan> v) {
+      std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+        return std::tie(a.channel, a.first, a.last, a.fault) < std::tie(b.channel, b.first, b.last, b.fault);
+      });
+      return v;
+    };
+    const auto from_blocks = sorted(blocks.faults()), from_single = sorted(single.faults());
+    ASSERT_EQ(from_blocks.size(), from_single.size()) << channels << " channels";
+    EXPECT_GE(from_single.size(), 10u) << "most of the 21 runs of >= 16 samples must be found (a few overlap)";
+    for (std::size_t i = 0; i < from_single.size(); ++i) {
+      const auto& a = from_blocks[i];
+      const auto& b = from_single[i];
       EXPECT_EQ(a.fault, b.fault) << channels << " channels, fault " << i;
       EXPECT_EQ(a.channel, b.channel) << channels << " channels, fault " << i;
       EXPECT_EQ(a.first, b.first) << channels << " channels, fault " << i;

@@ -9,21 +9,11 @@
 
 namespace usbl::dsp {
 
-namespace {
-
-// Order-preserving map of a float's bits to an unsigned key (negative values reversed).
-std::uint32_t order_key(float x) {
-  const auto bits = std::bit_cast<std::uint32_t>(x);
-  return (bits & 0x80000000U) != 0 ? ~bits : (bits | 0x80000000U);
-}
-
-}  // namespace
-
 double noise_power_from_median(std::span<float> powers) {
   if (powers.empty()) return 0.0;
   const std::size_t rank = powers.size() / 2;
   // The same element std::nth_element picks, found with fewer passes: a histogram of the
-  // top 12 key bits (8 buckets per octave) names the bucket holding the rank, and only that
+  // top 12 bits (8 buckets per octave) names the bucket holding the rank, and only that
   // bucket (a few percent of exponential noise powers) is selected. The median of every
   // fix's noise floor is a noticeable part of a whole run.
   constexpr std::size_t kDirect = 1024;
@@ -32,14 +22,27 @@ double noise_power_from_median(std::span<float> powers) {
     std::nth_element(powers.begin(), middle, powers.end());
     return static_cast<double>(*middle) / std::numbers::ln2;
   }
+  // The histogram counts the raw bit patterns' top 12 bits (no order map per sample); the
+  // walk visits those buckets in the floats' order instead: negative patterns from the most
+  // negative (all top bits set) up to -0, then positive ones from +0 up.
   constexpr int kShift = 20;
-  std::array<std::uint32_t, std::size_t{1} << (32 - kShift)> counts{};
-  for (const float x : powers) ++counts[order_key(x) >> kShift];
-  std::size_t below = 0, bucket = 0;
-  while (below + counts[bucket] <= rank) below += counts[bucket++];
+  constexpr std::size_t kBuckets = std::size_t{1} << (32 - kShift);
+  std::array<std::uint32_t, kBuckets> counts{};
+  for (const float x : powers) ++counts[std::bit_cast<std::uint32_t>(x) >> kShift];
+  auto pattern_bucket = [](std::size_t ordered) {
+    return ordered < kBuckets / 2 ? kBuckets - 1 - ordered : ordered - kBuckets / 2;
+  };
+  std::size_t below = 0, ordered = 0;
+  while (below + counts[pattern_bucket(ordered)] <= rank) below += counts[pattern_bucket(ordered++)];
+  const auto wanted = static_cast<std::uint32_t>(pattern_bucket(ordered));
+  // The bucket's members packed to the front without a branch: every sample is written at
+  // the next free slot (at or before its own index, so nothing unread is overwritten) and the
+  // slot advances only for a member. The values outside the bucket are not needed after this.
   std::size_t members = 0;
   for (std::size_t j = 0; j < powers.size(); ++j) {
-    if ((order_key(powers[j]) >> kShift) == bucket) std::swap(powers[members++], powers[j]);
+    const float x = powers[j];
+    powers[members] = x;
+    members += static_cast<std::size_t>((std::bit_cast<std::uint32_t>(x) >> kShift) == wanted);
   }
   const auto middle = powers.begin() + static_cast<std::ptrdiff_t>(rank - below);
   std::nth_element(powers.begin(), middle, powers.begin() + static_cast<std::ptrdiff_t>(members));

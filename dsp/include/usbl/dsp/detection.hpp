@@ -20,7 +20,7 @@ namespace usbl::dsp {
 /// \brief Noise power E|y_n|^2 from output powers |y|^2 by the median: for complex
 /// Gaussian noise |y|^2 is exponential, whose median is P_n ln 2, so P_n = median / ln 2.
 /// Robust: a reply occupying a few percent of the samples moves the median very little.
-/// `powers` is reordered. Returns 0 for an empty input.
+/// `powers` is scratch: its contents afterwards are unspecified. Returns 0 for an empty input.
 [[nodiscard]] double noise_power_from_median(std::span<float> powers);
 
 /// \brief Power threshold `threshold_db` above a noise power.

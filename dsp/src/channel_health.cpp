@@ -45,6 +45,7 @@ ChannelHealthMonitor::ChannelHealthMonitor(int channel_count, ChannelHealthSetti
   if (channel_count < 1)
     throw std::invalid_argument("channel count must be >= 1, got " + std::to_string(channel_count));
   settings_.validate();
+  exact_in_any_order_ = settings_.samples_are_16_bit_codes && settings_.window_samples <= (std::int64_t{1} << 23);
   runs_.assign(static_cast<std::size_t>(channels_), {});
   sum_.assign(static_cast<std::size_t>(channels_), 0.0);
   sum_squares_.assign(static_cast<std::size_t>(channels_), 0.0);
@@ -147,7 +148,29 @@ void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, st
   const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
   const std::int64_t far = shortest_run - 1, mid = std::max<std::int64_t>(1, far / 2);
   std::array<double, C> sum{}, squares{};
-  for (std::int64_t f = 0; f < segment; ++f) {
+  std::int64_t f = 0;
+  if (exact_in_any_order_) {
+    // Sums of k / 2^15 and k^2 / 2^30 over at most 2^23 samples are multiples of 2^-30
+    // below 2^23: every partial sum is exact, so partial sums per slot of a flat group of 8
+    // samples (8 / C frames; a contiguous loop that vectorises) give the same doubles.
+    constexpr std::size_t kGroup = 8;
+    static_assert(kGroup % C == 0);
+    constexpr auto kFrames = static_cast<std::int64_t>(kGroup / C);
+    std::array<double, kGroup> sum_g{}, squares_g{};
+    for (; f + kFrames <= segment; f += kFrames) {
+      const float* group = x + static_cast<std::size_t>(f) * C;
+      for (std::size_t i = 0; i < kGroup; ++i) {
+        const auto v = static_cast<double>(group[i]);
+        sum_g[i] += v;
+        squares_g[i] += v * v;
+      }
+    }
+    for (std::size_t i = 0; i < kGroup; ++i) {
+      sum[i % C] += sum_g[i];
+      squares[i % C] += squares_g[i];
+    }
+  }
+  for (; f < segment; ++f) {
     const float* frame = x + static_cast<std::size_t>(f) * C;
     for (std::size_t ch = 0; ch < C; ++ch) {
       sum[ch] += frame[ch];

@@ -1008,7 +1008,8 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
                                                 const positioning::Navigation* navigation,
                                                 const std::function<void(double)>& progress,
                                                 std::vector<std::string>* warnings, std::size_t threads) {
-  const FrontEndOptions options = front_end_options(config.processing);
+  FrontEndOptions options = front_end_options(config.processing);
+  options.health.samples_are_16_bit_codes = reader.is_pcm16();
   const std::string file = reader.path().string();
   check_recording_fits(config, file, reader.channel_count(), reader.sample_rate_hz(), reader.frame_count());
   PingProcessor processor(config, reader.sample_rate_hz(), reader.channel_count(), reader.frame_count(), options);

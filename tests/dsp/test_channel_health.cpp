@@ -191,6 +191,33 @@ TEST(ChannelHealth, BlockPathFindsWhatTheSampleLoopFinds) {
   }
 }
 
+// With samples_are_16_bit_codes the window sums are split into partial sums; for 16-bit
+// codes every sum is exact, so the mean is the exact one to the last bit on both paths.
+// A DC threshold set at exactly one window's mean (computed from the integer codes) is not
+// exceeded, one ulp below it is: an off-by-one frame or a lost tail (segments of 999 and
+// 4097 frames are not multiples of the four partial sums) would move the mean by far more.
+TEST(ChannelHealth, SixteenBitCodePathGivesTheExactWindowMean) {
+  auto x = noise(8 * 2048, 11);
+  for (std::int64_t n = 3 * 2048; n < 4 * 2048; ++n) at(x, n, 2) += 1638.0f / 32768.0f;  // +0.05 FS
+  std::int64_t codes = 0;
+  for (std::int64_t n = 3 * 2048; n < 4 * 2048; ++n) codes += std::lround(at(x, n, 2) * 32768.0f);
+  const double mean = static_cast<double>(codes) / 32768.0 / 2048.0;  // exact: powers of two
+  ASSERT_GT(mean, 0.04) << "the offset window's mean must stand far above the others' (~1e-4)";
+  for (const bool codes_flag : {false, true}) {
+    ChannelHealthSettings at_mean;
+    at_mean.samples_are_16_bit_codes = codes_flag;
+    at_mean.dc_limit = mean;
+    EXPECT_TRUE(run(x, at_mean).faults().empty()) << "limit = the mean is not exceeded, flag " << codes_flag;
+    ChannelHealthSettings below = at_mean;
+    below.dc_limit = std::nextafter(mean, 0.0);
+    const auto monitor = run(x, below);
+    ASSERT_EQ(monitor.faults().size(), 1u) << "one ulp below the mean is exceeded, flag " << codes_flag;
+    EXPECT_EQ(monitor.faults().front().channel, 2);
+    EXPECT_EQ(monitor.faults().front().first, 3 * 2048);
+    EXPECT_EQ(monitor.faults().front().last, 4 * 2048 - 1);
+  }
+}
+
 TEST(ChannelHealth, BadSettingsThrowWithTheValue) {
   ChannelHealthSettings s;
   s.window_samples = 4;

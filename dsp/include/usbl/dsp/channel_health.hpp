@@ -34,6 +34,11 @@ struct ChannelHealthSettings {
   std::int64_t window_samples = 2048;       ///< window of the DC and rms statistics
   double dc_limit = 0.01;                   ///< |mean| in full-scale units
   double dead_ratio = 0.0316;               ///< -30 dB in amplitude
+  /// Every sample is a 16-bit code k / 32768 (a PCM16 file): the sums over a window of at
+  /// most 2^23 samples are then exact in doubles in any order, so they may be split into
+  /// independent partial sums (the same doubles, fewer latency-bound steps). Must be false
+  /// for any other samples; the default is the general path.
+  bool samples_are_16_bit_codes = false;
   void validate() const;
 };
 
@@ -79,6 +84,7 @@ class ChannelHealthMonitor {
 
   int channels_;
   ChannelHealthSettings settings_;
+  bool exact_in_any_order_ = false;  // 16-bit codes in windows short enough for exact sums
   std::int64_t frames_seen_ = 0;
   bool finished_ = false;
   std::vector<Run> runs_;

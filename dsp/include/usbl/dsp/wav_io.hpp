@@ -56,6 +56,8 @@ class WavReader {
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
   /// \brief True for integer PCM files, where full scale means clipping.
   [[nodiscard]] bool is_integer_pcm() const { return integer_pcm_; }
+  /// \brief True for 16-bit PCM: every sample read is exactly k / 32768 for an integer k.
+  [[nodiscard]] bool is_pcm16() const { return pcm16_; }
 
   /// \brief Reads up to `interleaved.size() / channel_count()` frames, interleaved
   /// (frame-major), into `interleaved`; returns the number of frames read (0 at the end).

@@ -307,16 +307,21 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
       const std::int64_t k_first = band.centre_bin - w / 4, k_last = band.centre_bin + w / 4 - 1;
       if (k_first >= 0 && k_last <= static_cast<std::int64_t>(half)) {
         // The usual case, a band inside the positive half: bins straight from the r2c output.
+        // Two straight runs (below the centre into the top slots, from it into the bottom
+        // ones) instead of a slot test per bin, so each loop vectorises.
         const fftwf_complex* x = p.half_spectrum;
         const std::complex<float>* hk = h.data();
-        for (std::int64_t k = k_first; k <= k_last; ++k) {
-          const auto slot =
-              static_cast<std::size_t>(k - band.centre_bin < 0 ? k - band.centre_bin + w : k - band.centre_bin);
-          const auto kk = static_cast<std::size_t>(k);
-          const float xr = x[kk][0], xi = x[kk][1], hr = hk[kk].real(), hi = hk[kk].imag();
-          small[slot][0] = xr * hr - xi * hi;
-          small[slot][1] = xr * hi + xi * hr;
-        }
+        const auto multiply = [&](std::size_t k_begin, std::size_t k_end, std::size_t slot_begin) {
+          for (std::size_t i = 0; i < k_end - k_begin; ++i) {
+            const std::size_t kk = k_begin + i, slot = slot_begin + i;
+            const float xr = x[kk][0], xi = x[kk][1], hr = hk[kk].real(), hi = hk[kk].imag();
+            small[slot][0] = xr * hr - xi * hi;
+            small[slot][1] = xr * hi + xi * hr;
+          }
+        };
+        const auto centre = static_cast<std::size_t>(band.centre_bin);
+        multiply(static_cast<std::size_t>(k_first), centre, static_cast<std::size_t>(k_first - band.centre_bin + w));
+        multiply(centre, static_cast<std::size_t>(k_last) + 1, 0);
       } else {
         for (std::int64_t q = -w / 4; q < w / 4; ++q) {
           const auto k = static_cast<std::size_t>(positive_mod(band.centre_bin + q, n_int));

@@ -1,6 +1,7 @@
 #include <usbl/dsp/channel_health.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -44,6 +45,7 @@ ChannelHealthMonitor::ChannelHealthMonitor(int channel_count, ChannelHealthSetti
   if (channel_count < 1)
     throw std::invalid_argument("channel count must be >= 1, got " + std::to_string(channel_count));
   settings_.validate();
+  exact_in_any_order_ = settings_.samples_are_16_bit_codes && settings_.window_samples <= (std::int64_t{1} << 23);
   runs_.assign(static_cast<std::size_t>(channels_), {});
   sum_.assign(static_cast<std::size_t>(channels_), 0.0);
   sum_squares_.assign(static_cast<std::size_t>(channels_), 0.0);
@@ -106,6 +108,111 @@ void ChannelHealthMonitor::close_window(std::int64_t end_exclusive) {
   window_start_ = end_exclusive;
 }
 
+// One channel's run tracking over frames [from, to) of a segment, sample by sample: a run
+// that reaches shortest_run samples is handed to close_run() when it ends.
+void ChannelHealthMonitor::track_runs(std::size_t ch, const float* x, std::int64_t from, std::int64_t to,
+                                      std::int64_t first_frame) {
+  const auto c = static_cast<std::size_t>(channels_);
+  const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
+  Run& run = runs_[ch];
+  std::int64_t start = run.start;
+  float value = run.value;
+  for (std::int64_t f = from; f < to; ++f) {
+    const float v = x[static_cast<std::size_t>(f) * c + ch];
+    if (v != value || start < 0) {
+      const std::int64_t n = first_frame + f;
+      if (start >= 0 && n - start >= shortest_run) {
+        run.start = start;
+        run.value = value;
+        close_run(static_cast<int>(ch), n);
+      }
+      start = n;
+      value = v;
+    }
+  }
+  run.start = start;
+  run.value = value;
+}
+
+// A segment of C interleaved channels (C known at compile time), frame by frame so the C
+// channels' sums are independent chains in vector lanes; each channel still adds its samples
+// in frame order, so the sums are the same doubles as a channel-by-channel loop's for any
+// sample format. Runs: a run of shortest_run (S) equal samples ending at frame f needs
+// x[f] == x[f-1] == x[f-h] == x[f-S+1] (h = (S-1)/2); where no frame of [a, b) passes that
+// test, no run reaching S samples can end inside (a, b), so only frame a (which may end the
+// run carried in) needs the sample-by-sample logic and the run state at b is the last value
+// change. A channel whose test passes somewhere (a real run, or one chance in ~1e7 per sample
+// of PCM noise) takes the sample-by-sample loop for the segment.
+template <std::size_t C>
+void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, std::int64_t history) {
+  const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
+  const std::int64_t far = shortest_run - 1, mid = std::max<std::int64_t>(1, far / 2);
+  std::array<double, C> sum{}, squares{};
+  std::int64_t f = 0;
+  if (exact_in_any_order_) {
+    // Sums of k / 2^15 and k^2 / 2^30 over at most 2^23 samples are multiples of 2^-30
+    // below 2^23: every partial sum is exact, so partial sums per slot of a flat group of 8
+    // samples (8 / C frames; a contiguous loop that vectorises) give the same doubles.
+    constexpr std::size_t kGroup = 8;
+    static_assert(kGroup % C == 0);
+    constexpr auto kFrames = static_cast<std::int64_t>(kGroup / C);
+    std::array<double, kGroup> sum_g{}, squares_g{};
+    for (; f + kFrames <= segment; f += kFrames) {
+      const float* group = x + static_cast<std::size_t>(f) * C;
+      for (std::size_t i = 0; i < kGroup; ++i) {
+        const auto v = static_cast<double>(group[i]);
+        sum_g[i] += v;
+        squares_g[i] += v * v;
+      }
+    }
+    for (std::size_t i = 0; i < kGroup; ++i) {
+      sum[i % C] += sum_g[i];
+      squares[i % C] += squares_g[i];
+    }
+  }
+  for (; f < segment; ++f) {
+    const float* frame = x + static_cast<std::size_t>(f) * C;
+    for (std::size_t ch = 0; ch < C; ++ch) {
+      sum[ch] += frame[ch];
+      squares[ch] += static_cast<double>(frame[ch]) * frame[ch];
+    }
+  }
+  for (std::size_t ch = 0; ch < C; ++ch) {
+    sum_[ch] += sum[ch];
+    sum_squares_[ch] += squares[ch];
+  }
+  // Frames before a lack the history the test needs (or the run has not started yet).
+  std::int64_t a = std::max<std::int64_t>(0, far - history);
+  for (std::size_t ch = 0; ch < C; ++ch) {
+    if (runs_[ch].start < 0) a = std::max<std::int64_t>(a, 1);
+  }
+  a = std::min(a, segment);
+  // One flag for all channels (a flat loop over the samples vectorises without shuffles):
+  // when it is set, every channel of the segment takes the sample-by-sample loop.
+  int suspect = 0;
+  const auto width = static_cast<std::ptrdiff_t>(C);
+  const std::ptrdiff_t flat_from = a * width, flat_to = segment * width;
+  const std::ptrdiff_t mid_back = mid * width, far_back = far * width;
+  for (std::ptrdiff_t j = flat_from; j < flat_to; ++j) {
+    const float v = x[j];
+    suspect |= static_cast<int>(v == x[j - width]) & static_cast<int>(v == x[j - mid_back]) &
+               static_cast<int>(v == x[j - far_back]);
+  }
+  for (std::size_t ch = 0; ch < C; ++ch) {
+    if (suspect != 0 || a >= segment) {
+      track_runs(ch, x, 0, segment, frames_seen_);
+      continue;
+    }
+    track_runs(ch, x, 0, a + 1, frames_seen_);
+    // From a + 1 on every run is shorter than S: the run state at the end is the last change.
+    std::int64_t g = segment - 1;
+    while (g > a && x[static_cast<std::size_t>(g) * C + ch] == x[static_cast<std::size_t>(g - 1) * C + ch]) --g;
+    Run& run = runs_[ch];
+    if (g > a) run.start = frames_seen_ + g;
+    run.value = x[static_cast<std::size_t>(segment - 1) * C + ch];
+  }
+}
+
 void ChannelHealthMonitor::push(std::span<const float> interleaved) {
   if (finished_) throw std::logic_error("ChannelHealthMonitor::push after finish");
   const auto c = static_cast<std::size_t>(channels_);
@@ -114,37 +221,27 @@ void ChannelHealthMonitor::push(std::span<const float> interleaved) {
                                 " samples is not a whole number of " + std::to_string(c) + "-channel frames");
   }
   const auto frames = static_cast<std::int64_t>(interleaved.size() / c);
-  const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
   std::int64_t done = 0;
-  // Segments that end at a window boundary; within one, each channel in a tight loop (the
-  // run test is a rarely taken branch, so this costs little more than the two sums).
+  // Segments that end at a window boundary.
   while (done < frames) {
     const std::int64_t segment = std::min(frames - done, window_start_ + settings_.window_samples - frames_seen_);
-    for (std::size_t ch = 0; ch < c; ++ch) {
-      Run& run = runs_[ch];
-      std::int64_t start = run.start;
-      float value = run.value;
-      double sum = 0.0, squares = 0.0;
-      const float* x = interleaved.data() + static_cast<std::size_t>(done) * c + ch;
-      for (std::int64_t f = 0; f < segment; ++f) {
-        const float v = x[static_cast<std::size_t>(f) * c];
-        if (v != value || start < 0) {
-          const std::int64_t n = frames_seen_ + f;
-          if (start >= 0 && n - start >= shortest_run) {
-            run.start = start;
-            run.value = value;
-            close_run(static_cast<int>(ch), n);
-          }
-          start = n;
-          value = v;
+    const float* x = interleaved.data() + static_cast<std::size_t>(done) * c;
+    if (c == 4) {
+      push_segment<4>(x, segment, done);
+    } else if (c == 8) {
+      push_segment<8>(x, segment, done);
+    } else {
+      for (std::size_t ch = 0; ch < c; ++ch) {
+        double sum = 0.0, squares = 0.0;
+        for (std::int64_t f = 0; f < segment; ++f) {
+          const float v = x[static_cast<std::size_t>(f) * c + ch];
+          sum += v;
+          squares += static_cast<double>(v) * v;
         }
-        sum += v;
-        squares += static_cast<double>(v) * v;
+        sum_[ch] += sum;
+        sum_squares_[ch] += squares;
+        track_runs(ch, x, 0, segment, frames_seen_);
       }
-      run.start = start;
-      run.value = value;
-      sum_[ch] += sum;
-      sum_squares_[ch] += squares;
     }
     done += segment;
     frames_seen_ += segment;

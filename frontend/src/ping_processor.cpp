@@ -13,6 +13,7 @@
 #include <usbl/positioning/fix_geometry.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -296,8 +297,22 @@ void PingProcessor::push(std::span<const float> interleaved) {
       dst[ch] = p.data() + before;
     }
     const float* src = interleaved.data() + offset * c;
-    for (std::size_t f = 0; f < take; ++f, src += c) {
-      for (std::size_t ch = 0; ch < c; ++ch) dst[ch][f] = src[ch];
+    if (c == 4) {
+      // The usual cross: a fixed channel count lets the compiler turn this into shuffles.
+      float* __restrict d0 = dst[0];
+      float* __restrict d1 = dst[1];
+      float* __restrict d2 = dst[2];
+      float* __restrict d3 = dst[3];
+      for (std::size_t f = 0; f < take; ++f) {
+        d0[f] = src[4 * f];
+        d1[f] = src[4 * f + 1];
+        d2[f] = src[4 * f + 2];
+        d3[f] = src[4 * f + 3];
+      }
+    } else {
+      for (std::size_t f = 0; f < take; ++f, src += c) {
+        for (std::size_t ch = 0; ch < c; ++ch) dst[ch][f] = src[ch];
+      }
     }
     // Before run_block(): every sample a finalised reply can span has been seen.
     if (role_ == StreamRole::whole) health_.push(interleaved.subspan(offset * c, take * c));
@@ -415,12 +430,10 @@ struct PingProcessor::BlockView {
       cand.have[static_cast<std::size_t>(slot)] = complete ? 1 : 0;
       if (!complete) continue;
       const std::complex<float> carrier = processor.bank_->carrier(k, m);
-      for (std::size_t ch = 0; ch < c; ++ch) {
-        const std::span<const std::complex<float>> z(cand.baseband.data() + ch * static_cast<std::size_t>(count),
-                                                     static_cast<std::size_t>(count));
-        cand.capture[static_cast<std::size_t>(slot) * c + ch] =
-            carrier * processor.bank_->interpolate_baseband(k, z, cand.grid_first, m);
-      }
+      const std::span<std::complex<float>> row(cand.capture.data() + static_cast<std::size_t>(slot) * c, c);
+      processor.bank_->interpolate_baseband_rows(k, cand.baseband, static_cast<std::size_t>(count), cand.grid_first, m,
+                                                 row);
+      for (auto& v : row) v = carrier * v;
     }
     cand.ready = true;
   }
@@ -480,32 +493,61 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   const std::int64_t region = first_arrival_region_samples_[k];
   const std::int64_t lo = std::max(s, w.lag_begin), hi = std::min(s + hop, w.lag_end);
   const std::int64_t noise_origin = ceil_div(w.lag_begin, D) * D;
-  for (std::int64_t m = ceil_div(lo, D) * D; m < hi; m += D) {
-    const auto idx = static_cast<std::size_t>((m - s) / D);
-    double power = 0.0;
-    for (std::size_t ch = 0; ch < c; ++ch) power += std::norm(out[ch][idx]);
-    if (region > 0 && w.pending.lag >= 0 && m - w.pending.lag > region) {
-      // No stronger lag within `region` after the pending peak: it is a regional maximum.
-      view.settle(w.pending);
-      w.confirmed.push_back(w.pending);
-      if (w.confirmed.size() > kMaxCandidates) {
-        const auto weakest = std::min_element(w.confirmed.begin(), w.confirmed.end(),
-                                              [](const auto& a, const auto& b) { return a.power < b.power; });
-        w.confirmed.erase(weakest);
-      }
-      w.pending.lag = -1;
+  const std::int64_t first_m = ceil_div(lo, D) * D;
+  // Detection runs for every grid lag of every active window: the channel sum of |y|^2 of a
+  // chunk of lags first (independent lags, each adding its channels in channel order, so it
+  // vectorises), then the scan for the peak.
+  constexpr std::size_t kChunk = 256;
+  std::array<double, kChunk> powers{};
+  for (std::int64_t chunk_m = first_m; chunk_m < hi; chunk_m += static_cast<std::int64_t>(kChunk) * D) {
+    const auto idx0 = static_cast<std::size_t>((chunk_m - s) / D);
+    const auto count = std::min(kChunk, static_cast<std::size_t>(ceil_div(hi - chunk_m, D)));
+    std::fill_n(powers.begin(), count, 0.0);
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      const std::complex<float>* row = out[ch].data() + idx0;
+      for (std::size_t i = 0; i < count; ++i) powers[i] += std::norm(row[i]);
     }
-    if (w.pending.lag < 0 || power > w.pending.power) start(w.pending, m, power);
-    if ((m - noise_origin) % w.noise_step == 0) {
-      for (std::size_t ch = 0; ch < c; ++ch) w.noise[ch].push_back(std::norm(out[ch][idx]));
-      if (w.noise[0].size() >= kNoiseSampleCap) {
-        // Bounded memory for long windows: keep every other sample, double the step.
-        for (auto& v : w.noise) {
-          for (std::size_t j = 0; 2 * j < v.size(); ++j) v[j] = v[2 * j];
-          v.resize((v.size() + 1) / 2);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::int64_t m = chunk_m + static_cast<std::int64_t>(i) * D;
+      const double power = powers[i];
+      if (region > 0 && w.pending.lag >= 0 && m - w.pending.lag > region) {
+        // No stronger lag within `region` after the pending peak: it is a regional maximum.
+        view.settle(w.pending);
+        w.confirmed.push_back(w.pending);
+        if (w.confirmed.size() > kMaxCandidates) {
+          const auto weakest = std::min_element(w.confirmed.begin(), w.confirmed.end(),
+                                                [](const auto& a, const auto& b) { return a.power < b.power; });
+          w.confirmed.erase(weakest);
         }
-        w.noise_step *= 2;
+        w.pending.lag = -1;
       }
+      if (w.pending.lag < 0 || power > w.pending.power) start(w.pending, m, power);
+    }
+  }
+  // Noise samples: every noise_step lags from noise_origin, appended a run at a time up to the
+  // cap; at the cap (bounded memory for long windows) every other sample is kept and the
+  // step doubles from the next lag on.
+  std::int64_t m = noise_origin + ceil_div(first_m - noise_origin, w.noise_step) * w.noise_step;
+  while (m < hi) {
+    const std::size_t room = kNoiseSampleCap - w.noise[0].size();
+    const auto count = std::min(room, static_cast<std::size_t>(ceil_div(hi - m, w.noise_step)));
+    const auto idx0 = static_cast<std::size_t>((m - s) / D), stride = static_cast<std::size_t>(w.noise_step / D);
+    for (std::size_t ch = 0; ch < c; ++ch) {
+      auto& v = w.noise[ch];
+      const std::size_t before = v.size();
+      v.resize(before + count);
+      const std::complex<float>* row = out[ch].data() + idx0;
+      for (std::size_t i = 0; i < count; ++i) v[before + i] = std::norm(row[i * stride]);
+    }
+    const std::int64_t last = m + static_cast<std::int64_t>(count - 1) * w.noise_step;
+    m = last + w.noise_step;
+    if (w.noise[0].size() >= kNoiseSampleCap) {
+      for (auto& v : w.noise) {
+        for (std::size_t j = 0; 2 * j < v.size(); ++j) v[j] = v[2 * j];
+        v.resize((v.size() + 1) / 2);
+      }
+      w.noise_step *= 2;
+      m = noise_origin + ceil_div(last + 1 - noise_origin, w.noise_step) * w.noise_step;
     }
   }
   view.settle(w.pending);
@@ -556,17 +598,21 @@ std::optional<PingProcessor::ElementTiming> PingProcessor::time_elements(const W
   e.peak_offset_samples.resize(c);
   // Phase slope across lags, power-weighted over the elements (they share the Doppler shift).
   double power_weighted_slope_sum = 0.0, slope_power_sum = 0.0;
+  std::vector<float> noise_samples;
   for (std::size_t ch = 0; ch < c; ++ch) {
     // Noise from the window minus the reply's own correlation (+-(L + K) lags around the
     // peak), so short windows (small max_range_m) are not biased by the reply's sidelobes.
+    // The excluded samples are one stretch of indices: copied around it, not tested one by one.
     const auto exclusion = static_cast<std::int64_t>(replica_length_[w.transponder]) + K;
-    std::vector<float> noise_samples;
-    noise_samples.reserve(w.noise[ch].size());
-    for (std::size_t j = 0; j < w.noise[ch].size(); ++j) {
-      const std::int64_t lag = w.lag_begin + static_cast<std::int64_t>(j) * w.noise_step;
-      if (std::abs(lag - chosen.lag) > exclusion) noise_samples.push_back(w.noise[ch][j]);
-    }
-    if (noise_samples.size() < 16) noise_samples = w.noise[ch];  // window too short to exclude
+    const auto& all = w.noise[ch];
+    const auto total = static_cast<std::int64_t>(all.size());
+    const std::int64_t cut_first = std::clamp<std::int64_t>(
+        floor_div(chosen.lag - exclusion - w.lag_begin - 1, w.noise_step) + 1, 0, total);
+    const std::int64_t cut_end =
+        std::clamp<std::int64_t>(floor_div(chosen.lag + exclusion - w.lag_begin, w.noise_step) + 1, cut_first, total);
+    noise_samples.assign(all.begin(), all.begin() + cut_first);
+    noise_samples.insert(noise_samples.end(), all.begin() + cut_end, all.end());
+    if (noise_samples.size() < 16) noise_samples = all;  // window too short to exclude
     double noise_power = dsp::noise_power_from_median(noise_samples);
     auto value = [&](std::int64_t slot) { return chosen.capture[static_cast<std::size_t>(slot) * c + ch]; };
     std::int64_t best_slot = -1;
@@ -1000,7 +1046,8 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
                                                 const positioning::Navigation* navigation,
                                                 const std::function<void(double)>& progress,
                                                 std::vector<std::string>* warnings, std::size_t threads) {
-  const FrontEndOptions options = front_end_options(config.processing);
+  FrontEndOptions options = front_end_options(config.processing);
+  options.health.samples_are_16_bit_codes = reader.is_pcm16();
   const std::string file = reader.path().string();
   check_recording_fits(config, file, reader.channel_count(), reader.sample_rate_hz(), reader.frame_count());
   PingProcessor processor(config, reader.sample_rate_hz(), reader.channel_count(), reader.frame_count(), options);

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <algorithm>
 #include <random>
+#include <tuple>
 #include <stdexcept>
 #include <vector>
 
@@ -126,6 +129,93 @@ TEST(ChannelHealth, DigitalSilenceEverywhereIsADropoutNotDead) {
   const auto monitor = run(x);
   ASSERT_EQ(monitor.faults().size(), 4u);
   for (const auto& f : monitor.faults()) EXPECT_EQ(f.fault, ChannelFault::dropout);
+}
+
+// Runs just under, at and over the threshold, at window and push boundaries, on 4 and 8
+// channels (the frame-major paths) and 3 (the general one): fed in large blocks (the
+// pre-tested path) and one frame at a time (sample by sample throughout), the monitor must
+// find the same faults at the same samples.
+TEST(ChannelHealth, BlockPathFindsWhatTheSampleLoopFinds) {
+  for (const int channels : {3, 4, 8}) {
+    std::mt19937_64 rng(static_cast<unsigned>(channels));
+    std::normal_distribution<double> normal(0.0, 0.002);  // ~65 LSB: adjacent equal samples are common
+    const std::int64_t frames = 5 * 2048 + 300;
+    std::vector<float> x(static_cast<std::size_t>(frames * channels));
+    for (auto& v : x) v = static_cast<float>(std::round(normal(rng) * 32768.0) / 32768.0);
+    auto sample = [&](std::int64_t frame, int ch) -> float& {
+      return x[static_cast<std::size_t>(frame * channels + ch)];
+    };
+    const std::int64_t lengths[] = {14, 15, 16, 17, 40};
+    const std::int64_t starts[] = {100, 2040, 2047, 4090, 6000, 8180, 9000};
+    int put = 0;
+    for (const std::int64_t first : starts) {
+      for (const std::int64_t length : lengths) {
+        const int ch = put % channels;
+        const float value = (put % 2 == 0) ? 0.0f : 0.0042f;
+        for (std::int64_t n = first + 60 * (put % 3); n < first + 60 * (put % 3) + length; ++n) sample(n, ch) = value;
+        ++put;
+      }
+    }
+    ChannelHealthMonitor blocks(channels), single(channels);
+    std::size_t offset = 0, block = 5000;
+    while (offset < x.size()) {
+      const std::size_t take = std::min(block * static_cast<std::size_t>(channels), x.size() - offset);
+      blocks.push(std::span<const float>(x.data() + offset, take));
+      offset += take;
+      block = block == 5000 ? 1234 : 5000;
+    }
+    for (std::size_t f = 0; f < x.size(); f += static_cast<std::size_t>(channels)) {
+      single.push(std::span<const float>(x.data() + f, static_cast<std::size_t>(channels)));
+    }
+    blocks.finish();
+    single.finish();
+    // The order faults are closed in follows the feeding (channel by channel within a block),
+    // so the two lists are compared sorted.
+    auto sorted = [](std::vector<usbl::dsp::FaultSpan> v) {
+      std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+        return std::tie(a.channel, a.first, a.last, a.fault) < std::tie(b.channel, b.first, b.last, b.fault);
+      });
+      return v;
+    };
+    const auto from_blocks = sorted(blocks.faults()), from_single = sorted(single.faults());
+    ASSERT_EQ(from_blocks.size(), from_single.size()) << channels << " channels";
+    EXPECT_GE(from_single.size(), 10u) << "most of the 21 runs of >= 16 samples must be found (a few overlap)";
+    for (std::size_t i = 0; i < from_single.size(); ++i) {
+      const auto& a = from_blocks[i];
+      const auto& b = from_single[i];
+      EXPECT_EQ(a.fault, b.fault) << channels << " channels, fault " << i;
+      EXPECT_EQ(a.channel, b.channel) << channels << " channels, fault " << i;
+      EXPECT_EQ(a.first, b.first) << channels << " channels, fault " << i;
+      EXPECT_EQ(a.last, b.last) << channels << " channels, fault " << i;
+    }
+  }
+}
+
+// With samples_are_16_bit_codes the window sums are split into partial sums; for 16-bit
+// codes every sum is exact, so the mean is the exact one to the last bit on both paths.
+// A DC threshold set at exactly one window's mean (computed from the integer codes) is not
+// exceeded, one ulp below it is: an off-by-one frame or a lost tail (segments of 999 and
+// 4097 frames are not multiples of the four partial sums) would move the mean by far more.
+TEST(ChannelHealth, SixteenBitCodePathGivesTheExactWindowMean) {
+  auto x = noise(8 * 2048, 11);
+  for (std::int64_t n = 3 * 2048; n < 4 * 2048; ++n) at(x, n, 2) += 1638.0f / 32768.0f;  // +0.05 FS
+  std::int64_t codes = 0;
+  for (std::int64_t n = 3 * 2048; n < 4 * 2048; ++n) codes += std::lround(at(x, n, 2) * 32768.0f);
+  const double mean = static_cast<double>(codes) / 32768.0 / 2048.0;  // exact: powers of two
+  ASSERT_GT(mean, 0.04) << "the offset window's mean must stand far above the others' (~1e-4)";
+  for (const bool codes_flag : {false, true}) {
+    ChannelHealthSettings at_mean;
+    at_mean.samples_are_16_bit_codes = codes_flag;
+    at_mean.dc_limit = mean;
+    EXPECT_TRUE(run(x, at_mean).faults().empty()) << "limit = the mean is not exceeded, flag " << codes_flag;
+    ChannelHealthSettings below = at_mean;
+    below.dc_limit = std::nextafter(mean, 0.0);
+    const auto monitor = run(x, below);
+    ASSERT_EQ(monitor.faults().size(), 1u) << "one ulp below the mean is exceeded, flag " << codes_flag;
+    EXPECT_EQ(monitor.faults().front().channel, 2);
+    EXPECT_EQ(monitor.faults().front().first, 3 * 2048);
+    EXPECT_EQ(monitor.faults().front().last, 4 * 2048 - 1);
+  }
 }
 
 TEST(ChannelHealth, BadSettingsThrowWithTheValue) {

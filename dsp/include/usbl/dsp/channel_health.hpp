@@ -34,6 +34,11 @@ struct ChannelHealthSettings {
   std::int64_t window_samples = 2048;       ///< window of the DC and rms statistics
   double dc_limit = 0.01;                   ///< |mean| in full-scale units
   double dead_ratio = 0.0316;               ///< -30 dB in amplitude
+  /// Every sample is a 16-bit code k / 32768 (a PCM16 file): the sums over a window of at
+  /// most 2^23 samples are then exact in doubles in any order, so they may be split into
+  /// independent partial sums (the same doubles, fewer latency-bound steps). Must be false
+  /// for any other samples; the default is the general path.
+  bool samples_are_16_bit_codes = false;
   void validate() const;
 };
 
@@ -71,11 +76,15 @@ class ChannelHealthMonitor {
     float value = 0.0f;
   };
   void close_run(int channel, std::int64_t end_exclusive);
+  void track_runs(std::size_t channel, const float* x, std::int64_t from, std::int64_t to, std::int64_t first_frame);
+  template <std::size_t C>
+  void push_segment(const float* x, std::int64_t segment, std::int64_t history);
   void close_window(std::int64_t end_exclusive);
   void record(ChannelFault fault, int channel, std::int64_t first, std::int64_t last);
 
   int channels_;
   ChannelHealthSettings settings_;
+  bool exact_in_any_order_ = false;  // 16-bit codes in windows short enough for exact sums
   std::int64_t frames_seen_ = 0;
   bool finished_ = false;
   std::vector<Run> runs_;

@@ -6,6 +6,7 @@
 #include <usbl/positioning/fixes.hpp>
 #include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/navigation.hpp>
+#include <usbl/positioning/rotations.hpp>
 
 #include <Eigen/QR>
 #include <algorithm>
@@ -136,9 +137,14 @@ std::optional<double> MotionCorrector::range_rate_mps(const std::vector<const po
 
 namespace {
 
-// A moving reference's (io::ReferenceTrack) velocity in G: a difference of its track over
-// +-1 s, where 2 cm of GNSS noise per record is 0.01 m/s (7e-6 of c), cut to the track at
-// its ends (at least 1 s of it). Empty for a fixed transponder or outside its track.
+// A moving reference's (io::ReferenceTrack) velocity in G: a difference of its transducer
+// (the track's antenna plus track_offset_m turned by the logged attitude) over +-1 s, where
+// 2 cm of GNSS noise per record is 0.01 m/s (7e-6 of c), cut to the track at its ends (at
+// least 1 s of it). The antenna's own velocity is not enough: a carrier turning at omega
+// moves the transducer omega x offset faster or slower (0.03 m/s for 0.45 m at 0.075 rad/s),
+// which the aperture's compression and the epoch step would take as the reference's, a
+// cosine error of 2e-5 x u . (omega x offset) / 0.03 m/s. Empty for a fixed transponder or
+// outside its track.
 std::optional<Eigen::Vector3d> reference_velocity_local_mps(const io::TransponderConfig& transponder, double t_s) {
   if (!transponder.track) return std::nullopt;
   constexpr double kHalf_s = 1.0;
@@ -149,7 +155,10 @@ std::optional<Eigen::Vector3d> reference_velocity_local_mps(const io::Transponde
   const auto before = path.pose_at(t0_s);
   const auto after = path.pose_at(t1_s);
   if (!before || !after) return std::nullopt;
-  return Eigen::Vector3d((after->origin_local_m - before->origin_local_m) / (t1_s - t0_s));
+  const Eigen::Vector3d& offset_m = transponder.track_offset_m;
+  const Eigen::Vector3d p0_m = before->origin_local_m + positioning::C_local_from_vessel(before->attitude) * offset_m;
+  const Eigen::Vector3d p1_m = after->origin_local_m + positioning::C_local_from_vessel(after->attitude) * offset_m;
+  return Eigen::Vector3d((p1_m - p0_m) / (t1_s - t0_s));
 }
 
 }  // namespace

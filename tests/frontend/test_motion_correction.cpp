@@ -1,10 +1,12 @@
 #include <usbl/frontend/motion_correction.hpp>
 #include <usbl/io/config.hpp>
+#include <usbl/io/reference_track.hpp>
 #include <usbl/positioning/fix_geometry.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -171,4 +173,67 @@ TEST(MotionCorrector, RejectsBadSettingsNamingTheValue) {
   MotionCorrectionSettings outlier;
   outlier.range_rate_outlier_m = 0.0;
   EXPECT_NE(message_of(outlier).find("range_rate_outlier_m must be positive"), std::string::npos);
+}
+
+namespace {
+
+// T1 as a moving reference: `heading_deg(t)` and the antenna at `antenna_m(t)`, logged at
+// 10 Hz over 0-10 s, the transducer `offset_m` from the antenna in the carrier's frame.
+template <typename Heading, typename Antenna>
+io::SystemConfig tracked_config(Heading heading_deg, Antenna antenna_m, const Eigen::Vector3d& offset_m) {
+  auto config = lfm_config();
+  std::vector<positioning::NavRecord> records;
+  for (int j = 0; j <= 100; ++j) {
+    positioning::NavRecord r;
+    r.time_s = 0.1 * j;
+    r.origin_local_m = antenna_m(r.time_s);
+    r.heading_deg = heading_deg(r.time_s);
+    records.push_back(r);
+  }
+  io::ReferenceTrack track{positioning::Navigation(records), true, {}, "test track"};
+  config.transponders[0].track = std::move(track);
+  config.transponders[0].track_offset_m = offset_m;
+  return config;
+}
+
+}  // namespace
+
+TEST(MotionCorrector, AMovingReferencesVelocityIsItsTransducersNotItsAntennas) {
+  // The antenna stays put while its carrier turns at 0.2 rad/s, so the transducer, 2 m to
+  // starboard, sweeps a circle at 0.4 m/s. The corrections must come out as for a reference
+  // that translates at the transducer's velocity (the +-1 s difference the front end takes:
+  // -r sin(omega x 1 s) along the bow at the fix's time), and not as for a still one.
+  constexpr double kOmega_rad_s = 0.2;
+  constexpr double kRadius_m = 2.0;
+  const double deg_per_s = kOmega_rad_s * 180.0 / std::numbers::pi;
+  const Fix fix = fix_at(5.0, 30.0, 0.3, -0.2);
+  const double t_s = *fix.t_rx_s;
+  const double heading_rad = kOmega_rad_s * t_s;
+  const Eigen::Vector3d bow(std::sin(heading_rad), std::cos(heading_rad), 0.0);
+  const Eigen::Vector3d v_mps = -kRadius_m * std::sin(kOmega_rad_s) * bow;
+  const auto turning =
+      tracked_config([&](double t) { return deg_per_s * t; }, [](double) { return Eigen::Vector3d(0.0, 0.0, 1.0); },
+                     Eigen::Vector3d(kRadius_m, 0.0, -10.0));
+  const auto translating = tracked_config(
+      [](double) { return 0.0; }, [&](double t) { return Eigen::Vector3d(v_mps * t); }, Eigen::Vector3d::Zero());
+  const auto still = tracked_config([](double) { return 0.0; }, [](double) { return Eigen::Vector3d::Zero(); },
+                                    Eigen::Vector3d::Zero());
+  const auto navigation = northward_navigation(0.0);
+  auto corrected = [&](const io::SystemConfig& config) {
+    std::vector<Fix> fixes{fix};
+    const auto records = MotionCorrector(config).apply(fixes, navigation);
+    EXPECT_TRUE(records[0].has_value());
+    return *fixes[0].p_array_m;
+  };
+  const Eigen::Vector3d p_turning = corrected(turning);
+  const Eigen::Vector3d p_translating = corrected(translating);
+  const Eigen::Vector3d p_still = corrected(still);
+  // Same transducer velocity to rounding (linear interpolation of the heading and of the
+  // positions is exact for both tracks): the same fix to far below a micrometre.
+  EXPECT_NEAR((p_turning - p_translating).norm(), 0.0, 1e-9)
+      << "the turning carrier's transducer velocity (0.4 m/s) must be used, not its antenna's (0)";
+  // And that velocity matters: at least its travel over the direction epoch (0.8 mm) half-way.
+  const double epoch_s = MotionCorrector(turning).epoch_s(0);
+  EXPECT_GT((p_translating - p_still).norm(), 0.5 * v_mps.norm() * epoch_s)
+      << "a 0.4 m/s reference moves the corrected fix";
 }

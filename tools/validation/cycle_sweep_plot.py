@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Plot availability and wrong-cycle rate against SNR from cycle_snr_sweep.sh's sweep.csv.
 
-    cycle_sweep_plot.py sweep.csv out.png [--transponders T1,T2,all]
+    cycle_sweep_plot.py sweep.csv out.png [--transponders T1,T2,all] [--aids off,auto,tracker]
 
 Top: ok fixes / replies transmitted. Bottom: wrong cycles / ok fixes, in percent; where no
 ok fix was wrong the point is drawn at 0 with the one-sided 95 % upper bound 3/n_ok as an
@@ -23,16 +23,18 @@ def main():
     ap.add_argument("csv")
     ap.add_argument("png")
     ap.add_argument("--transponders", default="", help="comma-separated; default every group in the file")
+    ap.add_argument("--aids", default="", help="comma-separated cycle_aid values; default every one in the file")
     ap.add_argument("--title", default="0.3 m cross, 4 kHz chirps (12-16, 17.5-21.5 kHz), surveyed transponders")
     a = ap.parse_args()
     with open(a.csv, newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     wanted = set(a.transponders.split(",")) if a.transponders else {r["transponder"] for r in rows}
+    aids = set(a.aids.split(",")) if a.aids else {r["cycle_aid"] for r in rows}
     series = defaultdict(list)
     for r in rows:
-        if r["transponder"] in wanted:
+        if r["transponder"] in wanted and r["cycle_aid"] in aids:
             series[(r["transponder"], r["cycle_aid"], r["nav"])].append(r)
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10.5, 7.0), sharex=True)
     all_wrong = []
     for (tid, aid, nav), rs in sorted(series.items()):
         rs.sort(key=lambda r: float(r["snr_set_db"]))
@@ -59,7 +61,8 @@ def main():
     ax1.set_ylabel("ok fixes / replies sent (%)")
     ax1.set_ylim(-2, 102)
     ax1.grid(True, alpha=0.3)
-    ax1.legend(fontsize=8, loc="lower right")
+    # One legend, outside the data: with many series an inside legend hides the curves.
+    ax1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax1.set_title(a.title, fontsize=9)
     ax2.set_ylabel("wrong cycles / ok fixes (%)\n(bars: 95 % bound where 0 of n, clipped)")
     top = max([2.0] + [1.1 * w for w in all_wrong])

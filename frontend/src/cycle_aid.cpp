@@ -48,6 +48,145 @@ void clear_direction(positioning::Fix& f) {
   f.tracked = false;
 }
 
+// What one aid pass derives once from the configuration.
+struct AidSettings {
+  double gate_direction = 0.0;  // innovation gate of the direction prior (chi-square, 2 dof)
+  double gate_position = 0.0;   // innovation gate of a position against the track (3 dof)
+  double installation_sigma_rad = 0.0;
+  double attitude_sigma_rad = 0.0;
+  double nav_sigma_m = 0.0;
+  double c_mps = 0.0;
+  bool use_position = false;  // a known position (survey or reference track) gives the prior
+  bool use_tracker = false;   // the transponder's track gives the prior
+  std::vector<double> transponder_sigma_m;  // per transponder, the known position's sigma
+};
+
+AidSettings aid_settings(const io::SystemConfig& config, bool with_navigation) {
+  const auto& proc = config.processing;
+  AidSettings s;
+  // The direction prior's chi-square has 2 degrees of freedom (its tail is exp(-x/2)), the
+  // position against the track 3.
+  s.gate_direction = -2.0 * std::log(proc.tracker.gate_probability);
+  s.gate_position = chi2_3_quantile(proc.tracker.gate_probability);
+  s.installation_sigma_rad = core::deg_to_rad(proc.cycle_prior.installation_sigma_deg);
+  s.attitude_sigma_rad = core::deg_to_rad(proc.cycle_prior.attitude_sigma_deg);
+  s.nav_sigma_m = proc.cycle_prior.navigation_sigma_m;
+  s.c_mps = config.sound_speed_mps;
+  s.use_position = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::prior;
+  // A track in U (no navigation) lost in a turn of the vessel can be picked up again on a
+  // cycle alias and then follows it consistently (docs/front-end.md: 13.5 % wrong cycles at
+  // 16 dB), so `auto` takes the track's prior only in G; `tracker` asks for it in U too.
+  s.use_tracker =
+      proc.cycle_aid == io::CycleAid::tracker || (proc.cycle_aid == io::CycleAid::automatic && with_navigation);
+  // A known position's sigma: the configured one, or a reference track's largest logged sigma.
+  s.transponder_sigma_m.assign(config.transponders.size(), proc.cycle_prior.transponder_sigma_m);
+  for (std::size_t k = 0; k < config.transponders.size(); ++k) {
+    if (const auto& track = config.transponders[k].track) {
+      for (const auto& sigma : track->sigma_m) s.transponder_sigma_m[k] = std::max(s.transponder_sigma_m[k], sigma.maxCoeff());
+    }
+  }
+  return s;
+}
+
+// One fix's frames: the track's frame is G with navigation (the pose at t_rx), U without.
+struct FixFrames {
+  const std::optional<positioning::VesselPose>& pose;
+  const positioning::Installation& installation;
+  Eigen::Matrix3d C_array_from_track = Eigen::Matrix3d::Identity();
+
+  [[nodiscard]] Eigen::Vector3d p_array_from_track(const Eigen::Vector3d& p_track_m) const {
+    return pose ? positioning::p_array_from_local(*pose, installation, p_track_m) : p_track_m;
+  }
+  [[nodiscard]] Eigen::Vector3d p_track_from_array(const Eigen::Vector3d& p_array_m) const {
+    return pose ? positioning::p_local_from_array(*pose, installation, p_array_m) : p_array_m;
+  }
+};
+
+// The prior from a known position in G (surveyed, or a reference track at its reply time).
+std::optional<array::DirectionPrior> known_position_prior(const io::TransponderConfig& tr, const positioning::Fix& f,
+                                                          const FixFrames& frames, const AidSettings& s,
+                                                          double transponder_sigma_m, std::optional<double> max_nav_gap_s) {
+  std::optional<Eigen::Vector3d> p_known_local_m;
+  if (tr.position_local_m) {
+    p_known_local_m = *tr.position_local_m;
+  } else if (tr.track) {
+    // Where the reference was when it replied (one one-way time before t_rx).
+    const double range_guess_m = f.slant_range_m.value_or(0.0);
+    if (const auto at = tr.track->path.pose_at(*f.t_rx_s - range_guess_m / s.c_mps, max_nav_gap_s)) {
+      p_known_local_m = at->origin_local_m + positioning::C_local_from_vessel(at->attitude) * tr.track_offset_m;
+    }
+  }
+  if (!p_known_local_m) return std::nullopt;
+  const double variance_m2 = transponder_sigma_m * transponder_sigma_m + s.nav_sigma_m * s.nav_sigma_m;
+  const Eigen::Vector3d p_array_m = frames.p_array_from_track(*p_known_local_m);
+  if (!(p_array_m.norm() > 0.0)) return std::nullopt;
+  return direction_prior(p_array_m, variance_m2 * Eigen::Matrix3d::Identity(),
+                         std::hypot(s.installation_sigma_rad, s.attitude_sigma_rad));
+}
+
+// The prior from the track's prediction. The track was formed through the same installation,
+// so its angles cancel; the attitude's noise does not.
+std::optional<array::DirectionPrior> track_prior(const TrackFilter& track, double t_rx_s, const FixFrames& frames,
+                                                 const AidSettings& s) {
+  const auto predicted = track.predict(t_rx_s);
+  if (!predicted) return std::nullopt;
+  const Eigen::Vector3d p_array_m = frames.p_array_from_track(predicted->position_m);
+  if (!(p_array_m.norm() > 0.0)) return std::nullopt;
+  const Eigen::Matrix3d cov_array_m2 =
+      frames.C_array_from_track * predicted->covariance_m2 * frames.C_array_from_track.transpose();
+  return direction_prior(p_array_m, cov_array_m2, frames.pose ? s.attitude_sigma_rad : 0.0);
+}
+
+/// \brief What feeding one fix to its track did.
+enum class TrackFeed { none, fed, restarted, refused };
+
+// Feed the track: the fix's position when ok, else (while a track that gives priors has no
+// fine fix) the envelope direction, which carries no cycle; only through the gate.
+TrackFeed feed_track(TrackFilter& track, bool& track_has_fine, const positioning::Fix& f,
+                     const array::DirectionSolution& solution, double range_sigma_m, bool single_ping_resolved,
+                     const FixFrames& frames, const AidSettings& s) {
+  const double range_m = f.slant_range_m.value_or(0.0);
+  std::optional<Eigen::Vector3d> z_array_m;
+  Eigen::Matrix3d r_array_m2 = Eigen::Matrix3d::Zero();
+  bool fine = false;
+  if (f.status == positioning::FixStatus::ok && f.p_array_m) {
+    const Eigen::Vector3d u = f.p_array_m->normalized();
+    z_array_m = *f.p_array_m;
+    r_array_m2 = range_m * range_m * solution.fine_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
+    fine = true;
+  } else if (s.use_tracker && !track_has_fine && range_m > 0.0) {
+    const Eigen::Vector3d u = solution.coarse_u_array;
+    z_array_m = range_m * u;
+    r_array_m2 = range_m * range_m * solution.coarse_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
+  }
+  if (!z_array_m) return TrackFeed::none;
+  const Eigen::Vector3d z_track_m = frames.p_track_from_array(*z_array_m);
+  Eigen::Matrix3d r_track_m2 = frames.C_array_from_track.transpose() * r_array_m2 * frames.C_array_from_track;
+  if (frames.pose) {
+    const Eigen::Vector3d u_local = (frames.C_array_from_track.transpose() * z_array_m->normalized()).normalized();
+    r_track_m2 += s.attitude_sigma_rad * s.attitude_sigma_rad * range_m * range_m *
+                      (Eigen::Matrix3d::Identity() - u_local * u_local.transpose()) +
+                  s.nav_sigma_m * s.nav_sigma_m * Eigen::Matrix3d::Identity();
+  }
+  const auto chi2 = track.innovation_chi2(*f.t_rx_s, z_track_m, r_track_m2);
+  if (!chi2 || *chi2 <= s.gate_position) {
+    track.update(*f.t_rx_s, z_track_m, r_track_m2);
+    if (fine) track_has_fine = true;
+    if (!chi2) track_has_fine = fine;  // a new track starts from this fix alone
+    return TrackFeed::fed;
+  }
+  if (fine && single_ping_resolved) {
+    // The ping resolved on its own and disagrees with the track: the track is lost (a
+    // manoeuvre beyond its process noise); it restarts from this fix.
+    track.reset();
+    track.update(*f.t_rx_s, z_track_m, r_track_m2);
+    track_has_fine = true;
+    return TrackFeed::restarted;
+  }
+  // Its cycles needed a prior it now contradicts in range: not a fix to trust.
+  return fine ? TrackFeed::refused : TrackFeed::none;
+}
+
 }  // namespace
 
 void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
@@ -59,27 +198,7 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
                                            navigation != nullptr ? 0.0 : kArrayFrameRotationAccel_radps2};
   std::vector<TrackFilter> tracks(n_tr, TrackFilter(track_settings));
   std::vector<bool> track_has_fine(n_tr, false);
-  // Innovation gates: the direction prior's chi-square has 2 degrees of freedom (its tail is
-  // exp(-x/2)), the position against the track 3.
-  const double gate_direction = -2.0 * std::log(proc.tracker.gate_probability);
-  const double gate_position = chi2_3_quantile(proc.tracker.gate_probability);
-  const double installation_sigma_rad = core::deg_to_rad(proc.cycle_prior.installation_sigma_deg);
-  const double attitude_sigma_rad = core::deg_to_rad(proc.cycle_prior.attitude_sigma_deg);
-  const double nav_sigma_m = proc.cycle_prior.navigation_sigma_m;
-  const double c_mps = config_.sound_speed_mps;
-  const bool use_position = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::prior;
-  // A track in U (no navigation) lost in a turn of the vessel can be picked up again on a
-  // cycle alias and then follows it consistently (docs/front-end.md: 13.5 % wrong cycles at
-  // 16 dB), so `auto` takes the track's prior only in G; `tracker` asks for it in U too.
-  const bool use_tracker =
-      proc.cycle_aid == io::CycleAid::tracker || (proc.cycle_aid == io::CycleAid::automatic && navigation != nullptr);
-  // A known position's sigma: the configured one, or a reference track's largest logged sigma.
-  std::vector<double> transponder_sigma_m(n_tr, proc.cycle_prior.transponder_sigma_m);
-  for (std::size_t k = 0; k < n_tr; ++k) {
-    if (const auto& track = config_.transponders[k].track) {
-      for (const auto& s : track->sigma_m) transponder_sigma_m[k] = std::max(transponder_sigma_m[k], s.maxCoeff());
-    }
-  }
+  const AidSettings s = aid_settings(config_, navigation != nullptr);
   const Eigen::Matrix3d C_array_from_vessel = positioning::C_array_from_vessel(config_.installation);
 
   for (auto& f : fixes_) {
@@ -89,137 +208,75 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
     if (!f.t_rx_s) continue;
     std::optional<positioning::VesselPose> pose;
     if (navigation != nullptr) pose = navigation->pose_at(*f.t_rx_s, proc.max_nav_gap_s);
-    // The track's frame is G with navigation (U without); a fix without a pose is left to
-    // the placement (no_navigation).
+    // A fix without a pose is left to the placement (no_navigation).
     if (navigation != nullptr && !pose) continue;
-    Eigen::Matrix3d C_array_from_track = Eigen::Matrix3d::Identity();
-    if (pose) C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(pose->attitude).transpose();
-    const auto to_array = [&](const Eigen::Vector3d& p_track_m) -> Eigen::Vector3d {
-      return pose ? positioning::p_array_from_local(*pose, config_.installation, p_track_m) : p_track_m;
-    };
-    const auto to_track = [&](const Eigen::Vector3d& p_array_m) -> Eigen::Vector3d {
-      return pose ? positioning::p_local_from_array(*pose, config_.installation, p_array_m) : p_array_m;
-    };
+    FixFrames frames{pose, config_.installation};
+    if (pose) frames.C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(pose->attitude).transpose();
 
     const auto it = std::lower_bound(evidence_.begin(), evidence_.end(), key,
                                      [](const auto& entry, std::int64_t v) { return entry.first < v; });
-    const bool has_evidence = it != evidence_.end() && it->first == key && aidable(f.status);
-    if (has_evidence) {
+    if (it != evidence_.end() && it->first == key && aidable(f.status)) {
       const FixEvidence& ev = it->second;
       // The prior: the known position through the navigation, else the track's prediction.
       std::optional<array::DirectionPrior> prior;
+      if (s.use_position && pose) {
+        prior = known_position_prior(config_.transponders[k], f, frames, s, s.transponder_sigma_m[k], proc.max_nav_gap_s);
+      }
       bool prior_from_track = false;
-      const auto& tr = config_.transponders[k];
-      if (use_position && pose) {
-        std::optional<Eigen::Vector3d> p_known;
-        const double range_guess_m = f.slant_range_m.value_or(0.0);
-        if (tr.position_local_m) {
-          p_known = *tr.position_local_m;
-        } else if (tr.track) {
-          // Where the reference was when it replied (one one-way time before t_rx).
-          if (const auto at = tr.track->path.pose_at(*f.t_rx_s - range_guess_m / c_mps, proc.max_nav_gap_s)) {
-            p_known = at->origin_local_m + positioning::C_local_from_vessel(at->attitude) * tr.track_offset_m;
-          }
-        }
-        if (p_known) {
-          const double s2 = transponder_sigma_m[k] * transponder_sigma_m[k] + nav_sigma_m * nav_sigma_m;
-          const Eigen::Vector3d p_a = to_array(*p_known);
-          if (p_a.norm() > 0.0) {
-            prior = direction_prior(p_a, s2 * Eigen::Matrix3d::Identity(),
-                                    std::hypot(installation_sigma_rad, attitude_sigma_rad));
-          }
-        }
+      if (!prior && s.use_tracker) {
+        prior = track_prior(tracks[k], *f.t_rx_s, frames, s);
+        prior_from_track = prior.has_value();
       }
-      if (!prior && use_tracker) {
-        if (const auto predicted = tracks[k].predict(*f.t_rx_s)) {
-          // The track was formed through the same installation, so its angles cancel; the
-          // attitude's noise does not.
-          const Eigen::Vector3d p_a = to_array(predicted->position_m);
-          const Eigen::Matrix3d cov_a = C_array_from_track * predicted->covariance_m2 * C_array_from_track.transpose();
-          if (p_a.norm() > 0.0) {
-            prior = direction_prior(p_a, cov_a, pose ? attitude_sigma_rad : 0.0);
-            prior_from_track = true;
-          }
-        }
-      }
-
-      const bool low = f.status == positioning::FixStatus::low_snr;
-      const array::DirectionPrior* prior_ptr = prior ? &*prior : nullptr;
-      PlaneWaveDirection d;
-      d.solution = aided_resolvers_[k].solve(ev.obs, prior_ptr);
-      // The innovation test refuses a prior the phases contradict. A wrong survey leaves the
-      // fix ambiguous; a track that a ping resolving on its own contradicts is lost (the
-      // ping's own cycles stand, and the track restarts from it below).
-      bool innovation_ok = prior_ptr == nullptr || d.solution.prior_chi2 <= gate_direction;
-      if (!innovation_ok && prior_from_track && !low &&
-          ev.single.wrong_cycle_probability < proc.max_wrong_cycle_probability) {
-        prior_ptr = nullptr;
-        d.solution = aided_resolvers_[k].solve(ev.obs, nullptr);
-        innovation_ok = true;
-      }
-      d.arrival_s = ev.obs.arrival_s;
-      d.curvature_phase_rad.assign(d.arrival_s.size(), 0.0);
-      clear_direction(f);
-      set_range(f, k, centre_arrival_s(d.arrival_s, d.solution.coarse_u_array));
-      // Below min_snr_db only a prior may resolve.
-      const bool resolved = d.solution.status == array::CycleStatus::resolved && (!low || prior_ptr != nullptr);
-      if (resolved && innovation_ok) {
-        complete_fix(f, aided_resolvers_[k], prior_ptr, k, ev.obs, d, ev.compressed);
-        if (f.status == positioning::FixStatus::ok) f.tracked = prior_ptr != nullptr && !ev.single.single_ping_resolved;
-      } else {
-        f.status = low ? positioning::FixStatus::low_snr : positioning::FixStatus::ambiguous;
-      }
-
-      // Feed the track: the fix's position when ok, else (while a track that gives priors
-      // has no fine fix) the envelope direction, which carries no cycle; only through the gate.
-      const double range_m = f.slant_range_m.value_or(0.0);
+      const array::DirectionSolution solution =
+          decide_cycles(f, k, ev, prior ? &*prior : nullptr, prior_from_track, s.gate_direction);
       const double range_sigma_m =
-          0.5 * c_mps * ev.obs.arrival_sigma_s / std::sqrt(static_cast<double>(ev.obs.arrival_s.size()));
-      std::optional<Eigen::Vector3d> z_array;
-      Eigen::Matrix3d r_array = Eigen::Matrix3d::Zero();
-      bool fine = false;
-      if (f.status == positioning::FixStatus::ok && f.p_array_m) {
-        const Eigen::Vector3d u = f.p_array_m->normalized();
-        z_array = *f.p_array_m;
-        r_array = range_m * range_m * d.solution.fine_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
-        fine = true;
-      } else if (use_tracker && !track_has_fine[k] && range_m > 0.0) {
-        const Eigen::Vector3d u = d.solution.coarse_u_array;
-        z_array = range_m * u;
-        r_array = range_m * range_m * d.solution.coarse_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
+          0.5 * s.c_mps * ev.obs.arrival_sigma_s / std::sqrt(static_cast<double>(ev.obs.arrival_s.size()));
+      bool has_fine = track_has_fine[k];
+      if (feed_track(tracks[k], has_fine, f, solution, range_sigma_m, ev.single.single_ping_resolved, frames, s) ==
+          TrackFeed::refused) {
+        f.status = positioning::FixStatus::ambiguous;
+        clear_direction(f);
       }
-      if (z_array) {
-        Eigen::Vector3d z = to_track(*z_array);
-        Eigen::Matrix3d r = C_array_from_track.transpose() * r_array * C_array_from_track;
-        if (pose) {
-          const Eigen::Vector3d u_g = (C_array_from_track.transpose() * z_array->normalized()).normalized();
-          r += attitude_sigma_rad * attitude_sigma_rad * range_m * range_m *
-                   (Eigen::Matrix3d::Identity() - u_g * u_g.transpose()) +
-               nav_sigma_m * nav_sigma_m * Eigen::Matrix3d::Identity();
-        }
-        const auto chi2 = tracks[k].innovation_chi2(*f.t_rx_s, z, r);
-        if (!chi2 || *chi2 <= gate_position) {
-          tracks[k].update(*f.t_rx_s, z, r);
-          if (fine) track_has_fine[k] = true;
-          if (!chi2) track_has_fine[k] = fine;  // a new track starts from this fix alone
-        } else if (fine && ev.single.single_ping_resolved) {
-          // The ping resolved on its own and disagrees with the track: the track is lost
-          // (a manoeuvre beyond its process noise); it restarts from this fix.
-          tracks[k].reset();
-          tracks[k].update(*f.t_rx_s, z, r);
-          track_has_fine[k] = true;
-        } else if (fine) {
-          // Its cycles needed a prior it now contradicts in range: not a fix to trust.
-          f.status = positioning::FixStatus::ambiguous;
-          clear_direction(f);
-        }
-      }
+      track_has_fine[k] = has_fine;
     }
     if (const auto estimate = tracks[k].predict(*f.t_rx_s)) {
       f.filtered_m = estimate->position_m;
       f.filtered_sigma_m = estimate->covariance_m2.diagonal().cwiseMax(0.0).cwiseSqrt();
     }
   }
+}
+
+array::DirectionSolution PingProcessor::decide_cycles(positioning::Fix& f, std::size_t transponder,
+                                                      const FixEvidence& ev, const array::DirectionPrior* prior,
+                                                      bool prior_from_track, double gate_direction) const {
+  const auto& proc = config_.processing;
+  const auto& resolver = aided_resolvers_[transponder];
+  const bool low = f.status == positioning::FixStatus::low_snr;
+  PlaneWaveDirection d;
+  d.solution = resolver.solve(ev.obs, prior);
+  // The innovation test refuses a prior the phases contradict. A wrong survey leaves the fix
+  // ambiguous; a track that a ping resolving on its own contradicts is lost (the ping's own
+  // cycles stand, and the track restarts from it when fed).
+  bool innovation_ok = prior == nullptr || d.solution.prior_chi2 <= gate_direction;
+  if (!innovation_ok && prior_from_track && !low &&
+      ev.single.wrong_cycle_probability < proc.max_wrong_cycle_probability) {
+    prior = nullptr;
+    d.solution = resolver.solve(ev.obs, nullptr);
+    innovation_ok = true;
+  }
+  d.arrival_s = ev.obs.arrival_s;
+  d.curvature_phase_rad.assign(d.arrival_s.size(), 0.0);
+  clear_direction(f);
+  set_range(f, transponder, centre_arrival_s(d.arrival_s, d.solution.coarse_u_array));
+  // Below min_snr_db only a prior may resolve.
+  const bool resolved = d.solution.status == array::CycleStatus::resolved && (!low || prior != nullptr);
+  if (resolved && innovation_ok) {
+    complete_fix(f, resolver, prior, transponder, ev.obs, d, ev.compressed);
+    if (f.status == positioning::FixStatus::ok) f.tracked = prior != nullptr && !ev.single.single_ping_resolved;
+  } else {
+    f.status = low ? positioning::FixStatus::low_snr : positioning::FixStatus::ambiguous;
+  }
+  return d.solution;
 }
 
 }  // namespace usbl::frontend

@@ -67,18 +67,14 @@ VarianceComponentSums::VarianceComponentSums(int n_params)
   for (auto& s : S_) s = Eigen::MatrixXd::Zero(n_params, n_params);
 }
 
-void VarianceComponentSums::add(const Eigen::Ref<const Eigen::Vector3d>& residual,
-                                const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
-                                const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance,
-                                const Eigen::Matrix3d& known_covariance) {
-  Eigen::Matrix3d sigma = known_covariance;
-  for (const auto& part : group_covariance) sigma += part;
-  const Eigen::Matrix3d P = sigma.inverse();
-  if (!P.allFinite()) return;  // a fix without noise in some direction carries no variance information
+template <class Matrix, class Vector>
+void VarianceComponentSums::accumulate(const Matrix& P, const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
+                                       const Vector& residual,
+                                       const std::array<Matrix, kNoiseGroups>& group_covariance) {
   const Eigen::MatrixXd PA = P * jacobian;
   N_.noalias() += jacobian.transpose() * PA;
-  const Eigen::Vector3d Pv = P * residual;
-  std::array<Eigen::Matrix3d, kNoiseGroups> PS;
+  const Vector Pv = P * residual;
+  std::array<Matrix, kNoiseGroups> PS;
   for (std::size_t g = 0; g < kNoiseGroups; ++g) {
     PS[g] = P * group_covariance[g];
     trace_[g] += PS[g].trace();
@@ -87,11 +83,22 @@ void VarianceComponentSums::add(const Eigen::Ref<const Eigen::Vector3d>& residua
   }
   for (std::size_t g = 0; g < kNoiseGroups; ++g) {
     for (std::size_t h = g; h < kNoiseGroups; ++h) {
-      const double t = (PS[g] * PS[h]).trace();
+      const double t = (PS[g].array() * PS[h].transpose().array()).sum();  // tr(PS_g PS_h)
       helmert_(static_cast<Eigen::Index>(g), static_cast<Eigen::Index>(h)) += t;
       if (h != g) helmert_(static_cast<Eigen::Index>(h), static_cast<Eigen::Index>(g)) += t;
     }
   }
+}
+
+void VarianceComponentSums::add(const Eigen::Ref<const Eigen::Vector3d>& residual,
+                                const Eigen::Ref<const Eigen::MatrixXd>& jacobian,
+                                const std::array<Eigen::Matrix3d, kNoiseGroups>& group_covariance,
+                                const Eigen::Matrix3d& known_covariance) {
+  Eigen::Matrix3d sigma = known_covariance;
+  for (const auto& part : group_covariance) sigma += part;
+  const Eigen::Matrix3d P = sigma.inverse();
+  if (!P.allFinite()) return;  // a fix without noise in some direction carries no variance information
+  accumulate(P, jacobian, Eigen::Vector3d(residual), group_covariance);
   ++fixes_;
 }
 
@@ -106,23 +113,7 @@ void VarianceComponentSums::add_cluster(const Eigen::Ref<const Eigen::VectorXd>&
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) return;
   const Eigen::MatrixXd P = ldlt.solve(Eigen::MatrixXd::Identity(m, m));
   if (!P.allFinite()) return;
-  const Eigen::MatrixXd PA = P * jacobian;
-  N_.noalias() += jacobian.transpose() * PA;
-  const Eigen::VectorXd Pv = P * residual;
-  std::array<Eigen::MatrixXd, kNoiseGroups> PS;
-  for (std::size_t g = 0; g < kNoiseGroups; ++g) {
-    PS[g] = P * group_covariance[g];
-    trace_[g] += PS[g].trace();
-    q_[g] += Pv.dot(group_covariance[g] * Pv);
-    S_[g].noalias() += PA.transpose() * group_covariance[g] * PA;
-  }
-  for (std::size_t g = 0; g < kNoiseGroups; ++g) {
-    for (std::size_t h = g; h < kNoiseGroups; ++h) {
-      const double t = (PS[g].array() * PS[h].transpose().array()).sum();  // tr(PS_g PS_h)
-      helmert_(static_cast<Eigen::Index>(g), static_cast<Eigen::Index>(h)) += t;
-      if (h != g) helmert_(static_cast<Eigen::Index>(h), static_cast<Eigen::Index>(g)) += t;
-    }
-  }
+  accumulate(P, jacobian, Eigen::VectorXd(residual), group_covariance);
   fixes_ += static_cast<std::size_t>(m / 3);
 }
 

@@ -108,6 +108,12 @@ class VarianceComponentSums {
   }
 
  private:
+  // The sums of one fix or cluster with its weight matrix P = Sigma^-1 (add and add_cluster
+  // differ only in the size of the blocks).
+  template <class Matrix, class Vector>
+  void accumulate(const Matrix& P, const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Vector& residual,
+                  const std::array<Matrix, kNoiseGroups>& group_covariance);
+
   int n_params_;
   Eigen::MatrixXd N_;
   std::array<Eigen::MatrixXd, kNoiseGroups> S_;

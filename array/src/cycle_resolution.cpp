@@ -75,16 +75,35 @@ class Search {
   }
 
   // 3x3 covariance in U of a direction whose solve unknowns have covariance `cov`: a planar
-  // array's z follows from |u| = 1 (dz = -(x dx + y dy) / z, z kept 0.05 from the plane).
+  // array's z follows from |u| = 1 (dz = -(x dx + y dy) / z, with z's sigma bounded near the plane).
   Eigen::Matrix3d to_u_covariance(const MatD& cov, const Eigen::Vector3d& u) const {
     if constexpr (D == 2) {
-      const double z = std::abs(u.z()) < 0.05 ? std::copysign(0.05, u.z() == 0.0 ? -1.0 : u.z()) : u.z();
+      // Near the plane u_z = sqrt(1 - |u_xy|^2) is far from linear in |u_xy|: its sigma is
+      // half the larger step from u_z to the ends of the u_z interval that |u_xy| +- 2 sigma_r
+      // maps to (|u_xy| at most 1: a direction on the plane), which is what a 2-sigma
+      // interval of |u_xy| covers. Far from the plane that is the linearised r sigma_r / u_z.
+      const double rho = std::min(u.head<2>().norm(), 1.0);
+      const double sigma_r = radial_sigma(cov, u.head<2>());
+      const double z_abs = std::abs(u.z());
+      const double z_high = std::sqrt(1.0 - std::pow(std::max(rho - 2.0 * sigma_r, 0.0), 2));
+      const double z_low = std::sqrt(std::max(1.0 - std::pow(rho + 2.0 * sigma_r, 2), 0.0));
+      const double sigma_z = 0.5 * std::max(z_high - z_abs, z_abs - z_low);
+      // The linearisation's z that gives that sigma (u_z itself without noise).
+      const double z_eff = sigma_z > 0.0 ? rho * sigma_r / sigma_z : z_abs;
+      const double z = std::copysign(std::max(z_eff, 1e-9), u.z() > 0.0 ? 1.0 : -1.0);
       Eigen::Matrix<double, 3, 2> g;
       g << 1.0, 0.0, 0.0, 1.0, -u.x() / z, -u.y() / z;
       return g * cov * g.transpose();
     } else {
       return cov;
     }
+  }
+
+  // Sigma of a planar array's cosines along their own direction (the radius of the unit circle).
+  static double radial_sigma(const Eigen::Matrix2d& cov, const Eigen::Vector2d& u_xy) {
+    const double norm = u_xy.norm();
+    const Eigen::Vector2d r = norm > 0.0 ? Eigen::Vector2d(u_xy / norm) : Eigen::Vector2d(1.0, 0.0);
+    return std::sqrt(std::max(r.dot(cov * r), 0.0));
   }
 
   Eigen::Vector3d coarse_direction() const {
@@ -225,7 +244,11 @@ class Search {
     result_.prior_chi2 = best_prior_chi2_;
     if constexpr (D == 2) {
       result_.cosines_xy = best_u_;
-      result_.u_array = direction_from_cosines(best_u_.x(), best_u_.y(), settings_.half_space);
+      // The excess allowed beyond the unit circle, in |u_xy|^2 (direction_from_cosines' test).
+      const double limit = 1.0 + settings_.plane_excess_sigmas * radial_sigma(cov_fine_, best_u_);
+      result_.u_array = direction_from_cosines(best_u_.x(), best_u_.y(), settings_.half_space,
+                                               std::max(limit * limit - 1.0, 1e-9));
+      result_.on_plane = result_.u_array && best_u_.squaredNorm() > 1.0;
     } else {
       // Onto |u| = 1 along the fit's covariance (linearised constrained least squares).
       const VecD r = best_u_.normalized();
@@ -288,6 +311,10 @@ CycleResolver::CycleResolver(const ArrayGeometry& geometry, double frequency_hz,
       !(*settings.max_wrong_cycle_probability > 0.0 && *settings.max_wrong_cycle_probability < 1.0)) {
     throw std::invalid_argument("cycle resolver max_wrong_cycle_probability must be in (0, 1), got " +
                                 std::to_string(*settings.max_wrong_cycle_probability));
+  }
+  if (!(settings.plane_excess_sigmas >= 0.0) || !std::isfinite(settings.plane_excess_sigmas)) {
+    throw std::invalid_argument("cycle resolver plane_excess_sigmas must be finite and not negative, got " +
+                                std::to_string(settings.plane_excess_sigmas));
   }
   if (!(settings.decision_margin >= 0.0) || !(settings.search_sigmas > 0.0) || settings.max_candidates == 0) {
     throw std::invalid_argument("cycle resolver settings invalid: decision_margin " +

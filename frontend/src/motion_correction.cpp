@@ -290,7 +290,11 @@ std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::v
       const double range_at_rx_m =
           slant_m + range_rate_mps * (t_rx_s - f.t_tx_s) / 2.0 - reference_radial_mps * travel_s / 2.0;
       const double range_at_epoch_m = range_at_rx_m + range_rate_mps * record.epoch_s;
-      const auto u_epoch = array::direction_from_cosines(cos_x_epoch, cos_y_epoch, fix_side(f));
+      // The cosines were a direction's (on the unit circle at most); scaled by the aperture's
+      // eta they may leave it by eta^2 - 1 in |u_xy|^2, which puts the direction on the plane,
+      // not out of existence (the fix's own noise was judged by the cycle search).
+      const auto u_epoch = array::direction_from_cosines(cos_x_epoch, cos_y_epoch, fix_side(f),
+                                                         std::max(aperture_eta * aperture_eta - 1.0, 0.0) + 1e-9);
       const auto p_epoch = range_at_epoch_m > 0.0 && u_epoch
                                ? std::optional<Eigen::Vector3d>(range_at_epoch_m * *u_epoch)
                                : std::nullopt;

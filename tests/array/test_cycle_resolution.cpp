@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -145,10 +146,68 @@ TEST(CycleResolver, LeastSquaresAttainsTheCramerRaoBound) {
   EXPECT_NEAR(var / crb, 1.0, 0.10) << "LS over all elements is efficient for phase data";
 }
 
+// A transponder 1.5 deg below the cross's plane at 27 dB: the cosines' radial sigma
+// (1 / (sqrt(SNR) k d) = 1.6e-3) is 5 times the 3.4e-4 by which |u_xy| is short of 1, so about
+// 40 % of the pings measure |u_xy| > 1. Within 3 radial sigmas those are directions on the
+// plane, not lost, and u_z's stated sigma covers the 0.026 they are off (as it covers the
+// error of the others, whose u_z = sqrt(1 - |u_xy|^2) is far from linear in the noise).
+TEST(CycleResolver, CosinesJustPastTheUnitCircleThroughNoiseGiveADirectionOnThePlane) {
+  const auto g = ArrayGeometry::cross(0.3);
+  const CycleResolver resolver(g, kF0, kC);
+  std::mt19937_64 rng(2024);
+  const double snr = std::pow(10.0, 2.7);
+  const double phase_sigma = 1.0 / std::sqrt(2.0 * snr);
+  const double k = 2.0 * std::numbers::pi * kF0 / kC;
+  const double sigma_r = 1.0 / (std::sqrt(snr) * k * 0.3);
+  const auto u = direction(30.0, 1.5);
+  const int trials = 2000;
+  int resolved = 0, with_direction = 0, on_plane = 0, z_within_2_sigma = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const auto sol = resolver.solve(observe(g, u, phase_sigma, 3e-6, rng));
+    if (sol.status != CycleStatus::resolved) continue;
+    ++resolved;
+    if (!sol.u_array) continue;
+    ++with_direction;
+    const Eigen::Vector3d& v = *sol.u_array;
+    ASSERT_NEAR(v.norm(), 1.0, 1e-12) << "a unit direction";
+    ASSERT_LE(v.z(), 0.0) << "the configured half-space (below)";
+    if (sol.on_plane) {
+      ++on_plane;
+      ASSERT_GT(sol.cosines_xy.squaredNorm(), 1.0) << "on the plane only when the cosines were outside the circle";
+      ASSERT_EQ(v.z(), 0.0) << "the constrained estimate lies on the plane";
+      ASSERT_NEAR(v.head<2>().normalized().dot(sol.cosines_xy.normalized()), 1.0, 1e-12)
+          << "moved radially onto the circle";
+      // On the plane u_z's 2-sigma interval is what |u_xy| = 1 - 2 sigma_r gives,
+      // sqrt(1 - (1 - 2 sigma_r)^2) = 0.057: a sigma of 0.028, not a fixed guess.
+      const double expected = 0.5 * std::sqrt(1.0 - (1.0 - 2.0 * sigma_r) * (1.0 - 2.0 * sigma_r));
+      ASSERT_NEAR(std::sqrt(sol.fine_covariance(2, 2)), expected, 0.01 * expected)
+          << "u_z's sigma on the plane from the cosines' radial sigma";
+    }
+    if (std::abs(v.z() - u.z()) <= 2.0 * std::sqrt(sol.fine_covariance(2, 2))) ++z_within_2_sigma;
+  }
+  ASSERT_GT(resolved, trials * 99 / 100) << "27 dB on a 0.3 m cross at 22 kHz resolves nearly every ping";
+  // Lost only beyond 3 radial sigmas (0.13 % one-sided, 3 expected of 2000); 0.5 % allows
+  // for Poisson scatter of that (10 is 4 sigma above 3).
+  EXPECT_GE(with_direction, resolved - resolved / 200) << "cosines past the circle by noise keep a direction";
+  // P(|u_xy| > 1) = P(N > 3.4e-4 / 1.6e-3 = 0.21) = 0.42; 2000 trials: +-0.011, so 0.35-0.49 is
+  // 6 sigma wide.
+  EXPECT_GT(on_plane, resolved * 35 / 100) << "about 42 % of the pings land past the circle";
+  EXPECT_LT(on_plane, resolved * 49 / 100) << "about 42 % of the pings land past the circle";
+  // The stated sigma must cover the error as a Gaussian's would (>= 95 % within 2 sigma less
+  // 3 binomial sigmas of 2000, 1.5 %): an overstated sigma passes this, so it is also bounded
+  // on the plane above.
+  EXPECT_GE(z_within_2_sigma, with_direction * 935 / 1000) << "u_z's stated sigma covers its error";
+}
+
 TEST(CycleResolver, BadConfigurationIsRejected) {
   const auto g = ArrayGeometry::cross(0.3);
   EXPECT_THROW(CycleResolver(g, 0.0, kC), std::invalid_argument);
   EXPECT_THROW(CycleResolver(g, kF0, -1.0), std::invalid_argument);
+  usbl::array::CycleResolverSettings negative_excess;
+  negative_excess.plane_excess_sigmas = -1.0;
+  EXPECT_THROW(CycleResolver(g, kF0, kC, negative_excess), std::invalid_argument) << "plane_excess_sigmas -1";
+  negative_excess.plane_excess_sigmas = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(CycleResolver(g, kF0, kC, negative_excess), std::invalid_argument) << "plane_excess_sigmas inf";
   const CycleResolver resolver(g, kF0, kC);
   ElementObservations obs;
   obs.phase_rad = {0, 0, 0};

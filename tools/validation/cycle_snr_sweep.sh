@@ -15,6 +15,8 @@
 #              "min_snr_db: 10, detection_threshold_db: 10" (below min_snr_db, 15 dB by default,
 #              a fix is low_snr whatever its cycles)
 #   KEEP=1     keep the recordings (about 0.4 MB per second of recording)
+#   REUSE=1    reprocess a recording kept (KEEP=1) in OUT by an earlier run of the same scenario
+#              and PINGS instead of simulating it again
 # Per SNR: `usbl simulate` (seed = scenario seed + SNR), then `usbl process` with --nav and
 # without, once with the configuration as simulated (`default`) and once per accepted
 # cycle_aid value; every fixes file is scored by cycle_score.py into OUT/sweep.csv, and
@@ -70,8 +72,13 @@ with open(dst, "w", encoding="utf-8") as f:
     yaml.safe_dump(scenario, f, sort_keys=False)
 EOF
   t0=$SECONDS
-  nice -n 10 "$usbl" simulate --scenario "$s" --out "$sim/simulated" > "$sim/simulate.log" 2>&1
-  echo "snr $snr dB: simulated in $((SECONDS - t0)) s"
+  if [ "${REUSE:-0}" = 1 ] && [ -s "$sim/simulated/recording.wav" ] && cmp -s "$s" "$sim/simulated.scenario.yaml"; then
+    echo "snr $snr dB: reusing $sim/simulated"
+  else
+    nice -n 10 "$usbl" simulate --scenario "$s" --out "$sim/simulated" > "$sim/simulate.log" 2>&1
+    cp "$s" "$sim/simulated.scenario.yaml"
+    echo "snr $snr dB: simulated in $((SECONDS - t0)) s"
+  fi
   for aid in default ${AIDS:-auto prior tracker off}; do
     [ -n "${refused[$aid]:-}" ] && continue
     config="$sim/simulated/system.yaml"

@@ -6,7 +6,7 @@
 # as they are (their own seed and SNR), with --nav and without and per accepted
 # processing.cycle_aid.
 #   bash tools/validation/surface_reflection_run.sh [BUILD_DIR] [OUT_DIR] [SCENARIO...]
-# Defaults: build, out/surface_reflection, the three scenarios; PINGS, THRESHOLD, AIDS, KEEP as in
+# Defaults: build, out/surface_reflection, the three scenarios; PINGS, THRESHOLD, AIDS, KEEP, REUSE as in
 # cycle_snr_sweep.sh. Writes OUT/<scenario>/sweep.csv and OUT/summary.csv (all of them).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"

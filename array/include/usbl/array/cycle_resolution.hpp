@@ -47,6 +47,11 @@ struct CycleResolverSettings {
   /// cycles are wrong (DirectionSolution::wrong_cycle_probability) is below this, instead of
   /// by decision_margin; the margin still gives DirectionSolution::single_ping_resolved.
   std::optional<double> max_wrong_cycle_probability;
+  /// A planar array's cosines may leave the unit circle through noise when the transponder
+  /// is near the array's plane: up to this many of their radial sigmas outside it, the
+  /// direction is the constrained one, on the plane (u_z = 0, its covariance saying how poorly
+  /// the elevation is then known); further out no direction exists (u_array empty).
+  double plane_excess_sigmas = 3.0;
 };
 
 /// \brief A Gaussian prior on the direction (from a surveyed position and the navigation, or
@@ -81,8 +86,12 @@ struct DirectionSolution {
   Eigen::Vector2d cosines_xy = Eigen::Vector2d::Zero();         ///< (cos_x, cos_y) from the phases
   Eigen::Vector2d coarse_cosines_xy = Eigen::Vector2d::Zero();  ///< from the envelope arrivals alone
   /// Unit direction in U from the phases; empty when a planar array's cosines leave the unit
-  /// circle by more than 1e-9 (no real direction).
+  /// circle by more than CycleResolverSettings::plane_excess_sigmas of their radial sigma (no
+  /// real direction). Within that excess it is (cosines_xy / |cosines_xy|, 0).
   std::optional<Eigen::Vector3d> u_array;
+  /// A planar array's cosines were outside the unit circle (within the allowed excess) and
+  /// the direction was put on the array's plane.
+  bool on_plane = false;
   /// Unit direction from the envelope arrivals alone (a planar array's cosines clamped to
   /// the unit circle; straight down or up when they are far outside it).
   Eigen::Vector3d coarse_u_array = Eigen::Vector3d(0.0, 0.0, -1.0);
@@ -100,7 +109,10 @@ struct DirectionSolution {
   /// the innovation of the chosen direction against the prediction.
   double prior_chi2 = 0.0;
   /// Covariance of the direction from the phases (fine) and from the envelope (coarse), 3x3
-  /// in U; a planar array's z row and column follow from |u| = 1 (empty direction: zero).
+  /// in U; a planar array's z row and column follow from |u| = 1: linearised away from the
+  /// plane, and near it u_z's sigma is half the larger step from u_z to the ends of the interval
+  /// that |u_xy| +- 2 sigma_r (sigma_r: the cosines' radial sigma) maps to, so that a 2-sigma
+  /// interval of u_z holds the truth as often as the cosines' does (empty direction: zero).
   Eigen::Matrix3d fine_covariance = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d coarse_covariance = Eigen::Matrix3d::Zero();
 };

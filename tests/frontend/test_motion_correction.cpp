@@ -116,6 +116,32 @@ TEST(MotionCorrector, ClosingRangesScaleTheCosinesByEta) {
   }
 }
 
+TEST(MotionCorrector, ADirectionOnThePlaneScaledByEtaStaysOnThePlane) {
+  const auto config = lfm_config();
+  // Closing at 2 m/s on a transponder on the array's plane (cosines on the unit circle, as the
+  // cycle resolver reports a fix whose cosines noise put just past it): eta = 1.0013 scales
+  // |u_xy| to 1.0013, past the circle by the correction alone, which must not make the fix
+  // degenerate_geometry.
+  constexpr double kClosing_mps = 2.0;
+  const double cos_x = 0.6, cos_y = -0.8;
+  std::vector<Fix> fixes;
+  for (int p = 0; p < 11; ++p) {
+    const double t_tx_s = 1.0 + 0.2 * p;
+    fixes.push_back(fix_at(t_tx_s, 150.0 - kClosing_mps * t_tx_s, cos_x, cos_y));
+  }
+  const auto records = MotionCorrector(config).apply(fixes, northward_navigation(0.0));
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    ASSERT_TRUE(records[i].has_value()) << i;
+    EXPECT_GT(records[i]->eta, 1.001) << "the correction scales the cosines past the unit circle";
+    ASSERT_EQ(fixes[i].status, FixStatus::ok) << "a direction on the plane stays a direction: fix " << i;
+    ASSERT_TRUE(fixes[i].p_array_m.has_value()) << i;
+    // Still on the plane (the vessel does not turn), radially along the measured cosines.
+    EXPECT_NEAR(fixes[i].p_array_m->z(), 0.0, 1e-9 * fixes[i].p_array_m->norm()) << "on the plane";
+    EXPECT_NEAR(*fixes[i].cos_x, cos_x, 1e-9) << "the direction along the measured azimuth";
+    EXPECT_NEAR(*fixes[i].cos_y, cos_y, 1e-9) << "the direction along the measured azimuth";
+  }
+}
+
 TEST(MotionCorrector, TooFewFixesUseTheNavigationsRangeRate) {
   const auto config = lfm_config();
   // One fix: no range fit. Direction (0, 0.6, -0.8) in the array = vessel frame, bow north:

@@ -126,7 +126,7 @@ SimulationFiles write_simulation(const ScenarioSimulator& simulator, const std::
     if (const ReferenceTrajectory* moving = simulator.reference_trajectory(j)) {
       // What the carrier's GNSS logged: the antenna with its errors, over the whole recording.
       io::write_reference_track_csv(directory / reference_track_file_name(s.transponders[j]),
-                                    moving->gnss_records(simulator.duration_s()));
+                                    moving->gnss_records(simulator.duration_s(), s.antithetic));
     }
   }
   io::write_navigation_csv(files.navigation, simulator.navigation_records());

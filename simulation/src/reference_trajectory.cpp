@@ -44,10 +44,11 @@ double ReferenceTrajectory::interrogation_arrival_s(double t_tx_s,
   return t_s;
 }
 
-std::vector<io::ReferenceTrackRecord> ReferenceTrajectory::gnss_records(double end_s) const {
+std::vector<io::ReferenceTrackRecord> ReferenceTrajectory::gnss_records(double end_s, bool antithetic) const {
   // Its own stream, apart from the vessel's navigation and the acoustic noise.
   std::mt19937_64 rng(seed_ ^ 0x5EFE2E7CE7AC4ULL);
   std::normal_distribution<double> gauss(0.0, 1.0);
+  const double sign = antithetic ? -1.0 : 1.0;
   std::vector<io::ReferenceTrackRecord> out;
   const double step_s = 1.0 / spec_.gnss_rate_hz;
   const auto count = static_cast<std::size_t>(std::floor(end_s / step_s)) + 2;
@@ -58,7 +59,7 @@ std::vector<io::ReferenceTrackRecord> ReferenceTrajectory::gnss_records(double e
     io::ReferenceTrackRecord r;
     r.time_s = t_s;
     r.antenna_local_m = pose.origin_local_m;
-    for (int axis = 0; axis < 3; ++axis) r.antenna_local_m(axis) += spec_.gnss_sigma_m * gauss(rng);
+    for (int axis = 0; axis < 3; ++axis) r.antenna_local_m(axis) += sign * spec_.gnss_sigma_m * gauss(rng);
     r.attitude = pose.attitude;
     r.sigma_m = spec_.gnss_sigma_m;
     out.push_back(r);

@@ -508,15 +508,16 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source_
   core::parse_yaml_checked(yaml_text, source_name, [&](const YAML::Node& root) {
     const Reader r(source_name, s.warnings);
     if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping at the top level");
-    r.check_keys(
-        root, "",
-        {"name", "description", "seed", "sound_speed_mps", "array", "installation", "transponders", "pings", "track",
-         "motion", "recording", "noise", "propagation", "navigation", "processing", "sound_velocity"});
+    r.check_keys(root, "",
+                 {"name", "description", "seed", "antithetic", "sound_speed_mps", "array", "installation",
+                  "transponders", "pings", "track", "motion", "recording", "noise", "propagation", "navigation",
+                  "processing", "sound_velocity"});
     if (Reader::present(root, "name")) s.name = r.text(root["name"], "name");
     if (Reader::present(root, "description")) s.description = r.text(root["description"], "description");
     const double seed = r.bounded_or(root, "", "seed", 1.0, 0.0, false);
     if (seed != std::floor(seed) || seed > 9.0e15) r.fail(root["seed"], "seed", "must be a whole number");
     s.seed = static_cast<std::uint64_t>(seed);
+    s.antithetic = r.boolean_or(root, "", "antithetic", s.antithetic);
 
     const YAML::Node c_node = r.required(root, "", "sound_speed_mps");
     s.sound_speed_mps = r.number(c_node, "sound_speed_mps");

@@ -467,7 +467,8 @@ void ScenarioSimulator::render_block(std::int64_t block_index, std::vector<doubl
   if (with_noise && scenario_.noise.rms_fs > 0.0) {
     std::mt19937_64 rng(mix(scenario_.seed ^ kNoiseStream) ^ mix(static_cast<std::uint64_t>(block_index)));
     std::normal_distribution<double> gauss(0.0, scenario_.noise.rms_fs);
-    for (double& v : interleaved) v = gauss(rng);
+    const double sign = scenario_.antithetic ? -1.0 : 1.0;
+    for (double& v : interleaved) v = sign * gauss(rng);
   }
   const double t_block_first_s = core::samples_to_seconds(static_cast<double>(n0), fs_hz);
   const double t_block_last_s = core::samples_to_seconds(static_cast<double>(n1 - 1), fs_hz);
@@ -501,6 +502,7 @@ std::vector<positioning::NavRecord> ScenarioSimulator::navigation(bool with_erro
 
   std::mt19937_64 rng(mix(scenario_.seed ^ kNavigationStream));
   std::normal_distribution<double> gauss(0.0, 1.0);
+  const double sign = scenario_.antithetic ? -1.0 : 1.0;
   std::array<double, 6> z{};  // unit-variance Gauss-Markov states: east, north, up, heading, pitch, roll
   std::vector<positioning::NavRecord> records;
   records.reserve(times_s.size());
@@ -508,7 +510,7 @@ std::vector<positioning::NavRecord> ScenarioSimulator::navigation(bool with_erro
     const double dt_s = k == 0 ? 0.0 : times_s[k] - times_s[k - 1];
     const double a = (k == 0 || nav.correlation_time_s <= 0.0) ? 0.0 : std::exp(-dt_s / nav.correlation_time_s);
     const double b = std::sqrt(1.0 - a * a);
-    for (double& state : z) state = a * state + b * gauss(rng);
+    for (double& state : z) state = a * state + b * sign * gauss(rng);
     const auto pose = trajectory_.pose_at(times_s[k]);
     positioning::NavRecord r;
     r.time_s = times_s[k];

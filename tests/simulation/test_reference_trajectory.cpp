@@ -186,3 +186,60 @@ TEST(ReferenceTrajectory, BadKeysNameTheirKey) {
   }
   EXPECT_NE(warnings.find("gnss_rte_hz"), std::string::npos) << warnings;
 }
+
+// The antithetic twin of a seed (docs/simulator.md, "antithetic"): every error draw negated, the
+// rest identical, so that the mean of a run and its twin holds no first-order error. Checked
+// on each stream: the recording's noise, the vessel's navigation and the reference's GNSS.
+TEST(ReferenceTrajectory, TheAntitheticTwinNegatesEveryErrorAndNothingElse) {
+  const std::string text = replace(moving_scenario(), "navigation:\n  rate_hz: 20\n",
+                                   "navigation:\n  rate_hz: 20\n  rtk: {horizontal_m: 0.01, vertical_m: 0.02}\n"
+                                   "  attitude_sigma_deg: {heading: 0.05, pitch: 0.02, roll: 0.02}\n");
+  const ScenarioSimulator run(parse_scenario(text, "s.yaml"));
+  const ScenarioSimulator twin(parse_scenario("antithetic: true\n" + text, "s.yaml"));
+  ASSERT_FALSE(run.scenario().antithetic);
+  ASSERT_TRUE(twin.scenario().antithetic);
+
+  // Recording: noise + signal, and the twin -noise + signal; signal and noise are each 0.01
+  // full scale or less, so 1e-12 is rounding only.
+  std::vector<double> a, b, clean;
+  run.render_block(0, a);
+  twin.render_block(0, b);
+  run.render_block(0, clean, false);
+  ASSERT_EQ(a.size(), b.size());
+  double noise_sum2 = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_NEAR(a[k] + b[k], 2.0 * clean[k], 1e-12) << "sample " << k;
+    noise_sum2 += (a[k] - clean[k]) * (a[k] - clean[k]);
+  }
+  EXPECT_GT(noise_sum2, 0.0) << "the scenario has noise, or the check above cannot fail";
+
+  // Navigation: position and attitude errors opposite, the truth the same.
+  const auto truth = run.true_navigation_records();
+  const auto nav_a = run.navigation_records();
+  const auto nav_b = twin.navigation_records();
+  ASSERT_EQ(nav_a.size(), nav_b.size());
+  double position_error_sum2 = 0.0;
+  for (std::size_t k = 0; k < nav_a.size(); ++k) {
+    const Eigen::Vector3d ea = nav_a[k].origin_local_m - truth[k].origin_local_m;
+    const Eigen::Vector3d eb = nav_b[k].origin_local_m - truth[k].origin_local_m;
+    EXPECT_LT((ea + eb).norm(), 1e-12) << "record " << k;
+    EXPECT_NEAR(std::remainder(nav_a[k].heading_deg - truth[k].heading_deg, 360.0),
+                -std::remainder(nav_b[k].heading_deg - truth[k].heading_deg, 360.0), 1e-9);
+    EXPECT_NEAR(nav_a[k].roll_deg + nav_b[k].roll_deg, 2.0 * truth[k].roll_deg, 1e-12);
+    position_error_sum2 += ea.squaredNorm();
+  }
+  EXPECT_GT(position_error_sum2, 0.0);
+
+  // The reference's GNSS log: antenna errors opposite about the same true antenna.
+  const auto gnss_a = run.reference_trajectory(0)->gnss_records(1.0, run.scenario().antithetic);
+  const auto gnss_b = twin.reference_trajectory(0)->gnss_records(1.0, twin.scenario().antithetic);
+  ASSERT_EQ(gnss_a.size(), gnss_b.size());
+  for (std::size_t k = 0; k < gnss_a.size(); ++k) {
+    const Eigen::Vector3d antenna = run.reference_trajectory(0)->antenna_pose_at(gnss_a[k].time_s).origin_local_m;
+    EXPECT_LT((gnss_a[k].antenna_local_m + gnss_b[k].antenna_local_m - 2.0 * antenna).norm(), 1e-12);
+    EXPECT_GT((gnss_a[k].antenna_local_m - antenna).norm(), 0.0);
+  }
+  // The geometry is the seed's: same replies at the same times.
+  ASSERT_EQ(run.truth().size(), twin.truth().size());
+  for (std::size_t k = 0; k < run.truth().size(); ++k) EXPECT_EQ(run.truth()[k].t_rx_s, twin.truth()[k].t_rx_s);
+}

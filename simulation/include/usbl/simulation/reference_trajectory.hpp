@@ -29,8 +29,9 @@ class ReferenceTrajectory {
   [[nodiscard]] double interrogation_arrival_s(double t_tx_s, const Eigen::Ref<const Eigen::Vector3d>& centre_local_m,
                                                double sound_speed_mps) const;
   /// \brief GNSS records every 1 / gnss_rate_hz from 0 to `end_s`: the antenna plus white
-  /// errors of gnss_sigma_m per axis (deterministic from the seed), the true heading, sigma_m.
-  [[nodiscard]] std::vector<io::ReferenceTrackRecord> gnss_records(double end_s) const;
+  /// errors of gnss_sigma_m per axis (deterministic from the seed; negated when `antithetic`),
+  /// the true heading, sigma_m.
+  [[nodiscard]] std::vector<io::ReferenceTrackRecord> gnss_records(double end_s, bool antithetic = false) const;
   [[nodiscard]] const ReferenceTrajectorySpec& spec() const { return spec_; }
 
  private:

@@ -161,6 +161,10 @@ struct Scenario {
   std::string name;
   std::string description;
   std::uint64_t seed = 1;
+  /// \brief Negate every error draw of the seed (acoustic noise, navigation errors, GNSS of the
+  /// moving references) and nothing else (geometry, motion phases): a run and its antithetic
+  /// twin have exactly opposite first-order errors, so the mean of the pair is the bias.
+  bool antithetic = false;
   double sound_speed_mps = 1500.0;
   Eigen::Matrix3Xd elements_array_m;         ///< column k = element k+1 = WAV channel k
   positioning::Installation installation;    ///< the TRUE installation

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -70,8 +70,12 @@ double peak_flatness(std::span<const std::complex<float>> capture, std::span<con
   return used > 0 ? sum / used : std::nan("");
 }
 
-SampleIntegrityMonitor::SampleIntegrityMonitor(int channel_count, double sample_rate_hz, float absurd_limit)
-    : channels_(channel_count), sample_rate_hz_(sample_rate_hz), absurd_limit_(absurd_limit) {
+SampleIntegrityMonitor::SampleIntegrityMonitor(int channel_count, double sample_rate_hz, float absurd_limit,
+                                               bool within_full_scale)
+    : channels_(channel_count),
+      sample_rate_hz_(sample_rate_hz),
+      absurd_limit_(absurd_limit),
+      skip_absurd_scan_(within_full_scale && absurd_limit >= 1.0f) {
   if (channel_count < 2)
     throw std::invalid_argument("SampleIntegrityMonitor: channel_count must be >= 2, got " +
                                 std::to_string(channel_count));
@@ -89,9 +93,11 @@ void SampleIntegrityMonitor::observe(std::span<float> interleaved, std::int64_t 
   // here did not. A NaN also passes this test; the loop below decides on the floats.
   const auto limit_bits = std::bit_cast<std::int32_t>(absurd_limit_);
   std::int32_t absurd_seen = 0;
-  for (std::size_t j = 0; j < frames * c; ++j) {
-    const std::int32_t magnitude_bits = std::bit_cast<std::int32_t>(interleaved[j]) & 0x7fffffff;
-    absurd_seen |= static_cast<std::int32_t>(magnitude_bits > limit_bits);
+  if (!skip_absurd_scan_) {
+    for (std::size_t j = 0; j < frames * c; ++j) {
+      const std::int32_t magnitude_bits = std::bit_cast<std::int32_t>(interleaved[j]) & 0x7fffffff;
+      absurd_seen |= static_cast<std::int32_t>(magnitude_bits > limit_bits);
+    }
   }
   const bool any_absurd = absurd_seen != 0;
   for (std::size_t j = 0; j < frames * c && any_absurd; ++j) {

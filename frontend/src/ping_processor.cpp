@@ -1055,7 +1055,8 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
   const auto channels = static_cast<std::size_t>(reader.channel_count());
   std::vector<float> block(kBlockFrames * channels);
   std::int64_t done = 0;
-  SampleIntegrityMonitor integrity(reader.channel_count(), reader.sample_rate_hz());
+  SampleIntegrityMonitor integrity(reader.channel_count(), reader.sample_rate_hz(),
+                                   SampleIntegrityMonitor::kDefaultAbsurdLimit, reader.is_integer_pcm());
   // With several threads this loop only checks the samples and feeds the health monitor;
   // the segments filter and search on their own threads.
   std::optional<SplitRecording> split;

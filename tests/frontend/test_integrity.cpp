@@ -155,3 +155,29 @@ TEST(Integrity, BadMonitorSettingsAreRejected) {
   EXPECT_THROW(SampleIntegrityMonitor(4, 0.0), std::invalid_argument);
   EXPECT_THROW(SampleIntegrityMonitor(4, kRate_hz, 0.0f), std::invalid_argument);
 }
+
+TEST(Integrity, SamplesWithinFullScaleSkipOnlyAScanThatCannotFindAnything) {
+  // Within full scale and a limit of at least full scale, no sample can be absurd: the scan is
+  // skipped, the identical-channel check is not. A limit below full scale keeps the scan (a
+  // sample of 0.9 is then absurd), whatever the flag says.
+  std::vector<float> block(4 * 64);
+  for (std::size_t n = 0; n < block.size(); ++n) block[n] = 0.001f * static_cast<float>(n % 97);
+  for (std::size_t n = 0; n < block.size(); n += 4) block[n + 3] = block[n];  // channel 1 copied onto 4
+  block[4 * 10 + 1] = 0.9f;
+  std::vector<float> kept = block;
+  SampleIntegrityMonitor within(4, kRate_hz, SampleIntegrityMonitor::kDefaultAbsurdLimit, true);
+  within.observe(kept, 0);
+  EXPECT_EQ(within.absurd_sample_count(), 0u);
+  EXPECT_EQ(kept, block) << "no sample within full scale is changed";
+  std::vector<Fix> fixes(1);
+  fixes[0].transponder = "T1";
+  fixes[0].t_tx_s = 0.0;
+  fixes[0].status = FixStatus::ok;
+  (void)within.apply(fixes, config());
+  EXPECT_EQ(fixes[0].status, FixStatus::duplicate_channel) << "the identical-channel check still runs";
+  std::vector<float> strict_block = block;
+  SampleIntegrityMonitor strict(4, kRate_hz, 0.5f, true);
+  strict.observe(strict_block, 0);
+  EXPECT_EQ(strict.absurd_sample_count(), 1u) << "a limit below full scale keeps the scan";
+  EXPECT_EQ(strict_block[4 * 10 + 1], 0.0f);
+}

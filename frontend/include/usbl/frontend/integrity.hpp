@@ -48,8 +48,13 @@ inline constexpr double max_peak_flatness = 0.8;
 /// remembers the blocks in which two channels are identical (and not silent).
 class SampleIntegrityMonitor {
  public:
+  static constexpr float kDefaultAbsurdLimit = 1000.0f;  ///< times full scale
   /// \brief Throws std::invalid_argument for channel_count < 2, a non-positive rate or limit.
-  SampleIntegrityMonitor(int channel_count, double sample_rate_hz, float absurd_limit = 1000.0f);
+  /// `within_full_scale`: every sample is known to be within [-1, 1] (integer PCM as read by
+  /// dsp::WavReader), so with a limit of at least 1 no sample can be absurd and the scan for
+  /// them is skipped; the identical-channel check still runs.
+  SampleIntegrityMonitor(int channel_count, double sample_rate_hz, float absurd_limit = kDefaultAbsurdLimit,
+                         bool within_full_scale = false);
   /// \brief `interleaved` holds frames from `first_frame` on; absurd samples are zeroed in place.
   void observe(std::span<float> interleaved, std::int64_t first_frame);
   /// \brief Gives duplicate_channel / bad_sample to the ok (and otherwise usable) fixes whose
@@ -70,6 +75,7 @@ class SampleIntegrityMonitor {
   int channels_;
   double sample_rate_hz_;
   float absurd_limit_;
+  bool skip_absurd_scan_;
   std::vector<std::pair<std::int64_t, int>> absurd_frames_;  ///< (frame, 0-based channel)
   std::vector<IdenticalBlock> identical_;
   std::int64_t blocks_seen_ = 0;

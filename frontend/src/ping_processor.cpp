@@ -25,6 +25,11 @@ namespace {
 
 constexpr std::size_t kNoiseSampleCap = 16384;  // per channel; halved (decimated) when reached
 constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags are correlated anyway
+// Noise samples every 4th grid lag: the grid runs at about 3 to 6 times the reply's band, and
+// |y|^2 of noise stays correlated over about fs / B lags (a 4 kHz sweep at 192 kHz: 48 lags),
+// so the median of every 4th grid lag scatters only ~7 % more than that of every grid lag
+// (4.8 % and 5.1 % relative sd of the median over a 0.19 s window) at a quarter of the cost.
+constexpr std::int64_t kNoiseGridStride = 4;
 constexpr std::size_t kMaxCandidates = 8;       // regional maxima kept per window (first-arrival mode)
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
@@ -237,7 +242,7 @@ void PingProcessor::schedule_windows(double duration_s) {
       w->lag_begin = std::max<std::int64_t>(0, core::first_sample_at_or_after(start_s, sample_rate_hz));
       w->lag_end = std::min(core::first_sample_at_or_after(end_s, sample_rate_hz), last_full_lag + 1);
       w->outside = w->lag_begin >= w->lag_end;
-      w->noise_step = std::max(kNoiseInitialStep, decimation_[k]);  // a multiple of D (powers of two)
+      w->noise_step = std::max(kNoiseInitialStep, kNoiseGridStride * decimation_[k]);  // a multiple of D (powers of 2)
       waiting_.push_back(std::move(w));
     }
   }

@@ -7,6 +7,13 @@
 #include <string>
 
 namespace usbl::dsp {
+namespace {
+// The smallest multiple of `step` (> 0) at or above `value`.
+std::int64_t ceil_multiple(std::int64_t value, std::int64_t step) {
+  const std::int64_t q = value / step;
+  return (q * step < value ? q + 1 : q) * step;
+}
+}  // namespace
 
 std::string_view to_string(ChannelFault fault) {
   switch (fault) {
@@ -137,16 +144,18 @@ void ChannelHealthMonitor::track_runs(std::size_t ch, const float* x, std::int64
 // A segment of C interleaved channels (C known at compile time), frame by frame so the C
 // channels' sums are independent chains in vector lanes; each channel still adds its samples
 // in frame order, so the sums are the same doubles as a channel-by-channel loop's for any
-// sample format. Runs: a run of shortest_run (S) equal samples ending at frame f needs
-// x[f] == x[f-1] == x[f-h] == x[f-S+1] (h = (S-1)/2); where no frame of [a, b) passes that
-// test, no run reaching S samples can end inside (a, b), so only frame a (which may end the
-// run carried in) needs the sample-by-sample logic and the run state at b is the last value
-// change. A channel whose test passes somewhere (a real run, or one chance in ~1e7 per sample
-// of PCM noise) takes the sample-by-sample loop for the segment.
+// sample format. Runs: with P = S / 2 (S = shortest_run, so 2P <= S), a run of at least S
+// equal samples whose last frame is r1 holds frames r1 - 2P + 1 .. r1, and some multiple j of
+// P lies in r1 - P + 1 .. r1, where x[j] == x[j-1] == x[j-h] == x[j-P] (h = P / 2). So testing
+// only every P-th frame still finds every such run ending at or after frame a: where the test
+// passes nowhere, no run reaching S samples ends in [a, b), only frames up to a (which may end
+// the run carried in) need the sample-by-sample logic, and the run state at b is the last
+// value change. When the test passes somewhere (a real run, or, rarely, three equalities in
+// noise) every channel takes the sample-by-sample loop for the segment.
 template <std::size_t C>
 void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, std::int64_t history) {
   const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
-  const std::int64_t far = shortest_run - 1, mid = std::max<std::int64_t>(1, far / 2);
+  const std::int64_t stride = std::max<std::int64_t>(1, shortest_run / 2), mid = std::max<std::int64_t>(1, stride / 2);
   std::array<double, C> sum{}, squares{};
   std::int64_t f = 0;
   if (exact_in_any_order_) {
@@ -181,22 +190,27 @@ void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, st
     sum_[ch] += sum[ch];
     sum_squares_[ch] += squares[ch];
   }
-  // Frames before a lack the history the test needs (or the run has not started yet).
+  // The frames before a (S - 1 frames into the stream or the push) are followed sample by sample.
+  const std::int64_t far = shortest_run - 1;
   std::int64_t a = std::max<std::int64_t>(0, far - history);
   for (std::size_t ch = 0; ch < C; ++ch) {
     if (runs_[ch].start < 0) a = std::max<std::int64_t>(a, 1);
   }
   a = std::min(a, segment);
-  // One flag for all channels (a flat loop over the samples vectorises without shuffles):
-  // when it is set, every channel of the segment takes the sample-by-sample loop.
+  // One flag for all channels (C lanes of a frame at once): when it is set, every channel of
+  // the segment takes the sample-by-sample loop. The tested frames j from a - P + 1 on look
+  // back to j - P >= a - 2P + 1 >= -history: within the push.
   int suspect = 0;
-  const auto width = static_cast<std::ptrdiff_t>(C);
-  const std::ptrdiff_t flat_from = a * width, flat_to = segment * width;
-  const std::ptrdiff_t mid_back = mid * width, far_back = far * width;
-  for (std::ptrdiff_t j = flat_from; j < flat_to; ++j) {
-    const float v = x[j];
-    suspect |= static_cast<int>(v == x[j - width]) & static_cast<int>(v == x[j - mid_back]) &
-               static_cast<int>(v == x[j - far_back]);
+  for (std::int64_t j = ceil_multiple(a - stride + 1, stride); j < segment; j += stride) {
+    const float* now = x + j * static_cast<std::ptrdiff_t>(C);
+    const float* back1 = now - static_cast<std::ptrdiff_t>(C);
+    const float* back_mid = now - mid * static_cast<std::ptrdiff_t>(C);
+    const float* back_far = now - stride * static_cast<std::ptrdiff_t>(C);
+    for (std::size_t ch = 0; ch < C; ++ch) {
+      const float v = now[ch];
+      suspect |=
+          static_cast<int>(v == back1[ch]) & static_cast<int>(v == back_mid[ch]) & static_cast<int>(v == back_far[ch]);
+    }
   }
   for (std::size_t ch = 0; ch < C; ++ch) {
     if (suspect != 0 || a >= segment) {

@@ -4,11 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <random>
-#include <tuple>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 using usbl::dsp::ChannelFault;
@@ -135,8 +136,14 @@ TEST(ChannelHealth, DigitalSilenceEverywhereIsADropoutNotDead) {
 // channels (the frame-major paths) and 3 (the general one): fed in large blocks (the
 // pre-tested path) and one frame at a time (sample by sample throughout), the monitor must
 // find the same faults at the same samples.
+// Shortest runs of 16 (the default), 7 (odd: the test stride S / 2 rounds down) and 2
+// (stride 1), so runs start at every alignment to the stride.
 TEST(ChannelHealth, BlockPathFindsWhatTheSampleLoopFinds) {
-  for (const int channels : {3, 4, 8}) {
+  for (const auto& [channels, shortest_run] :
+       {std::pair{3, 16}, std::pair{4, 16}, std::pair{8, 16}, std::pair{4, 7}, std::pair{8, 7}, std::pair{4, 2}}) {
+    ChannelHealthSettings settings;
+    settings.min_stuck_run_samples = shortest_run;
+    settings.min_zero_run_samples = std::max(shortest_run, 5);
     std::mt19937_64 rng(static_cast<unsigned>(channels));
     std::normal_distribution<double> normal(0.0, 0.002);  // ~65 LSB: adjacent equal samples are common
     const std::int64_t frames = 5 * 2048 + 300;
@@ -156,7 +163,7 @@ TEST(ChannelHealth, BlockPathFindsWhatTheSampleLoopFinds) {
         ++put;
       }
     }
-    ChannelHealthMonitor blocks(channels), single(channels);
+    ChannelHealthMonitor blocks(channels, settings), single(channels, settings);
     std::size_t offset = 0, block = 5000;
     while (offset < x.size()) {
       const std::size_t take = std::min(block * static_cast<std::size_t>(channels), x.size() - offset);
@@ -178,15 +185,15 @@ TEST(ChannelHealth, BlockPathFindsWhatTheSampleLoopFinds) {
       return v;
     };
     const auto from_blocks = sorted(blocks.faults()), from_single = sorted(single.faults());
-    ASSERT_EQ(from_blocks.size(), from_single.size()) << channels << " channels";
+    ASSERT_EQ(from_blocks.size(), from_single.size()) << channels << " channels, shortest run " << shortest_run;
     EXPECT_GE(from_single.size(), 10u) << "most of the 21 runs of >= 16 samples must be found (a few overlap)";
     for (std::size_t i = 0; i < from_single.size(); ++i) {
       const auto& a = from_blocks[i];
       const auto& b = from_single[i];
-      EXPECT_EQ(a.fault, b.fault) << channels << " channels, fault " << i;
-      EXPECT_EQ(a.channel, b.channel) << channels << " channels, fault " << i;
-      EXPECT_EQ(a.first, b.first) << channels << " channels, fault " << i;
-      EXPECT_EQ(a.last, b.last) << channels << " channels, fault " << i;
+      EXPECT_EQ(a.fault, b.fault) << channels << " channels, shortest run " << shortest_run << ", fault " << i;
+      EXPECT_EQ(a.channel, b.channel) << channels << " channels, shortest run " << shortest_run << ", fault " << i;
+      EXPECT_EQ(a.first, b.first) << channels << " channels, shortest run " << shortest_run << ", fault " << i;
+      EXPECT_EQ(a.last, b.last) << channels << " channels, shortest run " << shortest_run << ", fault " << i;
     }
   }
 }

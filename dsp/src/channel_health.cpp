@@ -13,6 +13,64 @@ std::int64_t ceil_multiple(std::int64_t value, std::int64_t step) {
   const std::int64_t q = value / step;
   return (q * step < value ? q + 1 : q) * step;
 }
+
+// The one-time CPU check of the sums' wide variant.
+bool cpu_has_avx2() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  static const bool has = __builtin_cpu_supports("avx2") != 0;
+  return has;
+#else
+  return false;
+#endif
+}
+
+// Sums of k / 2^15 and k^2 / 2^30 over at most 2^23 samples are multiples of 2^-30 below
+// 2^23: every partial sum is exact, so partial sums per slot of a flat group of 16 samples
+// (16 / C frames; a contiguous loop that vectorises) give the same doubles in any order and
+// on any vector width. Returns the frames summed (whole groups); the rest is the caller's.
+template <std::size_t C>
+[[gnu::always_inline]] inline std::int64_t code_sums_body(const float* x, std::int64_t frames,
+                                                         std::array<double, C>& sum,
+                                                         std::array<double, C>& squares) {
+  constexpr std::size_t kGroup = 16;
+  static_assert(kGroup % C == 0);
+  constexpr auto kFrames = static_cast<std::int64_t>(kGroup / C);
+  std::array<double, kGroup> sum_g{}, squares_g{};
+  std::int64_t f = 0;
+  for (; f + kFrames <= frames; f += kFrames) {
+    const float* group = x + static_cast<std::size_t>(f) * C;
+    for (std::size_t i = 0; i < kGroup; ++i) {
+      const auto v = static_cast<double>(group[i]);
+      sum_g[i] += v;
+      squares_g[i] += v * v;
+    }
+  }
+  for (std::size_t i = 0; i < kGroup; ++i) {
+    sum[i % C] += sum_g[i];
+    squares[i % C] += squares_g[i];
+  }
+  return f;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define USBL_HAVE_AVX2_VARIANT 1
+// The same loop compiled for AVX2 (four doubles a step instead of two), used when the CPU has
+// it; FMA is not enabled, so every product and sum is the one of the default build.
+template <std::size_t C>
+[[gnu::target("avx2")]] std::int64_t code_sums_avx2(const float* x, std::int64_t frames, std::array<double, C>& sum,
+                                                    std::array<double, C>& squares) {
+  return code_sums_body<C>(x, frames, sum, squares);
+}
+#endif
+
+template <std::size_t C>
+std::int64_t add_16_bit_code_sums(const float* x, std::int64_t frames, std::array<double, C>& sum,
+                                  std::array<double, C>& squares) {
+#ifdef USBL_HAVE_AVX2_VARIANT
+  if (cpu_has_avx2()) return code_sums_avx2<C>(x, frames, sum, squares);
+#endif
+  return code_sums_body<C>(x, frames, sum, squares);
+}
 }  // namespace
 
 std::string_view to_string(ChannelFault fault) {
@@ -158,27 +216,7 @@ void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, st
   const std::int64_t stride = std::max<std::int64_t>(1, shortest_run / 2), mid = std::max<std::int64_t>(1, stride / 2);
   std::array<double, C> sum{}, squares{};
   std::int64_t f = 0;
-  if (exact_in_any_order_) {
-    // Sums of k / 2^15 and k^2 / 2^30 over at most 2^23 samples are multiples of 2^-30
-    // below 2^23: every partial sum is exact, so partial sums per slot of a flat group of 8
-    // samples (8 / C frames; a contiguous loop that vectorises) give the same doubles.
-    constexpr std::size_t kGroup = 8;
-    static_assert(kGroup % C == 0);
-    constexpr auto kFrames = static_cast<std::int64_t>(kGroup / C);
-    std::array<double, kGroup> sum_g{}, squares_g{};
-    for (; f + kFrames <= segment; f += kFrames) {
-      const float* group = x + static_cast<std::size_t>(f) * C;
-      for (std::size_t i = 0; i < kGroup; ++i) {
-        const auto v = static_cast<double>(group[i]);
-        sum_g[i] += v;
-        squares_g[i] += v * v;
-      }
-    }
-    for (std::size_t i = 0; i < kGroup; ++i) {
-      sum[i % C] += sum_g[i];
-      squares[i % C] += squares_g[i];
-    }
-  }
+  if (exact_in_any_order_) f = add_16_bit_code_sums<C>(x, segment, sum, squares);
   for (; f < segment; ++f) {
     const float* frame = x + static_cast<std::size_t>(f) * C;
     for (std::size_t ch = 0; ch < C; ++ch) {

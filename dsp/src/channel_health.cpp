@@ -1,5 +1,11 @@
 #include <usbl/dsp/channel_health.hpp>
 
+#include "cpu_features.hpp"
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,14 +20,30 @@ std::int64_t ceil_multiple(std::int64_t value, std::int64_t step) {
   return (q * step < value ? q + 1 : q) * step;
 }
 
-// The one-time CPU check of the sums' wide variant.
-bool cpu_has_avx2() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-  static const bool has = __builtin_cpu_supports("avx2") != 0;
-  return has;
-#else
-  return false;
+// Non-zero when some channel c has now[c] == p[c] == q[c] == r[c] (float equality: -0 equals
+// +0, NaN equals nothing). Four floats at a time in SSE2 (every x86-64 has it); the scalar
+// form compiles to a compare and two flag tests per sample.
+template <std::size_t C>
+int all_three_equal(const float* now, const float* p, const float* q, const float* r) {
+#ifdef __SSE2__
+  if constexpr (C % 4 == 0) {
+    int found = 0;
+    for (std::size_t c = 0; c < C; c += 4) {
+      const __m128 v = _mm_loadu_ps(now + c);
+      const __m128 same =
+          _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(v, _mm_loadu_ps(p + c)), _mm_cmpeq_ps(v, _mm_loadu_ps(q + c))),
+                     _mm_cmpeq_ps(v, _mm_loadu_ps(r + c)));
+      found |= _mm_movemask_ps(same);
+    }
+    return found;
+  }
 #endif
+  int found = 0;
+  for (std::size_t c = 0; c < C; ++c) {
+    const float v = now[c];
+    found |= static_cast<int>(v == p[c]) & static_cast<int>(v == q[c]) & static_cast<int>(v == r[c]);
+  }
+  return found;
 }
 
 // Sums of k / 2^15 and k^2 / 2^30 over at most 2^23 samples are multiples of 2^-30 below
@@ -30,8 +52,7 @@ bool cpu_has_avx2() {
 // on any vector width. Returns the frames summed (whole groups); the rest is the caller's.
 template <std::size_t C>
 [[gnu::always_inline]] inline std::int64_t code_sums_body(const float* x, std::int64_t frames,
-                                                         std::array<double, C>& sum,
-                                                         std::array<double, C>& squares) {
+                                                          std::array<double, C>& sum, std::array<double, C>& squares) {
   constexpr std::size_t kGroup = 16;
   static_assert(kGroup % C == 0);
   constexpr auto kFrames = static_cast<std::int64_t>(kGroup / C);
@@ -52,8 +73,7 @@ template <std::size_t C>
   return f;
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define USBL_HAVE_AVX2_VARIANT 1
+#ifdef USBL_DSP_AVX2_VARIANTS
 // The same loop compiled for AVX2 (four doubles a step instead of two), used when the CPU has
 // it; FMA is not enabled, so every product and sum is the one of the default build.
 template <std::size_t C>
@@ -66,8 +86,8 @@ template <std::size_t C>
 template <std::size_t C>
 std::int64_t add_16_bit_code_sums(const float* x, std::int64_t frames, std::array<double, C>& sum,
                                   std::array<double, C>& squares) {
-#ifdef USBL_HAVE_AVX2_VARIANT
-  if (cpu_has_avx2()) return code_sums_avx2<C>(x, frames, sum, squares);
+#ifdef USBL_DSP_AVX2_VARIANTS
+  if (detail::cpu_has_avx2()) return code_sums_avx2<C>(x, frames, sum, squares);
 #endif
   return code_sums_body<C>(x, frames, sum, squares);
 }
@@ -241,14 +261,8 @@ void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, st
   int suspect = 0;
   for (std::int64_t j = ceil_multiple(a - stride + 1, stride); j < segment; j += stride) {
     const float* now = x + j * static_cast<std::ptrdiff_t>(C);
-    const float* back1 = now - static_cast<std::ptrdiff_t>(C);
-    const float* back_mid = now - mid * static_cast<std::ptrdiff_t>(C);
-    const float* back_far = now - stride * static_cast<std::ptrdiff_t>(C);
-    for (std::size_t ch = 0; ch < C; ++ch) {
-      const float v = now[ch];
-      suspect |=
-          static_cast<int>(v == back1[ch]) & static_cast<int>(v == back_mid[ch]) & static_cast<int>(v == back_far[ch]);
-    }
+    suspect |= all_three_equal<C>(now, now - static_cast<std::ptrdiff_t>(C), now - mid * static_cast<std::ptrdiff_t>(C),
+                                  now - stride * static_cast<std::ptrdiff_t>(C));
   }
   for (std::size_t ch = 0; ch < C; ++ch) {
     if (suspect != 0 || a >= segment) {

@@ -1,5 +1,7 @@
 #include <usbl/dsp/detection.hpp>
 
+#include "cpu_features.hpp"
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -8,6 +10,55 @@
 #include <numbers>
 
 namespace usbl::dsp {
+namespace {
+// |y|^2 written out in reals: std::norm of a complex<float> may go through abs() and is not
+// vectorised.
+[[gnu::always_inline]] inline float power_of(const std::complex<float>& y) {
+  const float re = y.real(), im = y.imag();
+  return re * re + im * im;
+}
+
+// Lags are independent: each adds its channels in channel order, the loop over lags is the
+// one that vectorises. Four channels (the cross) with the count fixed at compile time.
+template <std::size_t C>
+[[gnu::always_inline]] inline void channel_powers_body(const std::complex<float>* const* rows, std::size_t count,
+                                                       double* powers) {
+  if constexpr (C == 0) {
+    return;
+  } else {
+    std::array<const std::complex<float>*, C> r{};
+    for (std::size_t ch = 0; ch < C; ++ch) r[ch] = rows[ch];
+    for (std::size_t i = 0; i < count; ++i) {
+      double p = 0.0;
+      for (std::size_t ch = 0; ch < C; ++ch) p += static_cast<double>(power_of(r[ch][i]));
+      powers[i] = p;
+    }
+  }
+}
+
+[[gnu::always_inline]] inline void channel_powers_any(std::span<const std::complex<float>* const> rows,
+                                                      std::size_t count, double* powers) {
+  if (rows.size() == 4) return channel_powers_body<4>(rows.data(), count, powers);
+  std::fill_n(powers, count, 0.0);
+  for (const auto* row : rows) {
+    for (std::size_t i = 0; i < count; ++i) powers[i] += static_cast<double>(power_of(row[i]));
+  }
+}
+
+#ifdef USBL_DSP_AVX2_VARIANTS
+[[gnu::target("avx2")]] void channel_powers_avx2(std::span<const std::complex<float>* const> rows, std::size_t count,
+                                                 double* powers) {
+  channel_powers_any(rows, count, powers);
+}
+#endif
+}  // namespace
+
+void sum_channel_powers(std::span<const std::complex<float>* const> rows, std::size_t count, double* powers) {
+#ifdef USBL_DSP_AVX2_VARIANTS
+  if (detail::cpu_has_avx2()) return channel_powers_avx2(rows, count, powers);
+#endif
+  channel_powers_any(rows, count, powers);
+}
 
 double noise_power_from_median(std::span<float> powers) {
   if (powers.empty()) return 0.0;

@@ -30,7 +30,7 @@ constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags 
 // so the median of every 4th grid lag scatters only ~7 % more than that of every grid lag
 // (4.8 % and 5.1 % relative sd of the median over a 0.19 s window) at a quarter of the cost.
 constexpr std::int64_t kNoiseGridStride = 4;
-constexpr std::size_t kMaxCandidates = 8;       // regional maxima kept per window (first-arrival mode)
+constexpr std::size_t kMaxCandidates = 8;  // regional maxima kept per window (first-arrival mode)
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   const std::int64_t q = a / b;
@@ -385,9 +385,9 @@ struct PingProcessor::BlockView {
   std::int64_t s;    // block start lag
   std::int64_t hop;  // lags the block advances
   std::int64_t K, D, T;
-  std::size_t c;                   // channels
-  const Grid& out;                 // grid index g_block + j = lag s + j D
-  const Grid& tail;                // grid indices g_tail .. g_block - 1
+  std::size_t c;     // channels
+  const Grid& out;   // grid index g_block + j = lag s + j D
+  const Grid& tail;  // grid indices g_tail .. g_block - 1
   std::int64_t g_block, g_end, g_tail;
 
   BlockView(const PingProcessor& p, std::size_t transponder, std::int64_t block_start)
@@ -504,13 +504,21 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   // vectorises), then the scan for the peak.
   constexpr std::size_t kChunk = 256;
   std::array<double, kChunk> powers{};
+  std::vector<const std::complex<float>*> rows(c);
   for (std::int64_t chunk_m = first_m; chunk_m < hi; chunk_m += static_cast<std::int64_t>(kChunk) * D) {
     const auto idx0 = static_cast<std::size_t>((chunk_m - s) / D);
     const auto count = std::min(kChunk, static_cast<std::size_t>(ceil_div(hi - chunk_m, D)));
-    std::fill_n(powers.begin(), count, 0.0);
-    for (std::size_t ch = 0; ch < c; ++ch) {
-      const std::complex<float>* row = out[ch].data() + idx0;
-      for (std::size_t i = 0; i < count; ++i) powers[i] += std::norm(row[i]);
+    for (std::size_t ch = 0; ch < c; ++ch) rows[ch] = out[ch].data() + idx0;
+    dsp::sum_channel_powers(rows, count, powers.data());
+    if (region <= 0) {
+      // The pending candidate is the window's running maximum: the lag-by-lag scan ends on the
+      // chunk's first largest lag if that beats it, so only that lag is offered.
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < count; ++i) best = powers[i] > powers[best] ? i : best;
+      if (w.pending.lag < 0 || powers[best] > w.pending.power) {
+        start(w.pending, chunk_m + static_cast<std::int64_t>(best) * D, powers[best]);
+      }
+      continue;
     }
     for (std::size_t i = 0; i < count; ++i) {
       const std::int64_t m = chunk_m + static_cast<std::int64_t>(i) * D;
@@ -611,8 +619,8 @@ std::optional<PingProcessor::ElementTiming> PingProcessor::time_elements(const W
     const auto exclusion = static_cast<std::int64_t>(replica_length_[w.transponder]) + K;
     const auto& all = w.noise[ch];
     const auto total = static_cast<std::int64_t>(all.size());
-    const std::int64_t cut_first = std::clamp<std::int64_t>(
-        floor_div(chosen.lag - exclusion - w.lag_begin - 1, w.noise_step) + 1, 0, total);
+    const std::int64_t cut_first =
+        std::clamp<std::int64_t>(floor_div(chosen.lag - exclusion - w.lag_begin - 1, w.noise_step) + 1, 0, total);
     const std::int64_t cut_end =
         std::clamp<std::int64_t>(floor_div(chosen.lag + exclusion - w.lag_begin, w.noise_step) + 1, cut_first, total);
     noise_samples.assign(all.begin(), all.begin() + cut_first);
@@ -1020,8 +1028,8 @@ FrontEndOptions front_end_options(const io::ProcessingConfig& processing) {
   return options;
 }
 
-void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels,
-                          double sample_rate_hz, std::int64_t frames) {
+void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels, double sample_rate_hz,
+                          std::int64_t frames) {
   const int elements = static_cast<int>(config.elements_array_m.cols());
   if (channels != elements) {
     throw core::InputError(name + ": recording has " + std::to_string(channels) +

@@ -23,6 +23,11 @@ namespace usbl::dsp {
 /// `powers` is scratch: its contents afterwards are unspecified. Returns 0 for an empty input.
 [[nodiscard]] double noise_power_from_median(std::span<float> powers);
 
+/// \brief The detection statistic of `count` lags: powers[i] = sum over the rows (channels),
+/// in row order and in double, of |rows[ch][i]|^2 (each |y|^2 in float). The same doubles on
+/// every CPU (an AVX2 variant where available only widens the loop over lags).
+void sum_channel_powers(std::span<const std::complex<float>* const> rows, std::size_t count, double* powers);
+
 /// \brief Power threshold `threshold_db` above a noise power.
 [[nodiscard]] double threshold_power(double noise_power, double threshold_db);
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <complex>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -104,3 +105,28 @@ TEST(Detection, PhaseSlopeOfAShiftedCarrierAndThePhaseAtTheSubSamplePeak) {
 }
 
 }  // namespace
+
+// The detection statistic must not depend on the CPU's vector width: each lag's channels are
+// added in channel order in double, as the plain loop below does, for the cross's four
+// channels and for other counts, over lengths that are not multiples of any vector width.
+TEST(Detection, ChannelPowerSumsAreThePlainLoopsDoubles) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  for (const std::size_t channels : {1u, 3u, 4u, 8u}) {
+    for (const std::size_t count : {1u, 7u, 256u, 259u}) {
+      std::vector<std::vector<std::complex<float>>> y(channels, std::vector<std::complex<float>>(count));
+      for (auto& row : y) {
+        for (auto& v : row) v = {normal(rng) * 1e3f, normal(rng) * 1e-3f};
+      }
+      std::vector<const std::complex<float>*> rows;
+      for (const auto& row : y) rows.push_back(row.data());
+      std::vector<double> got(count, -1.0);
+      usbl::dsp::sum_channel_powers(rows, count, got.data());
+      for (std::size_t i = 0; i < count; ++i) {
+        double want = 0.0;
+        for (std::size_t ch = 0; ch < channels; ++ch) want += std::norm(y[ch][i]);
+        ASSERT_EQ(got[i], want) << channels << " channels, " << count << " lags, lag " << i;
+      }
+    }
+  }
+}

@@ -3,6 +3,8 @@
 
 #include <fftw3.h>
 
+#include "cpu_features.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,6 +15,57 @@
 
 namespace usbl::dsp {
 namespace {
+// The two per-block loops of the baseband bank, written out in reals (std::complex<float>'s
+// operator* checks for NaN/inf, C99 Annex G, and is not vectorised), with an AVX2 variant
+// (no FMA: each product and sum rounds as in the default build, so the outputs are the same
+// floats on every CPU).
+// out[i] = x[i] * h[i] for `count` bins.
+[[gnu::always_inline]] inline void multiply_bins_body(const fftwf_complex* __restrict x,
+                                                      const std::complex<float>* __restrict h, std::size_t count,
+                                                      fftwf_complex* __restrict out) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const float xr = x[i][0], xi = x[i][1], hr = h[i].real(), hi = h[i].imag();
+    out[i][0] = xr * hr - xi * hi;
+    out[i][1] = xr * hi + xi * hr;
+  }
+}
+
+// out[j] = z[j] * (rr + i ri) for `count` samples; written through the floats of `out`
+// (std::complex<float> is an array of two floats) so the loop vectorises.
+[[gnu::always_inline]] inline void rotate_body(const fftwf_complex* __restrict z, std::size_t count, float rr, float ri,
+                                               std::complex<float>* out_complex) {
+  float* __restrict out = reinterpret_cast<float*>(out_complex);
+  for (std::size_t j = 0; j < count; ++j) {
+    const float zr = z[j][0], zi = z[j][1];
+    out[2 * j] = zr * rr - zi * ri;
+    out[2 * j + 1] = zr * ri + zi * rr;
+  }
+}
+
+#ifdef USBL_DSP_AVX2_VARIANTS
+[[gnu::target("avx2")]] void multiply_bins_avx2(const fftwf_complex* x, const std::complex<float>* h, std::size_t count,
+                                                fftwf_complex* out) {
+  multiply_bins_body(x, h, count, out);
+}
+[[gnu::target("avx2")]] void rotate_avx2(const fftwf_complex* z, std::size_t count, float rr, float ri,
+                                         std::complex<float>* out) {
+  rotate_body(z, count, rr, ri, out);
+}
+#endif
+
+void multiply_bins(const fftwf_complex* x, const std::complex<float>* h, std::size_t count, fftwf_complex* out) {
+#ifdef USBL_DSP_AVX2_VARIANTS
+  if (detail::cpu_has_avx2()) return multiply_bins_avx2(x, h, count, out);
+#endif
+  multiply_bins_body(x, h, count, out);
+}
+
+void rotate(const fftwf_complex* z, std::size_t count, float rr, float ri, std::complex<float>* out) {
+#ifdef USBL_DSP_AVX2_VARIANTS
+  if (detail::cpu_has_avx2()) return rotate_avx2(z, count, rr, ri, out);
+#endif
+  rotate_body(z, count, rr, ri, out);
+}
 
 // FFTW's planner is not thread-safe; plan creation and destruction are serialised.
 std::mutex& planner_mutex() {
@@ -309,15 +362,8 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
         // The usual case, a band inside the positive half: bins straight from the r2c output.
         // Two straight runs (below the centre into the top slots, from it into the bottom
         // ones) instead of a slot test per bin, so each loop vectorises.
-        const fftwf_complex* x = p.half_spectrum;
-        const std::complex<float>* hk = h.data();
         const auto multiply = [&](std::size_t k_begin, std::size_t k_end, std::size_t slot_begin) {
-          for (std::size_t i = 0; i < k_end - k_begin; ++i) {
-            const std::size_t kk = k_begin + i, slot = slot_begin + i;
-            const float xr = x[kk][0], xi = x[kk][1], hr = hk[kk].real(), hi = hk[kk].imag();
-            small[slot][0] = xr * hr - xi * hi;
-            small[slot][1] = xr * hi + xi * hr;
-          }
+          multiply_bins(p.half_spectrum + k_begin, h.data() + k_begin, k_end - k_begin, small + slot_begin);
         };
         const auto centre = static_cast<std::size_t>(band.centre_bin);
         multiply(static_cast<std::size_t>(k_first), centre, static_cast<std::size_t>(k_first - band.centre_bin + w));
@@ -335,10 +381,7 @@ void MatchedFilterBank::process(std::span<const float> input, std::span<const st
       const fftwf_complex* z = p.small_out[r];
       auto out = outputs[r];
       const std::size_t count = output_samples(r);
-      const float rr = rotation.real(), ri = rotation.imag();
-      for (std::size_t j = 0; j < count; ++j) {
-        out[j] = std::complex<float>(z[j][0] * rr - z[j][1] * ri, z[j][0] * ri + z[j][1] * rr);
-      }
+      rotate(z, count, rotation.real(), rotation.imag(), out.data());
     }
     return;
   }

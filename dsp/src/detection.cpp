@@ -83,7 +83,20 @@ double noise_power_from_median(std::span<float> powers) {
   auto pattern_bucket = [](std::size_t ordered) {
     return ordered < kBuckets / 2 ? kBuckets - 1 - ordered : ordered - kBuckets / 2;
   };
+  // The walk in steps of 16 buckets while a whole step stays below the rank (a step's buckets
+  // are contiguous patterns, descending for negative values and ascending for positive ones),
+  // then bucket by bucket: noise powers leave the 2048 negative buckets and most of the low
+  // positive ones empty.
+  constexpr std::size_t kStep = 16;
   std::size_t below = 0, ordered = 0;
+  while (true) {
+    const std::size_t first = ordered < kBuckets / 2 ? kBuckets - kStep - ordered : ordered - kBuckets / 2;
+    std::uint32_t step_total = 0;
+    for (std::size_t b = 0; b < kStep; ++b) step_total += counts[first + b];
+    if (below + step_total > rank) break;
+    below += step_total;
+    ordered += kStep;
+  }
   while (below + counts[pattern_bucket(ordered)] <= rank) below += counts[pattern_bucket(ordered++)];
   const auto wanted = static_cast<std::uint32_t>(pattern_bucket(ordered));
   // The bucket's members packed to the front without a branch: every sample is written at

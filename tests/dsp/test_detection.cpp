@@ -33,7 +33,7 @@ TEST(Detection, MedianNoiseFloorIsTheMiddleElementOfTheSortedPowers) {
   // method: sizes on both sides of the histogram path, ties, zeros and negative values.
   std::mt19937_64 rng(7);
   std::exponential_distribution<float> exponential(1.0f);
-  for (const std::size_t n : {1U, 2U, 3U, 1000U, 1023U, 1024U, 1025U, 4800U, 16384U, 100001U}) {
+  for (const std::size_t n : {1U, 2U, 3U, 1000U, 1023U, 1024U, 1025U, 1122U, 4800U, 16384U, 100001U}) {
     for (int variant = 0; variant < 3; ++variant) {
       std::vector<float> powers(n);
       for (auto& p : powers) p = exponential(rng);

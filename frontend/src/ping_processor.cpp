@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -39,6 +40,26 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {
 
 std::int64_t ceil_div(std::int64_t a, std::int64_t b) {
   return -floor_div(-a, b);
+}
+
+// |x| >= level (x a finite float, level > 0 a double) as a compare of the magnitude's bit
+// pattern with that of the smallest float at or above level: for non-negative floats the
+// patterns, as signed integers, are in the values' order, and integer compares vectorise.
+std::int32_t magnitude_bits_at_or_above(double level) {
+  if (!(level <= std::numeric_limits<float>::max())) {
+    return std::bit_cast<std::int32_t>(std::numeric_limits<float>::infinity());
+  }
+  float t = static_cast<float>(level);
+  if (static_cast<double>(t) < level) t = std::nextafter(t, std::numeric_limits<float>::infinity());
+  return std::bit_cast<std::int32_t>(t);
+}
+
+bool any_magnitude_bits_at_or_above(const float* x, std::size_t n, std::int32_t threshold_bits) {
+  std::int32_t found = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    found |= static_cast<std::int32_t>((std::bit_cast<std::int32_t>(x[j]) & 0x7fffffff) >= threshold_bits);
+  }
+  return found != 0;
 }
 
 std::vector<double> ping_times(const io::PingSchedule& schedule, double duration_s) {
@@ -462,13 +483,9 @@ struct PingProcessor::BlockView {
     const std::size_t last =
         std::min(static_cast<std::size_t>(m - s + D) + processor.replica_length_[k], pending[0].size());
     cand.clipped = false;
+    const std::int32_t clip_bits = magnitude_bits_at_or_above(processor.options_.clip_level);
     for (std::size_t ch = 0; ch < c && !cand.clipped; ++ch) {
-      for (std::size_t j = first; j < last; ++j) {
-        if (std::abs(pending[ch][j]) >= processor.options_.clip_level) {
-          cand.clipped = true;
-          break;
-        }
-      }
+      cand.clipped = any_magnitude_bits_at_or_above(pending[ch].data() + first, last - first, clip_bits);
     }
   }
 };

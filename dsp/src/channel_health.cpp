@@ -257,9 +257,11 @@ void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, st
   a = std::min(a, segment);
   // One flag for all channels (C lanes of a frame at once): when it is set, every channel of
   // the segment takes the sample-by-sample loop. The tested frames j from a - P + 1 on look
-  // back to j - P >= a - 2P + 1 >= -history: within the push.
+  // back to j - P >= a - 2P + 1 >= -history: within the push. A segment shorter than a goes
+  // sample by sample anyway (and a, cut to its length, no longer bounds the look-back).
   int suspect = 0;
-  for (std::int64_t j = ceil_multiple(a - stride + 1, stride); j < segment; j += stride) {
+  const std::int64_t first_tested = a < segment ? ceil_multiple(a - stride + 1, stride) : segment;
+  for (std::int64_t j = first_tested; j < segment; j += stride) {
     const float* now = x + j * static_cast<std::ptrdiff_t>(C);
     suspect |= all_three_equal<C>(now, now - static_cast<std::ptrdiff_t>(C), now - mid * static_cast<std::ptrdiff_t>(C),
                                   now - stride * static_cast<std::ptrdiff_t>(C));

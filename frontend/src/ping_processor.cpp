@@ -406,9 +406,9 @@ struct PingProcessor::BlockView {
   std::int64_t s;    // block start lag
   std::int64_t hop;  // lags the block advances
   std::int64_t K, D, T;
-  std::size_t c;     // channels
-  const Grid& out;   // grid index g_block + j = lag s + j D
-  const Grid& tail;  // grid indices g_tail .. g_block - 1
+  std::size_t c;                   // channels
+  const Grid& out;                 // grid index g_block + j = lag s + j D
+  const Grid& tail;                // grid indices g_tail .. g_block - 1
   std::int64_t g_block, g_end, g_tail;
 
   BlockView(const PingProcessor& p, std::size_t transponder, std::int64_t block_start)
@@ -636,8 +636,8 @@ std::optional<PingProcessor::ElementTiming> PingProcessor::time_elements(const W
     const auto exclusion = static_cast<std::int64_t>(replica_length_[w.transponder]) + K;
     const auto& all = w.noise[ch];
     const auto total = static_cast<std::int64_t>(all.size());
-    const std::int64_t cut_first =
-        std::clamp<std::int64_t>(floor_div(chosen.lag - exclusion - w.lag_begin - 1, w.noise_step) + 1, 0, total);
+    const std::int64_t cut_first = std::clamp<std::int64_t>(
+        floor_div(chosen.lag - exclusion - w.lag_begin - 1, w.noise_step) + 1, 0, total);
     const std::int64_t cut_end =
         std::clamp<std::int64_t>(floor_div(chosen.lag + exclusion - w.lag_begin, w.noise_step) + 1, cut_first, total);
     noise_samples.assign(all.begin(), all.begin() + cut_first);
@@ -1045,8 +1045,8 @@ FrontEndOptions front_end_options(const io::ProcessingConfig& processing) {
   return options;
 }
 
-void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels, double sample_rate_hz,
-                          std::int64_t frames) {
+void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels,
+                          double sample_rate_hz, std::int64_t frames) {
   const int elements = static_cast<int>(config.elements_array_m.cols());
   if (channels != elements) {
     throw core::InputError(name + ": recording has " + std::to_string(channels) +

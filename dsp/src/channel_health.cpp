@@ -1,5 +1,11 @@
 #include <usbl/dsp/channel_health.hpp>
 
+#include "cpu_features.hpp"
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -7,6 +13,85 @@
 #include <string>
 
 namespace usbl::dsp {
+namespace {
+// The smallest multiple of `step` (> 0) at or above `value`.
+std::int64_t ceil_multiple(std::int64_t value, std::int64_t step) {
+  const std::int64_t q = value / step;
+  return (q * step < value ? q + 1 : q) * step;
+}
+
+// Non-zero when some channel c has now[c] == p[c] == q[c] == r[c] (float equality: -0 equals
+// +0, NaN equals nothing). Four floats at a time in SSE2 (every x86-64 has it); the scalar
+// form compiles to a compare and two flag tests per sample.
+template <std::size_t C>
+int all_three_equal(const float* now, const float* p, const float* q, const float* r) {
+#ifdef __SSE2__
+  if constexpr (C % 4 == 0) {
+    int found = 0;
+    for (std::size_t c = 0; c < C; c += 4) {
+      const __m128 v = _mm_loadu_ps(now + c);
+      const __m128 same =
+          _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(v, _mm_loadu_ps(p + c)), _mm_cmpeq_ps(v, _mm_loadu_ps(q + c))),
+                     _mm_cmpeq_ps(v, _mm_loadu_ps(r + c)));
+      found |= _mm_movemask_ps(same);
+    }
+    return found;
+  }
+#endif
+  int found = 0;
+  for (std::size_t c = 0; c < C; ++c) {
+    const float v = now[c];
+    found |= static_cast<int>(v == p[c]) & static_cast<int>(v == q[c]) & static_cast<int>(v == r[c]);
+  }
+  return found;
+}
+
+// Sums of k / 2^15 and k^2 / 2^30 over at most 2^23 samples are multiples of 2^-30 below
+// 2^23: every partial sum is exact, so partial sums per slot of a flat group of 16 samples
+// (16 / C frames; a contiguous loop that vectorises) give the same doubles in any order and
+// on any vector width. Returns the frames summed (whole groups); the rest is the caller's.
+template <std::size_t C>
+[[gnu::always_inline]] inline std::int64_t code_sums_body(const float* x, std::int64_t frames,
+                                                          std::array<double, C>& sum, std::array<double, C>& squares) {
+  constexpr std::size_t kGroup = 16;
+  static_assert(kGroup % C == 0);
+  constexpr auto kFrames = static_cast<std::int64_t>(kGroup / C);
+  std::array<double, kGroup> sum_g{}, squares_g{};
+  std::int64_t f = 0;
+  for (; f + kFrames <= frames; f += kFrames) {
+    const float* group = x + static_cast<std::size_t>(f) * C;
+    for (std::size_t i = 0; i < kGroup; ++i) {
+      const auto v = static_cast<double>(group[i]);
+      sum_g[i] += v;
+      squares_g[i] += v * v;
+    }
+  }
+  for (std::size_t i = 0; i < kGroup; ++i) {
+    sum[i % C] += sum_g[i];
+    squares[i % C] += squares_g[i];
+  }
+  return f;
+}
+
+#ifdef USBL_DSP_AVX2_VARIANTS
+// The same loop compiled for AVX2 (four doubles a step instead of two), used when the CPU has
+// it; FMA is not enabled, so every product and sum is the one of the default build.
+template <std::size_t C>
+[[gnu::target("avx2")]] std::int64_t code_sums_avx2(const float* x, std::int64_t frames, std::array<double, C>& sum,
+                                                    std::array<double, C>& squares) {
+  return code_sums_body<C>(x, frames, sum, squares);
+}
+#endif
+
+template <std::size_t C>
+std::int64_t add_16_bit_code_sums(const float* x, std::int64_t frames, std::array<double, C>& sum,
+                                  std::array<double, C>& squares) {
+#ifdef USBL_DSP_AVX2_VARIANTS
+  if (detail::cpu_has_avx2()) return code_sums_avx2<C>(x, frames, sum, squares);
+#endif
+  return code_sums_body<C>(x, frames, sum, squares);
+}
+}  // namespace
 
 std::string_view to_string(ChannelFault fault) {
   switch (fault) {
@@ -137,39 +222,21 @@ void ChannelHealthMonitor::track_runs(std::size_t ch, const float* x, std::int64
 // A segment of C interleaved channels (C known at compile time), frame by frame so the C
 // channels' sums are independent chains in vector lanes; each channel still adds its samples
 // in frame order, so the sums are the same doubles as a channel-by-channel loop's for any
-// sample format. Runs: a run of shortest_run (S) equal samples ending at frame f needs
-// x[f] == x[f-1] == x[f-h] == x[f-S+1] (h = (S-1)/2); where no frame of [a, b) passes that
-// test, no run reaching S samples can end inside (a, b), so only frame a (which may end the
-// run carried in) needs the sample-by-sample logic and the run state at b is the last value
-// change. A channel whose test passes somewhere (a real run, or one chance in ~1e7 per sample
-// of PCM noise) takes the sample-by-sample loop for the segment.
+// sample format. Runs: with P = S / 2 (S = shortest_run, so 2P <= S), a run of at least S
+// equal samples whose last frame is r1 holds frames r1 - 2P + 1 .. r1, and some multiple j of
+// P lies in r1 - P + 1 .. r1, where x[j] == x[j-1] == x[j-h] == x[j-P] (h = P / 2). So testing
+// only every P-th frame still finds every such run ending at or after frame a: where the test
+// passes nowhere, no run reaching S samples ends in [a, b), only frames up to a (which may end
+// the run carried in) need the sample-by-sample logic, and the run state at b is the last
+// value change. When the test passes somewhere (a real run, or, rarely, three equalities in
+// noise) every channel takes the sample-by-sample loop for the segment.
 template <std::size_t C>
 void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, std::int64_t history) {
   const std::int64_t shortest_run = std::min(settings_.min_zero_run_samples, settings_.min_stuck_run_samples);
-  const std::int64_t far = shortest_run - 1, mid = std::max<std::int64_t>(1, far / 2);
+  const std::int64_t stride = std::max<std::int64_t>(1, shortest_run / 2), mid = std::max<std::int64_t>(1, stride / 2);
   std::array<double, C> sum{}, squares{};
   std::int64_t f = 0;
-  if (exact_in_any_order_) {
-    // Sums of k / 2^15 and k^2 / 2^30 over at most 2^23 samples are multiples of 2^-30
-    // below 2^23: every partial sum is exact, so partial sums per slot of a flat group of 8
-    // samples (8 / C frames; a contiguous loop that vectorises) give the same doubles.
-    constexpr std::size_t kGroup = 8;
-    static_assert(kGroup % C == 0);
-    constexpr auto kFrames = static_cast<std::int64_t>(kGroup / C);
-    std::array<double, kGroup> sum_g{}, squares_g{};
-    for (; f + kFrames <= segment; f += kFrames) {
-      const float* group = x + static_cast<std::size_t>(f) * C;
-      for (std::size_t i = 0; i < kGroup; ++i) {
-        const auto v = static_cast<double>(group[i]);
-        sum_g[i] += v;
-        squares_g[i] += v * v;
-      }
-    }
-    for (std::size_t i = 0; i < kGroup; ++i) {
-      sum[i % C] += sum_g[i];
-      squares[i % C] += squares_g[i];
-    }
-  }
+  if (exact_in_any_order_) f = add_16_bit_code_sums<C>(x, segment, sum, squares);
   for (; f < segment; ++f) {
     const float* frame = x + static_cast<std::size_t>(f) * C;
     for (std::size_t ch = 0; ch < C; ++ch) {
@@ -181,22 +248,23 @@ void ChannelHealthMonitor::push_segment(const float* x, std::int64_t segment, st
     sum_[ch] += sum[ch];
     sum_squares_[ch] += squares[ch];
   }
-  // Frames before a lack the history the test needs (or the run has not started yet).
+  // The frames before a (S - 1 frames into the stream or the push) are followed sample by sample.
+  const std::int64_t far = shortest_run - 1;
   std::int64_t a = std::max<std::int64_t>(0, far - history);
   for (std::size_t ch = 0; ch < C; ++ch) {
     if (runs_[ch].start < 0) a = std::max<std::int64_t>(a, 1);
   }
   a = std::min(a, segment);
-  // One flag for all channels (a flat loop over the samples vectorises without shuffles):
-  // when it is set, every channel of the segment takes the sample-by-sample loop.
+  // One flag for all channels (C lanes of a frame at once): when it is set, every channel of
+  // the segment takes the sample-by-sample loop. The tested frames j from a - P + 1 on look
+  // back to j - P >= a - 2P + 1 >= -history: within the push. A segment shorter than a goes
+  // sample by sample anyway (and a, cut to its length, no longer bounds the look-back).
   int suspect = 0;
-  const auto width = static_cast<std::ptrdiff_t>(C);
-  const std::ptrdiff_t flat_from = a * width, flat_to = segment * width;
-  const std::ptrdiff_t mid_back = mid * width, far_back = far * width;
-  for (std::ptrdiff_t j = flat_from; j < flat_to; ++j) {
-    const float v = x[j];
-    suspect |= static_cast<int>(v == x[j - width]) & static_cast<int>(v == x[j - mid_back]) &
-               static_cast<int>(v == x[j - far_back]);
+  const std::int64_t first_tested = a < segment ? ceil_multiple(a - stride + 1, stride) : segment;
+  for (std::int64_t j = first_tested; j < segment; j += stride) {
+    const float* now = x + j * static_cast<std::ptrdiff_t>(C);
+    suspect |= all_three_equal<C>(now, now - static_cast<std::ptrdiff_t>(C), now - mid * static_cast<std::ptrdiff_t>(C),
+                                  now - stride * static_cast<std::ptrdiff_t>(C));
   }
   for (std::size_t ch = 0; ch < C; ++ch) {
     if (suspect != 0 || a >= segment) {

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -25,7 +26,12 @@ namespace {
 
 constexpr std::size_t kNoiseSampleCap = 16384;  // per channel; halved (decimated) when reached
 constexpr std::int64_t kNoiseInitialStep = 8;   // every 8th lag: adjacent lags are correlated anyway
-constexpr std::size_t kMaxCandidates = 8;       // regional maxima kept per window (first-arrival mode)
+// Noise samples every 4th grid lag: the grid runs at about 3 to 6 times the reply's band, and
+// |y|^2 of noise stays correlated over about fs / B lags (a 4 kHz sweep at 192 kHz: 48 lags),
+// so the median of every 4th grid lag scatters only ~7 % more than that of every grid lag
+// (4.8 % and 5.1 % relative sd of the median over a 0.19 s window) at a quarter of the cost.
+constexpr std::int64_t kNoiseGridStride = 4;
+constexpr std::size_t kMaxCandidates = 8;  // regional maxima kept per window (first-arrival mode)
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {
   const std::int64_t q = a / b;
@@ -34,6 +40,26 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {
 
 std::int64_t ceil_div(std::int64_t a, std::int64_t b) {
   return -floor_div(-a, b);
+}
+
+// |x| >= level (x a finite float, level > 0 a double) as a compare of the magnitude's bit
+// pattern with that of the smallest float at or above level: for non-negative floats the
+// patterns, as signed integers, are in the values' order, and integer compares vectorise.
+std::int32_t magnitude_bits_at_or_above(double level) {
+  if (!(level <= std::numeric_limits<float>::max())) {
+    return std::bit_cast<std::int32_t>(std::numeric_limits<float>::infinity());
+  }
+  float t = static_cast<float>(level);
+  if (static_cast<double>(t) < level) t = std::nextafter(t, std::numeric_limits<float>::infinity());
+  return std::bit_cast<std::int32_t>(t);
+}
+
+bool any_magnitude_bits_at_or_above(const float* x, std::size_t n, std::int32_t threshold_bits) {
+  std::int32_t found = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    found |= static_cast<std::int32_t>((std::bit_cast<std::int32_t>(x[j]) & 0x7fffffff) >= threshold_bits);
+  }
+  return found != 0;
 }
 
 std::vector<double> ping_times(const io::PingSchedule& schedule, double duration_s) {
@@ -237,7 +263,7 @@ void PingProcessor::schedule_windows(double duration_s) {
       w->lag_begin = std::max<std::int64_t>(0, core::first_sample_at_or_after(start_s, sample_rate_hz));
       w->lag_end = std::min(core::first_sample_at_or_after(end_s, sample_rate_hz), last_full_lag + 1);
       w->outside = w->lag_begin >= w->lag_end;
-      w->noise_step = std::max(kNoiseInitialStep, decimation_[k]);  // a multiple of D (powers of two)
+      w->noise_step = std::max(kNoiseInitialStep, kNoiseGridStride * decimation_[k]);  // a multiple of D (powers of 2)
       waiting_.push_back(std::move(w));
     }
   }
@@ -457,13 +483,9 @@ struct PingProcessor::BlockView {
     const std::size_t last =
         std::min(static_cast<std::size_t>(m - s + D) + processor.replica_length_[k], pending[0].size());
     cand.clipped = false;
+    const std::int32_t clip_bits = magnitude_bits_at_or_above(processor.options_.clip_level);
     for (std::size_t ch = 0; ch < c && !cand.clipped; ++ch) {
-      for (std::size_t j = first; j < last; ++j) {
-        if (std::abs(pending[ch][j]) >= processor.options_.clip_level) {
-          cand.clipped = true;
-          break;
-        }
-      }
+      cand.clipped = any_magnitude_bits_at_or_above(pending[ch].data() + first, last - first, clip_bits);
     }
   }
 };
@@ -499,13 +521,21 @@ void PingProcessor::update_window(Window& w, std::size_t k, std::int64_t s) {
   // vectorises), then the scan for the peak.
   constexpr std::size_t kChunk = 256;
   std::array<double, kChunk> powers{};
+  std::vector<const std::complex<float>*> rows(c);
   for (std::int64_t chunk_m = first_m; chunk_m < hi; chunk_m += static_cast<std::int64_t>(kChunk) * D) {
     const auto idx0 = static_cast<std::size_t>((chunk_m - s) / D);
     const auto count = std::min(kChunk, static_cast<std::size_t>(ceil_div(hi - chunk_m, D)));
-    std::fill_n(powers.begin(), count, 0.0);
-    for (std::size_t ch = 0; ch < c; ++ch) {
-      const std::complex<float>* row = out[ch].data() + idx0;
-      for (std::size_t i = 0; i < count; ++i) powers[i] += std::norm(row[i]);
+    for (std::size_t ch = 0; ch < c; ++ch) rows[ch] = out[ch].data() + idx0;
+    dsp::sum_channel_powers(rows, count, powers.data());
+    if (region <= 0) {
+      // The pending candidate is the window's running maximum: the lag-by-lag scan ends on the
+      // chunk's first largest lag if that beats it, so only that lag is offered.
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < count; ++i) best = powers[i] > powers[best] ? i : best;
+      if (w.pending.lag < 0 || powers[best] > w.pending.power) {
+        start(w.pending, chunk_m + static_cast<std::int64_t>(best) * D, powers[best]);
+      }
+      continue;
     }
     for (std::size_t i = 0; i < count; ++i) {
       const std::int64_t m = chunk_m + static_cast<std::int64_t>(i) * D;
@@ -1055,7 +1085,8 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
   const auto channels = static_cast<std::size_t>(reader.channel_count());
   std::vector<float> block(kBlockFrames * channels);
   std::int64_t done = 0;
-  SampleIntegrityMonitor integrity(reader.channel_count(), reader.sample_rate_hz());
+  SampleIntegrityMonitor integrity(reader.channel_count(), reader.sample_rate_hz(),
+                                   SampleIntegrityMonitor::kDefaultAbsurdLimit, reader.is_integer_pcm());
   // With several threads this loop only checks the samples and feeds the health monitor;
   // the segments filter and search on their own threads.
   std::optional<SplitRecording> split;

@@ -144,6 +144,20 @@ MatchedFilterBank::MatchedFilterBank(std::vector<std::vector<std::complex<float>
   build(fft_size, baseband);
 }
 
+MatchedFilterBank::MatchedFilterBank(const MatchedFilterBank& other)
+    : fft_size_(other.fft_size_),
+      hop_samples_(other.hop_samples_),
+      max_replica_length_(other.max_replica_length_),
+      replicas_(other.replicas_),
+      replica_energy_(other.replica_energy_),
+      baseband_(other.baseband_),
+      bands_(other.bands_),
+      plans_(std::make_unique<Plans>(other.fft_size_)) {
+  plans_->conj_replica_spectra = other.plans_->conj_replica_spectra;
+  if (!baseband_) return;
+  for (const Band& band : bands_) plans_->add_small(fft_size_ / band.decimation);
+}
+
 MatchedFilterBank::~MatchedFilterBank() = default;
 
 void MatchedFilterBank::build(std::size_t fft_size, std::optional<BasebandSettings> baseband) {

@@ -196,8 +196,41 @@ PingProcessor::PingProcessor(const io::SystemConfig& config, double sample_rate_
   const double duration_s = core::samples_to_seconds(static_cast<double>(frame_count), sample_rate_hz);
   pings_ = ping_times(config.pings, duration_s);
   schedule_windows(duration_s);
+  allocate_stream();
+}
 
-  const std::size_t n_tr = config.transponders.size();
+PingProcessor::PingProcessor(const PingProcessor& prototype, std::int64_t lag_from, std::int64_t lag_to)
+    : config_(prototype.config_),
+      geometry_(prototype.geometry_),
+      sample_rate_hz_(prototype.sample_rate_hz_),
+      channels_(prototype.channels_),
+      frame_count_(prototype.frame_count_),
+      options_(prototype.options_),
+      bank_(std::make_unique<dsp::MatchedFilterBank>(*prototype.bank_)),
+      resolvers_(prototype.resolvers_),
+      aided_resolvers_(prototype.aided_resolvers_),
+      rms_bandwidth_hz_(prototype.rms_bandwidth_hz_),
+      first_arrival_region_samples_(prototype.first_arrival_region_samples_),
+      replica_length_(prototype.replica_length_),
+      pings_(prototype.pings_),
+      spread_samples_(prototype.spread_samples_),
+      decimation_(prototype.decimation_),
+      tail_grid_(prototype.tail_grid_),
+      health_(prototype.channels_, prototype.options_.health) {
+  if (prototype.role_ == StreamRole::health_only || prototype.next_waiting_ != 0 || !prototype.active_.empty()) {
+    throw std::logic_error("PingProcessor: a segment's prototype must not have searched a window");
+  }
+  // The prototype's windows are sorted by start lag: the segment's are one run of them.
+  const auto by_lag = [](const auto& w, std::int64_t lag) { return w->lag_begin < lag; };
+  const auto first = std::lower_bound(prototype.waiting_.begin(), prototype.waiting_.end(), lag_from, by_lag);
+  const auto last = std::lower_bound(first, prototype.waiting_.end(), lag_to, by_lag);
+  for (auto it = first; it != last; ++it) waiting_.push_back(std::make_unique<Window>(**it));
+  allocate_stream();
+  start_segment();
+}
+
+void PingProcessor::allocate_stream() {
+  const std::size_t n_tr = config_.transponders.size();
   pending_.assign(static_cast<std::size_t>(channels_), {});
   for (auto& p : pending_) p.reserve(bank_->fft_size() * 2);
   outputs_.resize(n_tr);
@@ -870,8 +903,12 @@ void PingProcessor::restrict_to_segment(std::int64_t lag_from, std::int64_t lag_
   if (frames_seen_ != 0 || role_ != StreamRole::whole) {
     throw std::logic_error("PingProcessor::restrict_to_segment after a push or a change of role");
   }
-  role_ = StreamRole::segment;
   std::erase_if(waiting_, [&](const auto& w) { return w->lag_begin < lag_from || w->lag_begin >= lag_to; });
+  start_segment();
+}
+
+void PingProcessor::start_segment() {
+  role_ = StreamRole::segment;
   if (waiting_.empty()) return;
   // A window is activated by the block whose hop reaches lag_begin - K; starting two hops
   // before that block fills the tails its first captures may read from.
@@ -1059,7 +1096,7 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
   // With several threads this loop only checks the samples and feeds the health monitor;
   // the segments filter and search on their own threads.
   std::optional<SplitRecording> split;
-  if (threads > 1) split.emplace(config, reader.path(), processor, threads, options);
+  if (threads > 1) split.emplace(reader.path(), processor, threads);
   while (const std::int64_t got = reader.read(block)) {
     // NaN or Inf (float recordings only) would poison every FFT block they touch: refuse
     // the file, naming the first bad sample. Integer PCM cannot hold them.

@@ -79,16 +79,17 @@ void run_segment(PingProcessor& segment, dsp::WavReader& reader, std::vector<flo
 
 }  // namespace
 
-SplitRecording::SplitRecording(const io::SystemConfig& config, const std::filesystem::path& path, PingProcessor& whole,
-                               std::size_t threads, const FrontEndOptions& options)
-    : config_(config), path_(path), options_(options), whole_(whole) {
+SplitRecording::SplitRecording(const std::filesystem::path& path, PingProcessor& whole, std::size_t threads)
+    : path_(path), whole_(whole) {
   if (threads < 1) throw std::invalid_argument("threads must be at least 1, got " + std::to_string(threads));
   const dsp::WavReader probe(path);
-  sample_rate_hz_ = probe.sample_rate_hz();
   channels_ = probe.channel_count();
   frames_ = probe.frame_count();
   lead_in_frames_ = whole.segment_lead_in_frames();
   ranges_ = chunk_ranges(frames_, whole.hop_samples(), threads);
+  // Every chunk copies this one's set-up; it is never pushed.
+  prototype_ = std::make_unique<PingProcessor>(whole, std::numeric_limits<std::int64_t>::min(),
+                                               std::numeric_limits<std::int64_t>::max());
   whole.monitor_health_only();
   for (std::size_t t = 1; t < threads; ++t) {
     workers_.push_back(std::make_unique<Worker>());
@@ -109,9 +110,7 @@ SplitRecording::~SplitRecording() {
 }
 
 std::unique_ptr<PingProcessor> SplitRecording::make_chunk(std::size_t k) const {
-  auto chunk = std::make_unique<PingProcessor>(config_, sample_rate_hz_, channels_, frames_, options_);
-  chunk->restrict_to_segment(ranges_[k].first, ranges_[k].second);
-  return chunk;
+  return std::make_unique<PingProcessor>(*prototype_, ranges_[k].first, ranges_[k].second);
 }
 
 void SplitRecording::run_worker() {

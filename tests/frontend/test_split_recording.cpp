@@ -134,7 +134,7 @@ TEST(SplitRecording, ChunksCoverTheRecordingOnTheBlockGridAndShrinkTowardsItsEnd
   const usbl::dsp::WavReader probe(wav);
   for (const std::size_t threads : {2U, 3U}) {
     PingProcessor whole(c, probe.sample_rate_hz(), probe.channel_count(), probe.frame_count());
-    SplitRecording split(c, wav, whole, threads, {});
+    SplitRecording split(wav, whole, threads);
     // The identity test above means something only if the recording is cut into more chunks
     // than threads, so that chunks change hands.
     ASSERT_GT(split.chunk_count(), 2 * threads) << threads << " threads";
@@ -156,7 +156,7 @@ TEST(SplitRecording, ChunksCoverTheRecordingOnTheBlockGridAndShrinkTowardsItsEnd
     EXPECT_EQ(whole.finish().size(), static_cast<std::size_t>(2 * kPings)) << threads << " threads";
   }
   PingProcessor whole(c, probe.sample_rate_hz(), probe.channel_count(), probe.frame_count());
-  EXPECT_THROW(SplitRecording(c, wav, whole, 0, {}), std::invalid_argument) << "threads must be at least 1";
+  EXPECT_THROW(SplitRecording(wav, whole, 0), std::invalid_argument) << "threads must be at least 1";
   std::filesystem::remove_all(temp_path("x").parent_path());
 }
 

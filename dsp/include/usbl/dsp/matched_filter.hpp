@@ -65,7 +65,10 @@ class MatchedFilterBank {
   MatchedFilterBank(std::vector<std::vector<std::complex<float>>> replicas, std::size_t fft_size,
                     std::optional<BasebandSettings> baseband = std::nullopt);
   ~MatchedFilterBank();
-  MatchedFilterBank(const MatchedFilterBank&) = delete;
+  /// \brief The same filters (replicas, spectra, baseband kernels) with work buffers and
+  /// plans of its own, so the copy and the original may run on different threads; the
+  /// replicas are not sampled and transformed again. Outputs identical bit for bit.
+  MatchedFilterBank(const MatchedFilterBank& other);
   MatchedFilterBank& operator=(const MatchedFilterBank&) = delete;
 
   [[nodiscard]] std::size_t fft_size() const { return fft_size_; }

@@ -70,6 +70,12 @@ class PingProcessor {
   /// names the value).
   PingProcessor(const io::SystemConfig& config, double sample_rate_hz, int channel_count, std::int64_t frame_count,
                 FrontEndOptions options = {});
+  /// \brief A segment of the same recording as `prototype` (a processor that has searched no
+  /// window yet), as the prototype after restrict_to_segment(lag_from, lag_to) would be: the
+  /// replicas, spectra, resolvers and schedule are copied, not built again, so cutting a
+  /// recording into many segments costs one set-up. Throws std::logic_error when the prototype
+  /// monitors health only or has begun searching.
+  PingProcessor(const PingProcessor& prototype, std::int64_t lag_from, std::int64_t lag_to);
   ~PingProcessor();
   PingProcessor(const PingProcessor&) = delete;
   PingProcessor& operator=(const PingProcessor&) = delete;
@@ -169,6 +175,8 @@ class PingProcessor {
                                          double gate_direction) const;
   void apply_health(std::vector<positioning::Fix>& fixes);
   void activate_windows(std::int64_t upto_lag);
+  void allocate_stream();
+  void start_segment();
   void drain(bool whole_stream);
   enum class StreamRole { whole, segment, health_only };
   StreamRole role_ = StreamRole::whole;
@@ -270,8 +278,7 @@ void check_recording_fits(const io::SystemConfig& config, const std::string& nam
 /// still running (after an error in the caller's loop).
 class SplitRecording {
  public:
-  SplitRecording(const io::SystemConfig& config, const std::filesystem::path& path, PingProcessor& whole,
-                 std::size_t threads, const FrontEndOptions& options);
+  SplitRecording(const std::filesystem::path& path, PingProcessor& whole, std::size_t threads);
   ~SplitRecording();
   SplitRecording(const SplitRecording&) = delete;
   SplitRecording& operator=(const SplitRecording&) = delete;
@@ -290,11 +297,9 @@ class SplitRecording {
 
  private:
   struct Worker;
-  io::SystemConfig config_;
   std::filesystem::path path_;
-  FrontEndOptions options_;
   PingProcessor& whole_;
-  double sample_rate_hz_ = 0.0;
+  std::unique_ptr<const PingProcessor> prototype_;
   int channels_ = 0;
   std::int64_t frames_ = 0;
   std::int64_t lead_in_frames_ = 0;

@@ -317,6 +317,40 @@ TEST(MatchedFilter, BasebandDecimatesANarrowBand) {
   EXPECT_EQ(bank.output_samples(0) * d, bank.hop_samples());
 }
 
+TEST(MatchedFilter, CopyFiltersBitForBitLikeTheOriginal) {
+  // Two transponders in baseband mode and one at full rate: the copy shares no buffer with the
+  // original and gives the same floats, block after block (its plans are its own).
+  const std::vector<ReplySpec> specs{lfm(20000.0, 24000.0, 0.004, 0.2), lfm(27000.0, 31000.0, 0.004, 0.2)};
+  for (const bool baseband : {true, false}) {
+    const std::optional<usbl::dsp::BasebandSettings> settings =
+        baseband ? std::optional<usbl::dsp::BasebandSettings>{usbl::dsp::BasebandSettings{}} : std::nullopt;
+    MatchedFilterBank original(specs, 192000.0, 8192, settings);
+    MatchedFilterBank copy(original);
+    ASSERT_EQ(copy.hop_samples(), original.hop_samples());
+    std::vector<float> x(8192);
+    std::vector<std::vector<cf>> out_a(2), out_b(2);
+    for (std::size_t r = 0; r < 2; ++r) {
+      ASSERT_EQ(copy.decimation(r), original.decimation(r));
+      out_a[r].resize(original.output_samples(r));
+      out_b[r].resize(copy.output_samples(r));
+    }
+    std::vector<std::span<cf>> spans_a{out_a[0], out_a[1]}, spans_b{out_b[0], out_b[1]};
+    for (std::int64_t block = 0; block < 3; ++block) {
+      for (std::size_t n = 0; n < x.size(); ++n) {
+        x[n] = static_cast<float>(std::sin(0.7 * static_cast<double>(n) + static_cast<double>(block)) +
+                                  0.3 * usbl::dsp::reply_real(specs[1], static_cast<double>(n) / 192000.0 - 0.01));
+      }
+      const auto first_lag = block * static_cast<std::int64_t>(original.hop_samples());
+      original.process(x, spans_a, first_lag);
+      copy.process(x, spans_b, first_lag);
+      for (std::size_t r = 0; r < 2; ++r) {
+        EXPECT_TRUE(out_a[r] == out_b[r]) << (baseband ? "baseband" : "full rate") << ", replica " << r << ", block "
+                                          << block;
+      }
+    }
+  }
+}
+
 TEST(MatchedFilter, RowInterpolationIsTheSingleRowValue) {
   // The batched form the front end uses for all channels at one lag must give each row the
   // float interpolate_baseband() gives (the same taps added in the same order), for 1 to 9

@@ -172,4 +172,25 @@ TEST(SplitRecording, SegmentRolesAreSetBeforeTheFirstPush) {
   EXPECT_THROW((void)segment.finish(), std::logic_error) << "a segment is completed by finish_segment";
 }
 
+TEST(SplitRecording, SegmentCopiedFromAPrototypeStartsWhereARestrictedOneDoes) {
+  const auto c = config("");
+  const PingProcessor prototype(c, kRate_hz, 4, 96000);
+  // Lags around the second ping's windows (t_tx 0.30 s), and a range holding no window.
+  for (const auto& [from, to] : {std::pair<std::int64_t, std::int64_t>{20000, 40000}, {0, 1000}, {90000, 96000}}) {
+    PingProcessor restricted(c, kRate_hz, 4, 96000);
+    restricted.restrict_to_segment(from, to);
+    const PingProcessor copied(prototype, from, to);
+    EXPECT_EQ(copied.first_frame(), restricted.first_frame()) << "lags [" << from << ", " << to << ")";
+    EXPECT_EQ(copied.segment_done(), restricted.segment_done()) << "lags [" << from << ", " << to << ")";
+  }
+  EXPECT_FALSE(PingProcessor(prototype, 20000, 40000).segment_done()) << "the second ping's windows start here";
+  PingProcessor health(c, kRate_hz, 4, 96000);
+  health.monitor_health_only();
+  EXPECT_THROW(PingProcessor(health, 0, 96000), std::logic_error) << "a health-only processor holds no windows";
+  PingProcessor searched(c, kRate_hz, 4, 96000);
+  std::vector<float> silence(4 * 48000, 0.0f);
+  searched.push(silence);
+  EXPECT_THROW(PingProcessor(searched, 0, 96000), std::logic_error) << "its first windows are already searched";
+}
+
 }  // namespace

@@ -230,6 +230,11 @@ PingProcessor::PingProcessor(const PingProcessor& prototype, std::int64_t lag_fr
 }
 
 void PingProcessor::allocate_stream() {
+  // One fix (and at most one reply span and one piece of evidence) per window: reserved once,
+  // so that neither growing nor adopting segments copies them again.
+  fixes_.reserve(waiting_.size());
+  reply_spans_.reserve(waiting_.size());
+  evidence_.reserve(waiting_.size());
   const std::size_t n_tr = config_.transponders.size();
   pending_.assign(static_cast<std::size_t>(channels_), {});
   for (auto& p : pending_) p.reserve(bank_->fft_size() * 2);
@@ -934,7 +939,8 @@ void PingProcessor::finish_segment() {
 }
 
 void PingProcessor::adopt_segment(PingProcessor& segment) {
-  fixes_.insert(fixes_.end(), segment.fixes_.begin(), segment.fixes_.end());
+  fixes_.insert(fixes_.end(), std::make_move_iterator(segment.fixes_.begin()),
+                std::make_move_iterator(segment.fixes_.end()));
   reply_spans_.insert(reply_spans_.end(), std::make_move_iterator(segment.reply_spans_.begin()),
                       std::make_move_iterator(segment.reply_spans_.end()));
   evidence_.insert(evidence_.end(), std::make_move_iterator(segment.evidence_.begin()),

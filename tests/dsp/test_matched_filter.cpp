@@ -344,8 +344,8 @@ TEST(MatchedFilter, CopyFiltersBitForBitLikeTheOriginal) {
       original.process(x, spans_a, first_lag);
       copy.process(x, spans_b, first_lag);
       for (std::size_t r = 0; r < 2; ++r) {
-        EXPECT_TRUE(out_a[r] == out_b[r]) << (baseband ? "baseband" : "full rate") << ", replica " << r << ", block "
-                                          << block;
+        EXPECT_TRUE(out_a[r] == out_b[r])
+            << (baseband ? "baseband" : "full rate") << ", replica " << r << ", block " << block;
       }
     }
   }

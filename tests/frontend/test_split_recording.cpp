@@ -134,7 +134,7 @@ TEST(SplitRecording, ChunksCoverTheRecordingOnTheBlockGridAndShrinkTowardsItsEnd
   const usbl::dsp::WavReader probe(wav);
   for (const std::size_t threads : {2U, 3U}) {
     PingProcessor whole(c, probe.sample_rate_hz(), probe.channel_count(), probe.frame_count());
-    SplitRecording split(c, wav, whole, threads, {});
+    SplitRecording split(wav, whole, threads);
     // The identity test above means something only if the recording is cut into more chunks
     // than threads, so that chunks change hands.
     ASSERT_GT(split.chunk_count(), 2 * threads) << threads << " threads";
@@ -156,7 +156,7 @@ TEST(SplitRecording, ChunksCoverTheRecordingOnTheBlockGridAndShrinkTowardsItsEnd
     EXPECT_EQ(whole.finish().size(), static_cast<std::size_t>(2 * kPings)) << threads << " threads";
   }
   PingProcessor whole(c, probe.sample_rate_hz(), probe.channel_count(), probe.frame_count());
-  EXPECT_THROW(SplitRecording(c, wav, whole, 0, {}), std::invalid_argument) << "threads must be at least 1";
+  EXPECT_THROW(SplitRecording(wav, whole, 0), std::invalid_argument) << "threads must be at least 1";
   std::filesystem::remove_all(temp_path("x").parent_path());
 }
 
@@ -170,6 +170,27 @@ TEST(SplitRecording, SegmentRolesAreSetBeforeTheFirstPush) {
   PingProcessor segment(c, kRate_hz, 4, 96000);
   segment.restrict_to_segment(0, 1000);
   EXPECT_THROW((void)segment.finish(), std::logic_error) << "a segment is completed by finish_segment";
+}
+
+TEST(SplitRecording, SegmentCopiedFromAPrototypeStartsWhereARestrictedOneDoes) {
+  const auto c = config("");
+  const PingProcessor prototype(c, kRate_hz, 4, 96000);
+  // Lags around the second ping's windows (t_tx 0.30 s), and a range holding no window.
+  for (const auto& [from, to] : {std::pair<std::int64_t, std::int64_t>{20000, 40000}, {0, 1000}, {90000, 96000}}) {
+    PingProcessor restricted(c, kRate_hz, 4, 96000);
+    restricted.restrict_to_segment(from, to);
+    const PingProcessor copied(prototype, from, to);
+    EXPECT_EQ(copied.first_frame(), restricted.first_frame()) << "lags [" << from << ", " << to << ")";
+    EXPECT_EQ(copied.segment_done(), restricted.segment_done()) << "lags [" << from << ", " << to << ")";
+  }
+  EXPECT_FALSE(PingProcessor(prototype, 20000, 40000).segment_done()) << "the second ping's windows start here";
+  PingProcessor health(c, kRate_hz, 4, 96000);
+  health.monitor_health_only();
+  EXPECT_THROW(PingProcessor(health, 0, 96000), std::logic_error) << "a health-only processor holds no windows";
+  PingProcessor searched(c, kRate_hz, 4, 96000);
+  std::vector<float> silence(4 * 48000, 0.0f);
+  searched.push(silence);
+  EXPECT_THROW(PingProcessor(searched, 0, 96000), std::logic_error) << "its first windows are already searched";
 }
 
 }  // namespace

@@ -84,7 +84,7 @@ struct TrackerConfig {
 
 /// \brief Front-end settings (project extension, key `processing:`; every key optional).
 struct ProcessingConfig {
-  double detection_threshold_db = 13.0;  ///< peak power over noise floor needed to detect
+  double detection_threshold_db = 10.0;  ///< per-element SNR estimate needed to report a detection
   double min_snr_db = 15.0;              ///< below this a detection is reported low_snr
   std::optional<double> max_range_m;     ///< narrows the search window
   /// Navigation gap around t_rx beyond which a fix is no_navigation. Default 2 s: one missing

@@ -71,6 +71,29 @@ std::int64_t first_arrival_region_samples(const dsp::ReplySpec& reply, double sa
   return region + spread_samples;
 }
 
+// Largest |sum_n a(n + lag) conj(b(n))|^2 / (E_a E_b) over all lags: how strongly a reply of
+// waveform a shows in the matched filter of b, relative to a's own peak in its own filter. A
+// reply of post-filter SNR S therefore shows in b's filter at up to S times this (the
+// estimate's definition is the same power ratio per element); every sample pair meets once.
+double replica_isolation(const dsp::ReplySpec& a, const dsp::ReplySpec& b, double sample_rate_hz) {
+  const auto ra = dsp::make_replica(a, sample_rate_hz);
+  const auto rb = dsp::make_replica(b, sample_rate_hz);
+  const auto na = static_cast<std::int64_t>(ra.size()), nb = static_cast<std::int64_t>(rb.size());
+  std::vector<std::complex<double>> x(static_cast<std::size_t>(na + nb - 1));
+  double energy_a = 0.0, energy_b = 0.0;
+  for (std::int64_t i = 0; i < na; ++i) energy_a += std::norm(std::complex<double>(ra[static_cast<std::size_t>(i)]));
+  for (std::int64_t j = 0; j < nb; ++j) {
+    const std::complex<double> conj_b = std::conj(std::complex<double>(rb[static_cast<std::size_t>(j)]));
+    energy_b += std::norm(conj_b);
+    for (std::int64_t i = 0; i < na; ++i) {
+      x[static_cast<std::size_t>(i - j + nb - 1)] += std::complex<double>(ra[static_cast<std::size_t>(i)]) * conj_b;
+    }
+  }
+  double peak = 0.0;
+  for (const auto& v : x) peak = std::max(peak, std::norm(v));
+  return energy_a > 0.0 && energy_b > 0.0 ? peak / (energy_a * energy_b) : 0.0;
+}
+
 }  // namespace
 
 // A peak of the detection statistic with the per-channel outputs around it.
@@ -933,6 +956,7 @@ std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigatio
     return *config_.transponder_index(a.transponder) < *config_.transponder_index(b.transponder);
   });
   health_.finish();
+  reject_crosstalk(fixes_);
   apply_health(fixes_);
   // After the health checks (a damaged reply is never aided or fed to a track) and before
   // the placement (which corrects the motion of the ok fixes the aid may add).
@@ -1004,6 +1028,65 @@ void PingProcessor::apply_health(std::vector<positioning::Fix>& fixes) {
       overlap = overlap || *f.t_rx_s - spread_s < *before->t_rx_s + tr.reply.duration_s + spread_s;
     }
     if (overlap) f.status = positioning::FixStatus::reply_overlap;
+  }
+}
+
+void PingProcessor::reject_crosstalk(std::vector<positioning::Fix>& fixes) const {
+  // A transponder that did not answer still sees the others' replies through its own filter,
+  // at their SNR times the replicas' isolation (about -38 dB for the 12-16 and 17.5-21.5 kHz
+  // chirps at 48 kHz). A detection that such a reply explains -- the other's detection lies
+  // within the two replies' lengths of it, and its SNR is at most kMargin above what the
+  // other's reply puts into its filter -- is no_detection: a real reply that weak under
+  // another's crosstalk would carry its phases anyway.
+  constexpr double kMargin = 4.0;  // 6 dB: the estimate's scatter near threshold
+  const std::size_t n_tr = config_.transponders.size();
+  if (n_tr < 2) return;
+  std::vector<double> isolation(n_tr * n_tr, 0.0);  // [from * n_tr + to]
+  for (std::size_t a = 0; a < n_tr; ++a) {
+    for (std::size_t b = a + 1; b < n_tr; ++b) {
+      const double v = replica_isolation(config_.transponders[a].reply, config_.transponders[b].reply, sample_rate_hz_);
+      isolation[a * n_tr + b] = isolation[b * n_tr + a] = v;
+    }
+  }
+  std::vector<std::size_t> detected;  // fixes with an arrival, in t_rx order
+  for (std::size_t i = 0; i < fixes.size(); ++i) {
+    if (fixes[i].t_rx_s && fixes[i].snr_db) detected.push_back(i);
+  }
+  std::sort(detected.begin(), detected.end(),
+            [&](std::size_t a, std::size_t b) { return *fixes[a].t_rx_s < *fixes[b].t_rx_s; });
+  double longest_s = 0.0;
+  for (const auto& t : config_.transponders) longest_s = std::max(longest_s, t.reply.duration_s);
+  std::vector<std::size_t> explained;
+  for (std::size_t n = 0; n < detected.size(); ++n) {
+    const auto& f = fixes[detected[n]];
+    const std::size_t k = *config_.transponder_index(f.transponder);
+    const double snr = std::pow(10.0, *f.snr_db / 10.0);
+    auto explains = [&](std::size_t m) {
+      const auto& g = fixes[detected[m]];
+      const std::size_t j = *config_.transponder_index(g.transponder);
+      const double span_s = config_.transponders[j].reply.duration_s + config_.transponders[k].reply.duration_s;
+      return j != k && std::abs(*g.t_rx_s - *f.t_rx_s) <= span_s &&
+             snr <= kMargin * isolation[j * n_tr + k] * std::pow(10.0, *g.snr_db / 10.0);
+    };
+    bool found = false;
+    for (std::size_t m = n; m-- > 0 && *f.t_rx_s - *fixes[detected[m]].t_rx_s <= 2.0 * longest_s && !found;) {
+      found = explains(m);
+    }
+    for (std::size_t m = n + 1;
+         m < detected.size() && *fixes[detected[m]].t_rx_s - *f.t_rx_s <= 2.0 * longest_s && !found; ++m) {
+      found = explains(m);
+    }
+    if (found) explained.push_back(detected[n]);
+  }
+  for (const std::size_t i : explained) {
+    positioning::Fix& f = fixes[i];
+    positioning::Fix cleared;
+    cleared.ping = f.ping;
+    cleared.transponder = f.transponder;
+    cleared.t_tx_s = f.t_tx_s;
+    cleared.snr_db = f.snr_db;
+    cleared.status = positioning::FixStatus::no_detection;
+    f = std::move(cleared);
   }
 }
 

@@ -168,6 +168,9 @@ class PingProcessor {
                                          const array::DirectionPrior* prior, bool prior_from_track,
                                          double gate_direction) const;
   void apply_health(std::vector<positioning::Fix>& fixes);
+  // Detections that another transponder's reply explains through this one's filter become
+  // no_detection (docs/front-end.md, "Detection, noise floor, SNR").
+  void reject_crosstalk(std::vector<positioning::Fix>& fixes) const;
   void activate_windows(std::int64_t upto_lag);
   void drain(bool whole_stream);
   enum class StreamRole { whole, segment, health_only };

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/synth_recording.hpp"
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -74,18 +76,50 @@ TEST(DetectorFalseAlarm, NoiseOnlyWindowsAlarmAsTheModelSays) {
   for (const auto& t : config.transponders) replies.push_back(t.reply);
   const usbl::dsp::MatchedFilterBank bank(replies, rate_hz, processor.fft_size(), usbl::dsp::BasebandSettings{});
   const auto model = detector_false_alarm_model(config, 0, rate_hz, 2.0 * 140.0 / 1500.0, bank.decimation(0));
-  // 6 dB is where a noise window alarms about one time in ten (measured 0.131 in 6000 windows,
-  // tools/detection_false_alarm); the model is an approximation of the tail (the per-element
-  // peaks are not independent), right within a factor of 2 there. Binomial sd at n ~ 200 and
-  // p ~ 0.13 is 0.024, so [p/2, 2p] is more than 3 sd wide each side; a noise floor off by
-  // 1 dB moves the measured fraction to 0.02 or 0.56.
+  // 6 dB is where a noise window alarms about one time in ten: the model says 0.076, the
+  // processor measured 0.131 in 6000 windows (tools/detection_false_alarm). The model is an
+  // asymptotic tail (the per-element peaks are neither independent nor far in the tail at
+  // 6 dB) and reads low by a factor 1.7 there. Binomial sd at n ~ 200 and p ~ 0.13 is 0.024,
+  // so [p/2, 3p] leaves more than 3 sd each side; an SNR estimate off by 1 dB moves the
+  // measured fraction to 0.009 or 0.56, outside it.
   const double p6 = detector_false_alarm_probability(6.0, model);
   const double measured6 = static_cast<double>(above_6db) / windows;
   EXPECT_GT(measured6, 0.5 * p6) << "model " << p6 << ", measured " << above_6db << " of " << windows;
-  EXPECT_LT(measured6, 2.0 * p6) << "model " << p6 << ", measured " << above_6db << " of " << windows;
+  EXPECT_LT(measured6, 3.0 * p6) << "model " << p6 << ", measured " << above_6db << " of " << windows;
   // At the default threshold the model gives below 1e-9 per window: none here.
   EXPECT_LT(detector_false_alarm_probability(config.processing.detection_threshold_db, model), 1e-9);
   EXPECT_EQ(above_default, 0);
+}
+
+TEST(DetectorFalseAlarm, ASilentTransponderIsNotDetectedInTheOthersCrosstalk) {
+  // Only T2 replies, at 52 dB: through T1's filter its replies show about 38 dB down, above
+  // T1's 10 dB threshold. Each such detection is explained by T2's reply and dropped.
+  const auto config = usbl::io::parse_system_config(kConfig, "test");
+  const double rate_hz = 48000.0, sigma = 0.001;
+  const int pings = 10;
+  const double unit_snr = usbl::test::expected_snr(config.transponders[1].reply, rate_hz, 1.0, sigma);
+  const double amplitude = std::sqrt(std::pow(10.0, 5.2) / unit_snr);
+  std::vector<usbl::test::SynthReply> replies;
+  for (int p = 0; p < pings; ++p) {
+    const double t_tx_s = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));
+    replies.push_back({1, t_tx_s, (30.0 + 7.0 * p) * usbl::test::direction(37.0 * p, 40.0 + 3.0 * p), amplitude});
+  }
+  const auto rec = usbl::test::synthesise(config, rate_hz, 0.05 + 0.2 * pings, replies, sigma, 41);
+  usbl::frontend::PingProcessor processor(config, rate_hz, 4, rec.frames);
+  processor.push(rec.interleaved);
+  int t1_above_threshold = 0;
+  for (const auto& f : processor.finish()) {
+    if (f.status == usbl::positioning::FixStatus::outside_recording) continue;
+    if (f.transponder == "T2") {
+      EXPECT_EQ(f.status, usbl::positioning::FixStatus::ok) << "ping " << f.ping;
+      continue;
+    }
+    EXPECT_EQ(f.status, usbl::positioning::FixStatus::no_detection)
+        << "ping " << f.ping << ": T1 never replied, SNR estimate " << f.snr_db.value_or(-99) << " dB";
+    t1_above_threshold += f.snr_db.value_or(-99.0) >= config.processing.detection_threshold_db ? 1 : 0;
+  }
+  // The crosstalk is really there: most of T1's windows estimate more than the threshold.
+  EXPECT_GE(t1_above_threshold, pings / 2);
 }
 
 }  // namespace

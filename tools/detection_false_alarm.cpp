@@ -15,6 +15,10 @@
 // (The configuration refuses transponders whose bands overlap, so the other transponder's
 // reply reaches this filter only through its spectral skirts.)
 //
+// The table's "after the crosstalk rule" column counts only the windows the front end still
+// reports as a detection once a detection explained by the other transponder's reply is
+// dropped (PingProcessor::finish).
+//
 // Per window the detector takes the strongest grid lag of D = sum_i |y_i|^2 and estimates the
 // SNR there (snr_db of the fix, reported also for no_detection); a false alarm at threshold
 // T is a window whose estimate is >= T. Analytic: under noise alone |y_i|^2 / P_n at one lag
@@ -144,6 +148,7 @@ int main(int argc, char** argv) {
     auto plain = model;
     plain.element_peak_lags = 1.0;
     std::vector<double> estimates_db;
+    std::vector<double> kept_db;  // estimates of the windows the crosstalk rule leaves detected
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> normal(0.0, sigma);
     const auto frames = static_cast<std::int64_t>(seconds * rate_hz);
@@ -173,21 +178,26 @@ int main(int argc, char** argv) {
         if (f.status == positioning::FixStatus::outside_recording) continue;
         // A window whose peak sits at the recording's edge has no estimate: it cannot alarm.
         estimates_db.push_back(f.snr_db ? *f.snr_db : -1e9);
+        if (f.status != positioning::FixStatus::no_detection) kept_db.push_back(*f.snr_db);
       }
     }
     const auto n = static_cast<double>(estimates_db.size());
     std::sort(estimates_db.begin(), estimates_db.end());
+    std::sort(kept_db.begin(), kept_db.end());
     std::printf(
         "max_range_m %.0f: window %.4f s (n_ind = %.0f independent lags, M = %.2f), %zu windows; SNR "
         "estimate median %.2f dB, largest %.2f dB\n\n",
         max_range_m, window_s, model.independent_lags, model.element_peak_lags, estimates_db.size(),
         estimates_db[estimates_db.size() / 2], estimates_db.back());
-    std::printf("| threshold dB | windows >= threshold | measured P_fa | analytic P_fa | plain model (M = 1) |\n");
-    std::printf("|---|---|---|---|---|\n");
+    std::printf(
+        "| threshold dB | windows >= threshold | measured P_fa | after the crosstalk rule | analytic P_fa | "
+        "plain model (M = 1) |\n");
+    std::printf("|---|---|---|---|---|---|\n");
     for (const double t : thresholds_db) {
       const auto above =
           static_cast<double>(estimates_db.end() - std::lower_bound(estimates_db.begin(), estimates_db.end(), t));
-      std::printf("| %.0f | %.0f | %.3g | %.3g | %.3g |\n", t, above, above / n,
+      const auto kept = static_cast<double>(kept_db.end() - std::lower_bound(kept_db.begin(), kept_db.end(), t));
+      std::printf("| %.0f | %.0f | %.3g | %.3g | %.3g | %.3g |\n", t, above, above / n, kept / n,
                   frontend::detector_false_alarm_probability(t, model),
                   frontend::detector_false_alarm_probability(t, plain));
     }

@@ -22,5 +22,5 @@ transponders:
 pings:
   times_csv: pings.csv
 processing:
-  detection_threshold_db: 13
+  detection_threshold_db: 10
   min_snr_db: 15

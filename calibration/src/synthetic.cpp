@@ -13,6 +13,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace usbl::calibration {
@@ -90,15 +91,24 @@ TruePose true_pose(const SyntheticScenarioConfig& c, double t_s) {
   return pose;
 }
 
-}  // namespace
+// One generator for every random draw of a set, so a seed fixes the whole set; the draws are
+// taken in a fixed order (fix by fix, then the navigation grid).
+class Noise {
+ public:
+  explicit Noise(std::uint64_t seed) : rng_(seed) {}
+  double gauss() { return gauss_(rng_); }
+  double uniform() { return uniform_(rng_); }
 
-SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
-  const auto& c = config_;
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  SyntheticData data;
-  auto& config = data.config;
+ private:
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> gauss_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+};
+
+// The configuration `usbl process` would have: a cross of four elements, the installation angles
+// zero (to be calibrated), one LFM reply per transponder, 5 kHz apart.
+io::SystemConfig system_config(const SyntheticScenarioConfig& c) {
+  io::SystemConfig config;
   config.sound_speed_mps = c.sound_speed_mps;
   const double arm_m = c.element_spacing_m / 2.0;
   config.elements_array_m.resize(3, 4);
@@ -119,119 +129,166 @@ SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
   }
   config.pings.first_s = 0.05;
   config.pings.interval_s = c.ping_interval_s;
-  const positioning::Installation truth{c.true_angles, c.lever_arm_vessel_m, c.mounting};
-  const positioning::TargetHalfSpace half_space = positioning::target_half_space(c.mounting);
-  const double side = positioning::z_sign(half_space);
-  const double cycle_slip = c.sound_speed_mps / c.carrier_hz / c.element_spacing_m;  // lambda / d in cos units
-  std::vector<long long> grid_records;  // with navigation_record_interval_s: the records needed
-  for (std::size_t ping = 0; ping < c.pings; ++ping) {
-    const double t_tx_s = config.pings.first_s + static_cast<double>(ping) * c.ping_interval_s;
-    for (std::size_t t = 0; t < c.transponders_local_m.size(); ++t) {
-      // Arrival time from the range at t_rx (two passes of the fixed point are plenty at 2 m/s).
-      double t_rx_s = t_tx_s + config.transponders[t].turnaround_s;
-      TruePose pose = true_pose(c, t_rx_s);
-      Eigen::Vector3d p_array_m;
-      for (int pass = 0; pass < 3; ++pass) {
-        const positioning::VesselPose vp{pose.origin_local_m, pose.attitude};
-        p_array_m = positioning::p_array_from_local(vp, truth, c.transponders_local_m[t]);
-        t_rx_s = t_tx_s + config.transponders[t].turnaround_s + 2.0 * p_array_m.norm() / c.sound_speed_mps;
-        pose = true_pose(c, t_rx_s);
-      }
-      const double range_m = p_array_m.norm();
-      const Eigen::Vector3d u = p_array_m / range_m;
-      double range_obs_m = c.range_scale * range_m + c.slant_range_sigma_m * gauss(rng);
-      double cos_x = u.x() + c.direction_cosine_sigma * gauss(rng);
-      double cos_y = u.y() + c.direction_cosine_sigma * gauss(rng);
-      bool outlier = false;
-      if (c.outlier_fraction > 0.0 && uniform(rng) < c.outlier_fraction) {
-        outlier = true;
-        if (uniform(rng) < 0.5) {
-          // Wrong phase cycle on one baseline: the cosine off by lambda / d.
-          const double sign = uniform(rng) < 0.5 ? -1.0 : 1.0;
-          double& target = uniform(rng) < 0.5 ? cos_x : cos_y;
-          target += sign * cycle_slip;
-          if (cos_x * cos_x + cos_y * cos_y >= 1.0) target -= 2.0 * sign * cycle_slip;
-        } else {
-          // Multipath: a longer path from a slightly different direction.
-          range_obs_m += 0.5 + 10.0 * uniform(rng);
-          cos_x += 0.02 * gauss(rng);
-          cos_y += 0.02 * gauss(rng);
-        }
-      }
-      // Within 1 deg of the array plane (or on its other side) the front end's z, taken on the
-      // configured side, would mirror the transponder: such replies are reported degenerate.
-      const bool grazing = side * u.z() < 0.017452406;
-      const auto p_obs = grazing ? std::nullopt : positioning::position_array_m(range_obs_m, cos_x, cos_y, half_space);
-      positioning::Fix fix;
-      fix.ping = static_cast<int>(ping);
-      fix.transponder = config.transponders[t].id;
-      fix.t_tx_s = t_tx_s;
-      if (!p_obs) {
-        fix.status = positioning::FixStatus::degenerate_geometry;
-      } else {
-        fix.status = positioning::FixStatus::ok;
-        fix.t_rx_s = t_rx_s;
-        fix.snr_db = 25.0;
-        fix.slant_range_m = range_obs_m;
-        fix.cos_x = cos_x;
-        fix.cos_y = cos_y;
-        fix.p_array_m = *p_obs;
-      }
-      data.fixes.push_back(fix);
-      data.outlier.push_back(outlier);
-      if (c.navigation_record_interval_s > 0.0) {
-        const auto k = static_cast<long long>(std::floor(t_rx_s / c.navigation_record_interval_s));
-        grid_records.push_back(k);
-        grid_records.push_back(k + 1);
-        continue;
-      }
-      // Navigation at exactly t_rx: the RTK error of this record is the error of this fix.
-      const double d_m = c.rtk_base_distance_m + pose.origin_local_m.head<2>().norm();
-      const double sh = c.rtk_horizontal_sigma_m + c.rtk_ppm * d_m;
-      const double sv = c.rtk_vertical_sigma_m + c.rtk_ppm * d_m;
-      positioning::NavRecord rec;
-      rec.time_s = t_rx_s;
-      rec.origin_local_m = pose.origin_local_m + Eigen::Vector3d(sh * gauss(rng), sh * gauss(rng), sv * gauss(rng));
-      rec.heading_deg = rad_to_deg(pose.attitude.heading_rad);
-      rec.pitch_deg = rad_to_deg(pose.attitude.pitch_rad);
-      rec.roll_deg = rad_to_deg(pose.attitude.roll_rad);
-      data.navigation.push_back(rec);
-    }
+  return config;
+}
+
+struct Arrival {
+  double t_rx_s = 0.0;
+  TruePose pose;              ///< the vessel at t_rx_s
+  Eigen::Vector3d p_array_m;  ///< the transponder in the array frame at t_rx_s
+};
+
+// Arrival time from the range at t_rx (two passes of the fixed point are plenty at 2 m/s).
+Arrival arrival(const SyntheticScenarioConfig& c, const positioning::Installation& truth,
+                const Eigen::Vector3d& transponder_local_m, double t_reply_s) {
+  Arrival a;
+  a.t_rx_s = t_reply_s;
+  a.pose = true_pose(c, a.t_rx_s);
+  for (int pass = 0; pass < 3; ++pass) {
+    const positioning::VesselPose vp{a.pose.origin_local_m, a.pose.attitude};
+    a.p_array_m = positioning::p_array_from_local(vp, truth, transponder_local_m);
+    a.t_rx_s = t_reply_s + 2.0 * a.p_array_m.norm() / c.sound_speed_mps;
+    a.pose = true_pose(c, a.t_rx_s);
   }
-  // The receiver's records around the arrivals (the others change nothing), each with its
-  // own error and the true pose at its time.
+  return a;
+}
+
+struct Observation {
+  double range_m = 0.0;
+  double cos_x = 0.0;
+  double cos_y = 0.0;
+  bool outlier = false;
+};
+
+// The front end's errors on the true range and direction, then (outlier_fraction of the fixes)
+// a wrong phase cycle or a multipath arrival.
+Observation observe(const SyntheticScenarioConfig& c, const Eigen::Vector3d& u, double range_m, Noise& noise) {
+  Observation o;
+  o.range_m = c.range_scale * range_m + c.slant_range_sigma_m * noise.gauss();
+  o.cos_x = u.x() + c.direction_cosine_sigma * noise.gauss();
+  o.cos_y = u.y() + c.direction_cosine_sigma * noise.gauss();
+  if (!(c.outlier_fraction > 0.0 && noise.uniform() < c.outlier_fraction)) return o;
+  o.outlier = true;
+  if (noise.uniform() < 0.5) {
+    // Wrong phase cycle on one baseline: the cosine off by lambda / d.
+    const double cycle_slip = c.sound_speed_mps / c.carrier_hz / c.element_spacing_m;  // lambda / d in cos units
+    const double sign = noise.uniform() < 0.5 ? -1.0 : 1.0;
+    double& target = noise.uniform() < 0.5 ? o.cos_x : o.cos_y;
+    target += sign * cycle_slip;
+    if (o.cos_x * o.cos_x + o.cos_y * o.cos_y >= 1.0) target -= 2.0 * sign * cycle_slip;
+  } else {
+    // Multipath: a longer path from a slightly different direction.
+    o.range_m += 0.5 + 10.0 * noise.uniform();
+    o.cos_x += 0.02 * noise.gauss();
+    o.cos_y += 0.02 * noise.gauss();
+  }
+  return o;
+}
+
+// The fix the front end reports for the observation of the true direction u. Within 1 deg of
+// the array plane (or on its other side) the front end's z, taken on the configured side, would
+// mirror the transponder: such replies are reported degenerate.
+positioning::Fix make_fix(double t_rx_s, const Eigen::Vector3d& u, const Observation& o,
+                          positioning::TargetHalfSpace half_space) {
+  positioning::Fix fix;
+  const bool grazing = positioning::z_sign(half_space) * u.z() < 0.017452406;
+  const auto p_obs = grazing ? std::nullopt : positioning::position_array_m(o.range_m, o.cos_x, o.cos_y, half_space);
+  if (!p_obs) {
+    fix.status = positioning::FixStatus::degenerate_geometry;
+    return fix;
+  }
+  fix.status = positioning::FixStatus::ok;
+  fix.t_rx_s = t_rx_s;
+  fix.snr_db = 25.0;
+  fix.slant_range_m = o.range_m;
+  fix.cos_x = o.cos_x;
+  fix.cos_y = o.cos_y;
+  fix.p_array_m = *p_obs;
+  return fix;
+}
+
+// A navigation record at t_s: the true pose with the RTK error at that time's base distance.
+positioning::NavRecord nav_record(const SyntheticScenarioConfig& c, double t_s, const TruePose& pose, Noise& noise) {
+  const double d_m = c.rtk_base_distance_m + pose.origin_local_m.head<2>().norm();
+  const double sh = c.rtk_horizontal_sigma_m + c.rtk_ppm * d_m;
+  const double sv = c.rtk_vertical_sigma_m + c.rtk_ppm * d_m;
+  positioning::NavRecord rec;
+  rec.time_s = t_s;
+  rec.origin_local_m =
+      pose.origin_local_m + Eigen::Vector3d(sh * noise.gauss(), sh * noise.gauss(), sv * noise.gauss());
+  rec.heading_deg = rad_to_deg(pose.attitude.heading_rad);
+  rec.pitch_deg = rad_to_deg(pose.attitude.pitch_rad);
+  rec.roll_deg = rad_to_deg(pose.attitude.roll_rad);
+  return rec;
+}
+
+// The receiver's records around the arrivals (the others change nothing), each with its own
+// error and the true pose at its time. `grid_records` holds the record numbers, repeated.
+void add_grid_records(const SyntheticScenarioConfig& c, std::vector<long long> grid_records, Noise& noise,
+                      std::vector<positioning::NavRecord>& navigation) {
   std::sort(grid_records.begin(), grid_records.end());
   grid_records.erase(std::unique(grid_records.begin(), grid_records.end()), grid_records.end());
   for (const long long k : grid_records) {
     const double t_s = static_cast<double>(k) * c.navigation_record_interval_s;
-    const TruePose pose = true_pose(c, t_s);
-    const double d_m = c.rtk_base_distance_m + pose.origin_local_m.head<2>().norm();
-    const double sh = c.rtk_horizontal_sigma_m + c.rtk_ppm * d_m;
-    const double sv = c.rtk_vertical_sigma_m + c.rtk_ppm * d_m;
-    positioning::NavRecord rec;
-    rec.time_s = t_s;
-    rec.origin_local_m = pose.origin_local_m + Eigen::Vector3d(sh * gauss(rng), sh * gauss(rng), sv * gauss(rng));
-    rec.heading_deg = rad_to_deg(pose.attitude.heading_rad);
-    rec.pitch_deg = rad_to_deg(pose.attitude.pitch_rad);
-    rec.roll_deg = rad_to_deg(pose.attitude.roll_rad);
-    data.navigation.push_back(rec);
+    navigation.push_back(nav_record(c, t_s, true_pose(c, t_s), noise));
   }
-  std::sort(data.navigation.begin(), data.navigation.end(),
+}
+
+// Time order, one record per time, and one record a second before the first and after the
+// last, so every fix lies inside the navigation even after the times are printed and read back.
+void close_navigation(std::vector<positioning::NavRecord>& navigation) {
+  std::sort(navigation.begin(), navigation.end(),
             [](const positioning::NavRecord& a, const positioning::NavRecord& b) { return a.time_s < b.time_s; });
   // Equal arrival times (equal ranges) would make the navigation non-increasing: keep one.
-  data.navigation.erase(std::unique(data.navigation.begin(), data.navigation.end(),
-                                    [](const positioning::NavRecord& a, const positioning::NavRecord& b) {
-                                      return !(b.time_s > a.time_s);
-                                    }),
-                        data.navigation.end());
-  // One record a second before the first and after the last arrival, so every fix lies
-  // inside the navigation even after the times are printed and read back.
-  auto before = data.navigation.front();
+  navigation.erase(std::unique(navigation.begin(), navigation.end(),
+                               [](const positioning::NavRecord& a, const positioning::NavRecord& b) {
+                                 return !(b.time_s > a.time_s);
+                               }),
+                   navigation.end());
+  auto before = navigation.front();
   before.time_s -= 1.0;
-  auto after = data.navigation.back();
+  auto after = navigation.back();
   after.time_s += 1.0;
-  data.navigation.insert(data.navigation.begin(), before);
-  data.navigation.push_back(after);
+  navigation.insert(navigation.begin(), before);
+  navigation.push_back(after);
+}
+
+}  // namespace
+
+SyntheticData SyntheticScenario::generate(std::uint64_t seed) const {
+  const auto& c = config_;
+  Noise noise(seed);
+  SyntheticData data;
+  data.config = system_config(c);
+  const positioning::Installation truth{c.true_angles, c.lever_arm_vessel_m, c.mounting};
+  const positioning::TargetHalfSpace half_space = positioning::target_half_space(c.mounting);
+  std::vector<long long> grid_records;  // with navigation_record_interval_s: the records needed
+  for (std::size_t ping = 0; ping < c.pings; ++ping) {
+    const double t_tx_s = data.config.pings.first_s + static_cast<double>(ping) * c.ping_interval_s;
+    for (std::size_t t = 0; t < c.transponders_local_m.size(); ++t) {
+      const auto& transponder = data.config.transponders[t];
+      const Arrival a = arrival(c, truth, c.transponders_local_m[t], t_tx_s + transponder.turnaround_s);
+      const double range_m = a.p_array_m.norm();
+      const Eigen::Vector3d u = a.p_array_m / range_m;
+      const Observation o = observe(c, u, range_m, noise);
+      positioning::Fix fix = make_fix(a.t_rx_s, u, o, half_space);
+      fix.ping = static_cast<int>(ping);
+      fix.transponder = transponder.id;
+      fix.t_tx_s = t_tx_s;
+      data.fixes.push_back(fix);
+      data.outlier.push_back(o.outlier);
+      if (c.navigation_record_interval_s > 0.0) {
+        const auto k = static_cast<long long>(std::floor(a.t_rx_s / c.navigation_record_interval_s));
+        grid_records.push_back(k);
+        grid_records.push_back(k + 1);
+      } else {
+        // Navigation at exactly t_rx: the RTK error of this record is the error of this fix.
+        data.navigation.push_back(nav_record(c, a.t_rx_s, a.pose, noise));
+      }
+    }
+  }
+  add_grid_records(c, std::move(grid_records), noise, data.navigation);
+  close_navigation(data.navigation);
   return data;
 }
 

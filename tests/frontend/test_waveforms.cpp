@@ -26,8 +26,11 @@ std::filesystem::path template_path() {
   std::filesystem::create_directories(dir);
   const auto path = dir / "t1.wav";
   if (std::filesystem::exists(path)) return path;
-  // A distorted 20-24 kHz chirp "recorded" at 192 kHz (not the processing rate).
-  const double rate_hz = 192000.0, duration_s = 0.004;
+  // A distorted 20-24 kHz chirp "recorded" at 64 kHz (not the processing rate). The template's
+  // series has about one term per sample (256 here, 1000 at 192 kHz), and evaluating it in the
+  // processor's moment and epoch integrals is most of this test's time; the fixes' residuals
+  // are those of a 192 kHz recording of the same chirp to 1e-7 (range in m, cosines).
+  const double rate_hz = 64000.0, duration_s = 0.004;
   std::vector<double> samples(static_cast<std::size_t>(duration_s * rate_hz));
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const double t = static_cast<double>(k) / rate_hz;

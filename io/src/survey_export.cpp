@@ -40,6 +40,22 @@ std::optional<Eigen::Vector3d> local_position(const Fix& f, const SystemConfig& 
   return positioning::p_local_from_array(*pose, config.installation, *f.p_array_m);
 }
 
+// A usable fix's position in G and on the ellipsoid; empty, and counted as skipped, when it has
+// none (no east/north/up in the file and no navigation at t_rx).
+struct ExportedPosition {
+  Eigen::Vector3d p_local_m;
+  GeodeticPosition geodetic;
+};
+std::optional<ExportedPosition> exported_position(const Fix& f, const SystemConfig& config, const LocalFrame& frame,
+                                                  const positioning::Navigation* navigation, ExportSummary& summary) {
+  const auto p = local_position(f, config, navigation);
+  if (!p) {
+    ++summary.skipped;
+    return std::nullopt;
+  }
+  return ExportedPosition{*p, frame.to_geodetic(*p)};
+}
+
 std::string utc_text(const std::optional<UtcTime>& start, double t_s) {
   return start ? format_utc(add_seconds(*start, t_s), 3) : std::string();
 }
@@ -88,12 +104,9 @@ void write_gga(std::ostream& out, const SystemConfig& config, const LocalFrame& 
   char body[256];
   for (const auto& f : fixes) {
     if (!usable(f)) continue;
-    const auto p = local_position(f, config, navigation);
-    if (!p) {
-      ++summary.skipped;
-      continue;
-    }
-    const GeodeticPosition g = frame.to_geodetic(*p);
+    const auto position = exported_position(f, config, frame, navigation, summary);
+    if (!position) continue;
+    const GeodeticPosition& g = position->geodetic;
     const UtcTime t = add_seconds(start, *f.t_rx_s);
     // Quality 1 (a position fix): chart plotters drop sentences of any other quality.
     std::snprintf(body, sizeof body, "GPGGA,%s,%s,%s,1,00,,%.3f,M,0.000,M,,",
@@ -115,15 +128,12 @@ void write_geojson(std::ostream& out, const SystemConfig& config, const LocalFra
   std::map<std::string, nlohmann::json> tracks;
   for (const auto& f : fixes) {
     if (!usable(f)) continue;
-    const auto p = local_position(f, config, navigation);
-    if (!p) {
-      ++summary.skipped;
-      continue;
-    }
-    const GeodeticPosition g = frame.to_geodetic(*p);
+    const auto position = exported_position(f, config, frame, navigation, summary);
+    if (!position) continue;
+    const GeodeticPosition& g = position->geodetic;
     nlohmann::json props = {{"ping", f.ping},      {"transponder", f.transponder},
                             {"status", "ok"},      {"time_utc", utc_text(start, *f.t_rx_s)},
-                            {"t_rx_s", *f.t_rx_s}, {"up_m", p->z()}};
+                            {"t_rx_s", *f.t_rx_s}, {"up_m", position->p_local_m.z()}};
     features.push_back(
         {{"type", "Feature"}, {"geometry", {{"type", "Point"}, {"coordinates", point(g)}}}, {"properties", props}});
     auto& track = tracks[f.transponder];

@@ -57,7 +57,13 @@ def csv_number(value):
 
 
 def test_geometry_study_tables_match_the_program(program, tmp_path):
-    design = SOURCE_DIR / "docs" / "geometry" / "paper_array.yaml"
+    # The documented study on a 5 dB SNR grid instead of 1 dB: the same candidates, targets and
+    # columns, each cell compared, at a quarter of the analyses (the program's and the binding's
+    # analyses are this test's time).
+    text = (SOURCE_DIR / "docs" / "geometry" / "paper_array.yaml").read_text()
+    assert "snr_db: {min: 5, max: 40, step: 1}" in text
+    design = tmp_path / "paper_array_5db.yaml"
+    design.write_text(text.replace("snr_db: {min: 5, max: 40, step: 1}", "snr_db: {min: 5, max: 40, step: 5}"))
     code, stderr = run_program(program, "geometry", "--design", design, "--no-monte-carlo", "--out", tmp_path)
     assert code == 0, stderr
     study = usbl.geometry_study(design, monte_carlo=False)

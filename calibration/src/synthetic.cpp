@@ -214,8 +214,13 @@ positioning::NavRecord nav_record(const SyntheticScenarioConfig& c, double t_s, 
   const double sv = c.rtk_vertical_sigma_m + c.rtk_ppm * d_m;
   positioning::NavRecord rec;
   rec.time_s = t_s;
-  rec.origin_local_m =
-      pose.origin_local_m + Eigen::Vector3d(sh * noise.gauss(), sh * noise.gauss(), sv * noise.gauss());
+  // Three draws in one constructor call would come in whatever order the compiler evaluates
+  // its arguments (unspecified in C++); named and in this order, a seed gives one set on every
+  // compiler (this is the order GCC 12 took, so the sets and figures made with it stand).
+  const double up_m = sv * noise.gauss();
+  const double north_m = sh * noise.gauss();
+  const double east_m = sh * noise.gauss();
+  rec.origin_local_m = pose.origin_local_m + Eigen::Vector3d(east_m, north_m, up_m);
   rec.heading_deg = rad_to_deg(pose.attitude.heading_rad);
   rec.pitch_deg = rad_to_deg(pose.attitude.pitch_rad);
   rec.roll_deg = rad_to_deg(pose.attitude.roll_rad);

@@ -16,3 +16,6 @@ target_link_libraries(wahba_outliers PRIVATE usbl::calibration usbl_warnings)
 
 add_executable(waveform_doppler waveform_doppler.cpp)
 target_link_libraries(waveform_doppler PRIVATE usbl::dsp usbl_warnings)
+
+add_executable(synthetic_dump refactor/synthetic_dump.cpp)
+target_link_libraries(synthetic_dump PRIVATE usbl::calibration usbl_warnings)

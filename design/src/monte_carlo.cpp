@@ -125,7 +125,12 @@ std::vector<std::pair<positioning::Fix, simulation::TruthRow>> MonteCarloRunner:
     const auto& e = settings_.errors;
     const double f0 = reply_.centre_frequency_hz();
     for (Eigen::Index i = 0; i < sc.elements_array_m.cols(); ++i) {
-      Eigen::Vector3d shift(gauss(rng), gauss(rng), gauss(rng));
+      // Named draws (z, y, x: the order GCC 12 evaluated three constructor arguments in, which
+      // C++ leaves unspecified), so a seed gives the same arrays on every compiler.
+      const double dz = gauss(rng);
+      const double dy = gauss(rng);
+      const double dx = gauss(rng);
+      Eigen::Vector3d shift(dx, dy, dz);
       shift *= e.element_position_sigma_m;
       shift += u_array_ * (c * e.phase_sigma_rad * gauss(rng) / (2.0 * std::numbers::pi * f0));
       sc.elements_array_m.col(i) += shift;

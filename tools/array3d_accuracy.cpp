@@ -82,7 +82,12 @@ void run_batch(const io::SystemConfig& config, double rate_hz, int pings, double
   std::vector<Truth> truth;
   for (int p = 0; p < pings; ++p) {
     Truth t;
-    t.u = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    // Named draws (z, y, x, as GCC 12 evaluated the three constructor arguments, whose order
+    // C++ leaves unspecified): one set of directions for a seed on every compiler.
+    const double uz = normal(rng);
+    const double uy = normal(rng);
+    const double ux = normal(rng);
+    t.u = Eigen::Vector3d(ux, uy, uz).normalized();
     t.range_m = 20.0 + 130.0 * uniform(rng);
     truth.push_back(t);
     const double t_tx = *config.pings.time_of_ping_s(static_cast<std::size_t>(p));

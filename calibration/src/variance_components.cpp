@@ -60,8 +60,7 @@ void VarianceComponentConfig::validate() const {
   }
 }
 
-VarianceComponentSums::VarianceComponentSums(int n_params)
-    : n_params_(n_params), N_(Eigen::MatrixXd::Zero(n_params, n_params)) {
+VarianceComponentSums::VarianceComponentSums(int n_params) : N_(Eigen::MatrixXd::Zero(n_params, n_params)) {
   if (n_params < 1)
     throw std::invalid_argument("VarianceComponentSums: n_params must be >= 1, got " + std::to_string(n_params));
   for (auto& s : S_) s = Eigen::MatrixXd::Zero(n_params, n_params);

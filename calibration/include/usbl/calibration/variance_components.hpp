@@ -114,7 +114,6 @@ class VarianceComponentSums {
   void accumulate(const Matrix& P, const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Vector& residual,
                   const std::array<Matrix, kNoiseGroups>& group_covariance);
 
-  int n_params_;
   Eigen::MatrixXd N_;
   std::array<Eigen::MatrixXd, kNoiseGroups> S_;
   std::array<double, kNoiseGroups> trace_{};

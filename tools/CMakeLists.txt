@@ -19,3 +19,5 @@ target_link_libraries(waveform_doppler PRIVATE usbl::dsp usbl_warnings)
 
 add_executable(detection_false_alarm detection_false_alarm.cpp)
 target_link_libraries(detection_false_alarm PRIVATE usbl::frontend usbl_warnings)
+add_executable(synthetic_dump refactor/synthetic_dump.cpp)
+target_link_libraries(synthetic_dump PRIVATE usbl::calibration usbl_warnings)

@@ -30,6 +30,17 @@ class Search {
          const CycleResolverSettings& settings, const DirectionPrior* prior)
       : p_(p), obs_(obs), k_(k), c_(c), settings_(settings), prior_(prior), n_(static_cast<int>(p.cols())) {}
 
+  // Every candidate within the admissible region widened by `margin` (no envelope bound).
+  std::vector<CycleCandidate> list(double margin) {
+    std::vector<CycleCandidate> out;
+    listing_ = &out;
+    outer_margin_ = margin;
+    fit_coarse();
+    fit_fine_model();
+    if (integer_ranges()) search();
+    return out;
+  }
+
   DirectionSolution run() {
     fit_coarse();
     fit_fine_model();
@@ -127,12 +138,12 @@ class Search {
       const auto si = static_cast<std::size_t>(i);
       wrapped_[si] = wrap_phase_rad(obs_.phase_rad[si] - obs_.phase_rad[0]);
       const VecD baseline = element(i) - element(0);
-      const double reach = k_ * baseline.norm() * unit_tolerance_ + 3.0 * pair_phase_sigma;
+      const double reach = k_ * baseline.norm() * (unit_tolerance_ + outer_margin_) + 3.0 * pair_phase_sigma;
       const double predicted = k_ * baseline.dot(coarse_);
       const double predicted_sigma = k_ * std::sqrt(baseline.dot(cov_coarse_ * baseline));
       const double spread = settings_.search_sigmas * predicted_sigma + kTwoPi;
-      const double lo = std::max(-reach, predicted - spread);
-      const double hi = std::min(reach, predicted + spread);
+      const double lo = listing_ != nullptr ? -reach : std::max(-reach, predicted - spread);
+      const double hi = listing_ != nullptr ? reach : std::min(reach, predicted + spread);
       n_low_[si] = static_cast<long>(std::ceil((lo - wrapped_[si]) / kTwoPi));
       n_high_[si] = static_cast<long>(std::floor((hi - wrapped_[si]) / kTwoPi));
       if (n_high_[si] < n_low_[si]) return false;  // no_candidate
@@ -160,6 +171,27 @@ class Search {
     }
   }
 
+  // A candidate for the list: its envelope (and |u| = 1) terms whatever the tolerance.
+  void list_candidate(const std::vector<long>& cycles, const VecD& u, double phase_chi2) const {
+    const VecD du = u - coarse_;
+    CycleCandidate c;
+    c.cycles.assign(cycles.begin() + 1, cycles.end());
+    c.u_fit.head<D>() = u;
+    c.phase_chi2 = phase_chi2;
+    c.direction_chi2 = du.dot(info_coarse_ * du);
+    const double norm = u.norm();
+    if constexpr (D == 2) {
+      if (!(norm <= unit_tolerance_ + outer_margin_)) return;
+      c.admissible = norm <= unit_tolerance_;
+    } else {
+      const double off = std::abs(norm - 1.0);
+      if (!(off <= unit_tolerance_ - 1.0 + outer_margin_)) return;
+      c.admissible = off <= unit_tolerance_ - 1.0;
+      c.direction_chi2 += (norm - 1.0) * (norm - 1.0) / (u / norm).dot(cov_fine_ * (u / norm));
+    }
+    listing_->push_back(std::move(c));
+  }
+
   double prior_cost(const VecD& u) const {
     if (prior_ == nullptr) return 0.0;
     const VecD du = u - prior_mean_;
@@ -180,8 +212,11 @@ class Search {
       fit.noalias() = fine_solver_ * psi;
       const VecD u = fit.template tail<D>();
       ++result_.candidates;
-      const double extra = direction_cost(u);
-      if (std::isfinite(extra)) {
+      const double extra = listing_ != nullptr ? std::numeric_limits<double>::infinity() : direction_cost(u);
+      if (listing_ != nullptr) {
+        residual.noalias() = psi - b_ * fit;
+        list_candidate(cycles, u, residual.squaredNorm() * inv_phase_var);
+      } else if (std::isfinite(extra)) {
         residual.noalias() = psi - b_ * fit;
         const double single = residual.squaredNorm() * inv_phase_var + extra;
         if (single < single_best_) {
@@ -259,6 +294,8 @@ class Search {
   Design b_;
   Eigen::Matrix<double, D + 1, Eigen::Dynamic> fine_solver_;
   double unit_tolerance_ = 1.0;
+  std::vector<CycleCandidate>* listing_ = nullptr;
+  double outer_margin_ = 0.0;
   std::vector<double> wrapped_;
   std::vector<long> n_low_, n_high_;
   double best_ = std::numeric_limits<double>::infinity(), second_ = std::numeric_limits<double>::infinity();
@@ -300,7 +337,7 @@ DirectionSolution CycleResolver::solve(const ElementObservations& obs) const {
   return solve(obs, nullptr);
 }
 
-DirectionSolution CycleResolver::solve(const ElementObservations& obs, const DirectionPrior* prior) const {
+void CycleResolver::check(const ElementObservations& obs, const DirectionPrior* prior) const {
   if (prior != nullptr && (!(std::abs(prior->u_array.norm() - 1.0) < 1e-6) || !prior->covariance.allFinite())) {
     throw std::invalid_argument("cycle resolver prior needs a unit direction and a finite covariance, got |u| = " +
                                 std::to_string(prior->u_array.norm()));
@@ -316,6 +353,22 @@ DirectionSolution CycleResolver::solve(const ElementObservations& obs, const Dir
                                 std::to_string(obs.phase_sigma_rad) + " rad, arrival " +
                                 std::to_string(obs.arrival_sigma_s) + " s");
   }
+}
+
+std::vector<CycleCandidate> CycleResolver::candidates(const ElementObservations& obs, double outer_margin) const {
+  check(obs, nullptr);
+  if (!(outer_margin >= 0.0) || !std::isfinite(outer_margin)) {
+    throw std::invalid_argument("cycle resolver candidate margin must be >= 0, got " + std::to_string(outer_margin));
+  }
+  const double k = kTwoPi * frequency_hz_ / sound_speed_mps_;
+  if (geometry_.is_planar()) {
+    return Search<2>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_, nullptr).list(outer_margin);
+  }
+  return Search<3>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_, nullptr).list(outer_margin);
+}
+
+DirectionSolution CycleResolver::solve(const ElementObservations& obs, const DirectionPrior* prior) const {
+  check(obs, prior);
   const double k = kTwoPi * frequency_hz_ / sound_speed_mps_;  // wavenumber, rad/m
   if (geometry_.is_planar()) {
     return Search<2>(geometry_.elements_array_m(), obs, k, sound_speed_mps_, settings_, prior).run();

@@ -1,8 +1,10 @@
 // The second look at each fix's integer cycles (processing.cycle_aid): with a direction
-// prior from a known transponder position and the navigation, or from the transponder's
-// track, the cycles are decided by their posterior probability, and the tracker is fed
-// only with what passed (docs/front-end.md, "Prior-aided cycles and the tracker").
+// prior from a known transponder position and the navigation, or else from the chained
+// cycle aliases of the transponder's pings (cycle_chain.cpp), the cycles are decided by
+// their posterior probability; the tracker is fed only with what passed and gives the
+// filtered output (docs/front-end.md, "Prior-aided cycles and the tracker").
 #include <usbl/core/units.hpp>
+#include <usbl/frontend/cycle_chain.hpp>
 #include <usbl/frontend/ping_processor.hpp>
 #include <usbl/frontend/track_filter.hpp>
 #include <usbl/positioning/frames.hpp>
@@ -56,8 +58,8 @@ struct AidSettings {
   double attitude_sigma_rad = 0.0;
   double nav_sigma_m = 0.0;
   double c_mps = 0.0;
-  bool use_position = false;  // a known position (survey or reference track) gives the prior
-  bool use_tracker = false;   // the transponder's track gives the prior
+  bool use_position = false;                // a known position (survey or reference track) gives the prior
+  bool use_chain = false;                   // else the chained aliases of the transponder's pings decide
   std::vector<double> transponder_sigma_m;  // per transponder, the known position's sigma
 };
 
@@ -73,16 +75,16 @@ AidSettings aid_settings(const io::SystemConfig& config, bool with_navigation) {
   s.nav_sigma_m = proc.cycle_prior.navigation_sigma_m;
   s.c_mps = config.sound_speed_mps;
   s.use_position = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::prior;
-  // A track in U (no navigation) lost in a turn of the vessel can be picked up again on a
-  // cycle alias and then follows it consistently (docs/front-end.md: 13.5 % wrong cycles at
-  // 16 dB), so `auto` takes the track's prior only in G; `tracker` asks for it in U too.
-  s.use_tracker =
-      proc.cycle_aid == io::CycleAid::tracker || (proc.cycle_aid == io::CycleAid::automatic && with_navigation);
+  // The chains need no navigation: their aliases are followed in U, where the direction
+  // moves with the vessel by far less than an alias spacing between pings.
+  (void)with_navigation;
+  s.use_chain = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::tracker;
   // A known position's sigma: the configured one, or a reference track's largest logged sigma.
   s.transponder_sigma_m.assign(config.transponders.size(), proc.cycle_prior.transponder_sigma_m);
   for (std::size_t k = 0; k < config.transponders.size(); ++k) {
     if (const auto& track = config.transponders[k].track) {
-      for (const auto& sigma : track->sigma_m) s.transponder_sigma_m[k] = std::max(s.transponder_sigma_m[k], sigma.maxCoeff());
+      for (const auto& sigma : track->sigma_m)
+        s.transponder_sigma_m[k] = std::max(s.transponder_sigma_m[k], sigma.maxCoeff());
     }
   }
   return s;
@@ -105,7 +107,8 @@ struct FixFrames {
 // The prior from a known position in G (surveyed, or a reference track at its reply time).
 std::optional<array::DirectionPrior> known_position_prior(const io::TransponderConfig& tr, const positioning::Fix& f,
                                                           const FixFrames& frames, const AidSettings& s,
-                                                          double transponder_sigma_m, std::optional<double> max_nav_gap_s) {
+                                                          double transponder_sigma_m,
+                                                          std::optional<double> max_nav_gap_s) {
   std::optional<Eigen::Vector3d> p_known_local_m;
   if (tr.position_local_m) {
     p_known_local_m = *tr.position_local_m;
@@ -124,42 +127,18 @@ std::optional<array::DirectionPrior> known_position_prior(const io::TransponderC
                          std::hypot(s.installation_sigma_rad, s.attitude_sigma_rad));
 }
 
-// The prior from the track's prediction. The track was formed through the same installation,
-// so its angles cancel; the attitude's noise does not.
-std::optional<array::DirectionPrior> track_prior(const TrackFilter& track, double t_rx_s, const FixFrames& frames,
-                                                 const AidSettings& s) {
-  const auto predicted = track.predict(t_rx_s);
-  if (!predicted) return std::nullopt;
-  const Eigen::Vector3d p_array_m = frames.p_array_from_track(predicted->position_m);
-  if (!(p_array_m.norm() > 0.0)) return std::nullopt;
-  const Eigen::Matrix3d cov_array_m2 =
-      frames.C_array_from_track * predicted->covariance_m2 * frames.C_array_from_track.transpose();
-  return direction_prior(p_array_m, cov_array_m2, frames.pose ? s.attitude_sigma_rad : 0.0);
-}
-
 /// \brief What feeding one fix to its track did.
 enum class TrackFeed { none, fed, restarted, refused };
 
-// Feed the track: the fix's position when ok, else (while a track that gives priors has no
-// fine fix) the envelope direction, which carries no cycle; only through the gate.
-TrackFeed feed_track(TrackFilter& track, bool& track_has_fine, const positioning::Fix& f,
-                     const array::DirectionSolution& solution, double range_sigma_m, bool single_ping_resolved,
-                     const FixFrames& frames, const AidSettings& s) {
+// Feed the track (the filtered output) with an ok fix's position, through the gate.
+TrackFeed feed_track(TrackFilter& track, const positioning::Fix& f, const array::DirectionSolution& solution,
+                     double range_sigma_m, bool resolved_without_track, const FixFrames& frames, const AidSettings& s) {
   const double range_m = f.slant_range_m.value_or(0.0);
-  std::optional<Eigen::Vector3d> z_array_m;
-  Eigen::Matrix3d r_array_m2 = Eigen::Matrix3d::Zero();
-  bool fine = false;
-  if (f.status == positioning::FixStatus::ok && f.p_array_m) {
-    const Eigen::Vector3d u = f.p_array_m->normalized();
-    z_array_m = *f.p_array_m;
-    r_array_m2 = range_m * range_m * solution.fine_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
-    fine = true;
-  } else if (s.use_tracker && !track_has_fine && range_m > 0.0) {
-    const Eigen::Vector3d u = solution.coarse_u_array;
-    z_array_m = range_m * u;
-    r_array_m2 = range_m * range_m * solution.coarse_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
-  }
-  if (!z_array_m) return TrackFeed::none;
+  if (f.status != positioning::FixStatus::ok || !f.p_array_m) return TrackFeed::none;
+  const Eigen::Vector3d u = f.p_array_m->normalized();
+  const std::optional<Eigen::Vector3d> z_array_m = *f.p_array_m;
+  const Eigen::Matrix3d r_array_m2 =
+      range_m * range_m * solution.fine_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
   const Eigen::Vector3d z_track_m = frames.p_track_from_array(*z_array_m);
   Eigen::Matrix3d r_track_m2 = frames.C_array_from_track.transpose() * r_array_m2 * frames.C_array_from_track;
   if (frames.pose) {
@@ -171,20 +150,33 @@ TrackFeed feed_track(TrackFilter& track, bool& track_has_fine, const positioning
   const auto chi2 = track.innovation_chi2(*f.t_rx_s, z_track_m, r_track_m2);
   if (!chi2 || *chi2 <= s.gate_position) {
     track.update(*f.t_rx_s, z_track_m, r_track_m2);
-    if (fine) track_has_fine = true;
-    if (!chi2) track_has_fine = fine;  // a new track starts from this fix alone
     return TrackFeed::fed;
   }
-  if (fine && single_ping_resolved) {
-    // The ping resolved on its own and disagrees with the track: the track is lost (a
-    // manoeuvre beyond its process noise); it restarts from this fix.
+  if (resolved_without_track) {
+    // The fix's cycles did not come from the track (its own ping, or the chained aliases)
+    // and it disagrees with the track: the track is lost (a manoeuvre beyond its process
+    // noise); it restarts from this fix.
     track.reset();
     track.update(*f.t_rx_s, z_track_m, r_track_m2);
-    track_has_fine = true;
     return TrackFeed::restarted;
   }
-  // Its cycles needed a prior it now contradicts in range: not a fix to trust.
-  return fine ? TrackFeed::refused : TrackFeed::none;
+  // Its cycles needed a known position's prior and the track contradicts it in range.
+  return TrackFeed::refused;
+}
+
+// The prior that holds a solve to one candidate of the chains' choosing: its direction with
+// no spread beyond the phases' own, so no other alias is within reach of the solve.
+array::DirectionPrior pinned_prior(const array::CycleCandidate& c, bool planar, const Eigen::Vector3d& side) {
+  array::DirectionPrior prior;
+  if (planar) {
+    Eigen::Vector2d xy = c.u_fit.head<2>();
+    if (xy.norm() > 1.0) xy.normalize();
+    const double z = std::sqrt(std::max(0.0, 1.0 - xy.squaredNorm()));
+    prior.u_array = Eigen::Vector3d(xy.x(), xy.y(), side.z() > 0.0 ? z : -z).normalized();
+  } else {
+    prior.u_array = c.u_fit.normalized();
+  }
+  return prior;
 }
 
 }  // namespace
@@ -197,47 +189,93 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
                                            proc.tracker.speed_sigma_mps,
                                            navigation != nullptr ? 0.0 : kArrayFrameRotationAccel_radps2};
   std::vector<TrackFilter> tracks(n_tr, TrackFilter(track_settings));
-  std::vector<bool> track_has_fine(n_tr, false);
   const AidSettings s = aid_settings(config_, navigation != nullptr);
   const Eigen::Matrix3d C_array_from_vessel = positioning::C_array_from_vessel(config_.installation);
 
-  for (auto& f : fixes_) {
+  // What each fix is decided from: its evidence, its pose, and a known position's prior.
+  struct FixAid {
+    const FixEvidence* evidence = nullptr;
+    std::optional<positioning::VesselPose> pose;
+    std::optional<array::DirectionPrior> prior;
+    std::vector<array::CycleCandidate> candidates;  // for the chains
+    std::optional<ChainDecision> chain;
+  };
+  std::vector<FixAid> aids(fixes_.size());
+  const CycleChainSettings chain_settings{proc.cycle_chain.gate, proc.cycle_chain.max_gap_s,
+                                          static_cast<std::size_t>(proc.cycle_chain.window_pings),
+                                          proc.cycle_chain.max_ping_chi2, proc.max_wrong_cycle_probability};
+  std::vector<CycleChains> chains(n_tr, CycleChains(chain_settings));
+  std::vector<std::vector<std::size_t>> chain_fixes(n_tr);
+  for (std::size_t i = 0; i < fixes_.size(); ++i) {
+    auto& f = fixes_[i];
+    FixAid& a = aids[i];
     const std::size_t k = *config_.transponder_index(f.transponder);
     const std::int64_t key =
         static_cast<std::int64_t>(f.ping) * static_cast<std::int64_t>(n_tr) + static_cast<std::int64_t>(k);
     if (!f.t_rx_s) continue;
-    std::optional<positioning::VesselPose> pose;
-    if (navigation != nullptr) pose = navigation->pose_at(*f.t_rx_s, proc.max_nav_gap_s);
+    if (navigation != nullptr) a.pose = navigation->pose_at(*f.t_rx_s, proc.max_nav_gap_s);
     // A fix without a pose is left to the placement (no_navigation).
-    if (navigation != nullptr && !pose) continue;
-    FixFrames frames{pose, config_.installation};
-    if (pose) frames.C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(pose->attitude).transpose();
-
+    if (navigation != nullptr && !a.pose) continue;
     const auto it = std::lower_bound(evidence_.begin(), evidence_.end(), key,
                                      [](const auto& entry, std::int64_t v) { return entry.first < v; });
-    if (it != evidence_.end() && it->first == key && aidable(f.status)) {
-      const FixEvidence& ev = it->second;
-      // The prior: the known position through the navigation, else the track's prediction.
-      std::optional<array::DirectionPrior> prior;
-      if (s.use_position && pose) {
-        prior = known_position_prior(config_.transponders[k], f, frames, s, s.transponder_sigma_m[k], proc.max_nav_gap_s);
+    if (it == evidence_.end() || it->first != key || !aidable(f.status)) continue;
+    a.evidence = &it->second;
+    FixFrames frames{a.pose, config_.installation};
+    if (a.pose) {
+      frames.C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(a.pose->attitude).transpose();
+    }
+    if (s.use_position && a.pose) {
+      a.prior =
+          known_position_prior(config_.transponders[k], f, frames, s, s.transponder_sigma_m[k], proc.max_nav_gap_s);
+    }
+    if (!a.prior && s.use_chain) {
+      // Listed a little beyond the admissible region, so that an alias is followed there
+      // before it may become the direction (cycle_chain.hpp).
+      a.candidates = aided_resolvers_[k].candidates(a.evidence->obs, 2.0 * proc.cycle_chain.gate);
+      chains[k].add(f.t_tx_s, a.candidates);
+      chain_fixes[k].push_back(i);
+    }
+  }
+  for (std::size_t k = 0; k < n_tr; ++k) {
+    const auto decisions = chains[k].decide();
+    for (std::size_t j = 0; j < decisions.size(); ++j) aids[chain_fixes[k][j]].chain = decisions[j];
+  }
+
+  for (std::size_t i = 0; i < fixes_.size(); ++i) {
+    auto& f = fixes_[i];
+    FixAid& a = aids[i];
+    if (!f.t_rx_s || (navigation != nullptr && !a.pose)) continue;
+    const std::size_t k = *config_.transponder_index(f.transponder);
+    FixFrames frames{a.pose, config_.installation};
+    if (a.pose) {
+      frames.C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(a.pose->attitude).transpose();
+    }
+    if (a.evidence != nullptr) {
+      const FixEvidence& ev = *a.evidence;
+      array::DirectionSolution solution;
+      bool resolved_without_track = true;
+      if (a.chain) {
+        // The chains' choice held by a pinned prior: the solve completes that candidate, and
+        // its innovation test refuses it should the solve find another within reach.
+        std::optional<array::DirectionPrior> pinned;
+        if (a.chain->resolved && a.chain->best) {
+          pinned = pinned_prior(a.candidates[*a.chain->best], geometry_.is_planar(), ev.single.coarse_u_array);
+        }
+        solution = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, pinned ? s.gate_direction : 0.0);
+        if (!pinned) {
+          f.status = f.status == positioning::FixStatus::low_snr ? f.status : positioning::FixStatus::ambiguous;
+          clear_direction(f);
+        }
+      } else {
+        solution = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction);
+        resolved_without_track = !a.prior || ev.single.single_ping_resolved;
       }
-      bool prior_from_track = false;
-      if (!prior && s.use_tracker) {
-        prior = track_prior(tracks[k], *f.t_rx_s, frames, s);
-        prior_from_track = prior.has_value();
-      }
-      const array::DirectionSolution solution =
-          decide_cycles(f, k, ev, prior ? &*prior : nullptr, prior_from_track, s.gate_direction);
       const double range_sigma_m =
           0.5 * s.c_mps * ev.obs.arrival_sigma_s / std::sqrt(static_cast<double>(ev.obs.arrival_s.size()));
-      bool has_fine = track_has_fine[k];
-      if (feed_track(tracks[k], has_fine, f, solution, range_sigma_m, ev.single.single_ping_resolved, frames, s) ==
-          TrackFeed::refused) {
+      if (feed_track(tracks[k], f, solution, range_sigma_m, resolved_without_track, frames, s) == TrackFeed::refused) {
         f.status = positioning::FixStatus::ambiguous;
         clear_direction(f);
       }
-      track_has_fine[k] = has_fine;
     }
     if (const auto estimate = tracks[k].predict(*f.t_rx_s)) {
       f.filtered_m = estimate->position_m;
@@ -248,22 +286,14 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
 
 array::DirectionSolution PingProcessor::decide_cycles(positioning::Fix& f, std::size_t transponder,
                                                       const FixEvidence& ev, const array::DirectionPrior* prior,
-                                                      bool prior_from_track, double gate_direction) const {
-  const auto& proc = config_.processing;
+                                                      double gate_direction) const {
   const auto& resolver = aided_resolvers_[transponder];
   const bool low = f.status == positioning::FixStatus::low_snr;
   PlaneWaveDirection d;
   d.solution = resolver.solve(ev.obs, prior);
-  // The innovation test refuses a prior the phases contradict. A wrong survey leaves the fix
-  // ambiguous; a track that a ping resolving on its own contradicts is lost (the ping's own
-  // cycles stand, and the track restarts from it when fed).
-  bool innovation_ok = prior == nullptr || d.solution.prior_chi2 <= gate_direction;
-  if (!innovation_ok && prior_from_track && !low &&
-      ev.single.wrong_cycle_probability < proc.max_wrong_cycle_probability) {
-    prior = nullptr;
-    d.solution = resolver.solve(ev.obs, nullptr);
-    innovation_ok = true;
-  }
+  // The innovation test refuses a prior the phases contradict: a wrong survey leaves the fix
+  // ambiguous, whichever cycle would win.
+  const bool innovation_ok = prior == nullptr || d.solution.prior_chi2 <= gate_direction;
   d.arrival_s = ev.obs.arrival_s;
   d.curvature_phase_rad.assign(d.arrival_s.size(), 0.0);
   clear_direction(f);

@@ -344,7 +344,8 @@ double positive_or(const Reader& r, const YAML::Node& parent, const std::string&
   if (!n.IsDefined() || n.IsNull()) return fallback;
   const double v = r.number(n, path + "." + key);
   if (!(v > 0.0) || (below_one && !(v < 1.0))) {
-    r.fail(n, path + "." + key, std::string(below_one ? "must be in (0, 1)" : "must be positive") + ", got " + n.Scalar());
+    r.fail(n, path + "." + key,
+           std::string(below_one ? "must be in (0, 1)" : "must be positive") + ", got " + n.Scalar());
   }
   return v;
 }
@@ -385,14 +386,29 @@ void read_cycle_aid(const Reader& r, const YAML::Node& proc, ProcessingConfig& p
     t.gate_probability = positive_or(r, n, path, "gate_probability", t.gate_probability, true);
     t.speed_sigma_mps = positive_or(r, n, path, "speed_sigma_mps", t.speed_sigma_mps);
   }
+  if (const YAML::Node n = proc["cycle_chain"]; n.IsDefined() && !n.IsNull()) {
+    r.check_keys(n, "processing.cycle_chain", {"gate", "max_gap_s", "window_pings", "max_ping_chi2"});
+    auto& c = p.cycle_chain;
+    const std::string path = "processing.cycle_chain";
+    c.gate = positive_or(r, n, path, "gate", c.gate);
+    // Direction cosines of two aliases differ by at most 2 per axis, so a gate of a half or
+    // more could never tell them apart (the chains check each ping's spacing against it too).
+    if (!(c.gate < 0.5)) r.fail(n["gate"], path + ".gate", "must be in (0, 0.5), got " + n["gate"].Scalar());
+    c.max_gap_s = positive_or(r, n, path, "max_gap_s", c.max_gap_s);
+    c.window_pings = positive_or(r, n, path, "window_pings", c.window_pings);
+    if (c.window_pings != std::floor(c.window_pings)) {
+      r.fail(n["window_pings"], path + ".window_pings", "must be a whole number, got " + n["window_pings"].Scalar());
+    }
+    c.max_ping_chi2 = positive_or(r, n, path, "max_ping_chi2", c.max_ping_chi2);
+  }
 }
 
 void read_processing(const Reader& r, const YAML::Node& root, SystemConfig& config) {
   if (const YAML::Node proc = root["processing"]; proc.IsDefined() && !proc.IsNull()) {
     r.check_keys(proc, "processing",
                  {"detection_threshold_db", "min_snr_db", "max_range_m", "max_nav_gap_s", "fft_size",
-                  "coarse_sigma_factor", "cycle_decision_margin", "motion_correction", "first_arrival_db",
-                  "cycle_aid", "max_wrong_cycle_probability", "cycle_prior", "tracker"});
+                  "coarse_sigma_factor", "cycle_decision_margin", "motion_correction", "first_arrival_db", "cycle_aid",
+                  "max_wrong_cycle_probability", "cycle_prior", "tracker", "cycle_chain"});
     auto& p = config.processing;
     p.detection_threshold_db = r.number_or(proc, "processing", "detection_threshold_db", p.detection_threshold_db);
     p.min_snr_db = r.number_or(proc, "processing", "min_snr_db", p.min_snr_db);
@@ -605,6 +621,17 @@ std::string system_config_to_yaml(const SystemConfig& config) {
     out << YAML::Key << "max_gap_s" << YAML::Value << t.max_gap_s;
     out << YAML::Key << "gate_probability" << YAML::Value << t.gate_probability;
     out << YAML::Key << "speed_sigma_mps" << YAML::Value << t.speed_sigma_mps;
+    out << YAML::EndMap;
+  }
+  const auto& ch = p.cycle_chain;
+  const auto& chd = defaults.cycle_chain;
+  if (ch.gate != chd.gate || ch.max_gap_s != chd.max_gap_s || ch.window_pings != chd.window_pings ||
+      ch.max_ping_chi2 != chd.max_ping_chi2) {
+    out << YAML::Key << "cycle_chain" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "gate" << YAML::Value << ch.gate;
+    out << YAML::Key << "max_gap_s" << YAML::Value << ch.max_gap_s;
+    out << YAML::Key << "window_pings" << YAML::Value << ch.window_pings;
+    out << YAML::Key << "max_ping_chi2" << YAML::Value << ch.max_ping_chi2;
     out << YAML::EndMap;
   }
   out << YAML::EndMap;

@@ -105,6 +105,20 @@ struct DirectionSolution {
   Eigen::Matrix3d coarse_covariance = Eigen::Matrix3d::Zero();
 };
 
+/// \brief One integer candidate of a reply, scored on its own (for decisions over several
+/// pings, which chain the aliases of consecutive replies by direction).
+struct CycleCandidate {
+  std::vector<long> cycles;  ///< n_i of the pairs (i, 0), i = 1..n-1
+  /// The least-squares direction of the candidate's unwrapped phases: a planar array's
+  /// (cos_x, cos_y, 0), a 3-D array's u (not moved onto the unit sphere).
+  Eigen::Vector3d u_fit = Eigen::Vector3d::Zero();
+  double phase_chi2 = 0.0;      ///< the phases' misfit to a plane wave (equal for all aliases)
+  double direction_chi2 = 0.0;  ///< agreement with the envelope (3-D arrays: plus |u| = 1)
+  /// Inside the unit circle (planar) or on the unit sphere (3-D) within the solve's own
+  /// tolerance: only an admissible candidate can be the reply's direction.
+  bool admissible = false;
+};
+
 /// \brief Integer-cycle resolution and least-squares direction from element phases.
 class CycleResolver {
  public:
@@ -119,6 +133,15 @@ class CycleResolver {
   /// prior whose direction is not a unit vector or whose covariance is not finite.
   [[nodiscard]] DirectionSolution solve(const ElementObservations& observations, const DirectionPrior* prior) const;
 
+  /// \brief Every integer candidate whose direction lies within the unit circle (planar) or
+  /// the unit sphere's shell (3-D) widened by `outer_margin`, whatever the envelope says:
+  /// the aliases just outside the admissible region are listed (not admissible) so that
+  /// an alias is followed from ping to ping before it can become the direction. Throws
+  /// std::invalid_argument for bad observations (as solve) or a negative margin; an empty
+  /// list when there are more than max_candidates integer vectors to score.
+  [[nodiscard]] std::vector<CycleCandidate> candidates(const ElementObservations& observations,
+                                                       double outer_margin) const;
+
   [[nodiscard]] const ArrayGeometry& geometry() const { return geometry_; }
   [[nodiscard]] double frequency_hz() const { return frequency_hz_; }
 
@@ -127,6 +150,7 @@ class CycleResolver {
   double frequency_hz_;
   double sound_speed_mps_;
   CycleResolverSettings settings_;
+  void check(const ElementObservations& observations, const DirectionPrior* prior) const;
 };
 
 /// \brief Cramer-Rao bound of (cos_x, cos_y) for a planar array with independent white

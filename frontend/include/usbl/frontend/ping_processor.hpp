@@ -165,8 +165,7 @@ class PingProcessor {
   // (gate_direction: chi-square, 2 dof) and the fix completed or left ambiguous; returns the
   // solve the decision rests on.
   array::DirectionSolution decide_cycles(positioning::Fix& f, std::size_t transponder, const FixEvidence& ev,
-                                         const array::DirectionPrior* prior, bool prior_from_track,
-                                         double gate_direction) const;
+                                         const array::DirectionPrior* prior, double gate_direction) const;
   void apply_health(std::vector<positioning::Fix>& fixes);
   void activate_windows(std::int64_t upto_lag);
   void drain(bool whole_stream);

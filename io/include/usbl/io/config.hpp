@@ -76,10 +76,28 @@ struct CyclePriorConfig {
 
 /// \brief The per-transponder constant-velocity Kalman filter (key `processing.tracker:`).
 struct TrackerConfig {
-  double accel_sigma_mps2 = 0.2;    ///< white acceleration, per axis (process noise)
-  double max_gap_s = 10.0;          ///< longer without an accepted fix: the track restarts
-  double gate_probability = 1e-4;   ///< innovation test: a right fix fails it this often
-  double speed_sigma_mps = 2.0;     ///< per axis, of a new track's velocity
+  double accel_sigma_mps2 = 0.2;   ///< white acceleration, per axis (process noise)
+  double max_gap_s = 10.0;         ///< longer without an accepted fix: the track restarts
+  double gate_probability = 1e-4;  ///< innovation test: a right fix fails it this often
+  double speed_sigma_mps = 2.0;    ///< per axis, of a new track's velocity
+};
+
+/// \brief Multi-ping cycle resolution without a known position (key `processing.cycle_chain:`;
+/// docs/front-end.md, "Prior-aided cycles and the tracker"): per transponder, the cycle
+/// aliases of consecutive pings are chained by direction and their envelope evidence summed.
+struct CycleChainConfig {
+  /// Association gate, in direction cosine: an alias continues the nearest alias of the
+  /// previous ping within this distance. Well under half the alias spacing (0.36 for the
+  /// 0.3 m cross at 19.5 kHz, 0.5 at 14 kHz) and above the direction's motion between pings.
+  double gate = 0.1;
+  /// Longer between two pings of a chain: the chain restarts (the direction may have moved
+  /// by an alias spacing in between, which no gate would see).
+  double max_gap_s = 2.0;
+  /// The evidence of a fix: at most this many pings of its chain, the nearest in time.
+  double window_pings = 40.0;
+  /// Cap on one ping's chi-square of an alias above the ping's best (one outlier ping
+  /// cannot decide alone beyond this).
+  double max_ping_chi2 = 30.0;
 };
 
 /// \brief Front-end settings (project extension, key `processing:`; every key optional).
@@ -106,6 +124,7 @@ struct ProcessingConfig {
   double max_wrong_cycle_probability = 1e-4;
   CyclePriorConfig cycle_prior;
   TrackerConfig tracker;
+  CycleChainConfig cycle_chain;
 };
 
 /// \brief Everything `usbl process` and `usbl calibrate` need to know about the system.

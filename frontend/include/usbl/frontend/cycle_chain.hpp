@@ -1,0 +1,91 @@
+#pragma once
+/// \file
+/// \brief Multi-ping cycle resolution without a known position: per transponder, the integer
+/// candidates (cycle aliases) of consecutive replies are chained by direction, each chain of
+/// aliases (a hypothesis) accumulates the envelope evidence of its pings, and a fix is
+/// resolved when the summed evidence makes every other hypothesis improbable
+/// (docs/front-end.md, "Prior-aided cycles and the tracker").
+
+#include <usbl/array/cycle_resolution.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+namespace usbl::frontend {
+
+/// \brief Settings of CycleChains (processing.cycle_chain and max_wrong_cycle_probability).
+struct CycleChainSettings {
+  /// Association gate in direction cosine (distance between the candidates' u_fit).
+  double gate = 0.1;
+  /// Longer between two pings of a chain: the chain restarts.
+  double max_gap_s = 2.0;
+  /// A fix's evidence: at most this many pings of its chain, the nearest in time.
+  std::size_t window_pings = 40;
+  /// Cap on one ping's chi-square of a hypothesis above that ping's best.
+  double max_ping_chi2 = 30.0;
+  /// A fix is resolved when the posterior probability of the other hypotheses is below this.
+  double max_wrong_cycle_probability = 1e-4;
+};
+
+/// \brief The decision for one ping added to CycleChains.
+struct ChainDecision {
+  /// Index (into the candidates given to add()) of the best hypothesis's candidate at this
+  /// ping; empty when no hypothesis is admissible over the ping's window.
+  std::optional<std::size_t> best;
+  /// Resolved: best is right with the posterior probability 1 - wrong_cycle_probability,
+  /// below max_wrong_cycle_probability.
+  bool resolved = false;
+  double wrong_cycle_probability = 1.0;
+  std::size_t chain = 0;         ///< the chain the ping belongs to (counted from 0)
+  std::size_t window_pings = 0;  ///< pings whose evidence was summed
+};
+
+/// \brief Hypothesis chains of the cycle aliases of one transponder's replies, in time order.
+/// The candidates of a ping continue those of the previous ping of its chain one to one,
+/// each the only one within the gate of the other (aliases move together: the direction's
+/// change between pings is far below the alias spacing). A ping restarts the chain after a
+/// gap beyond max_gap_s, when two of its candidates are within twice the gate (the gate
+/// cannot tell them apart), when an admissible candidate continues none of the previous ping
+/// (the direction stepped beyond the gate) or an admissible one of the previous ping has no
+/// continuation. A candidate listed outside the admissible region (see
+/// array::CycleResolver::candidates) may start or end its hypothesis: it is impossible
+/// there, and its hypothesis counts as impossible over every ping it is not admissible at.
+/// The evidence of a hypothesis at a ping is its chi-square (phases and envelope) above the
+/// ping's best admissible candidate, capped at max_ping_chi2; a fix's is the sum over a
+/// window of window_pings pings of its chain around it (the whole chain when shorter), so
+/// fixes before the evidence sufficed are resolved by the pings after them. Decisions are
+/// never evidence.
+class CycleChains {
+ public:
+  /// \brief Throws std::invalid_argument naming the setting that is out of range.
+  explicit CycleChains(CycleChainSettings settings);
+
+  /// \brief Adds the next ping (time not before the previous one's) with its candidates;
+  /// candidates whose phases fit a plane wave much worse than the ping's best (a chi-square
+  /// 40 above it: a weight of 2e-9) are left out. Throws std::invalid_argument for a time
+  /// out of order or not finite.
+  void add(double t_s, const std::vector<array::CycleCandidate>& candidates);
+
+  /// \brief One decision per add(), in order.
+  [[nodiscard]] std::vector<ChainDecision> decide() const;
+
+ private:
+  struct Ping {
+    double t_s = 0.0;
+    std::vector<array::CycleCandidate> candidates;  // kept ones
+    std::vector<std::size_t> index;                 // into the ping's candidates as given
+    std::vector<std::size_t> hypothesis;            // per kept candidate, within its chain
+    std::optional<std::size_t> chain;               // empty: no candidate
+  };
+  [[nodiscard]] bool spaced(const Ping& p) const;
+  [[nodiscard]] bool associate(const Ping& previous, Ping& next, std::size_t& hypotheses) const;
+  void decide_chain(std::size_t chain, const std::vector<std::size_t>& members, std::vector<ChainDecision>& out) const;
+
+  CycleChainSettings settings_;
+  std::vector<Ping> pings_;
+  std::vector<std::size_t> hypotheses_per_chain_;
+  std::optional<std::size_t> last_member_;
+};
+
+}  // namespace usbl::frontend

@@ -1,0 +1,197 @@
+#include <usbl/frontend/cycle_chain.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace usbl::frontend {
+namespace {
+
+// Candidates whose phases fit a plane wave this much worse than the ping's best weigh
+// exp(-20) = 2e-9 of it: they cannot matter against max_wrong_cycle_probability, and the
+// aliases of one ping (lattice translates) all share the best's phase misfit.
+constexpr double kPhaseChi2AboveBest = 40.0;
+
+constexpr double kImpossible = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+CycleChains::CycleChains(CycleChainSettings settings) : settings_(settings) {
+  auto fail = [](const std::string& what, double v) {
+    throw std::invalid_argument("cycle chain " + what + ", got " + std::to_string(v));
+  };
+  if (!(settings.gate > 0.0 && settings.gate < 0.5)) fail("gate must be in (0, 0.5)", settings.gate);
+  if (!(settings.max_gap_s > 0.0) || !std::isfinite(settings.max_gap_s)) {
+    fail("max_gap_s must be positive", settings.max_gap_s);
+  }
+  if (settings.window_pings == 0) fail("window_pings must be at least 1", 0.0);
+  if (!(settings.max_ping_chi2 > 0.0)) fail("max_ping_chi2 must be positive", settings.max_ping_chi2);
+  if (!(settings.max_wrong_cycle_probability > 0.0 && settings.max_wrong_cycle_probability < 1.0)) {
+    fail("max_wrong_cycle_probability must be in (0, 1)", settings.max_wrong_cycle_probability);
+  }
+}
+
+bool CycleChains::spaced(const Ping& p) const {
+  for (std::size_t a = 0; a < p.candidates.size(); ++a) {
+    for (std::size_t b = a + 1; b < p.candidates.size(); ++b) {
+      if ((p.candidates[a].u_fit - p.candidates[b].u_fit).norm() <= 2.0 * settings_.gate) return false;
+    }
+  }
+  return true;
+}
+
+bool CycleChains::associate(const Ping& previous, Ping& next, std::size_t& hypotheses) const {
+  const std::size_t n_prev = previous.candidates.size();
+  std::vector<int> successors(n_prev, 0);
+  std::vector<std::optional<std::size_t>> from(next.candidates.size());
+  bool any = false;
+  for (std::size_t c = 0; c < next.candidates.size(); ++c) {
+    int found = 0;
+    for (std::size_t p = 0; p < n_prev; ++p) {
+      if ((next.candidates[c].u_fit - previous.candidates[p].u_fit).norm() <= settings_.gate) {
+        ++found;
+        ++successors[p];
+        from[c] = p;
+      }
+    }
+    if (found > 1) return false;
+    if (found == 0 && next.candidates[c].admissible) return false;  // stepped beyond the gate
+    any = any || found == 1;
+  }
+  for (std::size_t p = 0; p < n_prev; ++p) {
+    if (successors[p] > 1) return false;
+    if (successors[p] == 0 && previous.candidates[p].admissible) return false;
+  }
+  if (!any) return false;
+  next.hypothesis.assign(next.candidates.size(), 0);
+  for (std::size_t c = 0; c < next.candidates.size(); ++c) {
+    // An alias entering the listed region outside the admissible one starts its hypothesis.
+    next.hypothesis[c] = from[c] ? previous.hypothesis[*from[c]] : hypotheses++;
+  }
+  return true;
+}
+
+void CycleChains::add(double t_s, const std::vector<array::CycleCandidate>& candidates) {
+  if (!std::isfinite(t_s) || (!pings_.empty() && t_s < pings_.back().t_s)) {
+    throw std::invalid_argument("cycle chain pings must come in time order, got " + std::to_string(t_s) + " s");
+  }
+  Ping p;
+  p.t_s = t_s;
+  double best_phase = kImpossible;
+  for (const auto& c : candidates) best_phase = std::min(best_phase, c.phase_chi2);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!(candidates[i].phase_chi2 <= best_phase + kPhaseChi2AboveBest)) continue;
+    p.candidates.push_back(candidates[i]);
+    p.index.push_back(i);
+  }
+  if (p.candidates.empty()) {
+    pings_.push_back(std::move(p));
+    return;
+  }
+  const bool can_chain = spaced(p);
+  std::size_t* hypotheses = nullptr;
+  if (can_chain && last_member_) {
+    const Ping& previous = pings_[*last_member_];
+    std::size_t& count = hypotheses_per_chain_[*previous.chain];
+    if (t_s - previous.t_s <= settings_.max_gap_s && associate(previous, p, count)) {
+      p.chain = previous.chain;
+      hypotheses = &count;
+    }
+  }
+  if (hypotheses == nullptr) {
+    // A new chain: every candidate its own hypothesis.
+    p.chain = hypotheses_per_chain_.size();
+    hypotheses_per_chain_.push_back(p.candidates.size());
+    p.hypothesis.resize(p.candidates.size());
+    for (std::size_t c = 0; c < p.candidates.size(); ++c) p.hypothesis[c] = c;
+  }
+  // A ping whose candidates cannot be told apart by the gate ends its chain here.
+  last_member_ = can_chain ? std::optional<std::size_t>(pings_.size()) : std::nullopt;
+  pings_.push_back(std::move(p));
+}
+
+void CycleChains::decide_chain(std::size_t chain, const std::vector<std::size_t>& members,
+                               std::vector<ChainDecision>& out) const {
+  const std::size_t hypotheses = hypotheses_per_chain_[chain];
+  const std::size_t m = members.size();
+  // Per member ping and hypothesis: the capped chi-square above the ping's best admissible
+  // candidate, or impossible (not listed, or not admissible). A ping with no admissible
+  // candidate fits no direction at all and carries no evidence (every hypothesis 0).
+  std::vector<double> cost(m * hypotheses, kImpossible);
+  std::vector<bool> usable(m, false);
+  for (std::size_t j = 0; j < m; ++j) {
+    const Ping& p = pings_[members[j]];
+    double best = kImpossible;
+    for (const auto& c : p.candidates) {
+      if (c.admissible) best = std::min(best, c.phase_chi2 + c.direction_chi2);
+    }
+    usable[j] = std::isfinite(best);
+    if (!usable[j]) {
+      std::fill(cost.begin() + static_cast<std::ptrdiff_t>(j * hypotheses),
+                cost.begin() + static_cast<std::ptrdiff_t>((j + 1) * hypotheses), 0.0);
+      continue;
+    }
+    for (std::size_t c = 0; c < p.candidates.size(); ++c) {
+      const auto& cand = p.candidates[c];
+      if (!cand.admissible) continue;
+      cost[j * hypotheses + p.hypothesis[c]] =
+          std::min(cand.phase_chi2 + cand.direction_chi2 - best, settings_.max_ping_chi2);
+    }
+  }
+  // Prefix sums of the finite costs and counts of the impossible ones, per hypothesis.
+  std::vector<double> sum((m + 1) * hypotheses, 0.0);
+  std::vector<std::size_t> impossible((m + 1) * hypotheses, 0);
+  for (std::size_t j = 0; j < m; ++j) {
+    for (std::size_t h = 0; h < hypotheses; ++h) {
+      const double c = cost[j * hypotheses + h];
+      sum[(j + 1) * hypotheses + h] = sum[j * hypotheses + h] + (std::isfinite(c) ? c : 0.0);
+      impossible[(j + 1) * hypotheses + h] = impossible[j * hypotheses + h] + (std::isfinite(c) ? 0 : 1);
+    }
+  }
+  const std::size_t w = std::min(settings_.window_pings, m);
+  for (std::size_t j = 0; j < m; ++j) {
+    ChainDecision& d = out[members[j]];
+    d.chain = chain;
+    if (!usable[j]) continue;
+    const std::size_t start = std::min(j >= w / 2 ? j - w / 2 : 0, m - w);
+    const std::size_t end = start + w;
+    d.window_pings = w;
+    double best = kImpossible;
+    std::size_t best_h = 0;
+    for (std::size_t h = 0; h < hypotheses; ++h) {
+      if (impossible[end * hypotheses + h] != impossible[start * hypotheses + h]) continue;
+      const double s = sum[end * hypotheses + h] - sum[start * hypotheses + h];
+      if (s < best) {
+        best = s;
+        best_h = h;
+      }
+    }
+    if (!std::isfinite(best)) continue;
+    double others = 0.0;
+    for (std::size_t h = 0; h < hypotheses; ++h) {
+      if (h == best_h || impossible[end * hypotheses + h] != impossible[start * hypotheses + h]) continue;
+      others += std::exp(-0.5 * (sum[end * hypotheses + h] - sum[start * hypotheses + h] - best));
+    }
+    d.wrong_cycle_probability = others / (1.0 + others);
+    d.resolved = d.wrong_cycle_probability < settings_.max_wrong_cycle_probability;
+    const Ping& p = pings_[members[j]];
+    for (std::size_t c = 0; c < p.candidates.size(); ++c) {
+      if (p.hypothesis[c] == best_h) d.best = p.index[c];
+    }
+    if (!d.best) d.resolved = false;
+  }
+}
+
+std::vector<ChainDecision> CycleChains::decide() const {
+  std::vector<ChainDecision> out(pings_.size());
+  std::vector<std::vector<std::size_t>> members(hypotheses_per_chain_.size());
+  for (std::size_t i = 0; i < pings_.size(); ++i) {
+    if (pings_[i].chain) members[*pings_[i].chain].push_back(i);
+  }
+  for (std::size_t chain = 0; chain < members.size(); ++chain) decide_chain(chain, members[chain], out);
+  return out;
+}
+
+}  // namespace usbl::frontend

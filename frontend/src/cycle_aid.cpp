@@ -201,9 +201,14 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
     std::optional<ChainDecision> chain;
   };
   std::vector<FixAid> aids(fixes_.size());
-  const CycleChainSettings chain_settings{proc.cycle_chain.gate, proc.cycle_chain.max_gap_s,
+  const double elements = static_cast<double>(geometry_.element_count());
+  const CycleChainSettings chain_settings{proc.cycle_chain.gate,
+                                          proc.cycle_chain.max_gap_s,
                                           static_cast<std::size_t>(proc.cycle_chain.window_pings),
-                                          proc.cycle_chain.max_ping_chi2, proc.max_wrong_cycle_probability};
+                                          proc.cycle_chain.max_ping_chi2,
+                                          proc.max_wrong_cycle_probability,
+                                          geometry_.is_planar() ? elements - 1.0 : elements,
+                                          proc.tracker.gate_probability};
   std::vector<CycleChains> chains(n_tr, CycleChains(chain_settings));
   std::vector<std::vector<std::size_t>> chain_fixes(n_tr);
   for (std::size_t i = 0; i < fixes_.size(); ++i) {

@@ -16,6 +16,21 @@ constexpr double kPhaseChi2AboveBest = 40.0;
 
 constexpr double kImpossible = std::numeric_limits<double>::infinity();
 
+// The x where P(chi-square with `dof` degrees of freedom > x) = p, by Wilson and Hilferty's
+// cube-root normal approximation (within 1 % of x from 3 degrees of freedom on at 1e-4),
+// the normal quantile by bisection on erfc.
+double chi2_quantile(double dof, double p) {
+  double lo = 0.0, hi = 40.0;
+  for (int i = 0; i < 100; ++i) {
+    const double z = 0.5 * (lo + hi);
+    (0.5 * std::erfc(z / std::sqrt(2.0)) > p ? lo : hi) = z;
+  }
+  const double z = 0.5 * (lo + hi);
+  const double a = 2.0 / (9.0 * dof);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return dof * c * c * c;
+}
+
 }  // namespace
 
 CycleChains::CycleChains(CycleChainSettings settings) : settings_(settings) {
@@ -30,6 +45,12 @@ CycleChains::CycleChains(CycleChainSettings settings) : settings_(settings) {
   if (!(settings.max_ping_chi2 > 0.0)) fail("max_ping_chi2 must be positive", settings.max_ping_chi2);
   if (!(settings.max_wrong_cycle_probability > 0.0 && settings.max_wrong_cycle_probability < 1.0)) {
     fail("max_wrong_cycle_probability must be in (0, 1)", settings.max_wrong_cycle_probability);
+  }
+  if (!(settings.dof_per_ping >= 1.0) || !std::isfinite(settings.dof_per_ping)) {
+    fail("dof_per_ping must be at least 1", settings.dof_per_ping);
+  }
+  if (!(settings.fit_probability > 0.0 && settings.fit_probability < 1.0)) {
+    fail("fit_probability must be in (0, 1)", settings.fit_probability);
   }
 }
 
@@ -120,6 +141,7 @@ void CycleChains::decide_chain(std::size_t chain, const std::vector<std::size_t>
   // candidate, or impossible (not listed, or not admissible). A ping with no admissible
   // candidate fits no direction at all and carries no evidence (every hypothesis 0).
   std::vector<double> cost(m * hypotheses, kImpossible);
+  std::vector<double> raw(m * hypotheses, 0.0);  // uncapped, for the fit test
   std::vector<bool> usable(m, false);
   for (std::size_t j = 0; j < m; ++j) {
     const Ping& p = pings_[members[j]];
@@ -138,17 +160,20 @@ void CycleChains::decide_chain(std::size_t chain, const std::vector<std::size_t>
       if (!cand.admissible) continue;
       cost[j * hypotheses + p.hypothesis[c]] =
           std::min(cand.phase_chi2 + cand.direction_chi2 - best, settings_.max_ping_chi2);
+      raw[j * hypotheses + p.hypothesis[c]] = cand.phase_chi2 + cand.direction_chi2;
     }
   }
   // Prefix sums of the finite costs and counts of the impossible ones, per hypothesis.
-  std::vector<double> sum((m + 1) * hypotheses, 0.0);
-  std::vector<std::size_t> impossible((m + 1) * hypotheses, 0);
+  std::vector<double> sum((m + 1) * hypotheses, 0.0), raw_sum((m + 1) * hypotheses, 0.0);
+  std::vector<std::size_t> impossible((m + 1) * hypotheses, 0), evidence((m + 1), 0);
   for (std::size_t j = 0; j < m; ++j) {
     for (std::size_t h = 0; h < hypotheses; ++h) {
       const double c = cost[j * hypotheses + h];
       sum[(j + 1) * hypotheses + h] = sum[j * hypotheses + h] + (std::isfinite(c) ? c : 0.0);
       impossible[(j + 1) * hypotheses + h] = impossible[j * hypotheses + h] + (std::isfinite(c) ? 0 : 1);
+      raw_sum[(j + 1) * hypotheses + h] = raw_sum[j * hypotheses + h] + raw[j * hypotheses + h];
     }
+    evidence[j + 1] = evidence[j] + (usable[j] ? 1 : 0);
   }
   const std::size_t w = std::min(settings_.window_pings, m);
   for (std::size_t j = 0; j < m; ++j) {
@@ -175,7 +200,10 @@ void CycleChains::decide_chain(std::size_t chain, const std::vector<std::size_t>
       others += std::exp(-0.5 * (sum[end * hypotheses + h] - sum[start * hypotheses + h] - best));
     }
     d.wrong_cycle_probability = others / (1.0 + others);
-    d.resolved = d.wrong_cycle_probability < settings_.max_wrong_cycle_probability;
+    d.fit_chi2 = raw_sum[end * hypotheses + best_h] - raw_sum[start * hypotheses + best_h];
+    d.fit_limit = chi2_quantile(settings_.dof_per_ping * static_cast<double>(evidence[end] - evidence[start]),
+                                settings_.fit_probability);
+    d.resolved = d.wrong_cycle_probability < settings_.max_wrong_cycle_probability && d.fit_chi2 <= d.fit_limit;
     const Ping& p = pings_[members[j]];
     for (std::size_t c = 0; c < p.candidates.size(); ++c) {
       if (p.hypothesis[c] == best_h) d.best = p.index[c];

@@ -26,6 +26,14 @@ struct CycleChainSettings {
   double max_ping_chi2 = 30.0;
   /// A fix is resolved when the posterior probability of the other hypotheses is below this.
   double max_wrong_cycle_probability = 1e-4;
+  /// Degrees of freedom of one ping's chi-square at the right candidate (phases less the
+  /// unknowns, plus the envelope's direction: n - 1 for a planar array of n elements, n for
+  /// a 3-D one, whose |u| = 1 adds one).
+  double dof_per_ping = 3.0;
+  /// The fit test: a window whose best hypothesis sums a chi-square this improbable (or
+  /// less) under its degrees of freedom resolves nothing (envelope or phases biased beyond
+  /// their noise, e.g. by multipath, which no sum over pings averages down).
+  double fit_probability = 1e-4;
 };
 
 /// \brief The decision for one ping added to CycleChains.
@@ -37,6 +45,9 @@ struct ChainDecision {
   /// below max_wrong_cycle_probability.
   bool resolved = false;
   double wrong_cycle_probability = 1.0;
+  /// The best hypothesis's chi-square summed over the window (uncapped), and its limit.
+  double fit_chi2 = 0.0;
+  double fit_limit = 0.0;
   std::size_t chain = 0;         ///< the chain the ping belongs to (counted from 0)
   std::size_t window_pings = 0;  ///< pings whose evidence was summed
 };
@@ -54,8 +65,10 @@ struct ChainDecision {
 /// The evidence of a hypothesis at a ping is its chi-square (phases and envelope) above the
 /// ping's best admissible candidate, capped at max_ping_chi2; a fix's is the sum over a
 /// window of window_pings pings of its chain around it (the whole chain when shorter), so
-/// fixes before the evidence sufficed are resolved by the pings after them. Decisions are
-/// never evidence.
+/// fixes before the evidence sufficed are resolved by the pings after them. A fix is
+/// resolved only when the other hypotheses' posterior probability is below
+/// max_wrong_cycle_probability and the best one's summed chi-square passes the fit test.
+/// Decisions are never evidence.
 class CycleChains {
  public:
   /// \brief Throws std::invalid_argument naming the setting that is out of range.

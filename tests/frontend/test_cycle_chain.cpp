@@ -197,6 +197,24 @@ TEST(CycleChains, WrongAliasIsNotAccepted) {
       EXPECT_GT(d.wrong_cycle_probability, 0.4) << "two equal hypotheses should share the probability";
     }
   }
+  // A persistent envelope bias of 0.7 of the diagonal alias step at high SNR (envelope sigma
+  // 0.04, as multipath at 27 dB): the neighbour alias fits the envelope best on every ping
+  // and wins the posterior, but the window's summed chi-square (about 40 pings x
+  // (0.3 x 0.354 / 0.04)^2 = 7 above their 3 degrees of freedom each) fails the fit test.
+  {
+    CycleChains chains{CycleChainSettings{}};
+    for (int i = 0; i < 40; ++i) {
+      const Eigen::Vector2d u = truth_at(0.2 * i);
+      Ping p = ping_at(u, u + 0.7 * Eigen::Vector2d(0.25, 0.25));
+      for (auto& c : p.candidates) c.direction_chi2 *= (kCoarseSigma * kCoarseSigma) / (0.04 * 0.04);
+      chains.add(0.2 * i, p.candidates);
+    }
+    for (const auto& d : chains.decide()) {
+      EXPECT_FALSE(d.resolved) << "a biased envelope resolved: fit " << d.fit_chi2 << " limit " << d.fit_limit;
+      EXPECT_LT(d.wrong_cycle_probability, 1e-4) << "the bias should make the neighbour win the posterior";
+      EXPECT_GT(d.fit_chi2, d.fit_limit);
+    }
+  }
   // Monte Carlo of short chains at low evidence (20-ping chains, envelope sigma 0.25 per
   // axis: (0.354 / 0.25)^2 = 2 of chi-square per ping against the nearest alias, 40 per
   // chain, twice what P_wrong < 1e-4 needs): a wrong accepted alias is a 1e-4 event per

@@ -266,11 +266,10 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
         if (a.chain->resolved && a.chain->best) {
           pinned = pinned_prior(a.candidates[*a.chain->best], geometry_.is_planar(), ev.single.coarse_u_array);
         }
-        solution = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, pinned ? s.gate_direction : 0.0);
-        if (!pinned) {
-          f.status = f.status == positioning::FixStatus::low_snr ? f.status : positioning::FixStatus::ambiguous;
-          clear_direction(f);
-        }
+        // Where the chains resolve nothing (too little evidence, or a window failing the fit
+        // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior
+        // probability decides, as without any aid.
+        solution = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction);
       } else {
         solution = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction);
         resolved_without_track = !a.prior || ev.single.single_ping_resolved;

@@ -179,6 +179,24 @@ array::DirectionPrior pinned_prior(const array::CycleCandidate& c, bool planar, 
   return prior;
 }
 
+// Marks every entry within `reach` places of a marked one (itself included): the pings whose
+// evidence a chain's window around an unresolved ping can sum, with a window to spare at the
+// chain's ends.
+std::vector<bool> within_reach_of_any(const std::vector<bool>& marked, std::size_t reach) {
+  std::vector<bool> out(marked.size(), false);
+  std::size_t last_marked = marked.size();  // none yet
+  for (std::size_t j = 0; j < marked.size(); ++j) {
+    if (marked[j]) last_marked = j;
+    if (last_marked != marked.size() && j - last_marked <= reach) out[j] = true;
+  }
+  last_marked = marked.size();
+  for (std::size_t j = marked.size(); j-- > 0;) {
+    if (marked[j]) last_marked = j;
+    if (last_marked != marked.size() && last_marked - j <= reach) out[j] = true;
+  }
+  return out;
+}
+
 }  // namespace
 
 void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
@@ -233,15 +251,31 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
       a.prior =
           known_position_prior(config_.transponders[k], f, frames, s, s.transponder_sigma_m[k], proc.max_nav_gap_s);
     }
-    if (!a.prior && s.use_chain) {
-      // Listed a little beyond the admissible region, so that an alias is followed there
-      // before it may become the direction (cycle_chain.hpp).
-      a.candidates = aided_resolvers_[k].candidates(a.evidence->obs, 2.0 * proc.cycle_chain.gate);
-      chains[k].add(f.t_tx_s, a.candidates);
-      chain_fixes[k].push_back(i);
-    }
+    if (!a.prior && s.use_chain) chain_fixes[k].push_back(i);
   }
   for (std::size_t k = 0; k < n_tr; ++k) {
+    // Only pings within a window's length of a ping that did not resolve alone are listed:
+    // elsewhere every ping decides by itself, and listing every alias of every ping would
+    // cost more than the whole matched filter on a clean recording.
+    std::vector<bool> unresolved(chain_fixes[k].size());
+    for (std::size_t j = 0; j < unresolved.size(); ++j) {
+      // Resolved alone: ok in the first pass and within the aided decision's wrong-cycle limit.
+      const std::size_t i = chain_fixes[k][j];
+      unresolved[j] = fixes_[i].status != positioning::FixStatus::ok ||
+                      !(aids[i].evidence->single.wrong_cycle_probability < proc.max_wrong_cycle_probability);
+    }
+    const auto needed = within_reach_of_any(unresolved, static_cast<std::size_t>(proc.cycle_chain.window_pings));
+    std::vector<std::size_t> listed;
+    for (std::size_t j = 0; j < chain_fixes[k].size(); ++j) {
+      if (!needed[j]) continue;
+      const std::size_t i = chain_fixes[k][j];
+      // Listed a little beyond the admissible region, so that an alias is followed there
+      // before it may become the direction (cycle_chain.hpp).
+      aids[i].candidates = aided_resolvers_[k].candidates(aids[i].evidence->obs, 2.0 * proc.cycle_chain.gate);
+      chains[k].add(fixes_[i].t_tx_s, aids[i].candidates);
+      listed.push_back(i);
+    }
+    chain_fixes[k] = std::move(listed);
     const auto decisions = chains[k].decide();
     for (std::size_t j = 0; j < decisions.size(); ++j) aids[chain_fixes[k][j]].chain = decisions[j];
   }

@@ -304,6 +304,12 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
         // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior
         // probability decides, as without any aid.
         solution = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction);
+      } else if (!a.prior && f.status == positioning::FixStatus::ok &&
+                 ev.single.wrong_cycle_probability < proc.max_wrong_cycle_probability) {
+        // Resolved alone within the aided limit and nothing to add: deciding again would
+        // repeat the first pass's solve and fix (the aided resolver differs only in that
+        // limit). The track takes the first solve's covariance, before the near-field step.
+        solution = ev.single;
       } else {
         solution = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction);
         resolved_without_track = !a.prior || ev.single.single_ping_resolved;

@@ -35,6 +35,11 @@ double chi2_3_quantile(double p) {
 // in U, six times the default accel_sigma_mps2 of a track in G.
 constexpr double kArrayFrameRotationAccel_radps2 = 0.03;
 
+// Pings of one transponder whose alias chains are decided together (plus a window's reach
+// either side): the aliases held at once stay about 25 MB for the 0.3 m cross at 12-22 kHz,
+// for 31 % more listing than one block per recording.
+constexpr std::size_t kChainBlockPings = 256;
+
 bool aidable(positioning::FixStatus s) {
   return s == positioning::FixStatus::ok || s == positioning::FixStatus::ambiguous ||
          s == positioning::FixStatus::low_snr;
@@ -215,7 +220,7 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
     const FixEvidence* evidence = nullptr;
     std::optional<positioning::VesselPose> pose;
     std::optional<array::DirectionPrior> prior;
-    std::vector<array::CycleCandidate> candidates;  // for the chains
+    std::optional<array::CycleCandidate> chosen;  // the chains' best candidate
     std::optional<ChainDecision> chain;
   };
   std::vector<FixAid> aids(fixes_.size());
@@ -227,7 +232,6 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
                                           proc.max_wrong_cycle_probability,
                                           geometry_.is_planar() ? elements - 1.0 : elements,
                                           proc.tracker.gate_probability};
-  std::vector<CycleChains> chains(n_tr, CycleChains(chain_settings));
   std::vector<std::vector<std::size_t>> chain_fixes(n_tr);
   for (std::size_t i = 0; i < fixes_.size(); ++i) {
     auto& f = fixes_[i];
@@ -267,17 +271,33 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
     const auto needed = within_reach_of_any(unresolved, static_cast<std::size_t>(proc.cycle_chain.window_pings));
     std::vector<std::size_t> listed;
     for (std::size_t j = 0; j < chain_fixes[k].size(); ++j) {
-      if (!needed[j]) continue;
-      const std::size_t i = chain_fixes[k][j];
-      // Listed a little beyond the admissible region, so that an alias is followed there
-      // before it may become the direction (cycle_chain.hpp).
-      aids[i].candidates = aided_resolvers_[k].candidates(aids[i].evidence->obs, 2.0 * proc.cycle_chain.gate);
-      chains[k].add(fixes_[i].t_tx_s, aids[i].candidates);
-      listed.push_back(i);
+      if (needed[j]) listed.push_back(chain_fixes[k][j]);
     }
-    chain_fixes[k] = std::move(listed);
-    const auto decisions = chains[k].decide();
-    for (std::size_t j = 0; j < decisions.size(); ++j) aids[chain_fixes[k][j]].chain = decisions[j];
+    // In blocks of kChainBlockPings, each with a window's reach of pings either side: a
+    // fix's decision depends only on the pings within that reach of it in its chain, so
+    // the blocks decide exactly as one pass over the recording would, and the aliases held
+    // stay bounded however long the recording.
+    const std::size_t reach = chain_settings.window_pings;
+    for (std::size_t begin = 0; begin < listed.size(); begin += kChainBlockPings) {
+      const std::size_t lo = begin >= reach ? begin - reach : 0;
+      const std::size_t end = std::min(listed.size(), begin + kChainBlockPings);
+      const std::size_t hi = std::min(listed.size(), end + reach);
+      CycleChains block(chain_settings);
+      std::vector<std::vector<array::CycleCandidate>> candidates(hi - lo);
+      for (std::size_t j = lo; j < hi; ++j) {
+        // Listed a little beyond the admissible region, so that an alias is followed there
+        // before it may become the direction (cycle_chain.hpp).
+        candidates[j - lo] =
+            aided_resolvers_[k].candidates(aids[listed[j]].evidence->obs, 2.0 * proc.cycle_chain.gate);
+        block.add(fixes_[listed[j]].t_tx_s, candidates[j - lo]);
+      }
+      const auto decisions = block.decide();
+      for (std::size_t j = begin; j < end; ++j) {
+        FixAid& a = aids[listed[j]];
+        a.chain = decisions[j - lo];
+        if (a.chain->best) a.chosen = candidates[j - lo][*a.chain->best];
+      }
+    }
   }
 
   for (std::size_t i = 0; i < fixes_.size(); ++i) {
@@ -298,7 +318,7 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
         // its innovation test refuses it should the solve find another within reach.
         std::optional<array::DirectionPrior> pinned;
         if (a.chain->resolved && a.chain->best) {
-          pinned = pinned_prior(a.candidates[*a.chain->best], geometry_.is_planar(), ev.single.coarse_u_array);
+          pinned = pinned_prior(*a.chosen, geometry_.is_planar(), ev.single.coarse_u_array);
         }
         // Where the chains resolve nothing (too little evidence, or a window failing the fit
         // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior

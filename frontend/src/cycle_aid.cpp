@@ -10,6 +10,7 @@
 #include <usbl/positioning/frames.hpp>
 #include <usbl/positioning/rotations.hpp>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -39,6 +40,8 @@ constexpr double kArrayFrameRotationAccel_radps2 = 0.03;
 // either side): the aliases held at once stay about 25 MB for the 0.3 m cross at 12-22 kHz,
 // for 31 % more listing than one block per recording.
 constexpr std::size_t kChainBlockPings = 256;
+// Fewest pings of a chain whose evidence may decide a fix.
+constexpr std::size_t kChainMinPings = 10;
 
 bool aidable(positioning::FixStatus s) {
   return s == positioning::FixStatus::ok || s == positioning::FixStatus::ambiguous ||
@@ -273,31 +276,55 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
     for (std::size_t j = 0; j < chain_fixes[k].size(); ++j) {
       if (needed[j]) listed.push_back(chain_fixes[k][j]);
     }
-    // In blocks of kChainBlockPings, each with a window's reach of pings either side: a
-    // fix's decision depends only on the pings within that reach of it in its chain, so
-    // the blocks decide exactly as one pass over the recording would, and the aliases held
-    // stay bounded however long the recording.
-    const std::size_t reach = chain_settings.window_pings;
-    for (std::size_t begin = 0; begin < listed.size(); begin += kChainBlockPings) {
-      const std::size_t lo = begin >= reach ? begin - reach : 0;
-      const std::size_t end = std::min(listed.size(), begin + kChainBlockPings);
-      const std::size_t hi = std::min(listed.size(), end + reach);
-      CycleChains block(chain_settings);
-      std::vector<std::vector<array::CycleCandidate>> candidates(hi - lo);
-      for (std::size_t j = lo; j < hi; ++j) {
-        // Listed a little beyond the admissible region, so that an alias is followed there
-        // before it may become the direction (cycle_chain.hpp).
-        candidates[j - lo] =
-            aided_resolvers_[k].candidates(aids[listed[j]].evidence->obs, 2.0 * proc.cycle_chain.gate);
-        block.add(fixes_[listed[j]].t_tx_s, candidates[j - lo]);
+    // The envelope direction needs no cycle: consecutive pings whose envelope directions
+    // differ by more than their noise and the chains' gate allow are not one track.
+    auto jumps = [&](std::size_t i_prev, std::size_t i_next) {
+      const auto& p = aids[i_prev].evidence->single;
+      const auto& q = aids[i_next].evidence->single;
+      const Eigen::Vector2d d = q.coarse_cosines_xy - p.coarse_cosines_xy;
+      const Eigen::Matrix2d S = p.coarse_covariance.topLeftCorner<2, 2>() + q.coarse_covariance.topLeftCorner<2, 2>() +
+                                chain_settings.gate * chain_settings.gate * Eigen::Matrix2d::Identity();
+      return d.dot(S.inverse() * d) > s.gate_direction;
+    };
+    auto decide_run = [&](const std::vector<std::size_t>& run) {
+      // In blocks of kChainBlockPings, each with a window's reach of pings either side: a
+      // fix's decision depends only on the pings within that reach of it in its chain, so
+      // the blocks decide exactly as one pass over the recording would, and the aliases held
+      // stay bounded however long the recording.
+      const std::size_t reach = chain_settings.window_pings;
+      for (std::size_t begin = 0; begin < run.size(); begin += kChainBlockPings) {
+        const std::size_t lo = begin >= reach ? begin - reach : 0;
+        const std::size_t end = std::min(run.size(), begin + kChainBlockPings);
+        const std::size_t hi = std::min(run.size(), end + reach);
+        CycleChains block(chain_settings);
+        std::vector<std::vector<array::CycleCandidate>> candidates(hi - lo);
+        for (std::size_t j = lo; j < hi; ++j) {
+          // Listed a little beyond the admissible region, so that an alias is followed there
+          // before it may become the direction (cycle_chain.hpp).
+          candidates[j - lo] =
+              aided_resolvers_[k].candidates(aids[run[j]].evidence->obs, 2.0 * proc.cycle_chain.gate);
+          block.add(fixes_[run[j]].t_tx_s, candidates[j - lo]);
+        }
+        const auto decisions = block.decide();
+        for (std::size_t j = begin; j < end; ++j) {
+          // A short chain is no track: unrelated directions line up with a wrong alias by
+          // chance (the alias lattice repeats), but rarely kChainMinPings times in a row.
+          if (decisions[j - lo].window_pings < kChainMinPings) continue;
+          FixAid& a = aids[run[j]];
+          a.chain = decisions[j - lo];
+          if (a.chain->best) a.chosen = candidates[j - lo][*a.chain->best];
+        }
       }
-      const auto decisions = block.decide();
-      for (std::size_t j = begin; j < end; ++j) {
-        FixAid& a = aids[listed[j]];
-        a.chain = decisions[j - lo];
-        if (a.chain->best) a.chosen = candidates[j - lo][*a.chain->best];
+    };
+    std::vector<std::size_t> segment;
+    for (const std::size_t i : listed) {
+      if (!segment.empty() && jumps(segment.back(), i)) {
+        decide_run(segment);
+        segment.clear();
       }
+      segment.push_back(i);
     }
+    if (!segment.empty()) decide_run(segment);
   }
 
   for (std::size_t i = 0; i < fixes_.size(); ++i) {

@@ -75,22 +75,30 @@ double tukey_derivative_per_s(double tau_s, double duration_s, double taper_frac
   return 0.0;
 }
 
-// BPSK baseband: chip k is c_k at its centre (k + 1/2) Tc and the code turns from one chip to
-// the next by a cos^2 / sin^2 crossfade over one chip. The crossfades sum to 1, so a run of
-// equal chips is flat, and a phase reversal passes through zero with a continuous slope: the
-// spectrum falls as 1/f^3 beyond the chip rate instead of the 1/f of abrupt flips, which the
-// matched filter's kept band needs (1e-5 of the energy outside it).
+// BPSK baseband: rectangular chips convolved with a Gaussian of standard deviation
+// sigma = kBpskEdgeSigmaChips chips, which is what a band-limited transmitter and the ADC's
+// anti-alias filter deliver. Each reversal between chips k - 1 and k at k Tc becomes an erf
+// edge, c(tau) = c_0 + sum_k (c_k - c_{k-1}) Phi((tau - k Tc) / sigma), so the spectrum is
+// the chips' sinc times exp(-2 pi^2 sigma^2 f^2): it falls faster than any power, so a reply
+// sampled without an anti-alias filter (the simulator's) aliases nothing that biases the
+// sampled correlation, whose peak stays at the reply's first sample (a 13-chip code within
+// 0.2 ns at 24 samples a chip, docs/front-end.md). A C1 edge, whose spectrum falls as 1/f^3,
+// would leave enough energy at the sampling rate to pull that peak by 10 ns. Edges further
+// than 8 sigma contribute below 1e-15 and are summed as complete.
 double bpsk_code(const ReplySpec& spec, double tau_s) {
-  const double x = tau_s * spec.chip_rate_hz - 0.5;
-  const double k = std::floor(x);
-  const double frac = x - k;
+  const double x = tau_s * spec.chip_rate_hz;
   const auto last = static_cast<std::ptrdiff_t>(spec.chips.size()) - 1;
-  const auto at = [&](double index) {
-    const auto i = std::clamp(static_cast<std::ptrdiff_t>(index), std::ptrdiff_t{0}, last);
-    return static_cast<double>(spec.chips[static_cast<std::size_t>(i)]);
-  };
-  const double c = std::cos(0.5 * std::numbers::pi * frac);
-  return at(k) * c * c + at(k + 1.0) * (1.0 - c * c);
+  const double reach = 8.0 * kBpskEdgeSigmaChips;
+  const auto first_edge = std::clamp(static_cast<std::ptrdiff_t>(std::ceil(x - reach)), std::ptrdiff_t{1}, last + 1);
+  const auto last_edge = std::clamp(static_cast<std::ptrdiff_t>(std::floor(x + reach)), std::ptrdiff_t{0}, last);
+  const auto chip = [&](std::ptrdiff_t k) { return static_cast<double>(spec.chips[static_cast<std::size_t>(k)]); };
+  double c = chip(first_edge - 1);
+  const double scale = 1.0 / (std::numbers::sqrt2 * kBpskEdgeSigmaChips);
+  for (std::ptrdiff_t k = first_edge; k <= last_edge; ++k) {
+    const double step = chip(k) - chip(k - 1);
+    if (step != 0.0) c += step * 0.5 * std::erfc((static_cast<double>(k) - x) * scale);
+  }
+  return c;
 }
 
 // The template's Fourier series at tau (inside [0, T)); the rotation is stepped by

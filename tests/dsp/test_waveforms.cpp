@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <numbers>
@@ -137,15 +138,13 @@ TEST_P(Waveform, NoiseFreeTimingAndPhaseAtThreeMetresPerSecond) {
       const double lag = rx.peak_lag(predicted_s * rate_hz, t_i[e]);
       peak_s[e] = lag / rate_hz;
       // At rest the peak is the documented reference t_i to 1 ns (analytic input: the real
-      // input's mirror image adds 1-5 ns, docs/front-end.md). Under Doppler the envelope's
-      // own scaling adds a term in (eta - 1)^2: 10-20 ns for the sweeps and the template, 0.15 us
-      // for the 31-chip code at 3 m/s (0.1 mm of range; the sweep -3..3 m/s is in the docs).
-      // The 13-chip list is the exception at rest: its sampled correlation peaks 10.7 ns off
-      // t_i at 96 kHz and 2.8 ns at 192 kHz (the continuous one exactly at t_i: the error
-      // falls as 1 / rate^2, a discretisation of the C1 chip crossfade that the 31-chip
-      // m-sequence averages out); docs/front-end.md says the 1 ns is not met for it.
-      const bool short_list = spec.type == ReplyType::bpsk && spec.mseq_degree == 0 && spec.chips.size() < 16;
-      const double rest_tolerance_s = short_list ? 1.5e-8 : 1e-9;
+      // input's mirror image adds 1-5 ns, docs/front-end.md), the 13-chip list included: its
+      // Gaussian-shaped chips leave no energy at the sampling rate to bias the sampled
+      // correlation (with the C1 cos^2 crossfade it peaked 10.7 ns off). Under Doppler the
+      // envelope's own scaling adds a term in (eta - 1)^2: 10-20 ns for the sweeps and the
+      // template, 0.15 us for the 31-chip code at 3 m/s (0.1 mm of range; the sweep -3..3 m/s
+      // is in the docs).
+      const double rest_tolerance_s = 1e-9;
       const double tolerance_s = speed_mps == 0.0 ? rest_tolerance_s : (spec.type == ReplyType::bpsk ? 2e-7 : 3e-8);
       EXPECT_NEAR(peak_s[e], predicted_s, tolerance_s)
           << GetParam().name << " at " << speed_mps << " m/s: peak at t_i + coupling (1 - 1/eta), coupling "
@@ -247,15 +246,51 @@ TEST(Waveforms, HfmSweepsOneOverFLinearlyAndItsCarrierIsTheCentroid) {
   EXPECT_NEAR(spec.centre_frequency_hz(), 20000.0 * 24000.0 * std::log(1.2) / 4000.0, 20.0);
 }
 
-TEST(Waveforms, BpskIsTheCodeOnTheCarrierAndFlatInsideARun) {
+TEST(Waveforms, BpskIsGaussianShapedRectangularChipsOnTheCarrier) {
   const auto spec = bpsk(3, 24000.0, 2000.0);
   ASSERT_EQ(spec.chips.size(), 7u);
-  for (std::size_t k = 0; k < spec.chips.size(); ++k) {
-    const double tau = (static_cast<double>(k) + 0.5) / spec.chip_rate_hz;
-    const auto s = usbl::dsp::reply_analytic(spec, tau);
-    const double w = usbl::dsp::tukey_weight(tau, spec.duration_s, spec.taper_fraction);
-    EXPECT_NEAR(s.real(), w * spec.chips[k] * std::cos(2.0 * std::numbers::pi * 24000.0 * tau), 1e-12) << "chip " << k;
+  const double tc_s = 1.0 / spec.chip_rate_hz;
+  const double sigma_s = usbl::dsp::kBpskEdgeSigmaChips * tc_s;
+  EXPECT_NEAR(sigma_s * 2.0 * std::numbers::pi * usbl::dsp::kBpskBandwidthTime / tc_s, std::sqrt(std::log(2.0)), 1e-12)
+      << "sigma = sqrt(ln 2) / (2 pi BT) chips: the Gaussian's power halves at BT x the chip rate";
+  // The definition, computed independently: the rectangular chips (chip k on [k, k+1) Tc,
+  // the first and last held beyond the code) convolved with the Gaussian, as a sum over the
+  // chips of the kernel's integral over each, by Simpson's rule on 2000 intervals (error
+  // ~1e-12: the kernel is smooth inside a chip) within +-10 sigma.
+  auto convolved = [&](double tau_s) {
+    const auto kernel = [&](double u_s) {
+      return std::exp(-0.5 * u_s * u_s / (sigma_s * sigma_s)) / (std::sqrt(2.0 * std::numbers::pi) * sigma_s);
+    };
+    const auto n = static_cast<long>(spec.chips.size());
+    double acc = 0.0;
+    for (long k = 0; k < n; ++k) {
+      // Chip k occupies tau - u in [k, k+1) Tc (the end chips extended to infinity).
+      const double lo_s = std::max(k == n - 1 ? -1.0 : tau_s - static_cast<double>(k + 1) * tc_s, -10.0 * sigma_s);
+      const double hi_s = std::min(k == 0 ? 1.0 : tau_s - static_cast<double>(k) * tc_s, 10.0 * sigma_s);
+      if (!(hi_s > lo_s)) continue;
+      constexpr int kIntervals = 2000;
+      const double h_s = (hi_s - lo_s) / kIntervals;
+      double sum = kernel(lo_s) + kernel(hi_s);
+      for (int i = 1; i < kIntervals; ++i) sum += (i % 2 ? 4.0 : 2.0) * kernel(lo_s + i * h_s);
+      acc += spec.chips[static_cast<std::size_t>(k)] * sum * h_s / 3.0;
+    }
+    return acc;
+  };
+  for (double tau_s = 0.013e-3; tau_s < spec.duration_s; tau_s += 0.0731e-3) {
+    const auto s = usbl::dsp::reply_analytic(spec, tau_s);
+    const double w = usbl::dsp::tukey_weight(tau_s, spec.duration_s, spec.taper_fraction);
+    const auto carrier = std::polar(1.0, 2.0 * std::numbers::pi * 24000.0 * tau_s);
+    EXPECT_NEAR(std::abs(s - w * convolved(tau_s) * carrier), 0.0, 1e-9) << "at " << tau_s * 1e3 << " ms";
   }
+  // Inside a run of three equal chips the middle one is flat (its edges 1.5 chips = 5.7
+  // sigma away contribute 1e-8): the m-sequence's first three bits are the register's ones.
+  ASSERT_TRUE(spec.chips[0] == spec.chips[1] && spec.chips[1] == spec.chips[2]);
+  const double mid_s = 1.5 * tc_s;
+  EXPECT_NEAR(usbl::dsp::reply_analytic(spec, mid_s).real(),
+              spec.chips[1] * usbl::dsp::tukey_weight(mid_s, spec.duration_s, spec.taper_fraction) *
+                  std::cos(2.0 * std::numbers::pi * 24000.0 * mid_s),
+              1e-7)
+      << "the middle of a run of three chips";
   EXPECT_NEAR(spec.centre_frequency_hz(), usbl::dsp::waveform_moments(spec).centroid_hz, 0.5)
       << "a real code's spectrum is centred on the carrier";
 }

@@ -7,8 +7,9 @@
 ///   cw:  s(tau) = w(tau) * exp(j*2*pi*f*tau)
 ///   hfm: s(tau) = w(tau) * exp(j*(2*pi/beta)*ln(1 + beta*f_start*tau)),  beta = (1/f_end - 1/f_start)/T
 ///        (instantaneous frequency 1/(1/f_start + beta*tau): 1/f linear in time)
-///   bpsk: s(tau) = w(tau) * c(tau) * exp(j*2*pi*f*tau), c the chips (+-1, chip k centred on
-///        (k + 1/2)/chip_rate) joined by cos^2/sin^2 crossfades one chip long
+///   bpsk: s(tau) = w(tau) * c(tau) * exp(j*2*pi*f*tau), c the chips (+-1, chip k on
+///        [k, k + 1)/chip_rate) convolved with a Gaussian of kBpskEdgeSigmaChips chips
+///        (kBpskBandwidthTime): c = c_0 + sum_k (c_k - c_{k-1}) Phi((tau*chip_rate - k)/sigma)
 ///   file: s(tau) = the analytic band-limited interpolation of the template's samples times
 ///        w at each sample (WaveformTemplate, make_waveform_template)
 /// and s = 0 outside [0, T). The transmitted (real) reply is Re(s).
@@ -28,11 +29,19 @@
 
 #include <complex>
 #include <memory>
+#include <numbers>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace usbl::dsp {
+
+/// \brief Bandwidth-time product of the Gaussian that shapes the bpsk chips: its -3 dB
+/// (power) bandwidth is 0.5 x the chip rate, which keeps the code's main lobe (f +- chip
+/// rate) and its autocorrelation's width close to those of rectangular chips.
+inline constexpr double kBpskBandwidthTime = 0.5;
+/// \brief The Gaussian's standard deviation in chips, sqrt(ln 2) / (2 pi BT) = 0.265.
+inline constexpr double kBpskEdgeSigmaChips = 0.83255461115769776 / (2.0 * std::numbers::pi * kBpskBandwidthTime);
 
 /// \brief The Tukey window above at `tau_s` (0 outside [0, duration_s)).
 [[nodiscard]] double tukey_weight(double tau_s, double duration_s, double taper_fraction);

@@ -138,9 +138,10 @@ TEST_P(Waveform, NoiseFreeTimingAndPhaseAtThreeMetresPerSecond) {
       const double lag = rx.peak_lag(predicted_s * rate_hz, t_i[e]);
       peak_s[e] = lag / rate_hz;
       // At rest the peak is the documented reference t_i to 1 ns (analytic input: the real
-      // input's mirror image adds 1-5 ns, docs/front-end.md), the 13-chip list included: its
-      // Gaussian-shaped chips leave no energy at the sampling rate to bias the sampled
-      // correlation (with the C1 cos^2 crossfade it peaked 10.7 ns off). Under Doppler the
+      // input's mirror image adds 1-5 ns, docs/front-end.md), the 13-chip list included (0.2
+      // ns): its Gaussian-shaped chips put no energy at the sampling rate's offset from the
+      // carrier, which this reading of the reply between samples would turn into a bias (a C1
+      // chip shape, spectrum falling as 1/f^3, reads 10.7 ns here). Under Doppler the
       // envelope's own scaling adds a term in (eta - 1)^2: 10-20 ns for the sweeps and the
       // template, 0.15 us for the 31-chip code at 3 m/s (0.1 mm of range; the sweep -3..3 m/s
       // is in the docs).
@@ -283,7 +284,7 @@ TEST(Waveforms, BpskIsGaussianShapedRectangularChipsOnTheCarrier) {
     EXPECT_NEAR(std::abs(s - w * convolved(tau_s) * carrier), 0.0, 1e-9) << "at " << tau_s * 1e3 << " ms";
   }
   // Inside a run of three equal chips the middle one is flat (its edges 1.5 chips = 5.7
-  // sigma away contribute 1e-8): the m-sequence's first three bits are the register's ones.
+  // sigma away contribute 3e-8): the m-sequence's first three bits are the register's ones.
   ASSERT_TRUE(spec.chips[0] == spec.chips[1] && spec.chips[1] == spec.chips[2]);
   const double mid_s = 1.5 * tc_s;
   EXPECT_NEAR(usbl::dsp::reply_analytic(spec, mid_s).real(),

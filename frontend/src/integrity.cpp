@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -65,6 +66,25 @@ double peak_flatness(std::span<const std::complex<float>> capture, std::span<con
     sum += (std::norm(capture[static_cast<std::size_t>(before) * c + ch]) +
             std::norm(capture[static_cast<std::size_t>(after) * c + ch])) /
            (2.0 * static_cast<double>(best_power));
+    ++used;
+  }
+  return used > 0 ? sum / used : std::nan("");
+}
+
+double capture_floor(std::span<const std::complex<float>> capture, std::span<const unsigned char> have, int channels) {
+  const auto c = static_cast<std::size_t>(channels);
+  double sum = 0.0;
+  int used = 0;
+  for (std::size_t ch = 0; ch < c; ++ch) {
+    float lowest = std::numeric_limits<float>::infinity(), highest = 0.0f;
+    for (std::size_t s = 0; s < have.size(); ++s) {
+      if (!have[s]) continue;
+      const float power = std::norm(capture[s * c + ch]);
+      lowest = std::min(lowest, power);
+      highest = std::max(highest, power);
+    }
+    if (!(highest > 0.0f)) continue;
+    sum += static_cast<double>(lowest) / static_cast<double>(highest);
     ++used;
   }
   return used > 0 ? sum / used : std::nan("");

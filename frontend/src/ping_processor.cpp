@@ -868,11 +868,11 @@ positioning::Fix PingProcessor::finalise(Window& w) {
     f.status = positioning::FixStatus::clipped;
     return f;
   }
-  const bool is_compressed = compressed(w.transponder, chosen);
+  const PeakShape shape = peak_shape(w.transponder, chosen);
   if (config_.processing.cycle_aid != io::CycleAid::off) {
     evidence_.emplace_back(static_cast<std::int64_t>(w.ping) * static_cast<std::int64_t>(config_.transponders.size()) +
                                static_cast<std::int64_t>(w.transponder),
-                           FixEvidence{obs, d.solution, is_compressed});
+                           FixEvidence{obs, d.solution, shape});
   }
   if (*f.snr_db < config_.processing.min_snr_db) {
     f.status = positioning::FixStatus::low_snr;
@@ -882,14 +882,13 @@ positioning::Fix PingProcessor::finalise(Window& w) {
     f.status = positioning::FixStatus::ambiguous;
     return f;
   }
-  complete_fix(f, resolvers_[w.transponder], nullptr, w.transponder, obs, d, is_compressed);
+  complete_fix(f, resolvers_[w.transponder], nullptr, w.transponder, obs, d, shape);
   return f;
 }
 
 void PingProcessor::complete_fix(positioning::Fix& f, const array::CycleResolver& resolver,
                                  const array::DirectionPrior* prior, std::size_t transponder,
-                                 const array::ElementObservations& obs, PlaneWaveDirection& d,
-                                 bool is_compressed) const {
+                                 const array::ElementObservations& obs, PlaneWaveDirection& d, PeakShape shape) const {
   const auto& u = d.solution.u_array;
   if (!u) {
     f.status = positioning::FixStatus::degenerate_geometry;
@@ -916,10 +915,17 @@ void PingProcessor::complete_fix(positioning::Fix& f, const array::CycleResolver
     return;
   }
   f.p_array_m = *f.slant_range_m * d.u;  // u carries its half-space (3-D arrays: either)
-  f.status = integrity_status(transponder, is_compressed, obs, d);
+  f.status = integrity_status(transponder, shape, prior != nullptr, obs, d);
+  if (f.status == positioning::FixStatus::ambiguous) {
+    f.phase_13_rad.reset();
+    f.phase_24_rad.reset();
+    f.cos_x.reset();
+    f.cos_y.reset();
+    f.p_array_m.reset();
+  }
 }
 
-bool PingProcessor::compressed(std::size_t transponder, const Candidate& chosen) const {
+PingProcessor::PeakShape PingProcessor::peak_shape(std::size_t transponder, const Candidate& chosen) const {
   const auto& reply = config_.transponders[transponder].reply;
   // Half the first null of the reply's autocorrelation: 1 / (2B) for a sweep, a tone or a
   // template. A code's first null is one chip while its band (f +- chip rate) is two chip
@@ -928,13 +934,24 @@ bool PingProcessor::compressed(std::size_t transponder, const Candidate& chosen)
   const double half_null_s = reply.type == dsp::ReplyType::bpsk ? 0.5 / reply.chip_rate_hz
                                                                 : 0.5 / (reply.band_high_hz() - reply.band_low_hz());
   const auto half_null = std::lround(sample_rate_hz_ * half_null_s);
-  return !(peak_flatness(chosen.capture, chosen.have, channels_, half_null) > max_peak_flatness);
+  if (!(peak_flatness(chosen.capture, chosen.have, channels_, half_null) > max_peak_flatness)) {
+    return PeakShape::compressed;
+  }
+  // A flat peak is either a waveform the replica does not compress or a second arrival inside
+  // the main lobe (a surface image). For a sweep the two differ across the capture: a
+  // mismatched sweep is spread smoothly over twice its duration and stays near its peak,
+  // while two compressed arrivals still fall away. A wrong code's output is rough on the
+  // scale of a chip, so for codes and templates the flatness alone decides.
+  const bool sweep = reply.type == dsp::ReplyType::lfm || reply.type == dsp::ReplyType::hfm;
+  return sweep && capture_floor(chosen.capture, chosen.have, channels_) <= min_mismatch_capture_floor
+             ? PeakShape::broadened
+             : PeakShape::uncompressed;
 }
 
 // The checks a wiring fault or a wrong replica fails although the solve went through: the
 // cross's phase closure on the plane-wave phases (curvature put back), and a matched-filter
 // peak that the replica did not compress.
-positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, bool is_compressed,
+positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, PeakShape shape, bool with_prior,
                                                        const array::ElementObservations& obs,
                                                        const PlaneWaveDirection& d) const {
   const auto& reply = config_.transponders[transponder].reply;
@@ -946,7 +963,13 @@ positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, 
   const bool closes = !cross || std::abs(cross_phase_closure_rad(geometry_, *cross, plane_phase_rad, d.u,
                                                                  k_rad_per_m)) <= max_cross_closure_rad;
   if (!closes) return positioning::FixStatus::inconsistent_phases;
-  return is_compressed ? positioning::FixStatus::ok : positioning::FixStatus::replica_mismatch;
+  if (shape == PeakShape::uncompressed) return positioning::FixStatus::replica_mismatch;
+  // Two arrivals inside the lobe leave a peak with two humps: noise decides, channel by
+  // channel, which hump is the highest, and the coarse arrivals the cycles are chosen from
+  // can be a whole image delay apart. Alone they do not decide the cycles; a prior (the
+  // surveyed position with navigation) may.
+  if (shape == PeakShape::broadened && !with_prior) return positioning::FixStatus::ambiguous;
+  return positioning::FixStatus::ok;
 }
 
 std::int64_t PingProcessor::hop_samples() const {

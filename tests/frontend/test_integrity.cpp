@@ -7,6 +7,8 @@
 #include <usbl/frontend/integrity.hpp>
 #include <usbl/frontend/ping_processor.hpp>
 #include <usbl/positioning/fixes.hpp>
+#include <usbl/positioning/frames.hpp>
+#include <usbl/positioning/navigation.hpp>
 
 #include <gtest/gtest.h>
 
@@ -105,6 +107,82 @@ TEST(Integrity, AReversedSweepGivesReplicaMismatchAndAWarningNamingTheTransponde
   ASSERT_FALSE(warnings.empty());
   EXPECT_NE(warnings[0].find("transponder T1"), std::string::npos) << warnings[0];
   EXPECT_NE(warnings[0].find("replica_mismatch"), std::string::npos) << warnings[0];
+}
+
+TEST(Integrity, ASurfaceImageInsideTheMainLobeIsNotAReplicaMismatchAndNavigationResolvesIt) {
+  // Each reply followed by its image off a pressure-release surface (R = -1) 0.24-0.30 ms
+  // later, inside the 0.25 ms main lobe of the 4 kHz sweep: delays at which the sum's peak is
+  // flat at +-1 / (2B) (0.85-0.88 of the peak without noise, over the 0.8 limit) although both
+  // arrivals are the replica. The image comes from the same direction here, so the phases stay
+  // those of one plane wave and only the peak's shape is at stake. A vessel at rest at the
+  // origin heading north, the transponder surveyed.
+  const Eigen::Vector3d p_local_m(20.0, 25.0, -25.0);
+  const auto c = usbl::io::parse_system_config(
+      "sound_speed_mps: 1500.0\n"
+      "array:\n  elements_m: [[0.15, 0, 0], [0, 0.15, 0], [-0.15, 0, 0], [0, -0.15, 0]]\n"
+      "installation: {heading_deg: 0, pitch_deg: 0, roll_deg: 0, lever_arm_m: [0, 0, 0]}\n"
+      "transponders:\n"
+      "  - id: T1\n    reply: {type: lfm, f_start_hz: 20000, f_end_hz: 24000, duration_s: 0.004}\n"
+      "    turnaround_s: 0.010\n    position_enu_m: [20, 25, -25]\n"
+      "pings: {first_s: 0.05, interval_s: 0.25}\n",
+      "image.yaml");
+  std::vector<NavRecord> records;
+  for (int i = 0; i <= 3; ++i) records.push_back(NavRecord{1.0 * i, Eigen::Vector3d::Zero(), 0.0, 0.0, 0.0});
+  const Navigation nav(records);
+  const double delays_s[] = {0.24e-3, 0.26e-3, 0.30e-3};
+  std::vector<SynthReply> r;
+  for (int p = 0; p < kPings; ++p) {
+    SynthReply direct;
+    direct.t_tx_s = *c.pings.time_of_ping_s(static_cast<std::size_t>(p));
+    direct.p_array_m = p_array_from_local(*nav.pose_at(direct.t_tx_s), c.installation, p_local_m);
+    direct.amplitude = 0.05;
+    SynthReply image = direct;
+    const double range_m = direct.p_array_m.norm();
+    image.p_array_m *= (range_m + 0.5 * c.sound_speed_mps * delays_s[p % 3]) / range_m;  // two-way delay
+    image.amplitude = -direct.amplitude;
+    r.push_back(direct);
+    r.push_back(image);
+  }
+  const Eigen::Vector3d u = r[0].p_array_m.normalized();
+  const auto rec = usbl::test::synthesise(c, kRate_hz, 0.05 + 0.25 * kPings, r, 0.01, 77);
+  for (const bool with_nav : {false, true}) {
+    PingProcessor processor(c, kRate_hz, kChannels, rec.frames);
+    processor.push(rec.interleaved);
+    const auto fixes = processor.finish(with_nav ? &nav : nullptr);
+    const std::string label = with_nav ? "with navigation: " : "without navigation: ";
+    EXPECT_EQ(count(fixes, FixStatus::replica_mismatch), 0u)
+        << label << "the sum of a reply and its surface image is compressed: it falls to 0.04-0.26 of its peak "
+        << "within the capture (without noise), under the 0.7 limit";
+    // The right cycles: one cycle is lambda / d = 0.23 in cosine; 0.05 is the wrong-cycle
+    // limit of tools/validation/cycle_score.py. Not the single-arrival accuracy (about 1e-3
+    // at 30 dB): each element reads its phase at its own highest hump, so the image still
+    // biases the direction, by up to 0.01 here.
+    for (const auto& f : fixes) {
+      if (f.status != FixStatus::ok) continue;
+      EXPECT_NEAR(*f.cos_x, u.x(), 0.05) << label << "ping " << f.ping << ": wrong cycle";
+      EXPECT_NEAR(*f.cos_y, u.y(), 0.05) << label << "ping " << f.ping << ": wrong cycle";
+    }
+    if (with_nav) {
+      EXPECT_GE(count(fixes, FixStatus::ok), static_cast<std::size_t>(kPings - 1))
+          << "the surveyed position decides the cycles the two-humped peak leaves open (the innovation "
+          << "test may refuse a biased one)";
+    } else {
+      // Noise decides, element by element, which hump of a flat peak is the highest, so the
+      // coarse arrivals alone do not choose the cycles: ambiguous, not a wrong ok.
+      EXPECT_EQ(count(fixes, FixStatus::ok) + count(fixes, FixStatus::ambiguous), static_cast<std::size_t>(kPings));
+      EXPECT_GE(count(fixes, FixStatus::ambiguous), 1u) << "no flat peak: the case is not exercised";
+    }
+  }
+}
+
+TEST(Integrity, CaptureFloorIsTheMeanOverChannelsOfTheLowestOverTheHighestPower) {
+  // Two channels, three slots, the middle one not held: channel 0 falls to a quarter of its
+  // peak power, channel 1 is flat.
+  const std::vector<std::complex<float>> capture{{2.0f, 0.0f}, {1.0f, 0.0f}, {9.0f, 0.0f},
+                                                 {9.0f, 9.0f}, {0.0f, 1.0f}, {0.0f, 1.0f}};
+  const std::vector<unsigned char> have{1, 0, 1};
+  EXPECT_DOUBLE_EQ(capture_floor(capture, have, 2), 0.5 * (0.25 + 1.0));
+  EXPECT_TRUE(std::isnan(capture_floor(capture, std::vector<unsigned char>{0, 0, 0}, 2)));
 }
 
 TEST(Integrity, ACopiedChannelGivesDuplicateChannelAndAWarningNamingBoth) {

@@ -40,8 +40,24 @@ inline constexpr double max_cross_closure_rad = 1.5707963267948966;
 [[nodiscard]] double peak_flatness(std::span<const std::complex<float>> capture, std::span<const unsigned char> have,
                                    int channels, std::int64_t offset_slots);
 
-/// \brief peak_flatness() above which the reply is taken as not the configured one.
+/// \brief peak_flatness() above which the reply may not be the configured one (see
+/// min_mismatch_capture_floor for sweeps).
 inline constexpr double max_peak_flatness = 0.8;
+
+/// \brief How far the matched-filter output falls anywhere in the capture: the mean over
+/// channels of min |y|^2 / max |y|^2 over the slots held (`have`). NaN when no channel has a
+/// non-zero slot.
+[[nodiscard]] double capture_floor(std::span<const std::complex<float>> capture, std::span<const unsigned char> have,
+                                   int channels);
+
+/// \brief capture_floor() at or below which a sweep's flat peak is taken as compressed after
+/// all. A second arrival inside the main lobe (the surface image of a shallow path, 0.2-0.4 ms
+/// after the direct one at any relative phase) makes the peak flat at +-1 / (2B), up to 0.95
+/// of the peak, but the sum of two compressed pulses still falls, within the capture
+/// (+-(2 x array radius / c + 4 samples), +-0.25 ms for the 0.3 m cross at 96 kHz), below 0.62
+/// of its peak. A reversed sweep is spread over twice its duration and, near its strongest
+/// lag, stays above 0.78 of it across the same capture (4 kHz, 5 ms sweeps at 96 kHz).
+inline constexpr double min_mismatch_capture_floor = 0.7;
 
 /// \brief Watches the samples of a recording block by block: replaces absurd samples (finite
 /// but beyond `absurd_limit` times full scale) by zero and remembers where they were, and

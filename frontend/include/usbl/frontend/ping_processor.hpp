@@ -151,20 +151,24 @@ class PingProcessor {
   void refine_near_field(const array::CycleResolver& resolver, const array::DirectionPrior* prior,
                          std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
                          positioning::Fix& f) const;
-  [[nodiscard]] bool compressed(std::size_t transponder, const Candidate& chosen) const;
-  [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, bool compressed,
+  // How the matched filter compressed the chosen reply: into one peak; into a flat peak that
+  // still falls away within the capture (a second arrival inside the main lobe, as a surface
+  // image); or not at all (a waveform that is not the replica).
+  enum class PeakShape { compressed, broadened, uncompressed };
+  [[nodiscard]] PeakShape peak_shape(std::size_t transponder, const Candidate& chosen) const;
+  [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, PeakShape shape, bool with_prior,
                                                         const array::ElementObservations& obs,
                                                         const PlaneWaveDirection& d) const;
   // The fix from a resolved solve: near-field pass, phases, cosines, position and the
   // integrity checks.
   void complete_fix(positioning::Fix& f, const array::CycleResolver& resolver, const array::DirectionPrior* prior,
                     std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
-                    bool compressed) const;
+                    PeakShape shape) const;
   // What a fix's cycles can be decided again from, with a prior (cycle_aid.cpp).
   struct FixEvidence {
     array::ElementObservations obs;
     array::DirectionSolution single;  // the ping's own solve
-    bool compressed = true;
+    PeakShape compressed = PeakShape::compressed;
   };
   void aid_cycles(const positioning::Navigation* navigation);
   // One fix's cycles decided again with its prior (or none), the innovation test on the prior

@@ -151,8 +151,8 @@ TEST(Integrity, ASurfaceImageInsideTheMainLobeIsNotAReplicaMismatchAndNavigation
     const auto fixes = processor.finish(with_nav ? &nav : nullptr);
     const std::string label = with_nav ? "with navigation: " : "without navigation: ";
     EXPECT_EQ(count(fixes, FixStatus::replica_mismatch), 0u)
-        << label << "the sum of a reply and its surface image is compressed: it falls to 0.04-0.26 of its peak "
-        << "within the capture (without noise), under the 0.7 limit";
+        << label << "the sum of a reply and its surface image is compressed: it falls to 0.09-0.19 of its peak "
+        << "within the capture (without noise), under the 0.4 limit";
     // The right cycles: one cycle is lambda / d = 0.23 in cosine; 0.05 is the wrong-cycle
     // limit of tools/validation/cycle_score.py. Not the single-arrival accuracy (about 1e-3
     // at 30 dB): each element reads its phase at its own highest hump, so the image still

@@ -51,13 +51,15 @@ inline constexpr double max_peak_flatness = 0.8;
                                    int channels);
 
 /// \brief capture_floor() at or below which a sweep's flat peak is taken as compressed after
-/// all. A second arrival inside the main lobe (the surface image of a shallow path, 0.2-0.4 ms
-/// after the direct one at any relative phase) makes the peak flat at +-1 / (2B), up to 0.95
-/// of the peak, but the sum of two compressed pulses still falls, within the capture
-/// (+-(2 x array radius / c + 4 samples), +-0.25 ms for the 0.3 m cross at 96 kHz), below 0.62
-/// of its peak. A reversed sweep is spread over twice its duration and, near its strongest
-/// lag, stays above 0.78 of it across the same capture (4 kHz, 5 ms sweeps at 96 kHz).
-inline constexpr double min_mismatch_capture_floor = 0.7;
+/// all. A second arrival inside the main lobe (the surface image of a grazing path) can make
+/// the peak flat at +-1 / (2B), up to 0.95 of the peak, but the sum of two compressed pulses
+/// still falls away within the capture (+-(2 x array radius / c + 4 samples + decimation),
+/// +-0.3 ms for the 0.3 m cross at 96 kHz): 0.05-0.15 for the image 0.2-0.3 ms behind on the
+/// shallow 200 m circle. A reversed sweep is spread smoothly over twice its duration and
+/// stays near its strongest lag across the capture: 0.70-0.80 on the paper scenario's 4 kHz,
+/// 5 ms sweeps. Two arrivals 0.4 ms apart can reach 0.62 without noise; they stay
+/// replica_mismatch, on the side of losing a fix rather than passing a wrong waveform.
+inline constexpr double min_mismatch_capture_floor = 0.4;
 
 /// \brief Watches the samples of a recording block by block: replaces absurd samples (finite
 /// but beyond `absurd_limit` times full scale) by zero and remembers where they were, and

@@ -154,7 +154,7 @@ class PingProcessor {
   // How the matched filter compressed the chosen reply: into one peak; into a flat peak that
   // still falls away within the capture (a second arrival inside the main lobe, as a surface
   // image); or not at all (a waveform that is not the replica).
-  enum class PeakShape { compressed, broadened, uncompressed };
+  enum class PeakShape : unsigned char { compressed, broadened, uncompressed };  // the size of the bool it replaced
   [[nodiscard]] PeakShape peak_shape(std::size_t transponder, const Candidate& chosen) const;
   [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, PeakShape shape, bool with_prior,
                                                         const array::ElementObservations& obs,

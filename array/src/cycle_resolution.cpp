@@ -25,6 +25,7 @@ class Search {
   using VecD = Eigen::Matrix<double, D, 1>;
   using MatD = Eigen::Matrix<double, D, D>;
   using Design = Eigen::Matrix<double, Eigen::Dynamic, D + 1>;
+  using Fit = Eigen::Matrix<double, D + 1, 1>;
 
   Search(const Eigen::Matrix3Xd& p, const ElementObservations& obs, double k, double c,
          const CycleResolverSettings& settings, const DirectionPrior* prior)
@@ -190,7 +191,18 @@ class Search {
     }
   }
 
-  // A candidate for the list: its envelope (and |u| = 1) terms whatever the tolerance.
+  // Within the admissible region widened by the listing's margin. Most of the integer ranges'
+  // combinations fall outside it, so this is tested before the residual and the candidate.
+  bool listable(const VecD& u) const {
+    const double norm = u.norm();
+    if constexpr (D == 2) {
+      return norm <= unit_tolerance_ + outer_margin_;
+    } else {
+      return std::abs(norm - 1.0) <= unit_tolerance_ - 1.0 + outer_margin_;
+    }
+  }
+
+  // A listable candidate for the list: its envelope (and |u| = 1) terms whatever the tolerance.
   void list_candidate(const std::vector<long>& cycles, const VecD& u, double phase_chi2) const {
     const VecD du = u - coarse_;
     CycleCandidate c;
@@ -200,11 +212,9 @@ class Search {
     c.direction_chi2 = du.dot(info_coarse_ * du);
     const double norm = u.norm();
     if constexpr (D == 2) {
-      if (!(norm <= unit_tolerance_ + outer_margin_)) return;
       c.admissible = norm <= unit_tolerance_;
     } else {
       const double off = std::abs(norm - 1.0);
-      if (!(off <= unit_tolerance_ - 1.0 + outer_margin_)) return;
       c.admissible = off <= unit_tolerance_ - 1.0;
       c.direction_chi2 += (norm - 1.0) * (norm - 1.0) / (u / norm).dot(cov_fine_ * (u / norm));
     }
@@ -217,9 +227,11 @@ class Search {
     return du.dot(info_prior_ * du);
   }
 
-  void search() {
-    const double inv_phase_var = 1.0 / (obs_.phase_sigma_rad * obs_.phase_sigma_rad);
-    Eigen::VectorXd psi(n_), residual(n_);
+  // Every combination of the integer ranges, in odometer order: f(cycles, psi, fit) with the
+  // unwrapped phases psi and their least-squares fit.
+  template <class F>
+  void for_each_candidate(F&& f) const {
+    Eigen::VectorXd psi(n_);
     Eigen::Matrix<double, D + 1, 1> fit;
     std::vector<long> cycles(n_low_);
     for (;;) {
@@ -229,37 +241,7 @@ class Search {
         psi(i) = wrapped_[si] + kTwoPi * static_cast<double>(cycles[si]);
       }
       fit.noalias() = fine_solver_ * psi;
-      const VecD u = fit.template tail<D>();
-      ++result_.candidates;
-      const double extra = listing_ != nullptr ? std::numeric_limits<double>::infinity() : direction_cost(u);
-      if (listing_ != nullptr) {
-        residual.noalias() = psi - b_ * fit;
-        list_candidate(cycles, u, residual.squaredNorm() * inv_phase_var);
-      } else if (std::isfinite(extra)) {
-        residual.noalias() = psi - b_ * fit;
-        const double single = residual.squaredNorm() * inv_phase_var + extra;
-        if (single < single_best_) {
-          single_second_ = single_best_;
-          single_best_ = single;
-        } else if (single < single_second_) {
-          single_second_ = single;
-        }
-        const double prior_term = prior_cost(u);
-        const double cost = single + prior_term;
-        // Running sum of exp(-(c_k - c_best)/2), rescaled when the best changes.
-        if (cost < best_) {
-          weight_sum_ = (std::isfinite(best_) ? weight_sum_ * std::exp(-0.5 * (best_ - cost)) : 0.0) + 1.0;
-          second_ = best_;
-          best_ = cost;
-          best_psi_ = psi;
-          best_u_ = u;
-          best_prior_chi2_ = prior_term;
-        } else {
-          weight_sum_ += std::exp(-0.5 * (cost - best_));
-          if (cost < second_) second_ = cost;
-        }
-      }
-      // Odometer over the integer ranges.
+      f(cycles, psi, fit);
       int digit = 1;
       while (digit < n_) {
         const auto sd = static_cast<std::size_t>(digit);
@@ -269,6 +251,56 @@ class Search {
       }
       if (digit >= n_ || n_ == 1) break;
     }
+  }
+
+  void search() {
+    const double inv_phase_var = 1.0 / (obs_.phase_sigma_rad * obs_.phase_sigma_rad);
+    Eigen::VectorXd residual(n_);
+    if (listing_ != nullptr) {
+      // Counted first, so the list is allocated once at its size: growing it candidate by
+      // candidate moved every candidate several times, more than the fits cost.
+      std::size_t listed = 0;
+      for_each_candidate([&](const std::vector<long>&, const Eigen::VectorXd&, const Fit& fit) {
+        listed += listable(fit.template tail<D>()) ? 1 : 0;
+      });
+      listing_->reserve(listing_->size() + listed);
+      for_each_candidate([&](const std::vector<long>& cycles, const Eigen::VectorXd& psi, const Fit& fit) {
+        const VecD u = fit.template tail<D>();
+        ++result_.candidates;
+        if (!listable(u)) return;
+        residual.noalias() = psi - b_ * fit;
+        list_candidate(cycles, u, residual.squaredNorm() * inv_phase_var);
+      });
+      return;
+    }
+    for_each_candidate([&](const std::vector<long>&, const Eigen::VectorXd& psi, const Fit& fit) {
+      const VecD u = fit.template tail<D>();
+      ++result_.candidates;
+      const double extra = direction_cost(u);
+      if (!std::isfinite(extra)) return;
+      residual.noalias() = psi - b_ * fit;
+      const double single = residual.squaredNorm() * inv_phase_var + extra;
+      if (single < single_best_) {
+        single_second_ = single_best_;
+        single_best_ = single;
+      } else if (single < single_second_) {
+        single_second_ = single;
+      }
+      const double prior_term = prior_cost(u);
+      const double cost = single + prior_term;
+      // Running sum of exp(-(c_k - c_best)/2), rescaled when the best changes.
+      if (cost < best_) {
+        weight_sum_ = (std::isfinite(best_) ? weight_sum_ * std::exp(-0.5 * (best_ - cost)) : 0.0) + 1.0;
+        second_ = best_;
+        best_ = cost;
+        best_psi_ = psi;
+        best_u_ = u;
+        best_prior_chi2_ = prior_term;
+      } else {
+        weight_sum_ += std::exp(-0.5 * (cost - best_));
+        if (cost < second_) second_ = cost;
+      }
+    });
   }
 
   void finish() {

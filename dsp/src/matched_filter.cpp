@@ -205,6 +205,7 @@ MatchedFilterBank::MatchedFilterBank(const MatchedFilterBank& other)
       replica_energy_(other.replica_energy_),
       baseband_(other.baseband_),
       bands_(other.bands_),
+      carrier_table_(other.carrier_table_),
       plans_(std::make_unique<Plans>(other.fft_size_)) {
   plans_->conj_replica_spectra = other.plans_->conj_replica_spectra;
   if (!baseband_) return;
@@ -266,6 +267,13 @@ void MatchedFilterBank::build(std::size_t fft_size, std::optional<BasebandSettin
   bands_.assign(replicas_.size(), Band{});
   if (!baseband_) return;
   const auto n = static_cast<std::int64_t>(fft_size_);
+  // The carrier depends on k0 lag mod n only: one rotation per residue, each the value
+  // bin_rotation gives for it, so carrier() returns the same floats without a sin and cos
+  // for every lag of every capture.
+  carrier_table_.resize(fft_size_);
+  for (std::int64_t p = 0; p < n; ++p) {
+    carrier_table_[static_cast<std::size_t>(p)] = std::complex<float>(bin_rotation(1, p, n, 1.0));
+  }
   std::size_t max_decimation = 1;
   for (std::size_t r = 0; r < replicas_.size(); ++r) {
     // Smallest contiguous (circular) bin range holding all but out_of_band_energy of the
@@ -425,7 +433,10 @@ std::complex<float> MatchedFilterBank::carrier(std::size_t index, std::int64_t l
     throw std::invalid_argument("MatchedFilterBank::carrier: replica " + std::to_string(index) + " of " +
                                 std::to_string(bands_.size()));
   }
-  return std::complex<float>(bin_rotation(bands_[index].centre_bin, lag, static_cast<std::int64_t>(fft_size_), 1.0));
+  const auto n = static_cast<std::int64_t>(fft_size_);
+  if (carrier_table_.empty()) return std::complex<float>(bin_rotation(bands_[index].centre_bin, lag, n, 1.0));
+  const std::int64_t p = positive_mod(positive_mod(bands_[index].centre_bin, n) * positive_mod(lag, n), n);
+  return carrier_table_[static_cast<std::size_t>(p)];
 }
 
 std::complex<float> MatchedFilterBank::interpolate(std::size_t index, std::span<const std::complex<float>> z,

@@ -342,7 +342,7 @@ std::size_t PingProcessor::memory_bound_bytes() const {
   const std::size_t n = bank_->fft_size(), hop = bank_->hop_samples(), c = static_cast<std::size_t>(channels_);
   const std::size_t t = config_.transponders.size(), k = static_cast<std::size_t>(spread_samples_);
   const std::size_t fft_bytes =
-      n * 4 + (n / 2 + 1) * 8 + 2 * n * 8 + t * n * 8 + t * n * 8;  // buffers, spectra, replicas
+      n * 4 + (n / 2 + 1) * 8 + 2 * n * 8 + t * n * 8 + t * n * 8 + n * 8;  // buffers, spectra, replicas, carrier
   std::size_t stream_bytes = 2 * n * c * 4;
   std::size_t grid_bytes = 0;  // a candidate's baseband samples, largest over transponders
   for (std::size_t j = 0; j < t; ++j) {
@@ -420,6 +420,10 @@ void PingProcessor::activate_windows(std::int64_t upto_lag) {
     w->pending.capture.assign(span * static_cast<std::size_t>(channels_), {});
     w->pending.have.assign(span, 0);
     w->noise.assign(static_cast<std::size_t>(channels_), {});
+    // Room for every noise sample up to the cap at once, instead of growing block by block.
+    const auto noise_samples = static_cast<std::size_t>(std::min<std::int64_t>(
+        static_cast<std::int64_t>(kNoiseSampleCap), (w->lag_end - w->lag_begin) / w->noise_step + 2));
+    for (auto& v : w->noise) v.reserve(noise_samples);
     active_.push_back(std::move(w));
   }
 }

@@ -135,6 +135,7 @@ class MatchedFilterBank {
   std::vector<double> replica_energy_;
   bool baseband_ = false;
   std::vector<Band> bands_;
+  std::vector<std::complex<float>> carrier_table_;  // baseband mode: exp(i 2 pi p / fft_size), p = 0 .. fft_size - 1
   std::unique_ptr<Plans> plans_;
 };
 

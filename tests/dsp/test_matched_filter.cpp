@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <fstream>
 #include <numbers>
 #include <random>
@@ -349,6 +350,33 @@ TEST(MatchedFilter, CopyFiltersBitForBitLikeTheOriginal) {
       }
     }
   }
+}
+
+TEST(MatchedFilter, CarrierIsTheRotationOfTheReducedPhase) {
+  // carrier() is exp(i 2 pi (k0 lag mod n) / n) rounded once to float, from the phase reduced
+  // in integers: the same float for every lag of a residue, hours into a recording and before
+  // its start, for both replicas of a two-transponder bank (and a copy of it).
+  const std::vector<ReplySpec> specs{lfm(20000.0, 24000.0, 0.004, 0.2), lfm(27000.0, 31000.0, 0.004, 0.2)};
+  const MatchedFilterBank bank(specs, 192000.0, 8192, usbl::dsp::BasebandSettings{});
+  const MatchedFilterBank copy(bank);
+  const auto n = static_cast<std::int64_t>(bank.fft_size());
+  const auto mod = [](std::int64_t a, std::int64_t m) { return ((a % m) + m) % m; };
+  for (std::size_t r = 0; r < 2; ++r) {
+    const std::int64_t k0 = bank.centre_bin(r);
+    ASSERT_GT(k0, 0) << "a baseband band away from zero frequency";
+    for (const std::int64_t base : {std::int64_t{0}, std::int64_t{192000} * 3600 * 5, std::int64_t{-3} * n}) {
+      for (std::int64_t j = 0; j < 2 * n + 3; j += 7) {
+        const std::int64_t lag = base + j;
+        const std::int64_t p = mod(mod(k0, n) * mod(lag, n), n);
+        const auto want = std::complex<float>(
+            std::polar(1.0, 2.0 * std::numbers::pi * static_cast<double>(p) / static_cast<double>(n)));
+        ASSERT_EQ(bank.carrier(r, lag), want) << "replica " << r << ", lag " << lag;
+        ASSERT_EQ(copy.carrier(r, lag), want) << "copy, replica " << r << ", lag " << lag;
+      }
+    }
+  }
+  const MatchedFilterBank full_rate(specs, 192000.0, 8192);
+  EXPECT_EQ(full_rate.carrier(1, 12345), std::complex<float>(1.0f, 0.0f)) << "no carrier at full rate (k0 = 0)";
 }
 
 TEST(MatchedFilter, RowInterpolationIsTheSingleRowValue) {

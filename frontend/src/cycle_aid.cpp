@@ -36,13 +36,6 @@ double chi2_3_quantile(double p) {
 // in U, six times the default accel_sigma_mps2 of a track in G.
 constexpr double kArrayFrameRotationAccel_radps2 = 0.03;
 
-// Pings of one transponder whose alias chains are decided together (plus a window's reach
-// either side): the aliases held at once stay about 25 MB for the 0.3 m cross at 12-22 kHz,
-// for 31 % more listing than one block per recording.
-constexpr std::size_t kChainBlockPings = 256;
-// Fewest pings of a chain whose evidence may decide a fix.
-constexpr std::size_t kChainMinPings = 10;
-
 bool aidable(positioning::FixStatus s) {
   return s == positioning::FixStatus::ok || s == positioning::FixStatus::ambiguous ||
          s == positioning::FixStatus::low_snr;
@@ -58,45 +51,61 @@ void clear_direction(positioning::Fix& f) {
   f.tracked = false;
 }
 
+}  // namespace
+
 // What one aid pass derives once from the configuration.
-struct AidSettings {
+struct CycleAidSettings {
+  CycleAidSettings(const io::SystemConfig& config, const array::ArrayGeometry& geometry);
+
   double gate_direction = 0.0;  // innovation gate of the direction prior (chi-square, 2 dof)
   double gate_position = 0.0;   // innovation gate of a position against the track (3 dof)
   double installation_sigma_rad = 0.0;
   double attitude_sigma_rad = 0.0;
   double nav_sigma_m = 0.0;
   double c_mps = 0.0;
+  double max_wrong_cycle_probability = 0.0;
   bool use_position = false;                // a known position (survey or reference track) gives the prior
   bool use_chain = false;                   // else the chained aliases of the transponder's pings decide
   std::vector<double> transponder_sigma_m;  // per transponder, the known position's sigma
+  CycleChainSettings chain;
+  Eigen::Matrix3d C_array_from_vessel = Eigen::Matrix3d::Identity();
 };
 
-AidSettings aid_settings(const io::SystemConfig& config, bool with_navigation) {
+CycleAidSettings::CycleAidSettings(const io::SystemConfig& config, const array::ArrayGeometry& geometry) {
   const auto& proc = config.processing;
-  AidSettings s;
   // The direction prior's chi-square has 2 degrees of freedom (its tail is exp(-x/2)), the
   // position against the track 3.
-  s.gate_direction = -2.0 * std::log(proc.tracker.gate_probability);
-  s.gate_position = chi2_3_quantile(proc.tracker.gate_probability);
-  s.installation_sigma_rad = core::deg_to_rad(proc.cycle_prior.installation_sigma_deg);
-  s.attitude_sigma_rad = core::deg_to_rad(proc.cycle_prior.attitude_sigma_deg);
-  s.nav_sigma_m = proc.cycle_prior.navigation_sigma_m;
-  s.c_mps = config.sound_speed_mps;
-  s.use_position = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::prior;
+  gate_direction = -2.0 * std::log(proc.tracker.gate_probability);
+  gate_position = chi2_3_quantile(proc.tracker.gate_probability);
+  installation_sigma_rad = core::deg_to_rad(proc.cycle_prior.installation_sigma_deg);
+  attitude_sigma_rad = core::deg_to_rad(proc.cycle_prior.attitude_sigma_deg);
+  nav_sigma_m = proc.cycle_prior.navigation_sigma_m;
+  c_mps = config.sound_speed_mps;
+  max_wrong_cycle_probability = proc.max_wrong_cycle_probability;
+  use_position = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::prior;
   // The chains need no navigation: their aliases are followed in U, where the direction
   // moves with the vessel by far less than an alias spacing between pings.
-  (void)with_navigation;
-  s.use_chain = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::tracker;
+  use_chain = proc.cycle_aid == io::CycleAid::automatic || proc.cycle_aid == io::CycleAid::tracker;
   // A known position's sigma: the configured one, or a reference track's largest logged sigma.
-  s.transponder_sigma_m.assign(config.transponders.size(), proc.cycle_prior.transponder_sigma_m);
+  transponder_sigma_m.assign(config.transponders.size(), proc.cycle_prior.transponder_sigma_m);
   for (std::size_t k = 0; k < config.transponders.size(); ++k) {
     if (const auto& track = config.transponders[k].track) {
       for (const auto& sigma : track->sigma_m)
-        s.transponder_sigma_m[k] = std::max(s.transponder_sigma_m[k], sigma.maxCoeff());
+        transponder_sigma_m[k] = std::max(transponder_sigma_m[k], sigma.maxCoeff());
     }
   }
-  return s;
+  const double elements = static_cast<double>(geometry.element_count());
+  chain = CycleChainSettings{proc.cycle_chain.gate,
+                             proc.cycle_chain.max_gap_s,
+                             static_cast<std::size_t>(proc.cycle_chain.window_pings),
+                             proc.cycle_chain.max_ping_chi2,
+                             proc.max_wrong_cycle_probability,
+                             geometry.is_planar() ? elements - 1.0 : elements,
+                             proc.tracker.gate_probability};
+  C_array_from_vessel = positioning::C_array_from_vessel(config.installation);
 }
+
+namespace {
 
 // One fix's frames: the track's frame is G with navigation (the pose at t_rx), U without.
 struct FixFrames {
@@ -114,7 +123,7 @@ struct FixFrames {
 
 // The prior from a known position in G (surveyed, or a reference track at its reply time).
 std::optional<array::DirectionPrior> known_position_prior(const io::TransponderConfig& tr, const positioning::Fix& f,
-                                                          const FixFrames& frames, const AidSettings& s,
+                                                          const FixFrames& frames, const CycleAidSettings& s,
                                                           double transponder_sigma_m,
                                                           std::optional<double> max_nav_gap_s) {
   std::optional<Eigen::Vector3d> p_known_local_m;
@@ -140,7 +149,8 @@ enum class TrackFeed { none, fed, restarted, refused };
 
 // Feed the track (the filtered output) with an ok fix's position, through the gate.
 TrackFeed feed_track(TrackFilter& track, const positioning::Fix& f, const array::DirectionSolution& solution,
-                     double range_sigma_m, bool resolved_without_track, const FixFrames& frames, const AidSettings& s) {
+                     double range_sigma_m, bool resolved_without_track, const FixFrames& frames,
+                     const CycleAidSettings& s) {
   const double range_m = f.slant_range_m.value_or(0.0);
   if (f.status != positioning::FixStatus::ok || !f.p_array_m) return TrackFeed::none;
   const Eigen::Vector3d u = f.p_array_m->normalized();
@@ -174,15 +184,15 @@ TrackFeed feed_track(TrackFilter& track, const positioning::Fix& f, const array:
 
 // The prior that holds a solve to one candidate of the chains' choosing: its direction with
 // no spread beyond the phases' own, so no other alias is within reach of the solve.
-array::DirectionPrior pinned_prior(const array::CycleCandidate& c, bool planar, const Eigen::Vector3d& side) {
+array::DirectionPrior pinned_prior(const Eigen::Vector3d& u_fit, bool planar, const Eigen::Vector3d& side) {
   array::DirectionPrior prior;
   if (planar) {
-    Eigen::Vector2d xy = c.u_fit.head<2>();
+    Eigen::Vector2d xy = u_fit.head<2>();
     if (xy.norm() > 1.0) xy.normalize();
     const double z = std::sqrt(std::max(0.0, 1.0 - xy.squaredNorm()));
     prior.u_array = Eigen::Vector3d(xy.x(), xy.y(), side.z() > 0.0 ? z : -z).normalized();
   } else {
-    prior.u_array = c.u_fit.normalized();
+    prior.u_array = u_fit.normalized();
   }
   return prior;
 }
@@ -207,37 +217,50 @@ std::vector<bool> within_reach_of_any(const std::vector<bool>& marked, std::size
 
 }  // namespace
 
+// What each fix is decided from: its evidence, its pose, a known position's prior, and the
+// chains' decision with the direction of their best candidate.
+struct PingProcessor::FixAid {
+  const FixEvidence* evidence = nullptr;
+  std::optional<positioning::VesselPose> pose;
+  std::optional<array::DirectionPrior> prior;
+  std::optional<ChainDecision> chain;
+  std::optional<Eigen::Vector3d> chosen_u_fit;
+
+  // The track's frame at this fix: G with a pose, U without.
+  [[nodiscard]] FixFrames frames(const positioning::Installation& installation,
+                                 const Eigen::Matrix3d& C_array_from_vessel) const {
+    FixFrames f{pose, installation};
+    if (pose) f.C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(pose->attitude).transpose();
+    return f;
+  }
+};
+
 void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
   const auto& proc = config_.processing;
-  const std::size_t n_tr = config_.transponders.size();
   std::sort(evidence_.begin(), evidence_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   const TrackFilterSettings track_settings{proc.tracker.accel_sigma_mps2, proc.tracker.max_gap_s,
                                            proc.tracker.speed_sigma_mps,
                                            navigation != nullptr ? 0.0 : kArrayFrameRotationAccel_radps2};
-  std::vector<TrackFilter> tracks(n_tr, TrackFilter(track_settings));
-  const AidSettings s = aid_settings(config_, navigation != nullptr);
-  const Eigen::Matrix3d C_array_from_vessel = positioning::C_array_from_vessel(config_.installation);
-
-  // What each fix is decided from: its evidence, its pose, and a known position's prior.
-  struct FixAid {
-    const FixEvidence* evidence = nullptr;
-    std::optional<positioning::VesselPose> pose;
-    std::optional<array::DirectionPrior> prior;
-    std::optional<array::CycleCandidate> chosen;  // the chains' best candidate
-    std::optional<ChainDecision> chain;
-  };
+  std::vector<TrackFilter> tracks(config_.transponders.size(), TrackFilter(track_settings));
+  const CycleAidSettings s(config_, geometry_);
   std::vector<FixAid> aids(fixes_.size());
-  const double elements = static_cast<double>(geometry_.element_count());
-  const CycleChainSettings chain_settings{proc.cycle_chain.gate,
-                                          proc.cycle_chain.max_gap_s,
-                                          static_cast<std::size_t>(proc.cycle_chain.window_pings),
-                                          proc.cycle_chain.max_ping_chi2,
-                                          proc.max_wrong_cycle_probability,
-                                          geometry_.is_planar() ? elements - 1.0 : elements,
-                                          proc.tracker.gate_probability};
-  std::vector<std::vector<std::size_t>> chain_fixes(n_tr);
+  const auto chain_fixes = collect_aids(navigation, s, aids);
+  for (std::size_t k = 0; k < chain_fixes.size(); ++k) decide_chains(k, chain_fixes[k], s, aids);
   for (std::size_t i = 0; i < fixes_.size(); ++i) {
     auto& f = fixes_[i];
+    if (!f.t_rx_s || (navigation != nullptr && !aids[i].pose)) continue;
+    aid_fix(f, aids[i], tracks[*config_.transponder_index(f.transponder)], s);
+  }
+}
+
+std::vector<std::vector<std::size_t>> PingProcessor::collect_aids(const positioning::Navigation* navigation,
+                                                                  const CycleAidSettings& s,
+                                                                  std::vector<FixAid>& aids) const {
+  const auto& proc = config_.processing;
+  const std::size_t n_tr = config_.transponders.size();
+  std::vector<std::vector<std::size_t>> chain_fixes(n_tr);
+  for (std::size_t i = 0; i < fixes_.size(); ++i) {
+    const auto& f = fixes_[i];
     FixAid& a = aids[i];
     const std::size_t k = *config_.transponder_index(f.transponder);
     const std::int64_t key =
@@ -250,128 +273,90 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
                                      [](const auto& entry, std::int64_t v) { return entry.first < v; });
     if (it == evidence_.end() || it->first != key || !aidable(f.status)) continue;
     a.evidence = &it->second;
-    FixFrames frames{a.pose, config_.installation};
-    if (a.pose) {
-      frames.C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(a.pose->attitude).transpose();
-    }
     if (s.use_position && a.pose) {
-      a.prior =
-          known_position_prior(config_.transponders[k], f, frames, s, s.transponder_sigma_m[k], proc.max_nav_gap_s);
+      a.prior = known_position_prior(config_.transponders[k], f, a.frames(config_.installation, s.C_array_from_vessel),
+                                     s, s.transponder_sigma_m[k], proc.max_nav_gap_s);
     }
     if (!a.prior && s.use_chain) chain_fixes[k].push_back(i);
   }
-  for (std::size_t k = 0; k < n_tr; ++k) {
-    // Only pings within a window's length of a ping that did not resolve alone are listed:
-    // elsewhere every ping decides by itself, and listing every alias of every ping would
-    // cost more than the whole matched filter on a clean recording.
-    std::vector<bool> unresolved(chain_fixes[k].size());
-    for (std::size_t j = 0; j < unresolved.size(); ++j) {
-      // Resolved alone: ok in the first pass and within the aided decision's wrong-cycle limit.
-      const std::size_t i = chain_fixes[k][j];
-      unresolved[j] = fixes_[i].status != positioning::FixStatus::ok ||
-                      !(aids[i].evidence->single.wrong_cycle_probability < proc.max_wrong_cycle_probability);
-    }
-    const auto needed = within_reach_of_any(unresolved, static_cast<std::size_t>(proc.cycle_chain.window_pings));
-    std::vector<std::size_t> listed;
-    for (std::size_t j = 0; j < chain_fixes[k].size(); ++j) {
-      if (needed[j]) listed.push_back(chain_fixes[k][j]);
-    }
-    // The envelope direction needs no cycle: consecutive pings whose envelope directions
-    // differ by more than their noise and the chains' gate allow are not one track.
-    auto jumps = [&](std::size_t i_prev, std::size_t i_next) {
-      const auto& p = aids[i_prev].evidence->single;
-      const auto& q = aids[i_next].evidence->single;
-      const Eigen::Vector2d d = q.coarse_cosines_xy - p.coarse_cosines_xy;
-      const Eigen::Matrix2d S = p.coarse_covariance.topLeftCorner<2, 2>() + q.coarse_covariance.topLeftCorner<2, 2>() +
-                                chain_settings.gate * chain_settings.gate * Eigen::Matrix2d::Identity();
-      return d.dot(S.inverse() * d) > s.gate_direction;
-    };
-    auto decide_run = [&](const std::vector<std::size_t>& run) {
-      // In blocks of kChainBlockPings, each with a window's reach of pings either side: a
-      // fix's decision depends only on the pings within that reach of it in its chain, so
-      // the blocks decide exactly as one pass over the recording would, and the aliases held
-      // stay bounded however long the recording.
-      const std::size_t reach = chain_settings.window_pings;
-      for (std::size_t begin = 0; begin < run.size(); begin += kChainBlockPings) {
-        const std::size_t lo = begin >= reach ? begin - reach : 0;
-        const std::size_t end = std::min(run.size(), begin + kChainBlockPings);
-        const std::size_t hi = std::min(run.size(), end + reach);
-        CycleChains block(chain_settings);
-        std::vector<std::vector<array::CycleCandidate>> candidates(hi - lo);
-        for (std::size_t j = lo; j < hi; ++j) {
-          // Listed a little beyond the admissible region, so that an alias is followed there
-          // before it may become the direction (cycle_chain.hpp).
-          candidates[j - lo] =
-              aided_resolvers_[k].candidates(aids[run[j]].evidence->obs, 2.0 * proc.cycle_chain.gate);
-          block.add(fixes_[run[j]].t_tx_s, candidates[j - lo]);
-        }
-        const auto decisions = block.decide();
-        for (std::size_t j = begin; j < end; ++j) {
-          // A short chain is no track: unrelated directions line up with a wrong alias by
-          // chance (the alias lattice repeats), but rarely kChainMinPings times in a row.
-          if (decisions[j - lo].window_pings < kChainMinPings) continue;
-          FixAid& a = aids[run[j]];
-          a.chain = decisions[j - lo];
-          if (a.chain->best) a.chosen = candidates[j - lo][*a.chain->best];
-        }
-      }
-    };
-    std::vector<std::size_t> segment;
-    for (const std::size_t i : listed) {
-      if (!segment.empty() && jumps(segment.back(), i)) {
-        decide_run(segment);
-        segment.clear();
-      }
-      segment.push_back(i);
-    }
-    if (!segment.empty()) decide_run(segment);
-  }
+  return chain_fixes;
+}
 
-  for (std::size_t i = 0; i < fixes_.size(); ++i) {
-    auto& f = fixes_[i];
-    FixAid& a = aids[i];
-    if (!f.t_rx_s || (navigation != nullptr && !a.pose)) continue;
-    const std::size_t k = *config_.transponder_index(f.transponder);
-    FixFrames frames{a.pose, config_.installation};
-    if (a.pose) {
-      frames.C_array_from_track = C_array_from_vessel * positioning::C_local_from_vessel(a.pose->attitude).transpose();
-    }
-    if (a.evidence != nullptr) {
-      const FixEvidence& ev = *a.evidence;
-      array::DirectionSolution solution;
-      bool resolved_without_track = true;
-      if (a.chain) {
-        // The chains' choice held by a pinned prior: the solve completes that candidate, and
-        // its innovation test refuses it should the solve find another within reach.
-        std::optional<array::DirectionPrior> pinned;
-        if (a.chain->resolved && a.chain->best) {
-          pinned = pinned_prior(*a.chosen, geometry_.is_planar(), ev.single.coarse_u_array);
-        }
-        // Where the chains resolve nothing (too little evidence, or a window failing the fit
-        // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior
-        // probability decides, as without any aid.
-        solution = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction);
-      } else if (!a.prior && f.status == positioning::FixStatus::ok &&
-                 ev.single.wrong_cycle_probability < proc.max_wrong_cycle_probability) {
-        // Resolved alone within the aided limit and nothing to add: deciding again would
-        // repeat the first pass's solve and fix (the aided resolver differs only in that
-        // limit). The track takes the first solve's covariance, before the near-field step.
-        solution = ev.single;
-      } else {
-        solution = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction);
-        resolved_without_track = !a.prior || ev.single.single_ping_resolved;
+void PingProcessor::decide_chains(std::size_t transponder, const std::vector<std::size_t>& chain_fixes,
+                                  const CycleAidSettings& s, std::vector<FixAid>& aids) const {
+  // Only pings within a window's length of a ping that did not resolve alone are listed:
+  // elsewhere every ping decides by itself, and listing every alias of every ping would
+  // cost more than the whole matched filter on a clean recording.
+  std::vector<bool> unresolved(chain_fixes.size());
+  for (std::size_t j = 0; j < unresolved.size(); ++j) {
+    // Resolved alone: ok in the first pass and within the aided decision's wrong-cycle limit.
+    const std::size_t i = chain_fixes[j];
+    unresolved[j] = fixes_[i].status != positioning::FixStatus::ok ||
+                    !(aids[i].evidence->single.wrong_cycle_probability < s.max_wrong_cycle_probability);
+  }
+  const auto needed = within_reach_of_any(unresolved, s.chain.window_pings);
+  std::vector<std::size_t> listed;
+  std::vector<ChainPing> pings;
+  for (std::size_t j = 0; j < chain_fixes.size(); ++j) {
+    if (!needed[j]) continue;
+    const std::size_t i = chain_fixes[j];
+    const auto& single = aids[i].evidence->single;
+    listed.push_back(i);
+    pings.push_back(
+        ChainPing{fixes_[i].t_tx_s, single.coarse_cosines_xy, single.coarse_covariance.topLeftCorner<2, 2>()});
+  }
+  // Listed a little beyond the admissible region, so that an alias is followed there before
+  // it may become the direction (cycle_chain.hpp).
+  const auto decisions = decide_chain_runs(
+      s.chain, pings,
+      [&](std::size_t j) {
+        return aided_resolvers_[transponder].candidates(aids[listed[j]].evidence->obs, 2.0 * s.chain.gate);
+      },
+      s.gate_direction);
+  for (std::size_t j = 0; j < listed.size(); ++j) {
+    aids[listed[j]].chain = decisions[j].chain;
+    aids[listed[j]].chosen_u_fit = decisions[j].best_u_fit;
+  }
+}
+
+void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s) const {
+  const std::size_t k = *config_.transponder_index(f.transponder);
+  const FixFrames frames = a.frames(config_.installation, s.C_array_from_vessel);
+  if (a.evidence != nullptr) {
+    const FixEvidence& ev = *a.evidence;
+    array::DirectionSolution solution;
+    bool resolved_without_track = true;
+    if (a.chain) {
+      // The chains' choice held by a pinned prior: the solve completes that candidate, and
+      // its innovation test refuses it should the solve find another within reach.
+      std::optional<array::DirectionPrior> pinned;
+      if (a.chain->resolved && a.chosen_u_fit) {
+        pinned = pinned_prior(*a.chosen_u_fit, geometry_.is_planar(), ev.single.coarse_u_array);
       }
-      const double range_sigma_m =
-          0.5 * s.c_mps * ev.obs.arrival_sigma_s / std::sqrt(static_cast<double>(ev.obs.arrival_s.size()));
-      if (feed_track(tracks[k], f, solution, range_sigma_m, resolved_without_track, frames, s) == TrackFeed::refused) {
-        f.status = positioning::FixStatus::ambiguous;
-        clear_direction(f);
-      }
+      // Where the chains resolve nothing (too little evidence, or a window failing the fit
+      // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior
+      // probability decides, as without any aid.
+      solution = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction);
+    } else if (!a.prior && f.status == positioning::FixStatus::ok &&
+               ev.single.wrong_cycle_probability < s.max_wrong_cycle_probability) {
+      // Resolved alone within the aided limit and nothing to add: deciding again would
+      // repeat the first pass's solve and fix (the aided resolver differs only in that
+      // limit). The track takes the first solve's covariance, before the near-field step.
+      solution = ev.single;
+    } else {
+      solution = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction);
+      resolved_without_track = !a.prior || ev.single.single_ping_resolved;
     }
-    if (const auto estimate = tracks[k].predict(*f.t_rx_s)) {
-      f.filtered_m = estimate->position_m;
-      f.filtered_sigma_m = estimate->covariance_m2.diagonal().cwiseMax(0.0).cwiseSqrt();
+    const double range_sigma_m =
+        0.5 * s.c_mps * ev.obs.arrival_sigma_s / std::sqrt(static_cast<double>(ev.obs.arrival_s.size()));
+    if (feed_track(track, f, solution, range_sigma_m, resolved_without_track, frames, s) == TrackFeed::refused) {
+      f.status = positioning::FixStatus::ambiguous;
+      clear_direction(f);
     }
+  }
+  if (const auto estimate = track.predict(*f.t_rx_s)) {
+    f.filtered_m = estimate->position_m;
+    f.filtered_sigma_m = estimate->covariance_m2.diagonal().cwiseMax(0.0).cwiseSqrt();
   }
 }
 

@@ -1,5 +1,7 @@
 #include <usbl/frontend/cycle_chain.hpp>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -104,7 +106,8 @@ void CycleChains::add(double t_s, const std::vector<array::CycleCandidate>& cand
   for (const auto& c : candidates) best_phase = std::min(best_phase, c.phase_chi2);
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (!(candidates[i].phase_chi2 <= best_phase + kPhaseChi2AboveBest)) continue;
-    p.candidates.push_back(candidates[i]);
+    const auto& c = candidates[i];
+    p.candidates.push_back(Kept{c.u_fit, c.phase_chi2, c.direction_chi2, c.admissible});
     p.index.push_back(i);
   }
   if (p.candidates.empty()) {
@@ -219,6 +222,73 @@ std::vector<ChainDecision> CycleChains::decide() const {
     if (pings_[i].chain) members[*pings_[i].chain].push_back(i);
   }
   for (std::size_t chain = 0; chain < members.size(); ++chain) decide_chain(chain, members[chain], out);
+  return out;
+}
+
+bool envelope_directions_jump(const Eigen::Vector2d& previous_cosines, const Eigen::Matrix2d& previous_covariance,
+                              const Eigen::Vector2d& next_cosines, const Eigen::Matrix2d& next_covariance, double gate,
+                              double gate_chi2) {
+  const Eigen::Vector2d d = next_cosines - previous_cosines;
+  const Eigen::Matrix2d S = previous_covariance + next_covariance + gate * gate * Eigen::Matrix2d::Identity();
+  return d.dot(S.inverse() * d) > gate_chi2;
+}
+
+std::vector<ChainRunDecision> decide_chain_run(
+    const CycleChainSettings& settings, const std::vector<double>& t_s,
+    const std::function<std::vector<array::CycleCandidate>(std::size_t)>& candidates_of, std::size_t block_pings,
+    std::size_t min_pings) {
+  if (block_pings == 0) throw std::invalid_argument("cycle chain block_pings must be at least 1, got 0");
+  const std::size_t n = t_s.size();
+  std::vector<ChainRunDecision> out(n);
+  const std::size_t reach = settings.window_pings;
+  for (std::size_t begin = 0; begin < n; begin += block_pings) {
+    const std::size_t lo = begin >= reach ? begin - reach : 0;
+    const std::size_t end = std::min(n, begin + block_pings);
+    const std::size_t hi = std::min(n, end + reach);
+    CycleChains block(settings);
+    // Of each ping's candidates only the directions stay, for the decision's best.
+    std::vector<std::vector<Eigen::Vector3d>> u_fit(hi - lo);
+    for (std::size_t j = lo; j < hi; ++j) {
+      const auto candidates = candidates_of(j);
+      u_fit[j - lo].reserve(candidates.size());
+      for (const auto& c : candidates) u_fit[j - lo].push_back(c.u_fit);
+      block.add(t_s[j], candidates);
+    }
+    const auto decisions = block.decide();
+    for (std::size_t j = begin; j < end; ++j) {
+      if (decisions[j - lo].window_pings < min_pings) continue;
+      out[j].chain = decisions[j - lo];
+      if (out[j].chain->best) out[j].best_u_fit = u_fit[j - lo][*out[j].chain->best];
+    }
+  }
+  return out;
+}
+
+std::vector<ChainRunDecision> decide_chain_runs(
+    const CycleChainSettings& settings, const std::vector<ChainPing>& pings,
+    const std::function<std::vector<array::CycleCandidate>(std::size_t)>& candidates_of, double gate_chi2,
+    std::size_t block_pings, std::size_t min_pings) {
+  std::vector<ChainRunDecision> out;
+  out.reserve(pings.size());
+  std::size_t start = 0;
+  auto decide_run = [&](std::size_t end) {
+    std::vector<double> t_s;
+    t_s.reserve(end - start);
+    for (std::size_t j = start; j < end; ++j) t_s.push_back(pings[j].t_s);
+    auto run = decide_chain_run(
+        settings, t_s, [&](std::size_t j) { return candidates_of(start + j); }, block_pings, min_pings);
+    out.insert(out.end(), run.begin(), run.end());
+    start = end;
+  };
+  for (std::size_t j = 1; j < pings.size(); ++j) {
+    const ChainPing& p = pings[j - 1];
+    const ChainPing& q = pings[j];
+    if (envelope_directions_jump(p.coarse_cosines, p.coarse_covariance, q.coarse_cosines, q.coarse_covariance,
+                                 settings.gate, gate_chi2)) {
+      decide_run(j);
+    }
+  }
+  if (start < pings.size()) decide_run(pings.size());
   return out;
 }
 

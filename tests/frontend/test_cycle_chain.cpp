@@ -244,3 +244,126 @@ TEST(CycleChains, WrongAliasIsNotAccepted) {
   EXPECT_EQ(wrong, 0) << "of " << accepted << " accepted fixes";
   EXPECT_GT(accepted, 0) << "some 20-ping chains carry enough evidence";
 }
+
+namespace {
+
+// `count` noise-free pings 0.2 s apart from `t0_s`: the envelope's direction on the truth,
+// sigma `coarse_sigma` per axis.
+std::vector<Ping> clean_run(int count, double t0_s, double coarse_sigma) {
+  std::vector<Ping> pings;
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector2d u = truth_at(t0_s + 0.2 * i);
+    Ping p = ping_at(u, u);
+    for (auto& c : p.candidates) c.direction_chi2 *= (kCoarseSigma * kCoarseSigma) / (coarse_sigma * coarse_sigma);
+    pings.push_back(p);
+  }
+  return pings;
+}
+
+std::vector<ChainPing> chain_pings(const std::vector<Ping>& pings, const std::vector<Eigen::Vector2d>& envelope,
+                                   double coarse_sigma) {
+  std::vector<ChainPing> out;
+  for (std::size_t i = 0; i < pings.size(); ++i) {
+    out.push_back(ChainPing{0.2 * static_cast<double>(i), envelope[i],
+                            coarse_sigma * coarse_sigma * Eigen::Matrix2d::Identity()});
+  }
+  return out;
+}
+
+// The tracker's default gate probability 1e-3 as a 2-dof chi-square: -2 ln(1e-3).
+const double kGateChi2 = -2.0 * std::log(1e-3);
+
+}  // namespace
+
+TEST(ChainRuns, BadBlockSizeIsRejected) {
+  const std::vector<double> t_s{0.0, 0.2};
+  EXPECT_THROW((void)decide_chain_run(
+                   CycleChainSettings{}, t_s, [](std::size_t) { return std::vector<CycleCandidate>{}; }, 0),
+               std::invalid_argument)
+      << "block_pings 0 would never advance";
+}
+
+TEST(ChainRuns, AChainDecidesOnlyFromTenPings) {
+  // Noise-free envelopes at sigma 0.18: each ping's four nearest aliases are 3.9 of
+  // chi-square worse, so 9 pings sum 35 against each (P_wrong ~ 4 exp(-17) = 1e-7) and the
+  // chains alone resolve them; the run's guard still leaves a chain shorter than
+  // kChainMinPings undecided (unrelated directions line up that well by chance).
+  for (const int count : {static_cast<int>(kChainMinPings) - 1, static_cast<int>(kChainMinPings)}) {
+    const auto pings = clean_run(count, 0.0, kCoarseSigma);
+    CycleChains alone{CycleChainSettings{}};
+    std::vector<double> t_s;
+    for (int i = 0; i < count; ++i) {
+      alone.add(0.2 * i, pings[static_cast<std::size_t>(i)].candidates);
+      t_s.push_back(0.2 * i);
+    }
+    for (const auto& d : alone.decide()) {
+      ASSERT_TRUE(d.resolved) << count << " clean pings should resolve without the guard, P_wrong "
+                              << d.wrong_cycle_probability;
+    }
+    const auto run = decide_chain_run(CycleChainSettings{}, t_s, [&](std::size_t j) { return pings[j].candidates; });
+    ASSERT_EQ(run.size(), pings.size());
+    for (std::size_t i = 0; i < run.size(); ++i) {
+      if (count < static_cast<int>(kChainMinPings)) {
+        EXPECT_FALSE(run[i].chain) << "ping " << i << " of a " << count << "-ping chain was decided";
+        EXPECT_FALSE(run[i].best_u_fit);
+      } else {
+        ASSERT_TRUE(run[i].chain) << "ping " << i << " of a " << count << "-ping chain was not decided";
+        EXPECT_TRUE(run[i].chain->resolved);
+        ASSERT_TRUE(run[i].best_u_fit);
+        EXPECT_EQ(*run[i].best_u_fit, pings[i].candidates[pings[i].truth].u_fit) << "ping " << i;
+      }
+    }
+  }
+}
+
+TEST(ChainRuns, AnEnvelopeJumpCutsTheChain) {
+  // 30 pings whose aliases move smoothly (the chains alone join them all), but whose
+  // envelope jumps by 0.5 in cos_x after 15 pings. At an envelope sigma of 0.05 per axis the
+  // jump's chi-square is 0.5^2 / (2 x 0.05^2 + 0.1^2 gate) = 16.7, beyond the 13.8 of a
+  // 1e-3 gate: not one track, so each side is its own run of 15 pings.
+  constexpr double sigma = 0.05;
+  const auto pings = clean_run(30, 0.0, sigma);
+  std::vector<Eigen::Vector2d> envelope;
+  for (int i = 0; i < 30; ++i) envelope.push_back(truth_at(0.2 * i) + Eigen::Vector2d(i < 15 ? 0.0 : 0.5, 0.0));
+  CycleChains alone{CycleChainSettings{}};
+  for (int i = 0; i < 30; ++i) alone.add(0.2 * i, pings[static_cast<std::size_t>(i)].candidates);
+  for (const auto& d : alone.decide()) ASSERT_EQ(d.window_pings, 30u) << "the aliases alone should form one chain";
+  EXPECT_FALSE(envelope_directions_jump(envelope[13], sigma * sigma * Eigen::Matrix2d::Identity(), envelope[14],
+                                        sigma * sigma * Eigen::Matrix2d::Identity(), 0.1, kGateChi2))
+      << "a 0.006 step of the envelope is no jump";
+  const auto run = decide_chain_runs(
+      CycleChainSettings{}, chain_pings(pings, envelope, sigma), [&](std::size_t j) { return pings[j].candidates; },
+      kGateChi2);
+  ASSERT_EQ(run.size(), pings.size());
+  for (std::size_t i = 0; i < run.size(); ++i) {
+    ASSERT_TRUE(run[i].chain) << "ping " << i;
+    EXPECT_EQ(run[i].chain->window_pings, 15u) << "ping " << i << ": a chain joined pings across the envelope's jump";
+  }
+}
+
+TEST(ChainRuns, BlocksDecideAsOnePass) {
+  // 120 noisy pings decided in blocks of 7 (each with the 40-ping window's reach either
+  // side) and in one block: every decision the same; the probabilities agree to the rounding
+  // of window sums taken from prefix sums that start at another ping.
+  std::mt19937 rng(23);
+  std::vector<Ping> pings;
+  std::vector<double> t_s;
+  for (int i = 0; i < 120; ++i) {
+    pings.push_back(noisy_ping(0.2 * i, rng));
+    t_s.push_back(0.2 * i);
+  }
+  auto candidates_of = [&](std::size_t j) { return pings[j].candidates; };
+  const auto small = decide_chain_run(CycleChainSettings{}, t_s, candidates_of, 7);
+  const auto whole = decide_chain_run(CycleChainSettings{}, t_s, candidates_of, 1000);
+  ASSERT_EQ(small.size(), whole.size());
+  for (std::size_t i = 0; i < small.size(); ++i) {
+    ASSERT_EQ(small[i].chain.has_value(), whole[i].chain.has_value()) << "ping " << i;
+    ASSERT_TRUE(whole[i].chain) << "ping " << i << " of a 120-ping chain";
+    EXPECT_NEAR(small[i].chain->wrong_cycle_probability, whole[i].chain->wrong_cycle_probability,
+                1e-9 * whole[i].chain->wrong_cycle_probability)
+        << "ping " << i;
+    EXPECT_EQ(small[i].chain->resolved, whole[i].chain->resolved) << "ping " << i;
+    EXPECT_EQ(small[i].chain->best, whole[i].chain->best) << "ping " << i;
+    EXPECT_EQ(small[i].chain->window_pings, whole[i].chain->window_pings) << "ping " << i;
+  }
+}

@@ -8,7 +8,10 @@
 
 #include <usbl/array/cycle_resolution.hpp>
 
+#include <Eigen/Core>
+
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -84,12 +87,21 @@ class CycleChains {
   [[nodiscard]] std::vector<ChainDecision> decide() const;
 
  private:
+  // What the association and the decision read of a candidate; the integer cycles are
+  // not kept (add()'s caller maps a decision back through ChainDecision::best), so a
+  // block's store holds no allocation per candidate.
+  struct Kept {
+    Eigen::Vector3d u_fit = Eigen::Vector3d::Zero();
+    double phase_chi2 = 0.0;
+    double direction_chi2 = 0.0;
+    bool admissible = false;
+  };
   struct Ping {
     double t_s = 0.0;
-    std::vector<array::CycleCandidate> candidates;  // kept ones
-    std::vector<std::size_t> index;                 // into the ping's candidates as given
-    std::vector<std::size_t> hypothesis;            // per kept candidate, within its chain
-    std::optional<std::size_t> chain;               // empty: no candidate
+    std::vector<Kept> candidates;         // kept ones
+    std::vector<std::size_t> index;       // into the ping's candidates as given
+    std::vector<std::size_t> hypothesis;  // per kept candidate, within its chain
+    std::optional<std::size_t> chain;     // empty: no candidate
   };
   [[nodiscard]] bool spaced(const Ping& p) const;
   [[nodiscard]] bool associate(const Ping& previous, Ping& next, std::size_t& hypotheses) const;
@@ -100,5 +112,61 @@ class CycleChains {
   std::vector<std::size_t> hypotheses_per_chain_;
   std::optional<std::size_t> last_member_;
 };
+
+/// \brief Pings of one transponder whose alias chains are decided together (plus a window's
+/// reach either side): the aliases held at once stay a few MB for the 0.3 m cross at
+/// 12-22 kHz, for 31 % more listing than one block per recording.
+inline constexpr std::size_t kChainBlockPings = 256;
+/// \brief Fewest pings of a chain whose evidence may decide a fix: unrelated directions line
+/// up with a wrong alias by chance (the alias lattice repeats), but rarely this many times in
+/// a row.
+inline constexpr std::size_t kChainMinPings = 10;
+
+/// \brief True when consecutive pings' envelope directions (cosines and their 2 x 2
+/// covariances) differ by more than their noise plus the association gate allow: the
+/// chi-square of the difference, against the summed covariances and gate^2 per axis, is
+/// beyond `gate_chi2` (2 degrees of freedom). The envelope needs no cycle, so such pings are
+/// not one track and no chain may join them.
+[[nodiscard]] bool envelope_directions_jump(const Eigen::Vector2d& previous_cosines,
+                                            const Eigen::Matrix2d& previous_covariance,
+                                            const Eigen::Vector2d& next_cosines, const Eigen::Matrix2d& next_covariance,
+                                            double gate, double gate_chi2);
+
+/// \brief A ping's decision from decide_chain_run: empty when its chain's window summed
+/// fewer than the run's min_pings pings.
+struct ChainRunDecision {
+  std::optional<ChainDecision> chain;
+  std::optional<Eigen::Vector3d> best_u_fit;  ///< u_fit of the candidate chain->best names
+};
+
+/// \brief The chain decisions of one run of pings (times t_s, in order; `candidates_of(j)`
+/// lists ping j's candidates, called once per ping and block), decided in blocks of
+/// `block_pings` pings each with window_pings pings either side. A ping's decision depends
+/// only on the pings within that reach of it in its chain, so the blocks make the decisions
+/// of one CycleChains over the whole run (best, resolved, window; the probabilities to the
+/// rounding of sums taken from another start), while only one block's candidates are held. A decision
+/// whose window summed fewer than `min_pings` pings is left empty. Throws
+/// std::invalid_argument for block_pings 0 (and as CycleChains does).
+[[nodiscard]] std::vector<ChainRunDecision> decide_chain_run(
+    const CycleChainSettings& settings, const std::vector<double>& t_s,
+    const std::function<std::vector<array::CycleCandidate>(std::size_t)>& candidates_of,
+    std::size_t block_pings = kChainBlockPings, std::size_t min_pings = kChainMinPings);
+
+/// \brief One ping of a transponder for decide_chain_runs: its time and envelope direction
+/// (cosines and their 2 x 2 covariance).
+struct ChainPing {
+  double t_s = 0.0;
+  Eigen::Vector2d coarse_cosines = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d coarse_covariance = Eigen::Matrix2d::Zero();
+};
+
+/// \brief decide_chain_run over each run of consecutive pings between envelope jumps
+/// (envelope_directions_jump with the settings' gate and `gate_chi2`): no chain joins pings
+/// whose envelopes say they are not one track, however well their aliases line up.
+/// `candidates_of(j)` lists pings[j]'s candidates.
+[[nodiscard]] std::vector<ChainRunDecision> decide_chain_runs(
+    const CycleChainSettings& settings, const std::vector<ChainPing>& pings,
+    const std::function<std::vector<array::CycleCandidate>(std::size_t)>& candidates_of, double gate_chi2,
+    std::size_t block_pings = kChainBlockPings, std::size_t min_pings = kChainMinPings);
 
 }  // namespace usbl::frontend

@@ -44,6 +44,9 @@
 
 namespace usbl::frontend {
 
+class TrackFilter;
+struct CycleAidSettings;  // what the aid pass derives from the configuration (cycle_aid.cpp)
+
 /// \brief Tuning of the front end beyond the configuration file.
 struct FrontEndOptions {
   /// FFT size of the matched filter (power of two); 0 picks the smallest power of two
@@ -167,6 +170,18 @@ class PingProcessor {
     bool compressed = true;
   };
   void aid_cycles(const positioning::Navigation* navigation);
+  // What one fix of the aid pass is decided from (cycle_aid.cpp).
+  struct FixAid;
+  // Per fix its evidence, pose and known position's prior; returns per transponder the fixes
+  // (in order) that the chains decide.
+  [[nodiscard]] std::vector<std::vector<std::size_t>> collect_aids(const positioning::Navigation* navigation,
+                                                                   const CycleAidSettings& s,
+                                                                   std::vector<FixAid>& aids) const;
+  // One transponder's alias chains over its listed fixes, cut where the envelope jumps.
+  void decide_chains(std::size_t transponder, const std::vector<std::size_t>& chain_fixes, const CycleAidSettings& s,
+                     std::vector<FixAid>& aids) const;
+  // One fix decided again and fed to its transponder's track (the filtered output).
+  void aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s) const;
   // One fix's cycles decided again with its prior (or none), the innovation test on the prior
   // (gate_direction: chi-square, 2 dof) and the fix completed or left ambiguous; returns the
   // solve the decision rests on.
@@ -250,8 +265,8 @@ class PingProcessor {
 /// \brief The checks a recording must pass against the configuration before processing: one
 /// channel per element, every reply band below Nyquist, at least one ping inside the recording.
 /// Throws core::InputError naming `name` (or the configuration's key).
-void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels,
-                          double sample_rate_hz, std::int64_t frames);
+void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels, double sample_rate_hz,
+                          std::int64_t frames);
 
 /// \brief Reads a whole recording block by block through a PingProcessor configured with
 /// front_end_options(config.processing). Throws dsp::WavError, or InputError naming the file

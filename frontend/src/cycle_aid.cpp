@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace usbl::frontend {
 namespace {
@@ -148,7 +149,7 @@ std::optional<array::DirectionPrior> known_position_prior(const io::TransponderC
 enum class TrackFeed { none, fed, restarted, refused };
 
 // Feed the track (the filtered output) with an ok fix's position, through the gate.
-TrackFeed feed_track(TrackFilter& track, const positioning::Fix& f, const array::DirectionSolution& solution,
+TrackFeed feed_track(TrackFilter& track, const positioning::Fix& f, const Eigen::Matrix3d& fine_covariance,
                      double range_sigma_m, bool resolved_without_track, const FixFrames& frames,
                      const CycleAidSettings& s) {
   const double range_m = f.slant_range_m.value_or(0.0);
@@ -156,7 +157,7 @@ TrackFeed feed_track(TrackFilter& track, const positioning::Fix& f, const array:
   const Eigen::Vector3d u = f.p_array_m->normalized();
   const std::optional<Eigen::Vector3d> z_array_m = *f.p_array_m;
   const Eigen::Matrix3d r_array_m2 =
-      range_m * range_m * solution.fine_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
+      range_m * range_m * fine_covariance + range_sigma_m * range_sigma_m * u * u.transpose();
   const Eigen::Vector3d z_track_m = frames.p_track_from_array(*z_array_m);
   Eigen::Matrix3d r_track_m2 = frames.C_array_from_track.transpose() * r_array_m2 * frames.C_array_from_track;
   if (frames.pose) {
@@ -217,14 +218,24 @@ std::vector<bool> within_reach_of_any(const std::vector<bool>& marked, std::size
 
 }  // namespace
 
+PingProcessor::FixEvidence::FixEvidence(array::ElementObservations observations, const array::DirectionSolution& single,
+                                        bool is_compressed)
+    : obs(std::move(observations)),
+      coarse_cosines_xy(single.coarse_cosines_xy),
+      coarse_covariance_xy(single.coarse_covariance.topLeftCorner<2, 2>()),
+      coarse_u_array(single.coarse_u_array),
+      fine_covariance(single.fine_covariance),
+      wrong_cycle_probability(single.wrong_cycle_probability),
+      single_ping_resolved(single.single_ping_resolved),
+      compressed(is_compressed) {}
+
 // What each fix is decided from: its evidence, its pose, a known position's prior, and the
-// chains' decision with the direction of their best candidate.
+// chains' decision.
 struct PingProcessor::FixAid {
   const FixEvidence* evidence = nullptr;
   std::optional<positioning::VesselPose> pose;
   std::optional<array::DirectionPrior> prior;
   std::optional<ChainDecision> chain;
-  std::optional<Eigen::Vector3d> chosen_u_fit;
 
   // The track's frame at this fix: G with a pose, U without.
   [[nodiscard]] FixFrames frames(const positioning::Installation& installation,
@@ -292,7 +303,7 @@ void PingProcessor::decide_chains(std::size_t transponder, const std::vector<std
     // Resolved alone: ok in the first pass and within the aided decision's wrong-cycle limit.
     const std::size_t i = chain_fixes[j];
     unresolved[j] = fixes_[i].status != positioning::FixStatus::ok ||
-                    !(aids[i].evidence->single.wrong_cycle_probability < s.max_wrong_cycle_probability);
+                    !(aids[i].evidence->wrong_cycle_probability < s.max_wrong_cycle_probability);
   }
   const auto needed = within_reach_of_any(unresolved, s.chain.window_pings);
   std::vector<std::size_t> listed;
@@ -300,10 +311,9 @@ void PingProcessor::decide_chains(std::size_t transponder, const std::vector<std
   for (std::size_t j = 0; j < chain_fixes.size(); ++j) {
     if (!needed[j]) continue;
     const std::size_t i = chain_fixes[j];
-    const auto& single = aids[i].evidence->single;
+    const FixEvidence& ev = *aids[i].evidence;
     listed.push_back(i);
-    pings.push_back(
-        ChainPing{fixes_[i].t_tx_s, single.coarse_cosines_xy, single.coarse_covariance.topLeftCorner<2, 2>()});
+    pings.push_back(ChainPing{fixes_[i].t_tx_s, ev.coarse_cosines_xy, ev.coarse_covariance_xy});
   }
   // Listed a little beyond the admissible region, so that an alias is followed there before
   // it may become the direction (cycle_chain.hpp).
@@ -313,10 +323,7 @@ void PingProcessor::decide_chains(std::size_t transponder, const std::vector<std
         return aided_resolvers_[transponder].candidates(aids[listed[j]].evidence->obs, 2.0 * s.chain.gate);
       },
       s.gate_direction);
-  for (std::size_t j = 0; j < listed.size(); ++j) {
-    aids[listed[j]].chain = decisions[j].chain;
-    aids[listed[j]].chosen_u_fit = decisions[j].best_u_fit;
-  }
+  for (std::size_t j = 0; j < listed.size(); ++j) aids[listed[j]].chain = decisions[j].chain;
 }
 
 void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s) const {
@@ -324,32 +331,32 @@ void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& t
   const FixFrames frames = a.frames(config_.installation, s.C_array_from_vessel);
   if (a.evidence != nullptr) {
     const FixEvidence& ev = *a.evidence;
-    array::DirectionSolution solution;
+    Eigen::Matrix3d fine_covariance;
     bool resolved_without_track = true;
     if (a.chain) {
       // The chains' choice held by a pinned prior: the solve completes that candidate, and
       // its innovation test refuses it should the solve find another within reach.
       std::optional<array::DirectionPrior> pinned;
-      if (a.chain->resolved && a.chosen_u_fit) {
-        pinned = pinned_prior(*a.chosen_u_fit, geometry_.is_planar(), ev.single.coarse_u_array);
+      if (a.chain->resolved && a.chain->best) {
+        pinned = pinned_prior(a.chain->best_u_fit, geometry_.is_planar(), ev.coarse_u_array);
       }
       // Where the chains resolve nothing (too little evidence, or a window failing the fit
       // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior
       // probability decides, as without any aid.
-      solution = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction);
+      fine_covariance = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction).fine_covariance;
     } else if (!a.prior && f.status == positioning::FixStatus::ok &&
-               ev.single.wrong_cycle_probability < s.max_wrong_cycle_probability) {
+               ev.wrong_cycle_probability < s.max_wrong_cycle_probability) {
       // Resolved alone within the aided limit and nothing to add: deciding again would
       // repeat the first pass's solve and fix (the aided resolver differs only in that
       // limit). The track takes the first solve's covariance, before the near-field step.
-      solution = ev.single;
+      fine_covariance = ev.fine_covariance;
     } else {
-      solution = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction);
-      resolved_without_track = !a.prior || ev.single.single_ping_resolved;
+      fine_covariance = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction).fine_covariance;
+      resolved_without_track = !a.prior || ev.single_ping_resolved;
     }
     const double range_sigma_m =
         0.5 * s.c_mps * ev.obs.arrival_sigma_s / std::sqrt(static_cast<double>(ev.obs.arrival_s.size()));
-    if (feed_track(track, f, solution, range_sigma_m, resolved_without_track, frames, s) == TrackFeed::refused) {
+    if (feed_track(track, f, fine_covariance, range_sigma_m, resolved_without_track, frames, s) == TrackFeed::refused) {
       f.status = positioning::FixStatus::ambiguous;
       clear_direction(f);
     }
@@ -378,7 +385,7 @@ array::DirectionSolution PingProcessor::decide_cycles(positioning::Fix& f, std::
   const bool resolved = d.solution.status == array::CycleStatus::resolved && (!low || prior != nullptr);
   if (resolved && innovation_ok) {
     complete_fix(f, resolver, prior, transponder, ev.obs, d, ev.compressed);
-    if (f.status == positioning::FixStatus::ok) f.tracked = prior != nullptr && !ev.single.single_ping_resolved;
+    if (f.status == positioning::FixStatus::ok) f.tracked = prior != nullptr && !ev.single_ping_resolved;
   } else {
     f.status = low ? positioning::FixStatus::low_snr : positioning::FixStatus::ambiguous;
   }

@@ -209,7 +209,10 @@ void CycleChains::decide_chain(std::size_t chain, const std::vector<std::size_t>
     d.resolved = d.wrong_cycle_probability < settings_.max_wrong_cycle_probability && d.fit_chi2 <= d.fit_limit;
     const Ping& p = pings_[members[j]];
     for (std::size_t c = 0; c < p.candidates.size(); ++c) {
-      if (p.hypothesis[c] == best_h) d.best = p.index[c];
+      if (p.hypothesis[c] == best_h) {
+        d.best = p.index[c];
+        d.best_u_fit = p.candidates[c].u_fit;
+      }
     }
     if (!d.best) d.resolved = false;
   }
@@ -246,19 +249,11 @@ std::vector<ChainRunDecision> decide_chain_run(
     const std::size_t end = std::min(n, begin + block_pings);
     const std::size_t hi = std::min(n, end + reach);
     CycleChains block(settings);
-    // Of each ping's candidates only the directions stay, for the decision's best.
-    std::vector<std::vector<Eigen::Vector3d>> u_fit(hi - lo);
-    for (std::size_t j = lo; j < hi; ++j) {
-      const auto candidates = candidates_of(j);
-      u_fit[j - lo].reserve(candidates.size());
-      for (const auto& c : candidates) u_fit[j - lo].push_back(c.u_fit);
-      block.add(t_s[j], candidates);
-    }
+    for (std::size_t j = lo; j < hi; ++j) block.add(t_s[j], candidates_of(j));
     const auto decisions = block.decide();
     for (std::size_t j = begin; j < end; ++j) {
       if (decisions[j - lo].window_pings < min_pings) continue;
       out[j].chain = decisions[j - lo];
-      if (out[j].chain->best) out[j].best_u_fit = u_fit[j - lo][*out[j].chain->best];
     }
   }
   return out;

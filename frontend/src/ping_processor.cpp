@@ -872,7 +872,7 @@ positioning::Fix PingProcessor::finalise(Window& w) {
   if (config_.processing.cycle_aid != io::CycleAid::off) {
     evidence_.emplace_back(static_cast<std::int64_t>(w.ping) * static_cast<std::int64_t>(config_.transponders.size()) +
                                static_cast<std::int64_t>(w.transponder),
-                           FixEvidence{obs, d.solution, is_compressed});
+                           FixEvidence(obs, d.solution, is_compressed));
   }
   if (*f.snr_db < config_.processing.min_snr_db) {
     f.status = positioning::FixStatus::low_snr;

@@ -305,12 +305,12 @@ TEST(ChainRuns, AChainDecidesOnlyFromTenPings) {
     for (std::size_t i = 0; i < run.size(); ++i) {
       if (count < static_cast<int>(kChainMinPings)) {
         EXPECT_FALSE(run[i].chain) << "ping " << i << " of a " << count << "-ping chain was decided";
-        EXPECT_FALSE(run[i].best_u_fit);
       } else {
         ASSERT_TRUE(run[i].chain) << "ping " << i << " of a " << count << "-ping chain was not decided";
         EXPECT_TRUE(run[i].chain->resolved);
-        ASSERT_TRUE(run[i].best_u_fit);
-        EXPECT_EQ(*run[i].best_u_fit, pings[i].candidates[pings[i].truth].u_fit) << "ping " << i;
+        ASSERT_TRUE(run[i].chain->best);
+        EXPECT_EQ(*run[i].chain->best, pings[i].truth) << "ping " << i;
+        EXPECT_EQ(run[i].chain->best_u_fit, pings[i].candidates[pings[i].truth].u_fit) << "ping " << i;
       }
     }
   }

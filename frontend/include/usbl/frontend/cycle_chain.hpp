@@ -44,6 +44,8 @@ struct ChainDecision {
   /// Index (into the candidates given to add()) of the best hypothesis's candidate at this
   /// ping; empty when no hypothesis is admissible over the ping's window.
   std::optional<std::size_t> best;
+  /// u_fit of that candidate (when best is set).
+  Eigen::Vector3d best_u_fit = Eigen::Vector3d::Zero();
   /// Resolved: best is right with the posterior probability 1 - wrong_cycle_probability,
   /// below max_wrong_cycle_probability.
   bool resolved = false;
@@ -87,9 +89,9 @@ class CycleChains {
   [[nodiscard]] std::vector<ChainDecision> decide() const;
 
  private:
-  // What the association and the decision read of a candidate; the integer cycles are
-  // not kept (add()'s caller maps a decision back through ChainDecision::best), so a
-  // block's store holds no allocation per candidate.
+  // What the association and the decision read of a candidate; the integer cycles are not
+  // kept (a decision names its candidate by index and gives its direction), so a block's
+  // store holds no allocation per candidate.
   struct Kept {
     Eigen::Vector3d u_fit = Eigen::Vector3d::Zero();
     double phase_chi2 = 0.0;
@@ -136,7 +138,6 @@ inline constexpr std::size_t kChainMinPings = 10;
 /// fewer than the run's min_pings pings.
 struct ChainRunDecision {
   std::optional<ChainDecision> chain;
-  std::optional<Eigen::Vector3d> best_u_fit;  ///< u_fit of the candidate chain->best names
 };
 
 /// \brief The chain decisions of one run of pings (times t_s, in order; `candidates_of(j)`

@@ -164,9 +164,17 @@ class PingProcessor {
                     std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
                     bool compressed) const;
   // What a fix's cycles can be decided again from, with a prior (cycle_aid.cpp).
+  // Of the ping's own solve only what the aid reads is kept: this is held for every fix until
+  // finish().
   struct FixEvidence {
+    FixEvidence(array::ElementObservations observations, const array::DirectionSolution& single, bool is_compressed);
     array::ElementObservations obs;
-    array::DirectionSolution single;  // the ping's own solve
+    Eigen::Vector2d coarse_cosines_xy;
+    Eigen::Matrix2d coarse_covariance_xy;
+    Eigen::Vector3d coarse_u_array;
+    Eigen::Matrix3d fine_covariance;
+    double wrong_cycle_probability = 1.0;
+    bool single_ping_resolved = false;
     bool compressed = true;
   };
   void aid_cycles(const positioning::Navigation* navigation);

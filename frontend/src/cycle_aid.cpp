@@ -229,13 +229,21 @@ PingProcessor::FixEvidence::FixEvidence(array::ElementObservations observations,
       single_ping_resolved(single.single_ping_resolved),
       compressed(is_compressed) {}
 
-// What each fix is decided from: its evidence, its pose, a known position's prior, and the
-// chains' decision.
+// What each fix is decided from: its evidence and the chains' decision (only whether the
+// chains decided and resolved, and their candidate's direction: this is one record per fix).
 struct PingProcessor::FixAid {
   const FixEvidence* evidence = nullptr;
+  bool chained = false;         // the chains decided it (from at least kChainMinPings pings)
+  bool chain_resolved = false;  // and resolved it, on the candidate at best_u_fit
+  Eigen::Vector3d best_u_fit = Eigen::Vector3d::Zero();
+};
+
+// A fix's pose (with navigation; empty without, or where the navigation does not cover
+// t_rx), its track's frames, and a known position's prior.
+struct PingProcessor::FixContext {
+  bool posed = true;  // false: navigation given but no pose at t_rx
   std::optional<positioning::VesselPose> pose;
   std::optional<array::DirectionPrior> prior;
-  std::optional<ChainDecision> chain;
 
   // The track's frame at this fix: G with a pose, U without.
   [[nodiscard]] FixFrames frames(const positioning::Installation& installation,
@@ -245,6 +253,23 @@ struct PingProcessor::FixAid {
     return f;
   }
 };
+
+PingProcessor::FixContext PingProcessor::fix_context(const positioning::Fix& f,
+                                                     const positioning::Navigation* navigation,
+                                                     const CycleAidSettings& s) const {
+  const auto& proc = config_.processing;
+  FixContext c;
+  if (navigation != nullptr) {
+    c.pose = navigation->pose_at(*f.t_rx_s, proc.max_nav_gap_s);
+    c.posed = c.pose.has_value();
+  }
+  if (s.use_position && c.pose) {
+    const std::size_t k = *config_.transponder_index(f.transponder);
+    c.prior = known_position_prior(config_.transponders[k], f, c.frames(config_.installation, s.C_array_from_vessel), s,
+                                   s.transponder_sigma_m[k], proc.max_nav_gap_s);
+  }
+  return c;
+}
 
 void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
   const auto& proc = config_.processing;
@@ -259,15 +284,13 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
   for (std::size_t k = 0; k < chain_fixes.size(); ++k) decide_chains(k, chain_fixes[k], s, aids);
   for (std::size_t i = 0; i < fixes_.size(); ++i) {
     auto& f = fixes_[i];
-    if (!f.t_rx_s || (navigation != nullptr && !aids[i].pose)) continue;
-    aid_fix(f, aids[i], tracks[*config_.transponder_index(f.transponder)], s);
+    if (f.t_rx_s) aid_fix(f, aids[i], tracks[*config_.transponder_index(f.transponder)], s, navigation);
   }
 }
 
 std::vector<std::vector<std::size_t>> PingProcessor::collect_aids(const positioning::Navigation* navigation,
                                                                   const CycleAidSettings& s,
                                                                   std::vector<FixAid>& aids) const {
-  const auto& proc = config_.processing;
   const std::size_t n_tr = config_.transponders.size();
   std::vector<std::vector<std::size_t>> chain_fixes(n_tr);
   for (std::size_t i = 0; i < fixes_.size(); ++i) {
@@ -277,18 +300,14 @@ std::vector<std::vector<std::size_t>> PingProcessor::collect_aids(const position
     const std::int64_t key =
         static_cast<std::int64_t>(f.ping) * static_cast<std::int64_t>(n_tr) + static_cast<std::int64_t>(k);
     if (!f.t_rx_s) continue;
-    if (navigation != nullptr) a.pose = navigation->pose_at(*f.t_rx_s, proc.max_nav_gap_s);
+    const FixContext context = fix_context(f, navigation, s);
     // A fix without a pose is left to the placement (no_navigation).
-    if (navigation != nullptr && !a.pose) continue;
+    if (!context.posed) continue;
     const auto it = std::lower_bound(evidence_.begin(), evidence_.end(), key,
                                      [](const auto& entry, std::int64_t v) { return entry.first < v; });
     if (it == evidence_.end() || it->first != key || !aidable(f.status)) continue;
     a.evidence = &it->second;
-    if (s.use_position && a.pose) {
-      a.prior = known_position_prior(config_.transponders[k], f, a.frames(config_.installation, s.C_array_from_vessel),
-                                     s, s.transponder_sigma_m[k], proc.max_nav_gap_s);
-    }
-    if (!a.prior && s.use_chain) chain_fixes[k].push_back(i);
+    if (!context.prior && s.use_chain) chain_fixes[k].push_back(i);
   }
   return chain_fixes;
 }
@@ -323,36 +342,48 @@ void PingProcessor::decide_chains(std::size_t transponder, const std::vector<std
         return aided_resolvers_[transponder].candidates(aids[listed[j]].evidence->obs, 2.0 * s.chain.gate);
       },
       s.gate_direction);
-  for (std::size_t j = 0; j < listed.size(); ++j) aids[listed[j]].chain = decisions[j].chain;
+  for (std::size_t j = 0; j < listed.size(); ++j) {
+    if (const auto& d = decisions[j].chain) {
+      FixAid& a = aids[listed[j]];
+      a.chained = true;
+      a.chain_resolved = d->resolved && d->best.has_value();
+      a.best_u_fit = d->best_u_fit;
+    }
+  }
 }
 
-void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s) const {
+void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s,
+                            const positioning::Navigation* navigation) const {
   const std::size_t k = *config_.transponder_index(f.transponder);
-  const FixFrames frames = a.frames(config_.installation, s.C_array_from_vessel);
+  // Before this fix is decided again: the same pose and prior as collect_aids found.
+  const FixContext context = fix_context(f, navigation, s);
+  if (!context.posed) return;
+  const FixFrames frames = context.frames(config_.installation, s.C_array_from_vessel);
   if (a.evidence != nullptr) {
     const FixEvidence& ev = *a.evidence;
     Eigen::Matrix3d fine_covariance;
     bool resolved_without_track = true;
-    if (a.chain) {
+    if (a.chained) {
       // The chains' choice held by a pinned prior: the solve completes that candidate, and
       // its innovation test refuses it should the solve find another within reach.
       std::optional<array::DirectionPrior> pinned;
-      if (a.chain->resolved && a.chain->best) {
-        pinned = pinned_prior(a.chain->best_u_fit, geometry_.is_planar(), ev.coarse_u_array);
+      if (a.chain_resolved) {
+        pinned = pinned_prior(a.best_u_fit, geometry_.is_planar(), ev.coarse_u_array);
       }
       // Where the chains resolve nothing (too little evidence, or a window failing the fit
       // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior
       // probability decides, as without any aid.
       fine_covariance = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction).fine_covariance;
-    } else if (!a.prior && f.status == positioning::FixStatus::ok &&
+    } else if (!context.prior && f.status == positioning::FixStatus::ok &&
                ev.wrong_cycle_probability < s.max_wrong_cycle_probability) {
       // Resolved alone within the aided limit and nothing to add: deciding again would
       // repeat the first pass's solve and fix (the aided resolver differs only in that
       // limit). The track takes the first solve's covariance, before the near-field step.
       fine_covariance = ev.fine_covariance;
     } else {
-      fine_covariance = decide_cycles(f, k, ev, a.prior ? &*a.prior : nullptr, s.gate_direction).fine_covariance;
-      resolved_without_track = !a.prior || ev.single_ping_resolved;
+      fine_covariance =
+          decide_cycles(f, k, ev, context.prior ? &*context.prior : nullptr, s.gate_direction).fine_covariance;
+      resolved_without_track = !context.prior || ev.single_ping_resolved;
     }
     const double range_sigma_m =
         0.5 * s.c_mps * ev.obs.arrival_sigma_s / std::sqrt(static_cast<double>(ev.obs.arrival_s.size()));

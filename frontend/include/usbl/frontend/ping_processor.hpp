@@ -178,8 +178,12 @@ class PingProcessor {
     bool compressed = true;
   };
   void aid_cycles(const positioning::Navigation* navigation);
-  // What one fix of the aid pass is decided from (cycle_aid.cpp).
+  // What one fix of the aid pass is decided from (cycle_aid.cpp), and its pose and known
+  // position's prior (found again where needed rather than kept per fix).
   struct FixAid;
+  struct FixContext;
+  [[nodiscard]] FixContext fix_context(const positioning::Fix& f, const positioning::Navigation* navigation,
+                                       const CycleAidSettings& s) const;
   // Per fix its evidence, pose and known position's prior; returns per transponder the fixes
   // (in order) that the chains decide.
   [[nodiscard]] std::vector<std::vector<std::size_t>> collect_aids(const positioning::Navigation* navigation,
@@ -189,7 +193,8 @@ class PingProcessor {
   void decide_chains(std::size_t transponder, const std::vector<std::size_t>& chain_fixes, const CycleAidSettings& s,
                      std::vector<FixAid>& aids) const;
   // One fix decided again and fed to its transponder's track (the filtered output).
-  void aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s) const;
+  void aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s,
+               const positioning::Navigation* navigation) const;
   // One fix's cycles decided again with its prior (or none), the innovation test on the prior
   // (gate_direction: chi-square, 2 dof) and the fix completed or left ambiguous; returns the
   // solve the decision rests on.

@@ -44,6 +44,9 @@
 
 namespace usbl::frontend {
 
+class TrackFilter;
+struct CycleAidSettings;  // what the aid pass derives from the configuration (cycle_aid.cpp)
+
 /// \brief Tuning of the front end beyond the configuration file.
 struct FrontEndOptions {
   /// FFT size of the matched filter (power of two); 0 picks the smallest power of two
@@ -154,7 +157,7 @@ class PingProcessor {
   // How the matched filter compressed the chosen reply: into one peak; into a flat peak that
   // still falls away within the capture (a second arrival inside the main lobe, as a surface
   // image); or not at all (a waveform that is not the replica).
-  enum class PeakShape : unsigned char { compressed, broadened, uncompressed };  // the size of the bool it replaced
+  enum class PeakShape : unsigned char { compressed, broadened, uncompressed };  // one byte: kept per fix
   [[nodiscard]] PeakShape peak_shape(std::size_t transponder, const Candidate& chosen) const;
   [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, PeakShape shape, bool with_prior,
                                                         const array::ElementObservations& obs,
@@ -165,12 +168,37 @@ class PingProcessor {
                     std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
                     PeakShape shape) const;
   // What a fix's cycles can be decided again from, with a prior (cycle_aid.cpp).
+  // Of the ping's own solve only what the aid reads is kept: this is held for every fix until
+  // finish().
   struct FixEvidence {
+    FixEvidence(array::ElementObservations observations, const array::DirectionSolution& single, PeakShape shape);
     array::ElementObservations obs;
-    array::DirectionSolution single;  // the ping's own solve
+    Eigen::Vector2d coarse_cosines_xy;
+    Eigen::Matrix2d coarse_covariance_xy;
+    Eigen::Vector3d coarse_u_array;
+    Eigen::Matrix3d fine_covariance;
+    double wrong_cycle_probability = 1.0;
+    bool single_ping_resolved = false;
     PeakShape compressed = PeakShape::compressed;
   };
   void aid_cycles(const positioning::Navigation* navigation);
+  // What one fix of the aid pass is decided from (cycle_aid.cpp), and its pose and known
+  // position's prior (found again where needed rather than kept per fix).
+  struct FixAid;
+  struct FixContext;
+  [[nodiscard]] FixContext fix_context(const positioning::Fix& f, const positioning::Navigation* navigation,
+                                       const CycleAidSettings& s) const;
+  // Per fix its evidence, pose and known position's prior; returns per transponder the fixes
+  // (in order) that the chains decide.
+  [[nodiscard]] std::vector<std::vector<std::size_t>> collect_aids(const positioning::Navigation* navigation,
+                                                                   const CycleAidSettings& s,
+                                                                   std::vector<FixAid>& aids) const;
+  // One transponder's alias chains over its listed fixes, cut where the envelope jumps.
+  void decide_chains(std::size_t transponder, const std::vector<std::size_t>& chain_fixes, const CycleAidSettings& s,
+                     std::vector<FixAid>& aids) const;
+  // One fix decided again and fed to its transponder's track (the filtered output).
+  void aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& track, const CycleAidSettings& s,
+               const positioning::Navigation* navigation) const;
   // One fix's cycles decided again with its prior (or none), the innovation test on the prior
   // (gate_direction: chi-square, 2 dof) and the fix completed or left ambiguous; returns the
   // solve the decision rests on.
@@ -254,8 +282,8 @@ class PingProcessor {
 /// \brief The checks a recording must pass against the configuration before processing: one
 /// channel per element, every reply band below Nyquist, at least one ping inside the recording.
 /// Throws core::InputError naming `name` (or the configuration's key).
-void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels,
-                          double sample_rate_hz, std::int64_t frames);
+void check_recording_fits(const io::SystemConfig& config, const std::string& name, int channels, double sample_rate_hz,
+                          std::int64_t frames);
 
 /// \brief Reads a whole recording block by block through a PingProcessor configured with
 /// front_end_options(config.processing). Throws dsp::WavError, or InputError naming the file

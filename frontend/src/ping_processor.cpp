@@ -266,7 +266,7 @@ PingProcessor::PingProcessor(const PingProcessor& prototype, std::int64_t lag_fr
       decimation_(prototype.decimation_),
       tail_grid_(prototype.tail_grid_),
       health_(prototype.channels_, prototype.options_.health) {
-  if (prototype.role_ == StreamRole::health_only || prototype.next_waiting_ != 0 || !prototype.active_.empty()) {
+  if (prototype.next_waiting_ != 0 || !prototype.active_.empty()) {
     throw std::logic_error("PingProcessor: a segment's prototype must not have searched a window");
   }
   // The prototype's windows are sorted by start lag: the segment's are one run of them.
@@ -979,8 +979,9 @@ void PingProcessor::monitor_health_only() {
   if (frames_seen_ != 0 || role_ != StreamRole::whole) {
     throw std::logic_error("PingProcessor::monitor_health_only after a push or a change of role");
   }
+  // The windows stay, never searched here: the segments are copied from this processor
+  // while it is pushed, and a health-only push touches only the monitor and frames_seen_.
   role_ = StreamRole::health_only;
-  waiting_.clear();
 }
 
 bool PingProcessor::segment_done() const {

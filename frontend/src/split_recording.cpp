@@ -87,9 +87,8 @@ SplitRecording::SplitRecording(const std::filesystem::path& path, PingProcessor&
   frames_ = probe.frame_count();
   lead_in_frames_ = whole.segment_lead_in_frames();
   ranges_ = chunk_ranges(frames_, whole.hop_samples(), threads);
-  // Every chunk copies this one's set-up; it is never pushed.
-  prototype_ = std::make_unique<PingProcessor>(whole, std::numeric_limits<std::int64_t>::min(),
-                                               std::numeric_limits<std::int64_t>::max());
+  // Every chunk copies the whole processor's set-up and its own run of windows, which a
+  // health-only processor keeps and never touches again.
   whole.monitor_health_only();
   for (std::size_t t = 1; t < threads; ++t) {
     workers_.push_back(std::make_unique<Worker>());
@@ -110,7 +109,7 @@ SplitRecording::~SplitRecording() {
 }
 
 std::unique_ptr<PingProcessor> SplitRecording::make_chunk(std::size_t k) const {
-  return std::make_unique<PingProcessor>(*prototype_, ranges_[k].first, ranges_[k].second);
+  return std::make_unique<PingProcessor>(whole_, ranges_[k].first, ranges_[k].second);
 }
 
 void SplitRecording::run_worker() {

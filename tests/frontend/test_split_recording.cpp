@@ -184,9 +184,17 @@ TEST(SplitRecording, SegmentCopiedFromAPrototypeStartsWhereARestrictedOneDoes) {
     EXPECT_EQ(copied.segment_done(), restricted.segment_done()) << "lags [" << from << ", " << to << ")";
   }
   EXPECT_FALSE(PingProcessor(prototype, 20000, 40000).segment_done()) << "the second ping's windows start here";
+  // The whole-recording processor of a split run monitors health and is pushed while the
+  // chunks are copied from it: its windows are the ones it was built with.
   PingProcessor health(c, kRate_hz, 4, 96000);
   health.monitor_health_only();
-  EXPECT_THROW(PingProcessor(health, 0, 96000), std::logic_error) << "a health-only processor holds no windows";
+  health.push(std::vector<float>(4 * 48000, 0.0f));
+  for (const auto& [from, to] : {std::pair<std::int64_t, std::int64_t>{20000, 40000}, {90000, 96000}}) {
+    const PingProcessor from_health(health, from, to);
+    const PingProcessor from_fresh(prototype, from, to);
+    EXPECT_EQ(from_health.first_frame(), from_fresh.first_frame()) << "lags [" << from << ", " << to << ")";
+    EXPECT_EQ(from_health.segment_done(), from_fresh.segment_done()) << "lags [" << from << ", " << to << ")";
+  }
   PingProcessor searched(c, kRate_hz, 4, 96000);
   std::vector<float> silence(4 * 48000, 0.0f);
   searched.push(silence);

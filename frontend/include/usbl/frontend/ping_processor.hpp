@@ -73,8 +73,8 @@ class PingProcessor {
   /// \brief A segment of the same recording as `prototype` (a processor that has searched no
   /// window yet), as the prototype after restrict_to_segment(lag_from, lag_to) would be: the
   /// replicas, spectra, resolvers and schedule are copied, not built again, so cutting a
-  /// recording into many segments costs one set-up. Throws std::logic_error when the prototype
-  /// monitors health only or has begun searching.
+  /// recording into many segments costs one set-up. The prototype may monitor health only
+  /// (monitor_health_only); throws std::logic_error when it has begun searching.
   PingProcessor(const PingProcessor& prototype, std::int64_t lag_from, std::int64_t lag_to);
   ~PingProcessor();
   PingProcessor(const PingProcessor&) = delete;
@@ -114,7 +114,8 @@ class PingProcessor {
   /// monitor is off. Call before the first push. Throws std::logic_error after one.
   void restrict_to_segment(std::int64_t lag_from, std::int64_t lag_to);
   /// \brief This processor only monitors sample health: push() feeds the monitor, finish()
-  /// completes the fixes taken with adopt_segment(). Call before the first push.
+  /// completes the fixes taken with adopt_segment(). Call before the first push. It keeps its
+  /// windows unsearched, so segments may be copied from it (on any thread) while it is pushed.
   void monitor_health_only();
   /// \brief The frame the next push() starts at (0 unless restricted to a segment).
   [[nodiscard]] std::int64_t first_frame() const { return frames_seen_; }
@@ -301,7 +302,6 @@ class SplitRecording {
   struct Worker;
   std::filesystem::path path_;
   PingProcessor& whole_;
-  std::unique_ptr<const PingProcessor> prototype_;
   int channels_ = 0;
   std::int64_t frames_ = 0;
   std::int64_t lead_in_frames_ = 0;

@@ -5,6 +5,7 @@
 #include <usbl/io/fixes_file.hpp>
 #include <usbl/positioning/fixes.hpp>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -22,16 +23,27 @@ namespace {
 // 5e-6 in cosine on a 0.3 m baseline), lengths 0.1 mm, SNR 0.01 dB, phases and cosines 1e-9.
 constexpr int kTimeDecimals = 9, kTdoaDecimals = 12, kLengthDecimals = 4, kSnrDecimals = 2, kUnitDecimals = 9;
 
-std::string fixed(double value, int decimals) {
-  if (!std::isfinite(value)) return std::to_string(value);
+// std::to_chars gives printf's "%.*f" digits (exact, ties to even) several times faster,
+// which is most of what writing a fixes file costs; a value too long for the 63 characters
+// printf was given keeps printf's truncated text.
+void put_fixed(std::ostream& out, double value, int decimals) {
+  if (!std::isfinite(value)) {
+    out << std::to_string(value);
+    return;
+  }
   char text[64];
+  const auto [end, error] = std::to_chars(text, text + sizeof text - 1, value, std::chars_format::fixed, decimals);
+  if (error == std::errc{}) {
+    out.write(text, end - text);
+    return;
+  }
   std::snprintf(text, sizeof text, "%.*f", decimals, value);
-  return text;
+  out << text;
 }
 
 void put(std::ostream& out, const std::optional<double>& value, int decimals) {
   out << ',';
-  if (value) out << fixed(*value, decimals);
+  if (value) put_fixed(out, *value, decimals);
 }
 
 void write_fixes_rows(const std::filesystem::path& path, const std::vector<positioning::Fix>& fixes,
@@ -79,7 +91,8 @@ void write_fixes_rows(const std::filesystem::path& path, const std::vector<posit
   out << ",flags,tracked,filt_x_m,filt_y_m,filt_z_m,filt_sigma_x_m,filt_sigma_y_m,filt_sigma_z_m"
       << (frame ? ",time_utc,lat_deg,lon_deg,height_m" : "") << "\n";
   for (const auto& f : fixes) {
-    out << f.ping << ',' << core::csv_field(f.transponder) << ',' << to_string(f.status) << ',' << fixed(f.t_tx_s, kTimeDecimals);
+    out << f.ping << ',' << core::csv_field(f.transponder) << ',' << to_string(f.status) << ',';
+    put_fixed(out, f.t_tx_s, kTimeDecimals);
     put(out, f.t_rx_s, kTimeDecimals);
     put(out, f.snr_db, kSnrDecimals);
     put(out, f.slant_range_m, kLengthDecimals);

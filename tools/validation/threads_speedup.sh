@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Two threads against one on one recording (docs/throughput.md, "Two threads"): wall time
-# (best of N), process CPU (user + system, best of N), peak RSS, and whether the fixes files
+# (best of N), process CPU (user + system, best of N; both to the microsecond), peak RSS, and whether the fixes files
 # are byte-identical, for `usbl process --threads 1` and `--threads T` run alternately as
 # child processes. Prints one line per figure.
 #   bash tools/validation/threads_speedup.sh [BUILD_DIR] [OUT_DIR]
@@ -33,11 +33,28 @@ fi
 : "${CONFIG:?threads_speedup.sh: CONFIG must be given with WAV}"
 
 best() { sort -g | head -1; }
+# One child process: "threads wall_s user_s sys_s maxrss_kb" appended to runs.txt. Wall from
+# time.perf_counter and CPU from the child's rusage (microseconds), where /usr/bin/time
+# prints 10 ms steps, a few percent of a 0.3 s run.
+run_once() {
+  /usr/bin/python3 - "$@" <<'PY'
+import os, subprocess, sys, time
+t, runs, err = sys.argv[1], sys.argv[2], sys.argv[3]
+with open(err, "w") as stderr:
+    start = time.perf_counter()
+    child = subprocess.Popen(sys.argv[4:], stdout=subprocess.DEVNULL, stderr=stderr)
+    _, status, usage = os.wait4(child.pid, 0)
+    wall = time.perf_counter() - start
+with open(runs, "a") as f:
+    f.write(f"{t} {wall:.6f} {usage.ru_utime:.6f} {usage.ru_stime:.6f} {usage.ru_maxrss}\n")
+sys.exit(os.waitstatus_to_exitcode(status))
+PY
+}
 : > "$out/runs.txt"
 for ((k = 1; k <= repeat; ++k)); do
   for t in 1 "$threads"; do
-    /usr/bin/time -f "$t %e %U %S %M" -a -o "$out/runs.txt" \
-      "$usbl" process --config "$CONFIG" --wav "$WAV" --out "$out/fixes_$t.csv" --threads "$t" > /dev/null 2> "$out/stderr_$t.txt"
+    run_once "$t" "$out/runs.txt" "$out/stderr_$t.txt" \
+      "$usbl" process --config "$CONFIG" --wav "$WAV" --out "$out/fixes_$t.csv" --threads "$t"
   done
 done
 wall1=$(awk '$1 == 1 {print $2}' "$out/runs.txt" | best)

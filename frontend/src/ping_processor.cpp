@@ -1217,7 +1217,7 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
   // With several threads this loop only checks the samples and feeds the health monitor;
   // the segments filter and search on their own threads.
   std::optional<SplitRecording> split;
-  if (threads > 1) split.emplace(reader.path(), processor, threads);
+  if (threads > 1) split.emplace(reader, processor, threads);
   while (const std::int64_t got = reader.read(block)) {
     // NaN or Inf (float recordings only) would poison every FFT block they touch: refuse
     // the file, naming the first bad sample. Integer PCM cannot hold them.

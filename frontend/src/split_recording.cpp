@@ -80,11 +80,13 @@ void run_segment(PingProcessor& segment, dsp::WavReader& reader, std::vector<flo
 }  // namespace
 
 SplitRecording::SplitRecording(const std::filesystem::path& path, PingProcessor& whole, std::size_t threads)
-    : path_(path), whole_(whole) {
+    : SplitRecording(dsp::WavReader(path), whole, threads) {}
+
+SplitRecording::SplitRecording(const dsp::WavReader& reader, PingProcessor& whole, std::size_t threads)
+    : path_(reader.path()), whole_(whole) {
   if (threads < 1) throw std::invalid_argument("threads must be at least 1, got " + std::to_string(threads));
-  const dsp::WavReader probe(path);
-  channels_ = probe.channel_count();
-  frames_ = probe.frame_count();
+  channels_ = reader.channel_count();
+  frames_ = reader.frame_count();
   lead_in_frames_ = whole.segment_lead_in_frames();
   ranges_ = chunk_ranges(frames_, whole.hop_samples(), threads);
   // Every chunk copies the whole processor's set-up and its own run of windows, which a

@@ -282,6 +282,9 @@ void check_recording_fits(const io::SystemConfig& config, const std::string& nam
 class SplitRecording {
  public:
   SplitRecording(const std::filesystem::path& path, PingProcessor& whole, std::size_t threads);
+  /// \brief The same, for the recording `reader` has open (its path, channels and length are
+  /// taken from it, so the file is not opened again before the workers start).
+  SplitRecording(const dsp::WavReader& reader, PingProcessor& whole, std::size_t threads);
   ~SplitRecording();
   SplitRecording(const SplitRecording&) = delete;
   SplitRecording& operator=(const SplitRecording&) = delete;

@@ -46,6 +46,14 @@ std::optional<Line> fit_line(const std::vector<double>& dt_s, const std::vector<
   return Line{x(1), x(0), quadratic ? x(2) : 0.0};
 }
 
+// A direction u^U turned into G: C_U^G u^U, formed as the difference of two point transforms
+// (u and the acoustic centre), which equals the rotation to round-off.
+Eigen::Vector3d u_local_from_array(const positioning::VesselPose& pose, const positioning::Installation& installation,
+                                   const Eigen::Vector3d& u_array) {
+  return positioning::p_local_from_array(pose, installation, u_array) -
+         positioning::p_local_from_array(pose, installation, Eigen::Vector3d::Zero());
+}
+
 // The side of the array a fix is on: below for a planar array; a 3-D array's fix carries it
 // in its position.
 array::HalfSpace fix_side(const positioning::Fix& f) {
@@ -171,8 +179,7 @@ std::optional<double> MotionCorrector::navigation_range_rate_mps(const positioni
   if (!u_array || !pose) return std::nullopt;
   const auto v_local = velocity_local_mps(navigation, *fix.t_rx_s, TrackedPoint::acoustic_centre);
   if (!v_local) return std::nullopt;
-  const Eigen::Vector3d u_local = positioning::p_local_from_array(*pose, config_.installation, *u_array) -
-                                  positioning::p_local_from_array(*pose, config_.installation, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d u_local = u_local_from_array(*pose, config_.installation, *u_array);
   return -v_local->dot(u_local);
 }
 
@@ -205,131 +212,171 @@ std::optional<Eigen::Vector3d> MotionCorrector::velocity_local_mps(const positio
   return v;
 }
 
-std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::vector<positioning::Fix>& fixes,
-                                                                          const positioning::Navigation& navigation,
-                                                                          std::optional<double> max_gap_s) const {
-  const double c_mps = config_.sound_speed_mps;
-  const std::size_t transponders = config_.transponders.size();
-  // Per transponder, its ok fixes with a range, sorted by t_rx, as they were measured.
-  std::vector<std::vector<std::size_t>> order(transponders);
+namespace {
+
+// Per transponder, its ok fixes with a range and cosines (the ones the corrections need),
+// sorted by t_rx as they were measured.
+std::vector<std::vector<std::size_t>> ok_fixes_by_transponder(const io::SystemConfig& config,
+                                                              const std::vector<positioning::Fix>& fixes) {
+  std::vector<std::vector<std::size_t>> order(config.transponders.size());
   for (std::size_t i = 0; i < fixes.size(); ++i) {
     const positioning::Fix& f = fixes[i];
     if (f.status != positioning::FixStatus::ok || !f.t_rx_s || !f.slant_range_m || !f.cos_x || !f.cos_y) continue;
-    const auto k = config_.transponder_index(f.transponder);
+    const auto k = config.transponder_index(f.transponder);
     if (k) order[*k].push_back(i);
   }
+  for (auto& list : order) {
+    std::sort(list.begin(), list.end(),
+              [&](std::size_t a, std::size_t b) { return *fixes[a].t_rx_s < *fixes[b].t_rx_s; });
+  }
+  return order;
+}
+
+}  // namespace
+
+std::vector<std::optional<double>> MotionCorrector::range_rates_mps(
+    const std::vector<positioning::Fix>& fixes, const std::vector<std::vector<std::size_t>>& order,
+    const std::vector<std::optional<double>>& navigation_rate_mps) const {
+  std::vector<std::optional<double>> range_rate(fixes.size());
+  for (const auto& list : order) {
+    std::vector<const positioning::Fix*> same;
+    std::vector<std::optional<double>> same_navigation_rate;
+    same.reserve(list.size());
+    for (std::size_t i : list) {
+      same.push_back(&fixes[i]);
+      same_navigation_rate.push_back(navigation_rate_mps[i]);
+    }
+    for (std::size_t j = 0; j < list.size(); ++j) range_rate[list[j]] = range_rate_mps(same, same_navigation_rate, j);
+  }
+  return range_rate;
+}
+
+std::vector<std::optional<MotionCorrectionRecord>> MotionCorrector::apply(std::vector<positioning::Fix>& fixes,
+                                                                          const positioning::Navigation& navigation,
+                                                                          std::optional<double> max_gap_s) const {
+  const auto order = ok_fixes_by_transponder(config_, fixes);
   // The navigation's range rate of each such fix: minus the acoustic centre's velocity along
   // the measured direction (rotated into G by the configured installation).
   std::vector<std::optional<double>> navigation_rate(fixes.size());
   for (const auto& list : order) {
     for (std::size_t i : list) navigation_rate[i] = navigation_range_rate_mps(fixes[i], navigation, max_gap_s);
   }
-  std::vector<std::optional<double>> range_rate(fixes.size());
-  for (auto& list : order) {
-    std::sort(list.begin(), list.end(),
-              [&](std::size_t a, std::size_t b) { return *fixes[a].t_rx_s < *fixes[b].t_rx_s; });
-    std::vector<const positioning::Fix*> same;
-    std::vector<std::optional<double>> same_navigation_rate;
-    same.reserve(list.size());
-    for (std::size_t i : list) {
-      same.push_back(&fixes[i]);
-      same_navigation_rate.push_back(navigation_rate[i]);
-    }
-    for (std::size_t j = 0; j < list.size(); ++j) range_rate[list[j]] = range_rate_mps(same, same_navigation_rate, j);
-  }
-
+  const auto range_rate = range_rates_mps(fixes, order, navigation_rate);
   std::vector<std::optional<MotionCorrectionRecord>> records(fixes.size());
-  for (std::size_t k = 0; k < transponders; ++k) {
-    const auto& transponder = config_.transponders[k];
+  for (std::size_t k = 0; k < order.size(); ++k) {
     for (std::size_t i : order[k]) {
-      positioning::Fix& f = fixes[i];
-      const double t_rx_measured_s = *f.t_rx_s;
-      const auto u_array = array::direction_from_cosines(*f.cos_x, *f.cos_y, fix_side(f));
-      const auto pose_measured = navigation.pose_at(t_rx_measured_s, max_gap_s);
-      if (!u_array || !pose_measured) continue;
-      MotionCorrectionRecord record;
-      // A tracked reference's velocity and its speed along the line of sight (array to it, in G).
-      const auto v_reference_mps = reference_velocity_local_mps(transponder, t_rx_measured_s);
-      double reference_radial_mps = 0.0;
-      if (v_reference_mps) {
-        const Eigen::Vector3d u_local =
-            positioning::p_local_from_array(*pose_measured, config_.installation, *u_array) -
-            positioning::p_local_from_array(*pose_measured, config_.installation, Eigen::Vector3d::Zero());
-        reference_radial_mps = u_local.dot(*v_reference_mps);
-      }
-      double closing_mps = 0.0;
-      if (range_rate[i]) {
-        // The ranges' rate is the relative one: the reference's own motion is in it.
-        closing_mps = -*range_rate[i];
-        record.source = RadialSpeedSource::range_rate;
-      } else if (navigation_rate[i]) {
-        // The navigation gives the array's motion only; the reference's is added from its track.
-        closing_mps = -*navigation_rate[i] - reference_radial_mps;
-        record.source = RadialSpeedSource::navigation;
-      } else {
-        continue;
-      }
-      record.eta = 1.0 + closing_mps / c_mps;
-      record.epoch_s = epoch_s_[k];
-      const double range_rate_mps = -closing_mps;
-      // (1) The peak moved by coupling x (eta - 1) (an HFM: exactly coupling x (1 - 1/eta)).
-      const double t_rx_s = t_rx_measured_s - dsp::doppler_peak_shift_s(transponder.reply, coupling_s_[k], record.eta);
-      // (2) Cosines at the epoch, undoing the aperture compression. Only the array's own
-      // motion compresses the aperture: a moving reference's speed along the line of sight is
-      // in the range rate (and the Doppler of (1)) but not here (1e-3 of the cosines at 1.5 m/s).
-      const double aperture_eta = 1.0 + (closing_mps + reference_radial_mps) / c_mps;
-      const double cos_x_epoch = aperture_eta * *f.cos_x;
-      const double cos_y_epoch = aperture_eta * *f.cos_y;
-      // (3) Eq. 10 with the corrected t_rx is the mean of the legs; the return leg at t_rx
-      // is longer by range_rate (t_rx - t_tx) / 2, and at the epoch by range_rate x epoch more.
-      // A moving reference's share of the range rate acts only over the turnaround (the legs
-      // join it at t_i and t_reply): over the two legs' travel time it is taken back, or the
-      // return leg comes out v_radial R / c long (4 cm at 1.5 m/s and 40 m).
-      const double slant_m = positioning::slant_range_m(c_mps, f.t_tx_s, t_rx_s, transponder.turnaround_s);
-      const double travel_s = t_rx_s - f.t_tx_s - transponder.turnaround_s;
-      const double range_at_rx_m =
-          slant_m + range_rate_mps * (t_rx_s - f.t_tx_s) / 2.0 - reference_radial_mps * travel_s / 2.0;
-      const double range_at_epoch_m = range_at_rx_m + range_rate_mps * record.epoch_s;
-      // The cosines were a direction's (on the unit circle at most); scaled by the aperture's
-      // eta they may leave it by eta^2 - 1 in |u_xy|^2, which puts the direction on the plane,
-      // not out of existence (the fix's own noise was judged by the cycle search).
-      const auto u_epoch = array::direction_from_cosines(cos_x_epoch, cos_y_epoch, fix_side(f),
-                                                         std::max(aperture_eta * aperture_eta - 1.0, 0.0) + 1e-9);
-      const auto p_epoch = range_at_epoch_m > 0.0 && u_epoch
-                               ? std::optional<Eigen::Vector3d>(range_at_epoch_m * *u_epoch)
-                               : std::nullopt;
-      f.t_rx_s = t_rx_s;
-      f.slant_range_m = slant_m;
-      if (!p_epoch) {
-        f.status = positioning::FixStatus::degenerate_geometry;
-        f.p_array_m.reset();
-        records[i] = record;
-        continue;
-      }
-      // (4) From the pose at the epoch to the pose at t_rx.
-      Eigen::Vector3d p_array_at_rx_m = *p_epoch;
-      const auto pose_rx = navigation.pose_at(t_rx_s, max_gap_s);
-      auto pose_epoch = navigation.pose_at(t_rx_s + record.epoch_s, max_gap_s);
-      const auto v_origin = velocity_local_mps(navigation, t_rx_s, TrackedPoint::vessel_origin);
-      if (pose_rx && pose_epoch && v_origin) {
-        // Attitude interpolated (attitude sensors are quiet), position stepped by the fitted
-        // velocity (positions carry white noise).
-        pose_epoch->origin_local_m = pose_rx->origin_local_m + *v_origin * record.epoch_s;
-        Eigen::Vector3d reference_local_m =
-            positioning::p_local_from_array(*pose_epoch, config_.installation, *p_epoch);
-        // A moving reference sent the reply's energy centroid an epoch after its first sample,
-        // from v x epoch further on (3.9 mm at 1.5 m/s): the fix is where the reply started.
-        if (v_reference_mps) reference_local_m -= *v_reference_mps * record.epoch_s;
-        p_array_at_rx_m = positioning::p_array_from_local(*pose_rx, config_.installation, reference_local_m);
-      }
-      const double range_m = p_array_at_rx_m.norm();
-      f.p_array_m = p_array_at_rx_m;
-      f.cos_x = p_array_at_rx_m.x() / range_m;
-      f.cos_y = p_array_at_rx_m.y() / range_m;
-      records[i] = record;
+      records[i] = correct_fix(fixes[i], k, {range_rate[i], navigation_rate[i]}, navigation, max_gap_s);
     }
   }
   return records;
+}
+
+std::optional<MotionCorrector::RadialSpeeds> MotionCorrector::radial_speeds(const positioning::Fix& fix,
+                                                                            std::size_t transponder,
+                                                                            MeasuredRates rates,
+                                                                            const positioning::Navigation& navigation,
+                                                                            std::optional<double> max_gap_s) const {
+  const auto u_array = array::direction_from_cosines(*fix.cos_x, *fix.cos_y, fix_side(fix));
+  const auto pose = navigation.pose_at(*fix.t_rx_s, max_gap_s);
+  if (!u_array || !pose) return std::nullopt;
+  RadialSpeeds speeds;
+  // A tracked reference's velocity and its speed along the line of sight (array to it, in G).
+  speeds.v_reference_local_mps = reference_velocity_local_mps(config_.transponders[transponder], *fix.t_rx_s);
+  if (speeds.v_reference_local_mps) {
+    const Eigen::Vector3d u_local = u_local_from_array(*pose, config_.installation, *u_array);
+    speeds.reference_radial_mps = u_local.dot(*speeds.v_reference_local_mps);
+  }
+  if (rates.range_rate_mps) {
+    // The ranges' rate is the relative one: the reference's own motion is in it.
+    speeds.closing_mps = -*rates.range_rate_mps;
+    speeds.source = RadialSpeedSource::range_rate;
+  } else if (rates.navigation_rate_mps) {
+    // The navigation gives the array's motion only; the reference's is added from its track.
+    speeds.closing_mps = -*rates.navigation_rate_mps - speeds.reference_radial_mps;
+    speeds.source = RadialSpeedSource::navigation;
+  } else {
+    return std::nullopt;
+  }
+  return speeds;
+}
+
+MotionCorrector::EpochFix MotionCorrector::fix_at_epoch(const positioning::Fix& fix, std::size_t transponder,
+                                                        const RadialSpeeds& speeds, double eta) const {
+  const double c_mps = config_.sound_speed_mps;
+  const auto& t = config_.transponders[transponder];
+  const double range_rate_mps = -speeds.closing_mps;
+  EpochFix out;
+  // (1) The peak moved by coupling x (eta - 1) (an HFM: exactly coupling x (1 - 1/eta)).
+  out.t_rx_s = *fix.t_rx_s - dsp::doppler_peak_shift_s(t.reply, coupling_s_[transponder], eta);
+  // (2) Cosines at the epoch, undoing the aperture compression. Only the array's own
+  // motion compresses the aperture: a moving reference's speed along the line of sight is
+  // in the range rate (and the Doppler of (1)) but not here (1e-3 of the cosines at 1.5 m/s).
+  const double aperture_eta = 1.0 + (speeds.closing_mps + speeds.reference_radial_mps) / c_mps;
+  const double cos_x_epoch = aperture_eta * *fix.cos_x;
+  const double cos_y_epoch = aperture_eta * *fix.cos_y;
+  // (3) Eq. 10 with the corrected t_rx is the mean of the legs; the return leg at t_rx
+  // is longer by range_rate (t_rx - t_tx) / 2, and at the epoch by range_rate x epoch more.
+  // A moving reference's share of the range rate acts only over the turnaround (the legs
+  // join it at t_i and t_reply): over the two legs' travel time it is taken back, or the
+  // return leg comes out v_radial R / c long (4 cm at 1.5 m/s and 40 m).
+  out.slant_range_m = positioning::slant_range_m(c_mps, fix.t_tx_s, out.t_rx_s, t.turnaround_s);
+  const double travel_s = out.t_rx_s - fix.t_tx_s - t.turnaround_s;
+  const double range_at_rx_m = out.slant_range_m + range_rate_mps * (out.t_rx_s - fix.t_tx_s) / 2.0 -
+                               speeds.reference_radial_mps * travel_s / 2.0;
+  const double range_at_epoch_m = range_at_rx_m + range_rate_mps * epoch_s_[transponder];
+  // The cosines were a direction's (on the unit circle at most); scaled by the aperture's
+  // eta they may leave it by eta^2 - 1 in |u_xy|^2, which puts the direction on the plane,
+  // not out of existence (the fix's own noise was judged by the cycle search).
+  const auto u_epoch = array::direction_from_cosines(cos_x_epoch, cos_y_epoch, fix_side(fix),
+                                                     std::max(aperture_eta * aperture_eta - 1.0, 0.0) + 1e-9);
+  if (range_at_epoch_m > 0.0 && u_epoch) out.p_array_m = range_at_epoch_m * *u_epoch;
+  return out;
+}
+
+Eigen::Vector3d MotionCorrector::p_array_at_rx_m(const Eigen::Vector3d& p_epoch_array_m, double t_rx_s, double epoch_s,
+                                                 const std::optional<Eigen::Vector3d>& v_reference_local_mps,
+                                                 const positioning::Navigation& navigation,
+                                                 std::optional<double> max_gap_s) const {
+  const auto pose_rx = navigation.pose_at(t_rx_s, max_gap_s);
+  auto pose_epoch = navigation.pose_at(t_rx_s + epoch_s, max_gap_s);
+  const auto v_origin = velocity_local_mps(navigation, t_rx_s, TrackedPoint::vessel_origin);
+  if (!pose_rx || !pose_epoch || !v_origin) return p_epoch_array_m;
+  // Attitude interpolated (attitude sensors are quiet), position stepped by the fitted
+  // velocity (positions carry white noise).
+  pose_epoch->origin_local_m = pose_rx->origin_local_m + *v_origin * epoch_s;
+  Eigen::Vector3d reference_local_m = positioning::p_local_from_array(*pose_epoch, config_.installation, p_epoch_array_m);
+  // A moving reference sent the reply's energy centroid an epoch after its first sample,
+  // from v x epoch further on (3.9 mm at 1.5 m/s): the fix is where the reply started.
+  if (v_reference_local_mps) reference_local_m -= *v_reference_local_mps * epoch_s;
+  return positioning::p_array_from_local(*pose_rx, config_.installation, reference_local_m);
+}
+
+std::optional<MotionCorrectionRecord> MotionCorrector::correct_fix(positioning::Fix& fix, std::size_t transponder,
+                                                                   MeasuredRates rates,
+                                                                   const positioning::Navigation& navigation,
+                                                                   std::optional<double> max_gap_s) const {
+  const auto speeds = radial_speeds(fix, transponder, rates, navigation, max_gap_s);
+  if (!speeds) return std::nullopt;
+  MotionCorrectionRecord record;
+  record.source = speeds->source;
+  record.eta = 1.0 + speeds->closing_mps / config_.sound_speed_mps;
+  record.epoch_s = epoch_s_[transponder];
+  const EpochFix at_epoch = fix_at_epoch(fix, transponder, *speeds, record.eta);
+  fix.t_rx_s = at_epoch.t_rx_s;
+  fix.slant_range_m = at_epoch.slant_range_m;
+  if (!at_epoch.p_array_m) {
+    fix.status = positioning::FixStatus::degenerate_geometry;
+    fix.p_array_m.reset();
+    return record;
+  }
+  // (4) From the pose at the epoch to the pose at t_rx.
+  const Eigen::Vector3d p_m = p_array_at_rx_m(*at_epoch.p_array_m, at_epoch.t_rx_s, record.epoch_s,
+                                              speeds->v_reference_local_mps, navigation, max_gap_s);
+  const double range_m = p_m.norm();
+  fix.p_array_m = p_m;
+  fix.cos_x = p_m.x() / range_m;
+  fix.cos_y = p_m.y() / range_m;
+  return record;
 }
 
 }  // namespace usbl::frontend

@@ -88,6 +88,47 @@ class MotionCorrector {
   [[nodiscard]] double coupling_s(std::size_t transponder) const { return coupling_s_[transponder]; }
 
  private:
+  /// The two measures of a fix's range rate (m/s): the ranges' fit and the navigation's.
+  struct MeasuredRates {
+    std::optional<double> range_rate_mps;
+    std::optional<double> navigation_rate_mps;
+  };
+  /// The speeds a fix is corrected with: the array's closing speed on the reply (m/s), a
+  /// tracked reference's velocity in G and its share along the line of sight.
+  struct RadialSpeeds {
+    double closing_mps = 0.0;
+    double reference_radial_mps = 0.0;
+    std::optional<Eigen::Vector3d> v_reference_local_mps;
+    RadialSpeedSource source = RadialSpeedSource::navigation;
+  };
+  /// Steps (1)-(3) of a fix: the corrected t_rx and Eq. 10 range, and the position in U at the
+  /// direction epoch (empty when the corrected direction or range does not exist).
+  struct EpochFix {
+    double t_rx_s = 0.0;
+    double slant_range_m = 0.0;
+    std::optional<Eigen::Vector3d> p_array_m;
+  };
+
+  [[nodiscard]] std::optional<MotionCorrectionRecord> correct_fix(positioning::Fix& fix, std::size_t transponder,
+                                                                  MeasuredRates rates,
+                                                                  const positioning::Navigation& navigation,
+                                                                  std::optional<double> max_gap_s) const;
+  [[nodiscard]] std::optional<RadialSpeeds> radial_speeds(const positioning::Fix& fix, std::size_t transponder,
+                                                          MeasuredRates rates,
+                                                          const positioning::Navigation& navigation,
+                                                          std::optional<double> max_gap_s) const;
+  [[nodiscard]] EpochFix fix_at_epoch(const positioning::Fix& fix, std::size_t transponder,
+                                      const RadialSpeeds& speeds, double eta) const;
+  /// Step (4): the position at the epoch moved from the pose at t_rx + epoch to the pose at t_rx.
+  [[nodiscard]] Eigen::Vector3d p_array_at_rx_m(const Eigen::Vector3d& p_epoch_array_m, double t_rx_s, double epoch_s,
+                                                const std::optional<Eigen::Vector3d>& v_reference_local_mps,
+                                                const positioning::Navigation& navigation,
+                                                std::optional<double> max_gap_s) const;
+  /// Each listed fix's range rate from the same transponder's ranges (`order`: per transponder,
+  /// fix indices sorted by t_rx); empty where they do not give one.
+  [[nodiscard]] std::vector<std::optional<double>> range_rates_mps(
+      const std::vector<positioning::Fix>& fixes, const std::vector<std::vector<std::size_t>>& order,
+      const std::vector<std::optional<double>>& navigation_rate_mps) const;
   [[nodiscard]] std::optional<double> range_rate_mps(const std::vector<const positioning::Fix*>& same_transponder,
                                                      const std::vector<std::optional<double>>& navigation_rate_mps,
                                                      std::size_t index) const;

@@ -523,77 +523,68 @@ void write_mounting(YAML::Emitter& out, const positioning::Mounting& mounting) {
     out << YAML::Key << kTargetHalfSpaceKey << YAML::Value << std::string(to_string(*mounting.half_space));
   }
 }
-}  // namespace
 
-std::string system_config_to_yaml(const SystemConfig& config) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(15);
-  auto vec = [&out](const Eigen::Vector3d& v) {
-    out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
-  };
-  out << YAML::BeginMap;
-  out << YAML::Key << "sound_speed_mps" << YAML::Value << config.sound_speed_mps;
+void write_vector(YAML::Emitter& out, const Eigen::Vector3d& v) {
+  out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+}
+
+void write_array(YAML::Emitter& out, const SystemConfig& config) {
   out << YAML::Key << "array" << YAML::Value << YAML::BeginMap << YAML::Key << "elements_m" << YAML::Value
       << YAML::BeginSeq;
-  for (Eigen::Index k = 0; k < config.elements_array_m.cols(); ++k) vec(config.elements_array_m.col(k));
+  for (Eigen::Index k = 0; k < config.elements_array_m.cols(); ++k) write_vector(out, config.elements_array_m.col(k));
   out << YAML::EndSeq << YAML::EndMap;
+}
+
+void write_installation(YAML::Emitter& out, const positioning::Installation& installation) {
   out << YAML::Key << "installation" << YAML::Value << YAML::BeginMap;
-  write_mounting(out, config.installation.mounting);
-  const auto angles = positioning::normalized_angles(config.installation.angles);
+  write_mounting(out, installation.mounting);
+  const auto angles = positioning::normalized_angles(installation.angles);
   out << YAML::Key << "heading_deg" << YAML::Value << core::rad_to_deg(angles.heading_rad);
   out << YAML::Key << "pitch_deg" << YAML::Value << core::rad_to_deg(angles.pitch_rad);
   out << YAML::Key << "roll_deg" << YAML::Value << core::rad_to_deg(angles.roll_rad);
   out << YAML::Key << "lever_arm_m" << YAML::Value;
-  vec(config.installation.lever_arm_vessel_m);
+  write_vector(out, installation.lever_arm_vessel_m);
   out << YAML::EndMap;
-  out << YAML::Key << "transponders" << YAML::Value << YAML::BeginSeq;
-  for (const auto& t : config.transponders) {
-    out << YAML::BeginMap << YAML::Key << "id" << YAML::Value << t.id;
-    out << YAML::Key << "reply" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "type" << YAML::Value << std::string(dsp::to_string(t.reply.type));
-    write_reply_fields(out, t.reply);
-    out << YAML::Key << "taper_fraction" << YAML::Value << t.reply.taper_fraction << YAML::EndMap;
-    out << YAML::Key << "turnaround_s" << YAML::Value << t.turnaround_s;
-    if (t.position_geodetic) {
-      out << YAML::Key << "position_geodetic" << YAML::Value;
-      write_geodetic(out, *t.position_geodetic);
-    } else if (t.position_local_m) {
-      out << YAML::Key << "position_enu_m" << YAML::Value;
-      vec(*t.position_local_m);
-    }
-    if (!t.track_csv.empty()) {
-      out << YAML::Key << "track_csv" << YAML::Value << t.track_csv;
-      if (t.track_offset_m != Eigen::Vector3d::Zero()) {
-        out << YAML::Key << "track_offset_m" << YAML::Value;
-        vec(t.track_offset_m);
-      }
-    }
-    out << YAML::EndMap;
+}
+
+void write_transponder(YAML::Emitter& out, const TransponderConfig& t) {
+  out << YAML::BeginMap << YAML::Key << "id" << YAML::Value << t.id;
+  out << YAML::Key << "reply" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "type" << YAML::Value << std::string(dsp::to_string(t.reply.type));
+  write_reply_fields(out, t.reply);
+  out << YAML::Key << "taper_fraction" << YAML::Value << t.reply.taper_fraction << YAML::EndMap;
+  out << YAML::Key << "turnaround_s" << YAML::Value << t.turnaround_s;
+  if (t.position_geodetic) {
+    out << YAML::Key << "position_geodetic" << YAML::Value;
+    write_geodetic(out, *t.position_geodetic);
+  } else if (t.position_local_m) {
+    out << YAML::Key << "position_enu_m" << YAML::Value;
+    write_vector(out, *t.position_local_m);
   }
-  out << YAML::EndSeq;
+  if (!t.track_csv.empty()) {
+    out << YAML::Key << "track_csv" << YAML::Value << t.track_csv;
+    if (t.track_offset_m != Eigen::Vector3d::Zero()) {
+      out << YAML::Key << "track_offset_m" << YAML::Value;
+      write_vector(out, t.track_offset_m);
+    }
+  }
+  out << YAML::EndMap;
+}
+
+void write_pings(YAML::Emitter& out, const PingSchedule& pings) {
   out << YAML::Key << "pings" << YAML::Value << YAML::BeginMap;
-  if (!config.pings.times_csv.empty()) {
-    out << YAML::Key << "times_csv" << YAML::Value << config.pings.times_csv;
+  if (!pings.times_csv.empty()) {
+    out << YAML::Key << "times_csv" << YAML::Value << pings.times_csv;
   } else {
-    out << YAML::Key << "first_s" << YAML::Value << config.pings.first_s;
-    out << YAML::Key << "interval_s" << YAML::Value << config.pings.interval_s;
+    out << YAML::Key << "first_s" << YAML::Value << pings.first_s;
+    out << YAML::Key << "interval_s" << YAML::Value << pings.interval_s;
   }
   out << YAML::EndMap;
-  const auto& p = config.processing;
-  out << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "detection_threshold_db" << YAML::Value << p.detection_threshold_db;
-  out << YAML::Key << "min_snr_db" << YAML::Value << p.min_snr_db;
-  if (p.max_range_m) out << YAML::Key << "max_range_m" << YAML::Value << *p.max_range_m;
-  // The default is left out, so files written before the default existed read back the same.
-  if (p.max_nav_gap_s && *p.max_nav_gap_s != kDefaultMaxNavGap_s) {
-    out << YAML::Key << "max_nav_gap_s" << YAML::Value << *p.max_nav_gap_s;
-  }
-  if (p.fft_size) out << YAML::Key << "fft_size" << YAML::Value << *p.fft_size;
-  if (p.coarse_sigma_factor) out << YAML::Key << "coarse_sigma_factor" << YAML::Value << *p.coarse_sigma_factor;
-  if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;
-  if (!p.motion_correction) out << YAML::Key << "motion_correction" << YAML::Value << false;
-  if (p.first_arrival_db) out << YAML::Key << "first_arrival_db" << YAML::Value << *p.first_arrival_db;
-  // Defaults are left out, as above.
+}
+
+// The cycle search's settings; like the other processing keys, defaults are left out so
+// that files written before a default existed read back the same.
+void write_cycle_settings(YAML::Emitter& out, const ProcessingConfig& p) {
   const ProcessingConfig defaults;
   if (p.cycle_aid != defaults.cycle_aid) {
     out << YAML::Key << "cycle_aid" << YAML::Value << std::string(to_string(p.cycle_aid));
@@ -634,15 +625,49 @@ std::string system_config_to_yaml(const SystemConfig& config) {
     out << YAML::Key << "max_ping_chi2" << YAML::Value << ch.max_ping_chi2;
     out << YAML::EndMap;
   }
-  out << YAML::EndMap;
-  if (const auto& sv = config.sound_velocity) {
-    out << YAML::Key << "sound_velocity" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "profile_csv" << YAML::Value << sv->profile_csv;
-    if (sv->equation) out << YAML::Key << "equation" << YAML::Value << std::string(to_string(*sv->equation));
-    if (sv->latitude_deg) out << YAML::Key << "latitude_deg" << YAML::Value << *sv->latitude_deg;
-    if (sv->array_depth_m) out << YAML::Key << "array_depth_m" << YAML::Value << *sv->array_depth_m;
-    out << YAML::EndMap;
+}
+
+void write_processing(YAML::Emitter& out, const ProcessingConfig& p) {
+  out << YAML::Key << "processing" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "detection_threshold_db" << YAML::Value << p.detection_threshold_db;
+  out << YAML::Key << "min_snr_db" << YAML::Value << p.min_snr_db;
+  if (p.max_range_m) out << YAML::Key << "max_range_m" << YAML::Value << *p.max_range_m;
+  // The default is left out, so files written before the default existed read back the same.
+  if (p.max_nav_gap_s && *p.max_nav_gap_s != kDefaultMaxNavGap_s) {
+    out << YAML::Key << "max_nav_gap_s" << YAML::Value << *p.max_nav_gap_s;
   }
+  if (p.fft_size) out << YAML::Key << "fft_size" << YAML::Value << *p.fft_size;
+  if (p.coarse_sigma_factor) out << YAML::Key << "coarse_sigma_factor" << YAML::Value << *p.coarse_sigma_factor;
+  if (p.cycle_decision_margin) out << YAML::Key << "cycle_decision_margin" << YAML::Value << *p.cycle_decision_margin;
+  if (!p.motion_correction) out << YAML::Key << "motion_correction" << YAML::Value << false;
+  if (p.first_arrival_db) out << YAML::Key << "first_arrival_db" << YAML::Value << *p.first_arrival_db;
+  write_cycle_settings(out, p);
+  out << YAML::EndMap;
+}
+
+void write_sound_velocity(YAML::Emitter& out, const ocean::SoundVelocityConfig& sv) {
+  out << YAML::Key << "sound_velocity" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "profile_csv" << YAML::Value << sv.profile_csv;
+  if (sv.equation) out << YAML::Key << "equation" << YAML::Value << std::string(to_string(*sv.equation));
+  if (sv.latitude_deg) out << YAML::Key << "latitude_deg" << YAML::Value << *sv.latitude_deg;
+  if (sv.array_depth_m) out << YAML::Key << "array_depth_m" << YAML::Value << *sv.array_depth_m;
+  out << YAML::EndMap;
+}
+}  // namespace
+
+std::string system_config_to_yaml(const SystemConfig& config) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);
+  out << YAML::BeginMap;
+  out << YAML::Key << "sound_speed_mps" << YAML::Value << config.sound_speed_mps;
+  write_array(out, config);
+  write_installation(out, config.installation);
+  out << YAML::Key << "transponders" << YAML::Value << YAML::BeginSeq;
+  for (const auto& t : config.transponders) write_transponder(out, t);
+  out << YAML::EndSeq;
+  write_pings(out, config.pings);
+  write_processing(out, config.processing);
+  if (config.sound_velocity) write_sound_velocity(out, *config.sound_velocity);
   write_survey_keys(out, config);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

@@ -13,10 +13,12 @@ prints the roll, pitch and heading error of each variant in mdeg (a few seconds 
 """
 import bisect, csv, json, math, os, subprocess, sys
 
+from usbl_scoring import by_reply, read_csv
+
 build, seed_dir = sys.argv[1], sys.argv[2]
 free = os.path.join(seed_dir, "noise_free")
 usbl = os.path.join(build, "apps", "usbl")
-truth = {(r["ping"], r["transponder"]): r for r in csv.DictReader(open(os.path.join(free, "sim", "truth.csv")))}
+truth = by_reply(read_csv(os.path.join(free, "sim", "truth.csv")))
 nav = list(csv.DictReader(open(os.path.join(free, "sim", "nav.csv"))))
 nav_t = [float(r["time_s"]) for r in nav]
 heading = [math.radians(float(r["heading_deg"])) for r in nav]

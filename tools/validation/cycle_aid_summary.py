@@ -10,22 +10,12 @@ SNR of the detected fixes, and the fraction of filtered coordinates within 2 sig
 truth (`local`: fixes made with navigation, filtered in G against east/north/up of the
 truth; `array`: without, in U against x_u/y_u/z_u).
 """
-import csv
-import math
 import sys
 from collections import defaultdict
 
+from usbl_scoring import by_reply, optional_number, read_csv
+
 THRESHOLD = 0.1
-
-
-def read(path):
-    with open(path, newline="", encoding="utf-8-sig") as f:
-        return list(csv.DictReader(f))
-
-
-def number(row, key):
-    v = row.get(key, "")
-    return float(v) if v not in ("", None) else None
 
 
 def main():
@@ -33,8 +23,8 @@ def main():
     frame = sys.argv[3]
     label = sys.argv[4] if len(sys.argv) > 4 else fixes_path
     cols = ("east_m", "north_m", "up_m") if frame == "local" else ("x_u_m", "y_u_m", "z_u_m")
-    truth = {(r["ping"], r["transponder"]): r for r in read(truth_path)}
-    fixes = read(fixes_path)
+    truth = by_reply(read_csv(truth_path))
+    fixes = read_csv(fixes_path)
     stats = defaultdict(lambda: defaultdict(int))
     snrs = defaultdict(list)
     for f in fixes:
@@ -45,20 +35,20 @@ def main():
         s = stats[f["transponder"]]
         s["fixes"] += 1
         s["status_" + f["status"]] += 1
-        if number(f, "snr_db") is not None:
-            snrs[f["transponder"]].append(number(f, "snr_db"))
+        if optional_number(f, "snr_db") is not None:
+            snrs[f["transponder"]].append(optional_number(f, "snr_db"))
         if f["status"] == "ok":
             s["ok"] += 1
-            dx = abs(number(f, "cos_x") - float(t["cos_x"]))
-            dy = abs(number(f, "cos_y") - float(t["cos_y"]))
+            dx = abs(optional_number(f, "cos_x") - float(t["cos_x"]))
+            dy = abs(optional_number(f, "cos_y") - float(t["cos_y"]))
             if max(dx, dy) > THRESHOLD:
                 s["wrong"] += 1
             if f.get("tracked") == "1":
                 s["tracked"] += 1
-        if number(f, "filt_x_m") is not None:
+        if optional_number(f, "filt_x_m") is not None:
             for axis, col in zip("xyz", cols):
-                err = number(f, "filt_" + axis + "_m") - float(t[col])
-                sig = number(f, "filt_sigma_" + axis + "_m")
+                err = optional_number(f, "filt_" + axis + "_m") - float(t[col])
+                sig = optional_number(f, "filt_sigma_" + axis + "_m")
                 s["filt_total"] += 1
                 if abs(err) <= 2.0 * sig:
                     s["filt_inside"] += 1

@@ -25,7 +25,7 @@ import math
 import os
 import sys
 
-import yaml
+from usbl_scoring import by_reply, centre_frequencies_hz, fmt, load_config, median, number, read_csv
 
 FIELDS = [
     "label", "transponder", "replies", "ok", "ambiguous", "low_snr", "no_detection", "other",
@@ -35,53 +35,11 @@ FIELDS = [
 ]
 
 
-def read_csv(path):
-    with open(path, newline="", encoding="utf-8-sig") as f:
-        rows = list(csv.DictReader(f))
-    for r in rows:
-        t = r.get("transponder", "")
-        if t.startswith("'"):
-            r["transponder"] = t[1:]
-    return rows
-
-
-def number(text):
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def median(values):
-    v = sorted(x for x in values if not math.isnan(x))
-    if not v:
-        return math.nan
-    n = len(v)
-    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
-
-
-def reply_centre_hz(reply):
-    kind = reply.get("type")
-    if kind in ("lfm", "hfm"):
-        return 0.5 * (float(reply["f_start_hz"]) + float(reply["f_end_hz"]))
-    if kind in ("cw", "bpsk"):
-        return float(reply["f_hz"])
-    raise SystemExit(f"cycle_score: reply type {kind!r} has no centre frequency here")
-
-
 def cross_spacing_m(config):
     e = config["array"]["elements_m"]
     if len(e) != 4:
         raise SystemExit("cycle_score: the cycle offsets need the four-element cross")
     return math.hypot(e[0][0] - e[2][0], e[0][1] - e[2][1])
-
-
-def fmt(x, digits=6):
-    if isinstance(x, float):
-        if math.isnan(x):
-            return ""
-        return f"{x:.{digits}g}"
-    return str(x)
 
 
 def main():
@@ -104,15 +62,14 @@ def main():
             raise SystemExit(f"cycle_score: --tag wants NAME=VALUE, got {t!r}")
         tags.append((name, value))
 
-    with open(a.config, encoding="utf-8") as f:
-        config = yaml.safe_load(f)
+    config = load_config(a.config)
     c_mps = float(config["sound_speed_mps"])
     d_m = cross_spacing_m(config)
-    f0 = {t["id"]: reply_centre_hz(t["reply"]) for t in config["transponders"]}
+    f0 = centre_frequencies_hz(config, "cycle_score")
 
-    truth = {(int(r["ping"]), r["transponder"]): r for r in read_csv(a.truth)}
+    truth = by_reply(read_csv(a.truth), ping=int)
     fixes = read_csv(a.fixes)
-    by_key = {(int(r["ping"]), r["transponder"]): r for r in fixes}
+    by_key = by_reply(fixes, ping=int)
     has_tracked = bool(fixes) and "tracked" in fixes[0]
 
     groups = sorted({k[1] for k in truth}) + ["all"]

@@ -23,35 +23,9 @@ On the deep 200 m circle (no fix near the plane, the image resolved) 95.1 % (z) 
 (x, y) of the ok fixes are within 2 sigma by this measure.
 """
 import argparse
-import csv
 import math
 
-import yaml
-
-
-def read_csv(path):
-    with open(path, newline="", encoding="utf-8-sig") as f:
-        rows = list(csv.DictReader(f))
-    for r in rows:
-        t = r.get("transponder", "")
-        if t.startswith("'"):
-            r["transponder"] = t[1:]
-    return rows
-
-
-def number(text):
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def reply_centre_hz(reply):
-    if reply.get("type", "lfm") in ("lfm", "hfm"):
-        return 0.5 * (float(reply["f_start_hz"]) + float(reply["f_end_hz"]))
-    if "centre_hz" in reply:
-        return float(reply["centre_hz"])
-    raise SystemExit(f"near_plane_score: reply type {reply.get('type')!r} has no centre frequency here")
+from usbl_scoring import by_reply, centre_frequencies_hz, load_config, number, read_csv
 
 
 def main():
@@ -65,13 +39,12 @@ def main():
                     help="u_z's sigma as the front end stated it on main at bcf5f44: linearised, "
                          "|u_z| held at least 0.05 from the plane")
     a = ap.parse_args()
-    with open(a.config, encoding="utf-8") as f:
-        config = yaml.safe_load(f)
+    config = load_config(a.config)
     c_mps = float(config["sound_speed_mps"])
     elements = config["array"]["elements_m"]
     d_m = abs(float(elements[0][0]) - float(elements[2][0]))
-    f0 = {t["id"]: reply_centre_hz(t["reply"]) for t in config["transponders"]}
-    truth = {(r["ping"], r["transponder"]): r for r in read_csv(a.truth)}
+    f0 = centre_frequencies_hz(config, "near_plane_score")
+    truth = by_reply(read_csv(a.truth))
     fixes = read_csv(a.fixes)
     limit = math.sin(math.radians(a.elevation_deg))
 

@@ -134,19 +134,33 @@ std::string skipped_note(const ObservationSet& set, const positioning::Navigatio
   return note.str();
 }
 
-}  // namespace
-
-ObservationBuildResult build_observations(const io::SystemConfig& config, const positioning::Navigation& navigation,
-                                          const std::vector<positioning::Fix>& fixes,
-                                          const ObservationOptions& options) {
+void check_options(const ObservationOptions& options) {
   if (options.min_fixes == 0) throw std::invalid_argument("ObservationOptions.min_fixes must be >= 1, got 0");
   if (!(options.direction_sigma_floor >= 0.0) || !std::isfinite(options.direction_sigma_floor)) {
     throw std::invalid_argument("ObservationOptions.direction_sigma_floor must be finite and >= 0, got " +
                                 std::to_string(options.direction_sigma_floor));
   }
-  ObservationBuildResult result;
-  ObservationSet& set = result.set;
+}
+
+// The set before any fix: the configuration's transponders, installation and water.
+ObservationSet empty_observation_set(const io::SystemConfig& config, std::size_t fixes_total) {
+  ObservationSet set;
   set.installation = config.installation;
+  for (const auto& t : config.transponders) {
+    set.transponder_ids.push_back(t.id);
+    set.transponder_positions_local_m.push_back(t.position_local_m);
+    set.transponder_moving.push_back(t.track.has_value());
+  }
+  set.fixes_total = fixes_total;
+  set.sound_velocity = config.sound_velocity;
+  set.sound_speed_mps = config.sound_speed_mps;
+  set.observations.reserve(fixes_total);
+  return set;
+}
+
+// Per transponder, the direction-cosine sigma at 0 dB SNR; empty unless each fix's sigma is
+// to come from its SNR.
+std::vector<double> direction_sigmas_at_0_db(const io::SystemConfig& config, const ObservationOptions& options) {
   std::vector<double> sigma_at_0_db;
   if (options.direction_sigma_from_snr) {
     for (const auto& t : config.transponders) {
@@ -154,15 +168,68 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
           config.elements_array_m, config.sound_speed_mps / t.reply.centre_frequency_hz(), 0.0));
     }
   }
-  for (const auto& t : config.transponders) {
-    set.transponder_ids.push_back(t.id);
-    set.transponder_positions_local_m.push_back(t.position_local_m);
-    set.transponder_moving.push_back(t.track.has_value());
+  return sigma_at_0_db;
+}
+
+// An ok fix of transponder `index` with its navigation: the measurement, its weight and the
+// pose at t_rx; the prediction is added by the caller.
+Observation measured_observation(const positioning::Fix& fix, std::size_t index,
+                                 const positioning::Navigation& navigation,
+                                 const positioning::Navigation::Bracket& bracket, const positioning::VesselPose& pose,
+                                 const std::vector<double>& sigma_at_0_db, const ObservationOptions& options,
+                                 ObservationSet& set) {
+  Observation o;
+  o.ping = fix.ping;
+  o.transponder_index = index;
+  o.t_rx_s = *fix.t_rx_s;
+  o.p_array_m = *fix.p_array_m;
+  // The measured cosines as the front end wrote them; the range is |P^U|, the range at t_rx
+  // that the position uses (slant_range_m is the mean of the two legs, Eq. 10, which differs
+  // from it when the front end corrects for the vessel's motion between the legs).
+  AcousticMeasurement measured = measurement_from_p_array(o.p_array_m);
+  if (fix.cos_x && fix.cos_y) {
+    measured.cos_x = *fix.cos_x;
+    measured.cos_y = *fix.cos_y;
   }
-  set.fixes_total = fixes.size();
-  set.sound_velocity = config.sound_velocity;
-  set.sound_speed_mps = config.sound_speed_mps;
-  set.observations.reserve(fixes.size());
+  o.measured = measured;
+  if (options.direction_sigma_from_snr && fix.snr_db && std::isfinite(*fix.snr_db)) {
+    // sigma scales as 10^(-snr_db / 20) from its 0 dB value.
+    const double s_snr = sigma_at_0_db[index] * std::pow(10.0, -*fix.snr_db / 20.0);
+    o.direction_cosine_sigma = std::hypot(s_snr, options.direction_sigma_floor);
+    ++set.fixes_with_snr_sigma;
+  }
+  o.nav_record = bracket.lower;
+  o.nav_record_time_s = navigation.records()[bracket.lower].time_s;
+  o.nav_next_record_time_s = navigation.records()[bracket.lower + 1].time_s;
+  o.nav_fraction = bracket.fraction;
+  o.C_local_from_vessel = positioning::C_local_from_vessel(pose.attitude);
+  o.origin_local_m = pose.origin_local_m;
+  o.attitude = pose.attitude;
+  return o;
+}
+
+std::string too_few_fixes_message(const ObservationSet& set, std::size_t rows, const ObservationOptions& options,
+                                  const std::string& note) {
+  std::ostringstream m;
+  m << "too few usable fixes: " << set.observations.size() << " of " << rows << " rows (at least "
+    << options.min_fixes << " needed; " << set.fixes_not_ok << " not ok";
+  if (set.fixes_outside_navigation > 0 || set.fixes_excluded.total() > 0 || set.fixes_outside_track > 0) {
+    m << "; " << note;
+  }
+  m << ")";
+  return m.str();
+}
+
+}  // namespace
+
+ObservationBuildResult build_observations(const io::SystemConfig& config, const positioning::Navigation& navigation,
+                                          const std::vector<positioning::Fix>& fixes,
+                                          const ObservationOptions& options) {
+  check_options(options);
+  ObservationBuildResult result;
+  result.set = empty_observation_set(config, fixes.size());
+  ObservationSet& set = result.set;
+  const std::vector<double> sigma_at_0_db = direction_sigmas_at_0_db(config, options);
   std::optional<double> first_outside_s;
   const auto excluded = screen_fixes(fixes, !config.sound_velocity, set.fixes_excluded);
   for (std::size_t row = 0; row < fixes.size(); ++row) {
@@ -187,33 +254,7 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
       continue;
     }
     const positioning::VesselPose pose = navigation.pose_in(*bracket);
-    Observation o;
-    o.ping = fix.ping;
-    o.transponder_index = *index;
-    o.t_rx_s = *fix.t_rx_s;
-    o.p_array_m = *fix.p_array_m;
-    // The measured cosines as the front end wrote them; the range is |P^U|, the range at t_rx
-    // that the position uses (slant_range_m is the mean of the two legs, Eq. 10, which differs
-    // from it when the front end corrects for the vessel's motion between the legs).
-    AcousticMeasurement measured = measurement_from_p_array(o.p_array_m);
-    if (fix.cos_x && fix.cos_y) {
-      measured.cos_x = *fix.cos_x;
-      measured.cos_y = *fix.cos_y;
-    }
-    o.measured = measured;
-    if (options.direction_sigma_from_snr && fix.snr_db && std::isfinite(*fix.snr_db)) {
-      // sigma scales as 10^(-snr_db / 20) from its 0 dB value.
-      const double s_snr = sigma_at_0_db[*index] * std::pow(10.0, -*fix.snr_db / 20.0);
-      o.direction_cosine_sigma = std::hypot(s_snr, options.direction_sigma_floor);
-      ++set.fixes_with_snr_sigma;
-    }
-    o.nav_record = bracket->lower;
-    o.nav_record_time_s = navigation.records()[bracket->lower].time_s;
-    o.nav_next_record_time_s = navigation.records()[bracket->lower + 1].time_s;
-    o.nav_fraction = bracket->fraction;
-    o.C_local_from_vessel = positioning::C_local_from_vessel(pose.attitude);
-    o.origin_local_m = pose.origin_local_m;
-    o.attitude = pose.attitude;
+    Observation o = measured_observation(fix, *index, navigation, *bracket, pose, sigma_at_0_db, options, set);
     std::optional<Eigen::Vector3d> surveyed = set.transponder_positions_local_m[*index];
     if (set.transponder_moving[*index]) {
       if (!predict_moving_reference(config, config.transponders[*index], navigation, fix, pose, options, o)) {
@@ -224,7 +265,7 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
     }
     if (set.sound_velocity) {
       std::string message;
-      if (!ray_traced_observation(config, set, fix, pose, surveyed, measured, o, &message)) {
+      if (!ray_traced_observation(config, set, fix, pose, surveyed, *o.measured, o, &message)) {
         result.status = ObservationStatus::not_ray_traced;
         result.message = message;
         result.set.observations.clear();
@@ -240,14 +281,7 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
   const std::string note = skipped_note(set, navigation, options, first_outside_s);
   if (set.observations.size() < options.min_fixes) {
     result.status = ObservationStatus::too_few_fixes;
-    std::ostringstream m;
-    m << "too few usable fixes: " << set.observations.size() << " of " << fixes.size() << " rows (at least "
-      << options.min_fixes << " needed; " << set.fixes_not_ok << " not ok";
-    if (set.fixes_outside_navigation > 0 || set.fixes_excluded.total() > 0 || set.fixes_outside_track > 0) {
-      m << "; " << note;
-    }
-    m << ")";
-    result.message = m.str();
+    result.message = too_few_fixes_message(set, fixes.size(), options, note);
     return result;
   }
   result.message = note;

@@ -540,50 +540,49 @@ void variance_component_study(int runs, const std::string& case_filter, std::uin
   std::printf("\n");
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+struct Options {
   int runs = 100;
   double direction_cosine_sigma = kDirectionCosineSigma;
   std::string sample_dir;
   bool only_variance_components = false;
   std::string case_filter;
   std::uint64_t seed_offset = 0;
+};
+
+// The options, or empty after a message for a wrong one.
+std::optional<Options> parse_options(int argc, char** argv) {
+  Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--variance-components") {
-      only_variance_components = true;
+      o.only_variance_components = true;
     } else if (arg == "--seed-offset" && i + 1 < argc) {
-      seed_offset = std::strtoull(argv[++i], nullptr, 10);
+      o.seed_offset = std::strtoull(argv[++i], nullptr, 10);
     } else if (arg == "--cases" && i + 1 < argc) {
-      case_filter = argv[++i];
+      o.case_filter = argv[++i];
     } else if (arg == "--runs" && i + 1 < argc) {
-      runs = std::max(1, std::atoi(argv[++i]));
+      o.runs = std::max(1, std::atoi(argv[++i]));
     } else if (arg == "--direction-sigma" && i + 1 < argc) {
       char* end = nullptr;
-      direction_cosine_sigma = std::strtod(argv[++i], &end);
-      if (*end != '\0' || !(direction_cosine_sigma > 0.0) || !(direction_cosine_sigma < 0.1)) {
+      o.direction_cosine_sigma = std::strtod(argv[++i], &end);
+      if (*end != '\0' || !(o.direction_cosine_sigma > 0.0) || !(o.direction_cosine_sigma < 0.1)) {
         std::fprintf(stderr, "calibration_validation: --direction-sigma must be a number in (0, 0.1), got '%s'\n",
                      argv[i]);
-        return 2;
+        return std::nullopt;
       }
     } else if (arg == "--write-sample" && i + 1 < argc) {
-      sample_dir = argv[++i];
+      o.sample_dir = argv[++i];
     } else {
       std::fprintf(stderr,
                    "usage: calibration_validation [--runs N] [--direction-sigma S] [--write-sample DIR] "
                    "[--variance-components [--cases TEXT] [--seed-offset K]]\n");
-      return 2;
+      return std::nullopt;
     }
   }
-  const auto t_start = std::chrono::steady_clock::now();
-  if (only_variance_components) {
-    variance_component_study(runs, case_filter, seed_offset);
-    std::printf("Total time %.1f s.\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
-    return 0;
-  }
-  const auto scenario = section_v_scenario(direction_cosine_sigma);
+  return o;
+}
+
+void print_scenario(const calibration::SyntheticScenarioConfig& scenario) {
   std::printf("# Calibration validation\n\nScenario: true angles 2/2/2 deg, lever arm (0.4, 1.2, -1.5) m, transponders "
               "at (0.02, 0.08, -10) and (0.02, 0.08, -11) m ENU, %zu pings at 1 s, meander %.0f..%.0f m from the "
               "transponders, vessel roll +-%.1f deg, pitch +-%.1f deg; sigma(cos) = %.1e, sigma(range) = %.3f m, RTK "
@@ -592,134 +591,160 @@ int main(int argc, char** argv) {
               scenario.pitch_motion_deg, scenario.direction_cosine_sigma, scenario.slant_range_sigma_m,
               1000.0 * scenario.rtk_horizontal_sigma_m, 1000.0 * scenario.rtk_vertical_sigma_m,
               scenario.rtk_base_distance_m);
-  if (!sample_dir.empty()) {
-    const auto data = calibration::SyntheticScenario(scenario).generate(1);
-    std::filesystem::create_directories(sample_dir);
-    usbl::io::write_system_config(std::filesystem::path(sample_dir) / "system.yaml", data.config);
-    usbl::io::write_navigation_csv(std::filesystem::path(sample_dir) / "nav.csv", data.navigation);
-    usbl::io::write_fixes_csv(std::filesystem::path(sample_dir) / "fixes.csv", data.fixes);
-    std::printf("Wrote %s/{system.yaml,nav.csv,fixes.csv} (run 1).\n\n", sample_dir.c_str());
-  }
-  single_run(scenario);
+}
 
-  std::printf("## 2. Monte Carlo, %d runs of the Section V scenario (surveyed transponders)\n\n", runs);
-  print_monte_carlo(monte_carlo(scenario, runs, 1000, false), runs, true);
+// Run 1's system.yaml, nav.csv and fixes.csv, for `usbl calibrate` on the same data.
+void write_sample(const calibration::SyntheticScenarioConfig& scenario, const std::string& sample_dir) {
+  const auto data = calibration::SyntheticScenario(scenario).generate(1);
+  std::filesystem::create_directories(sample_dir);
+  usbl::io::write_system_config(std::filesystem::path(sample_dir) / "system.yaml", data.config);
+  usbl::io::write_navigation_csv(std::filesystem::path(sample_dir) / "nav.csv", data.navigation);
+  usbl::io::write_fixes_csv(std::filesystem::path(sample_dir) / "fixes.csv", data.fixes);
+  std::printf("Wrote %s/{system.yaml,nav.csv,fixes.csv} (run 1).\n\n", sample_dir.c_str());
+}
 
-  table_4_study();
-
+// Section 4: the transponder positions estimated with the angles.
+void unknown_positions_study(const calibration::SyntheticScenarioConfig& scenario, int runs) {
   auto unsurveyed = scenario;
   unsurveyed.surveyed = false;
   const int unsurveyed_runs = std::max(50, runs / 2);
   std::printf("## 4. Transponder positions unknown (estimated with the angles), %d runs\n\n", unsurveyed_runs);
   const auto mc_unknown = monte_carlo(unsurveyed, unsurveyed_runs, 3000, true);
   print_monte_carlo(mc_unknown, unsurveyed_runs, false);
-  {
-    const auto data = calibration::SyntheticScenario(unsurveyed).generate(3000);
-    const auto set = observe(data);
-    const auto lsq = run_lsq(set, matching_noise(unsurveyed), true);
-    std::printf("Run 1: status %s; ", std::string(calibration::to_string(lsq.status)).c_str());
-    for (std::size_t t = 0; t < set.transponder_ids.size(); ++t) {
-      const auto& p = *lsq.transponder_positions_local_m[t];
-      const auto& s = *lsq.transponder_position_sigmas_m[t];
-      const Eigen::Vector3d e = p - unsurveyed.transponders_local_m[t];
-      std::printf("%s at (%.4f, %.4f, %.4f) m, error (%+.4f, %+.4f, %+.4f) m, 1-sigma (%.4f, %.4f, %.4f) m; ",
-                  set.transponder_ids[t].c_str(), p.x(), p.y(), p.z(), e.x(), e.y(), e.z(), s.x(), s.y(), s.z());
-    }
-    std::printf("notes: %s\n\n", lsq.message.empty() ? "none" : lsq.message.c_str());
+  const auto data = calibration::SyntheticScenario(unsurveyed).generate(3000);
+  const auto set = observe(data);
+  const auto lsq = run_lsq(set, matching_noise(unsurveyed), true);
+  std::printf("Run 1: status %s; ", std::string(calibration::to_string(lsq.status)).c_str());
+  for (std::size_t t = 0; t < set.transponder_ids.size(); ++t) {
+    const auto& p = *lsq.transponder_positions_local_m[t];
+    const auto& s = *lsq.transponder_position_sigmas_m[t];
+    const Eigen::Vector3d e = p - unsurveyed.transponders_local_m[t];
+    std::printf("%s at (%.4f, %.4f, %.4f) m, error (%+.4f, %+.4f, %+.4f) m, 1-sigma (%.4f, %.4f, %.4f) m; ",
+                set.transponder_ids[t].c_str(), p.x(), p.y(), p.z(), e.x(), e.y(), e.z(), s.x(), s.y(), s.z());
   }
+  std::printf("notes: %s\n\n", lsq.message.empty() ? "none" : lsq.message.c_str());
+}
 
-  outlier_study(scenario, std::max(20, runs / 5));
-
-  // ---- 7. Range scale and horizontal lever arm estimated too ----
-  {
-    const int n = std::max(50, runs / 2);
-    auto extra = scenario;
-    extra.range_scale = 1.002;  // a sound speed 0.2 % off in range
-    const Eigen::Vector3d lever_offset_m(0.3, -0.2, 0.0);  // configured lever arm wrong by this
-    calibration::LeastSquaresConfig config;
-    config.noise = matching_noise(extra);
-    config.estimate_range_scale = true;
-    config.estimate_horizontal_lever_arm = true;
-    config.variance_components.enabled = false;
-    const calibration::LeastSquaresEstimator estimator(config);
-    Stats err[6], sig[6];
-    int within[6] = {0, 0, 0, 0, 0, 0};
-    for (int r = 0; r < n; ++r) {
-      auto set = observe(calibration::SyntheticScenario(extra).generate(9000 + static_cast<std::uint64_t>(r)));
-      // The prediction moves with the configured lever arm: P^B = ... - l^B.
-      for (auto& o : set.observations) o.p_vessel_m -= lever_offset_m;
-      set.installation.lever_arm_vessel_m += lever_offset_m;
-      const auto lsq = estimator.estimate(set);
-      const auto e = errors_deg(lsq.angles, extra.true_angles);
-      const auto sd = as_deg(lsq.angle_sigmas);
-      const double values[6] = {e[0], e[1], e[2], lsq.range_scale - extra.range_scale,
-                                lsq.lever_arm_vessel_m.x() - extra.lever_arm_vessel_m.x(),
-                                lsq.lever_arm_vessel_m.y() - extra.lever_arm_vessel_m.y()};
-      const double sigmas[6] = {sd[0], sd[1], sd[2], lsq.range_scale_sigma, lsq.lever_arm_sigma_m.x(),
-                                lsq.lever_arm_sigma_m.y()};
-      for (int k = 0; k < 6; ++k) {
-        err[k].add(values[k]);
-        sig[k].add(sigmas[k]);
-        within[k] += std::abs(values[k]) <= 2.0 * sigmas[k] ? 1 : 0;
-      }
-    }
-    std::printf("## 7. Range scale (true 1.002) and horizontal lever arm (configured 0.3 / -0.2 m off) estimated with "
-                "the angles, %d runs\n\n| parameter | rms error | max abs error | mean 1-sigma | within 2 sigma |\n"
-                "|---|---|---|---|---|\n",
-                n);
-    const char* names[6] = {"heading (deg)", "pitch (deg)", "roll (deg)", "range scale", "lever arm x (m)",
-                            "lever arm y (m)"};
+// Section 7: range scale and horizontal lever arm estimated too.
+void range_scale_and_lever_arm_study(const calibration::SyntheticScenarioConfig& scenario, int runs) {
+  const int n = std::max(50, runs / 2);
+  auto extra = scenario;
+  extra.range_scale = 1.002;  // a sound speed 0.2 % off in range
+  const Eigen::Vector3d lever_offset_m(0.3, -0.2, 0.0);  // configured lever arm wrong by this
+  calibration::LeastSquaresConfig config;
+  config.noise = matching_noise(extra);
+  config.estimate_range_scale = true;
+  config.estimate_horizontal_lever_arm = true;
+  config.variance_components.enabled = false;
+  const calibration::LeastSquaresEstimator estimator(config);
+  Stats err[6], sig[6];
+  int within[6] = {0, 0, 0, 0, 0, 0};
+  for (int r = 0; r < n; ++r) {
+    auto set = observe(calibration::SyntheticScenario(extra).generate(9000 + static_cast<std::uint64_t>(r)));
+    // The prediction moves with the configured lever arm: P^B = ... - l^B.
+    for (auto& o : set.observations) o.p_vessel_m -= lever_offset_m;
+    set.installation.lever_arm_vessel_m += lever_offset_m;
+    const auto lsq = estimator.estimate(set);
+    const auto e = errors_deg(lsq.angles, extra.true_angles);
+    const auto sd = as_deg(lsq.angle_sigmas);
+    const double values[6] = {e[0], e[1], e[2], lsq.range_scale - extra.range_scale,
+                              lsq.lever_arm_vessel_m.x() - extra.lever_arm_vessel_m.x(),
+                              lsq.lever_arm_vessel_m.y() - extra.lever_arm_vessel_m.y()};
+    const double sigmas[6] = {sd[0], sd[1], sd[2], lsq.range_scale_sigma, lsq.lever_arm_sigma_m.x(),
+                              lsq.lever_arm_sigma_m.y()};
     for (int k = 0; k < 6; ++k) {
-      std::printf("| %s | %.3g | %.3g | %.3g | %d / %d |\n", names[k], err[k].rms(), err[k].max_abs(), sig[k].mean(),
-                  within[k], n);
+      err[k].add(values[k]);
+      sig[k].add(sigmas[k]);
+      within[k] += std::abs(values[k]) <= 2.0 * sigmas[k] ? 1 : 0;
     }
-    std::printf("\n");
   }
+  std::printf("## 7. Range scale (true 1.002) and horizontal lever arm (configured 0.3 / -0.2 m off) estimated with "
+              "the angles, %d runs\n\n| parameter | rms error | max abs error | mean 1-sigma | within 2 sigma |\n"
+              "|---|---|---|---|---|\n",
+              n);
+  const char* names[6] = {"heading (deg)", "pitch (deg)", "roll (deg)", "range scale", "lever arm x (m)",
+                          "lever arm y (m)"};
+  for (int k = 0; k < 6; ++k) {
+    std::printf("| %s | %.3g | %.3g | %.3g | %d / %d |\n", names[k], err[k].rms(), err[k].max_abs(), sig[k].mean(),
+                within[k], n);
+  }
+  std::printf("\n");
+}
 
-  // ---- 8. Direction noise of the sample recording's front end (30 dB post-matched-filter SNR) ----
-  {
-    const int n = std::max(50, runs / 2);
-    auto noisy = scenario;
-    // sigma_phi = 1/sqrt(2 * 1000) per element at 30 dB, pair 0.032 rad -> sigma(cos) = 1.0e-3;
-    // `usbl process` on samples/sample gives 0.94e-3..0.98e-3 against the simulator's truth.
-    noisy.direction_cosine_sigma = 1e-3;
-    std::printf("## 8. Direction noise 1e-3 (the front end at 30 dB post-matched-filter SNR), %d runs\n\n", n);
-    print_monte_carlo(monte_carlo(noisy, n, 11000, false), n, true);
-  }
+// Section 8: the direction noise of the sample recording's front end (30 dB post-matched-filter SNR).
+void front_end_noise_study(const calibration::SyntheticScenarioConfig& scenario, int runs) {
+  const int n = std::max(50, runs / 2);
+  auto noisy = scenario;
+  // sigma_phi = 1/sqrt(2 * 1000) per element at 30 dB, pair 0.032 rad -> sigma(cos) = 1.0e-3;
+  // `usbl process` on samples/sample gives 0.94e-3..0.98e-3 against the simulator's truth.
+  noisy.direction_cosine_sigma = 1e-3;
+  std::printf("## 8. Direction noise 1e-3 (the front end at 30 dB post-matched-filter SNR), %d runs\n\n", n);
+  print_monte_carlo(monte_carlo(noisy, n, 11000, false), n, true);
+}
 
-  // ---- 6. Sigma honesty when the assumed noise is wrong ----
-  {
-    const int n = std::max(50, runs / 2);
-    std::printf("## 6. Sigma honesty with a wrong noise model (%d runs each; s0^2 rescales the covariance)\n\n", n);
-    std::printf("| assumed noise model | heading within 2 sigma | pitch | roll | pooled | s0^2 of run 1 |\n|---|---|---|---|---|---|\n");
-    struct Case {
-      const char* name;
-      calibration::NoiseModel noise;
-    };
-    calibration::NoiseModel cli_default;  // the command's defaults
-    auto half = matching_noise(scenario);
-    half.direction_cosine_sigma *= 0.5;
-    auto twice = matching_noise(scenario);
-    twice.direction_cosine_sigma *= 2.0;
-    auto no_rtk = matching_noise(scenario);
-    no_rtk.horizontal_position_sigma_m = 0.0;
-    no_rtk.vertical_position_sigma_m = 0.0;
-    for (const auto& c : {Case{"usbl calibrate defaults (cos 2e-4, range 0.01 m, RTK 0.01/0.02 m)", cli_default},
-                          Case{"direction sigma half the truth", half}, Case{"direction sigma twice the truth", twice},
-                          Case{"RTK error ignored", no_rtk}}) {
-      const auto mc = monte_carlo(scenario, n, 7000, false, c.noise);
-      const int pooled = mc.within_2_sigma[0] + mc.within_2_sigma[1] + mc.within_2_sigma[2];
-      // s0^2 is not kept per run; recompute it for one run as an indication.
-      const auto set = observe(calibration::SyntheticScenario(scenario).generate(7000));
-      const auto lsq = run_lsq(set, c.noise);
-      std::printf("| %s | %d / %d | %d / %d | %d / %d | %.1f %% | %.2f |\n", c.name, mc.within_2_sigma[0], n,
-                  mc.within_2_sigma[1], n, mc.within_2_sigma[2], n, 100.0 * pooled / (3.0 * n),
-                  lsq.posterior_variance_factor);
-    }
-    std::printf("\n");
+// Section 6: sigma honesty when the assumed noise is wrong.
+void wrong_noise_model_study(const calibration::SyntheticScenarioConfig& scenario, int runs) {
+  const int n = std::max(50, runs / 2);
+  std::printf("## 6. Sigma honesty with a wrong noise model (%d runs each; s0^2 rescales the covariance)\n\n", n);
+  std::printf("| assumed noise model | heading within 2 sigma | pitch | roll | pooled | s0^2 of run 1 |\n|---|---|---|---|---|---|\n");
+  struct Case {
+    const char* name;
+    calibration::NoiseModel noise;
+  };
+  calibration::NoiseModel cli_default;  // the command's defaults
+  auto half = matching_noise(scenario);
+  half.direction_cosine_sigma *= 0.5;
+  auto twice = matching_noise(scenario);
+  twice.direction_cosine_sigma *= 2.0;
+  auto no_rtk = matching_noise(scenario);
+  no_rtk.horizontal_position_sigma_m = 0.0;
+  no_rtk.vertical_position_sigma_m = 0.0;
+  for (const auto& c : {Case{"usbl calibrate defaults (cos 2e-4, range 0.01 m, RTK 0.01/0.02 m)", cli_default},
+                        Case{"direction sigma half the truth", half}, Case{"direction sigma twice the truth", twice},
+                        Case{"RTK error ignored", no_rtk}}) {
+    const auto mc = monte_carlo(scenario, n, 7000, false, c.noise);
+    const int pooled = mc.within_2_sigma[0] + mc.within_2_sigma[1] + mc.within_2_sigma[2];
+    // s0^2 is not kept per run; recompute it for one run as an indication.
+    const auto set = observe(calibration::SyntheticScenario(scenario).generate(7000));
+    const auto lsq = run_lsq(set, c.noise);
+    std::printf("| %s | %d / %d | %d / %d | %d / %d | %.1f %% | %.2f |\n", c.name, mc.within_2_sigma[0], n,
+                mc.within_2_sigma[1], n, mc.within_2_sigma[2], n, 100.0 * pooled / (3.0 * n),
+                lsq.posterior_variance_factor);
   }
-  variance_component_study(runs, "", 0);
+  std::printf("\n");
+}
+
+void print_total_time(std::chrono::steady_clock::time_point t_start) {
   std::printf("Total time %.1f s.\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto options = parse_options(argc, argv);
+  if (!options) return 2;
+  const int runs = options->runs;
+  const auto t_start = std::chrono::steady_clock::now();
+  if (options->only_variance_components) {
+    variance_component_study(runs, options->case_filter, options->seed_offset);
+    print_total_time(t_start);
+    return 0;
+  }
+  const auto scenario = section_v_scenario(options->direction_cosine_sigma);
+  print_scenario(scenario);
+  if (!options->sample_dir.empty()) write_sample(scenario, options->sample_dir);
+  single_run(scenario);
+
+  std::printf("## 2. Monte Carlo, %d runs of the Section V scenario (surveyed transponders)\n\n", runs);
+  print_monte_carlo(monte_carlo(scenario, runs, 1000, false), runs, true);
+  table_4_study();
+  unknown_positions_study(scenario, runs);
+  outlier_study(scenario, std::max(20, runs / 5));
+  range_scale_and_lever_arm_study(scenario, runs);
+  front_end_noise_study(scenario, runs);
+  wrong_noise_model_study(scenario, runs);
+  variance_component_study(runs, "", 0);
+  print_total_time(t_start);
   return 0;
 }

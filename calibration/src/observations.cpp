@@ -211,8 +211,8 @@ Observation measured_observation(const positioning::Fix& fix, std::size_t index,
 std::string too_few_fixes_message(const ObservationSet& set, std::size_t rows, const ObservationOptions& options,
                                   const std::string& note) {
   std::ostringstream m;
-  m << "too few usable fixes: " << set.observations.size() << " of " << rows << " rows (at least "
-    << options.min_fixes << " needed; " << set.fixes_not_ok << " not ok";
+  m << "too few usable fixes: " << set.observations.size() << " of " << rows << " rows (at least " << options.min_fixes
+    << " needed; " << set.fixes_not_ok << " not ok";
   if (set.fixes_outside_navigation > 0 || set.fixes_excluded.total() > 0 || set.fixes_outside_track > 0) {
     m << "; " << note;
   }
@@ -237,8 +237,8 @@ ObservationBuildResult build_observations(const io::SystemConfig& config, const 
     const auto index = config.transponder_index(fix.transponder);
     if (!index) {
       result.status = ObservationStatus::unknown_transponder;
-      result.message = "ping " + std::to_string(fix.ping) + ": transponder '" + fix.transponder +
-                       "' is not in the configuration";
+      result.message =
+          "ping " + std::to_string(fix.ping) + ": transponder '" + fix.transponder + "' is not in the configuration";
       result.set.observations.clear();
       return result;
     }

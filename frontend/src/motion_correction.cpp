@@ -344,7 +344,8 @@ Eigen::Vector3d MotionCorrector::p_array_at_rx_m(const Eigen::Vector3d& p_epoch_
   // Attitude interpolated (attitude sensors are quiet), position stepped by the fitted
   // velocity (positions carry white noise).
   pose_epoch->origin_local_m = pose_rx->origin_local_m + *v_origin * epoch_s;
-  Eigen::Vector3d reference_local_m = positioning::p_local_from_array(*pose_epoch, config_.installation, p_epoch_array_m);
+  Eigen::Vector3d reference_local_m =
+      positioning::p_local_from_array(*pose_epoch, config_.installation, p_epoch_array_m);
   // A moving reference sent the reply's energy centroid an epoch after its first sample,
   // from v x epoch further on (3.9 mm at 1.5 m/s): the fix is where the reply started.
   if (v_reference_local_mps) reference_local_m -= *v_reference_local_mps * epoch_s;

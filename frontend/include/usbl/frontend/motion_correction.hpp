@@ -117,8 +117,8 @@ class MotionCorrector {
                                                           MeasuredRates rates,
                                                           const positioning::Navigation& navigation,
                                                           std::optional<double> max_gap_s) const;
-  [[nodiscard]] EpochFix fix_at_epoch(const positioning::Fix& fix, std::size_t transponder,
-                                      const RadialSpeeds& speeds, double eta) const;
+  [[nodiscard]] EpochFix fix_at_epoch(const positioning::Fix& fix, std::size_t transponder, const RadialSpeeds& speeds,
+                                      double eta) const;
   /// Step (4): the position at the epoch moved from the pose at t_rx + epoch to the pose at t_rx.
   [[nodiscard]] Eigen::Vector3d p_array_at_rx_m(const Eigen::Vector3d& p_epoch_array_m, double t_rx_s, double epoch_s,
                                                 const std::optional<Eigen::Vector3d>& v_reference_local_mps,

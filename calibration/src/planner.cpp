@@ -120,7 +120,10 @@ PatternTrack circle_track(const io::PlanPattern& p, const io::PlanFile& plan) {
 PatternTrack recorded_track(const io::PlanPattern& p) {
   const positioning::Navigation navigation(p.track);
   PatternTrack track;
-  for (double t = navigation.first_time_s(); t <= navigation.last_time_s(); t += p.ping_interval_s) {
+  // Each time from its index, so that round-off does not accumulate over a long track.
+  for (std::size_t k = 0;; ++k) {
+    const double t = navigation.first_time_s() + static_cast<double>(k) * p.ping_interval_s;
+    if (!(t <= navigation.last_time_s())) break;
     const auto pose = navigation.pose_at(t);
     if (!pose) continue;
     if (!track.pings.empty()) {

@@ -12,8 +12,11 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <numbers>
+#include <thread>
 #include <utility>
 
 namespace usbl::frontend {
@@ -271,35 +274,61 @@ PingProcessor::FixContext PingProcessor::fix_context(const positioning::Fix& f,
   return c;
 }
 
-void PingProcessor::aid_cycles(const positioning::Navigation* navigation) {
+void PingProcessor::aid_cycles(const positioning::Navigation* navigation, std::size_t threads) {
   const auto& proc = config_.processing;
   std::sort(evidence_.begin(), evidence_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   const TrackFilterSettings track_settings{proc.tracker.accel_sigma_mps2, proc.tracker.max_gap_s,
                                            proc.tracker.speed_sigma_mps,
                                            navigation != nullptr ? 0.0 : kArrayFrameRotationAccel_radps2};
-  std::vector<TrackFilter> tracks(config_.transponders.size(), TrackFilter(track_settings));
   const CycleAidSettings s(config_, geometry_);
-  std::vector<FixAid> aids(fixes_.size());
-  const auto chain_fixes = collect_aids(navigation, s, aids);
-  for (std::size_t k = 0; k < chain_fixes.size(); ++k) decide_chains(k, chain_fixes[k], s, aids);
+  const std::size_t n_tr = config_.transponders.size();
+  std::vector<std::vector<std::size_t>> fixes_of(n_tr);
   for (std::size_t i = 0; i < fixes_.size(); ++i) {
-    auto& f = fixes_[i];
-    if (f.t_rx_s) aid_fix(f, aids[i], tracks[*config_.transponder_index(f.transponder)], s, navigation);
+    if (fixes_[i].t_rx_s) fixes_of[*config_.transponder_index(fixes_[i].transponder)].push_back(i);
+  }
+  std::vector<FixAid> aids(fixes_.size());
+  // A transponder's chains and track read and write only its own fixes and aids (the
+  // evidence, settings and navigation are read-only here), so the transponders may be
+  // decided on separate threads with results identical to one.
+  const auto decide_transponder = [&](std::size_t k) {
+    TrackFilter track(track_settings);
+    decide_chains(k, collect_aids(fixes_of[k], navigation, s, aids), s, aids);
+    for (const std::size_t i : fixes_of[k]) aid_fix(fixes_[i], aids[i], track, s, navigation);
+  };
+  const std::size_t n_threads = std::min(std::max<std::size_t>(threads, 1), n_tr);
+  if (n_threads <= 1) {
+    for (std::size_t k = 0; k < n_tr; ++k) decide_transponder(k);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> failures(n_threads);
+  const auto take_transponders = [&](std::size_t t) {
+    try {
+      for (std::size_t k = next++; k < n_tr; k = next++) decide_transponder(k);
+    } catch (...) {
+      failures[t] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> workers;
+  for (std::size_t t = 1; t < n_threads; ++t) workers.emplace_back(take_transponders, t);
+  take_transponders(0);
+  for (auto& w : workers) w.join();
+  for (const auto& e : failures) {
+    if (e) std::rethrow_exception(e);
   }
 }
 
-std::vector<std::vector<std::size_t>> PingProcessor::collect_aids(const positioning::Navigation* navigation,
-                                                                  const CycleAidSettings& s,
-                                                                  std::vector<FixAid>& aids) const {
+std::vector<std::size_t> PingProcessor::collect_aids(const std::vector<std::size_t>& fixes,
+                                                     const positioning::Navigation* navigation,
+                                                     const CycleAidSettings& s, std::vector<FixAid>& aids) const {
   const std::size_t n_tr = config_.transponders.size();
-  std::vector<std::vector<std::size_t>> chain_fixes(n_tr);
-  for (std::size_t i = 0; i < fixes_.size(); ++i) {
+  std::vector<std::size_t> chain_fixes;
+  for (const std::size_t i : fixes) {
     const auto& f = fixes_[i];
     FixAid& a = aids[i];
     const std::size_t k = *config_.transponder_index(f.transponder);
     const std::int64_t key =
         static_cast<std::int64_t>(f.ping) * static_cast<std::int64_t>(n_tr) + static_cast<std::int64_t>(k);
-    if (!f.t_rx_s) continue;
     const FixContext context = fix_context(f, navigation, s);
     // A fix without a pose is left to the placement (no_navigation).
     if (!context.posed) continue;
@@ -307,7 +336,7 @@ std::vector<std::vector<std::size_t>> PingProcessor::collect_aids(const position
                                      [](const auto& entry, std::int64_t v) { return entry.first < v; });
     if (it == evidence_.end() || it->first != key || !aidable(f.status)) continue;
     a.evidence = &it->second;
-    if (!context.prior && s.use_chain) chain_fixes[k].push_back(i);
+    if (!context.prior && s.use_chain) chain_fixes.push_back(i);
   }
   return chain_fixes;
 }

@@ -1049,7 +1049,7 @@ void PingProcessor::drain(bool whole_stream) {
   }
 }
 
-std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigation* navigation) {
+std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigation* navigation, std::size_t threads) {
   if (role_ == StreamRole::segment) throw std::logic_error("PingProcessor::finish on a segment: use finish_segment");
   if (role_ == StreamRole::whole) drain(true);
   std::sort(fixes_.begin(), fixes_.end(), [&](const positioning::Fix& a, const positioning::Fix& b) {
@@ -1061,7 +1061,7 @@ std::vector<positioning::Fix> PingProcessor::finish(const positioning::Navigatio
   apply_health(fixes_);
   // After the health checks (a damaged reply is never aided or fed to a track) and before
   // the placement (which corrects the motion of the ok fixes the aid may add).
-  if (config_.processing.cycle_aid != io::CycleAid::off) aid_cycles(navigation);
+  if (config_.processing.cycle_aid != io::CycleAid::off) aid_cycles(navigation, threads);
   // The estimates are in the array frame; placing them in the vessel and local frames is
   // its own step.
   FixPlacer(config_).place(fixes_, navigation);
@@ -1264,7 +1264,7 @@ std::vector<positioning::Fix> process_recording(const io::SystemConfig& config, 
     if (progress) progress(static_cast<double>(done) / static_cast<double>(reader.frame_count()));
   }
   if (split) split->join();
-  auto fixes = processor.finish(navigation);
+  auto fixes = processor.finish(navigation, threads);
   auto found = integrity.apply(fixes, config);
   for (auto& w : closure_warnings(fixes, config)) found.push_back(std::move(w));
   if (warnings != nullptr) {

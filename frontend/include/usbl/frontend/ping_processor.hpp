@@ -94,7 +94,10 @@ class PingProcessor {
   /// Detections whose reply meets a sample fault on any channel become stuck_channel,
   /// dropout or dead_channel, replies running into the next ping reply_overlap, and a DC
   /// offset is noted in Fix::flags (docs/front-end.md, "Sample health").
-  [[nodiscard]] std::vector<positioning::Fix> finish(const positioning::Navigation* navigation = nullptr);
+  /// The cycle aid's pass decides the transponders on up to `threads` threads (the fixes do
+  /// not depend on the count).
+  [[nodiscard]] std::vector<positioning::Fix> finish(const positioning::Navigation* navigation = nullptr,
+                                                     std::size_t threads = 1);
 
   [[nodiscard]] std::size_t fft_size() const;
   [[nodiscard]] std::size_t ping_count() const { return pings_.size(); }
@@ -182,18 +185,18 @@ class PingProcessor {
     bool single_ping_resolved = false;
     PeakShape compressed = PeakShape::compressed;
   };
-  void aid_cycles(const positioning::Navigation* navigation);
+  void aid_cycles(const positioning::Navigation* navigation, std::size_t threads);
   // What one fix of the aid pass is decided from (cycle_aid.cpp), and its pose and known
   // position's prior (found again where needed rather than kept per fix).
   struct FixAid;
   struct FixContext;
   [[nodiscard]] FixContext fix_context(const positioning::Fix& f, const positioning::Navigation* navigation,
                                        const CycleAidSettings& s) const;
-  // Per fix its evidence, pose and known position's prior; returns per transponder the fixes
-  // (in order) that the chains decide.
-  [[nodiscard]] std::vector<std::vector<std::size_t>> collect_aids(const positioning::Navigation* navigation,
-                                                                   const CycleAidSettings& s,
-                                                                   std::vector<FixAid>& aids) const;
+  // Per fix of one transponder (indices into fixes_, in order) its evidence, pose and known
+  // position's prior; returns the fixes (in order) that the chains decide.
+  [[nodiscard]] std::vector<std::size_t> collect_aids(const std::vector<std::size_t>& fixes,
+                                                      const positioning::Navigation* navigation,
+                                                      const CycleAidSettings& s, std::vector<FixAid>& aids) const;
   // One transponder's alias chains over its listed fixes, cut where the envelope jumps.
   void decide_chains(std::size_t transponder, const std::vector<std::size_t>& chain_fixes, const CycleAidSettings& s,
                      std::vector<FixAid>& aids) const;

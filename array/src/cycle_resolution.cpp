@@ -257,8 +257,8 @@ class Search {
     const double inv_phase_var = 1.0 / (obs_.phase_sigma_rad * obs_.phase_sigma_rad);
     Eigen::VectorXd residual(n_);
     if (listing_ != nullptr) {
-      // Counted first, so the list is allocated once at its size: growing it candidate by
-      // candidate moved every candidate several times, more than the fits cost.
+      // Counted first, so the list is allocated once at its size: a growing list would move
+      // every candidate several times, more than the fits cost.
       std::size_t listed = 0;
       for_each_candidate([&](const std::vector<long>&, const Eigen::VectorXd&, const Fit& fit) {
         listed += listable(fit.template tail<D>()) ? 1 : 0;

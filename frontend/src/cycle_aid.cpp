@@ -222,7 +222,7 @@ std::vector<bool> within_reach_of_any(const std::vector<bool>& marked, std::size
 }  // namespace
 
 PingProcessor::FixEvidence::FixEvidence(array::ElementObservations observations, const array::DirectionSolution& single,
-                                        PeakShape shape)
+                                        PeakShape peak_shape)
     : obs(std::move(observations)),
       coarse_cosines_xy(single.coarse_cosines_xy),
       coarse_covariance_xy(single.coarse_covariance.topLeftCorner<2, 2>()),
@@ -230,7 +230,7 @@ PingProcessor::FixEvidence::FixEvidence(array::ElementObservations observations,
       fine_covariance(single.fine_covariance),
       wrong_cycle_probability(single.wrong_cycle_probability),
       single_ping_resolved(single.single_ping_resolved),
-      compressed(shape) {}
+      shape(peak_shape) {}
 
 // What each fix is decided from: its evidence and the chains' decision (only whether the
 // chains decided and resolved, and their candidate's direction: this is one record per fix).
@@ -310,7 +310,14 @@ void PingProcessor::aid_cycles(const positioning::Navigation* navigation, std::s
     }
   };
   std::vector<std::thread> workers;
-  for (std::size_t t = 1; t < n_threads; ++t) workers.emplace_back(take_transponders, t);
+  try {
+    for (std::size_t t = 1; t < n_threads; ++t) workers.emplace_back(take_transponders, t);
+  } catch (...) {
+    // A thread that cannot start: the started ones finish what they took, then the error.
+    next = n_tr;
+    for (auto& w : workers) w.join();
+    throw;
+  }
   take_transponders(0);
   for (auto& w : workers) w.join();
   for (const auto& e : failures) {
@@ -402,7 +409,8 @@ void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& t
       // Where the chains resolve nothing (too little evidence, or a window failing the fit
       // test, as a high-SNR ping's unmodelled few-sigma biases do) the ping's own posterior
       // probability decides, as without any aid.
-      fine_covariance = decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, s.gate_direction).fine_covariance;
+      fine_covariance =
+          decide_cycles(f, k, ev, pinned ? &*pinned : nullptr, false, s.gate_direction).fine_covariance;
     } else if (!context.prior && f.status == positioning::FixStatus::ok &&
                ev.wrong_cycle_probability < s.max_wrong_cycle_probability) {
       // Resolved alone within the aided limit and nothing to add: deciding again would
@@ -411,7 +419,8 @@ void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& t
       fine_covariance = ev.fine_covariance;
     } else {
       fine_covariance =
-          decide_cycles(f, k, ev, context.prior ? &*context.prior : nullptr, s.gate_direction).fine_covariance;
+          decide_cycles(f, k, ev, context.prior ? &*context.prior : nullptr, context.prior.has_value(), s.gate_direction)
+              .fine_covariance;
       resolved_without_track = !context.prior || ev.single_ping_resolved;
     }
     const double range_sigma_m =
@@ -429,7 +438,7 @@ void PingProcessor::aid_fix(positioning::Fix& f, const FixAid& a, TrackFilter& t
 
 array::DirectionSolution PingProcessor::decide_cycles(positioning::Fix& f, std::size_t transponder,
                                                       const FixEvidence& ev, const array::DirectionPrior* prior,
-                                                      double gate_direction) const {
+                                                      bool position_prior, double gate_direction) const {
   const auto& resolver = aided_resolvers_[transponder];
   const bool low = f.status == positioning::FixStatus::low_snr;
   PlaneWaveDirection d;
@@ -444,7 +453,7 @@ array::DirectionSolution PingProcessor::decide_cycles(positioning::Fix& f, std::
   // Below min_snr_db only a prior may resolve.
   const bool resolved = d.solution.status == array::CycleStatus::resolved && (!low || prior != nullptr);
   if (resolved && innovation_ok) {
-    complete_fix(f, resolver, prior, transponder, ev.obs, d, ev.compressed);
+    complete_fix(f, resolver, prior, transponder, ev.obs, d, ev.shape, position_prior);
     if (f.status == positioning::FixStatus::ok) f.tracked = prior != nullptr && !ev.single_ping_resolved;
   } else {
     f.status = low ? positioning::FixStatus::low_snr : positioning::FixStatus::ambiguous;

@@ -420,7 +420,7 @@ void PingProcessor::activate_windows(std::int64_t upto_lag) {
     w->pending.capture.assign(span * static_cast<std::size_t>(channels_), {});
     w->pending.have.assign(span, 0);
     w->noise.assign(static_cast<std::size_t>(channels_), {});
-    // Room for every noise sample up to the cap at once, instead of growing block by block.
+    // Room for every noise sample up to the cap at once: one allocation per window.
     const auto noise_samples = static_cast<std::size_t>(std::min<std::int64_t>(
         static_cast<std::int64_t>(kNoiseSampleCap), (w->lag_end - w->lag_begin) / w->noise_step + 2));
     for (auto& v : w->noise) v.reserve(noise_samples);
@@ -872,7 +872,7 @@ positioning::Fix PingProcessor::finalise(Window& w) {
     f.status = positioning::FixStatus::clipped;
     return f;
   }
-  const PeakShape shape = peak_shape(w.transponder, chosen);
+  const PeakShape shape = peak_shape(w.transponder, chosen, *f.snr_db);
   if (config_.processing.cycle_aid != io::CycleAid::off) {
     evidence_.emplace_back(static_cast<std::int64_t>(w.ping) * static_cast<std::int64_t>(config_.transponders.size()) +
                                static_cast<std::int64_t>(w.transponder),
@@ -886,13 +886,14 @@ positioning::Fix PingProcessor::finalise(Window& w) {
     f.status = positioning::FixStatus::ambiguous;
     return f;
   }
-  complete_fix(f, resolvers_[w.transponder], nullptr, w.transponder, obs, d, shape);
+  complete_fix(f, resolvers_[w.transponder], nullptr, w.transponder, obs, d, shape, false);
   return f;
 }
 
 void PingProcessor::complete_fix(positioning::Fix& f, const array::CycleResolver& resolver,
                                  const array::DirectionPrior* prior, std::size_t transponder,
-                                 const array::ElementObservations& obs, PlaneWaveDirection& d, PeakShape shape) const {
+                                 const array::ElementObservations& obs, PlaneWaveDirection& d, PeakShape shape,
+                                 bool position_prior) const {
   const auto& u = d.solution.u_array;
   if (!u) {
     f.status = positioning::FixStatus::degenerate_geometry;
@@ -919,7 +920,7 @@ void PingProcessor::complete_fix(positioning::Fix& f, const array::CycleResolver
     return;
   }
   f.p_array_m = *f.slant_range_m * d.u;  // u carries its half-space (3-D arrays: either)
-  f.status = integrity_status(transponder, shape, prior != nullptr, obs, d);
+  f.status = integrity_status(transponder, shape, position_prior, obs, d);
   if (f.status == positioning::FixStatus::ambiguous) {
     f.phase_13_rad.reset();
     f.phase_24_rad.reset();
@@ -929,7 +930,8 @@ void PingProcessor::complete_fix(positioning::Fix& f, const array::CycleResolver
   }
 }
 
-PingProcessor::PeakShape PingProcessor::peak_shape(std::size_t transponder, const Candidate& chosen) const {
+PingProcessor::PeakShape PingProcessor::peak_shape(std::size_t transponder, const Candidate& chosen,
+                                                   double snr_db) const {
   const auto& reply = config_.transponders[transponder].reply;
   // Half the first null of the reply's autocorrelation: 1 / (2B) for a sweep, a tone or a
   // template. A code's first null is one chip while its band (f +- chip rate) is two chip
@@ -947,7 +949,8 @@ PingProcessor::PeakShape PingProcessor::peak_shape(std::size_t transponder, cons
   // while two compressed arrivals still fall away. A wrong code's output is rough on the
   // scale of a chip, so for codes and templates the flatness alone decides.
   const bool sweep = reply.type == dsp::ReplyType::lfm || reply.type == dsp::ReplyType::hfm;
-  return sweep && capture_floor(chosen.capture, chosen.have, channels_) <= min_mismatch_capture_floor
+  return sweep && snr_db >= min_broadened_snr_db &&
+                 capture_floor(chosen.capture, chosen.have, channels_) <= min_mismatch_capture_floor
              ? PeakShape::broadened
              : PeakShape::uncompressed;
 }
@@ -955,7 +958,7 @@ PingProcessor::PeakShape PingProcessor::peak_shape(std::size_t transponder, cons
 // The checks a wiring fault or a wrong replica fails although the solve went through: the
 // cross's phase closure on the plane-wave phases (curvature put back), and a matched-filter
 // peak that the replica did not compress.
-positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, PeakShape shape, bool with_prior,
+positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, PeakShape shape, bool position_prior,
                                                        const array::ElementObservations& obs,
                                                        const PlaneWaveDirection& d) const {
   const auto& reply = config_.transponders[transponder].reply;
@@ -970,9 +973,9 @@ positioning::FixStatus PingProcessor::integrity_status(std::size_t transponder, 
   if (shape == PeakShape::uncompressed) return positioning::FixStatus::replica_mismatch;
   // Two arrivals inside the lobe leave a peak with two humps: noise decides, channel by
   // channel, which hump is the highest, and the coarse arrivals the cycles are chosen from
-  // can be a whole image delay apart. Alone they do not decide the cycles; a prior (the
-  // surveyed position with navigation) may.
-  if (shape == PeakShape::broadened && !with_prior) return positioning::FixStatus::ambiguous;
+  // can be a whole image delay apart. Neither they nor the alias chains (built from the same
+  // envelopes) decide the cycles; a known position's prior with navigation may.
+  if (shape == PeakShape::broadened && !position_prior) return positioning::FixStatus::ambiguous;
   return positioning::FixStatus::ok;
 }
 

@@ -23,9 +23,9 @@ namespace {
 // 5e-6 in cosine on a 0.3 m baseline), lengths 0.1 mm, SNR 0.01 dB, phases and cosines 1e-9.
 constexpr int kTimeDecimals = 9, kTdoaDecimals = 12, kLengthDecimals = 4, kSnrDecimals = 2, kUnitDecimals = 9;
 
-// std::to_chars gives printf's "%.*f" digits (exact, ties to even) several times faster,
-// which is most of what writing a fixes file costs; a value too long for the 63 characters
-// printf was given keeps printf's truncated text.
+// std::to_chars gives printf's "%.*f" digits (exact, ties to even, independent of the
+// locale) at a fraction of printf's cost, which dominates writing a fixes file; a value too
+// long for the 63-character buffer is written by snprintf into it, truncated.
 void put_fixed(std::ostream& out, double value, int decimals) {
   if (!std::isfinite(value)) {
     out << std::to_string(value);

@@ -37,7 +37,7 @@ std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
 }
 
 // Sum over the replica samples of |s|^2: the matched filter's |r|^2 energy (the squared
-// window for a chirp or a tone; a code's crossfades and a template's envelope count too).
+// window for a chirp or a tone; a code's Gaussian chip edges and a template's envelope count too).
 double replica_window_energy(const dsp::ReplySpec& spec, double sample_rate_hz) {
   const std::size_t n = dsp::replica_length_samples(spec, sample_rate_hz);
   double energy = 0.0;

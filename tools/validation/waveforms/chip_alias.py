@@ -5,7 +5,7 @@
 
 Models (docs/front-end.md, "Reply waveforms"): the code on a 24 kHz carrier at 4 kHz chips,
 Tukey window 0.2, with either the library's chips (rectangular chips convolved with a
-Gaussian, BT 0.5: usbl::dsp::kBpskBandwidthTime) or the former cos^2 crossfade one chip
+Gaussian, BT 0.5: usbl::dsp::kBpskBandwidthTime) or the cos^2 crossfade one chip
 long; the 20-24 kHz 4 ms chirp for reference, and the Gaussian chips under a C-infinity
 window (the Tukey ramps replaced by exp(-1/u) smooth steps of the same length) to show what
 the window's own C1 ramps leave. The reply starts at t_i = 0.05 s + phase / rate. The peak of
@@ -175,9 +175,9 @@ def main():
     phases = [0.0, 0.25, 0.37, 0.5, 0.75]
     cases = [
         ("Barker 13, Gaussian chips (the library)", bpsk(BARKER13, code_gauss, tukey)),
-        ("Barker 13, cos^2 crossfade (former)", bpsk(BARKER13, code_cos2, tukey)),
+        ("Barker 13, cos^2 crossfade (C1)", bpsk(BARKER13, code_cos2, tukey)),
         ("31 chips, Gaussian chips (the library)", bpsk(m_sequence_31(), code_gauss, tukey)),
-        ("31 chips, cos^2 crossfade (former)", bpsk(m_sequence_31(), code_cos2, tukey)),
+        ("31 chips, cos^2 crossfade (C1)", bpsk(m_sequence_31(), code_cos2, tukey)),
         ("Barker 13, Gaussian chips, C-infinity window", bpsk(BARKER13, code_gauss, smooth_window)),
         ("lfm 20-24 kHz 4 ms (Tukey)", lfm()),
     ]

@@ -61,6 +61,13 @@ inline constexpr double max_peak_flatness = 0.8;
 /// replica_mismatch, on the side of losing a fix rather than passing a wrong waveform.
 inline constexpr double min_mismatch_capture_floor = 0.4;
 
+/// \brief Reported SNR (dB) from which a flat sweep peak may be taken as broadened. Noise
+/// lowers the minimum of a flat output over the capture's ~60 lags by about 2.5 noise
+/// amplitudes: at 24 dB (amplitude 0.063 of the peak) a reversed sweep's floor keeps about
+/// 0.7 of its noise-free 0.70-0.80, above min_mismatch_capture_floor; lower, noise alone could
+/// pass it. The surface-image floors were measured at 25-31 dB.
+inline constexpr double min_broadened_snr_db = 24.0;
+
 /// \brief Watches the samples of a recording block by block: replaces absurd samples (finite
 /// but beyond `absurd_limit` times full scale) by zero and remembers where they were, and
 /// remembers the blocks in which two channels are identical (and not silent).

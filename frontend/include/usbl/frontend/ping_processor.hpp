@@ -162,20 +162,21 @@ class PingProcessor {
   // still falls away within the capture (a second arrival inside the main lobe, as a surface
   // image); or not at all (a waveform that is not the replica).
   enum class PeakShape : unsigned char { compressed, broadened, uncompressed };  // one byte: kept per fix
-  [[nodiscard]] PeakShape peak_shape(std::size_t transponder, const Candidate& chosen) const;
-  [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, PeakShape shape, bool with_prior,
+  [[nodiscard]] PeakShape peak_shape(std::size_t transponder, const Candidate& chosen, double snr_db) const;
+  [[nodiscard]] positioning::FixStatus integrity_status(std::size_t transponder, PeakShape shape, bool position_prior,
                                                         const array::ElementObservations& obs,
                                                         const PlaneWaveDirection& d) const;
   // The fix from a resolved solve: near-field pass, phases, cosines, position and the
-  // integrity checks.
+  // integrity checks. position_prior: `prior` comes from a known position (survey or tracked
+  // reference) with navigation, not from the ping's own or its neighbours' envelopes.
   void complete_fix(positioning::Fix& f, const array::CycleResolver& resolver, const array::DirectionPrior* prior,
                     std::size_t transponder, const array::ElementObservations& obs, PlaneWaveDirection& d,
-                    PeakShape shape) const;
+                    PeakShape shape, bool position_prior) const;
   // What a fix's cycles can be decided again from, with a prior (cycle_aid.cpp).
   // Of the ping's own solve only what the aid reads is kept: this is held for every fix until
   // finish().
   struct FixEvidence {
-    FixEvidence(array::ElementObservations observations, const array::DirectionSolution& single, PeakShape shape);
+    FixEvidence(array::ElementObservations observations, const array::DirectionSolution& single, PeakShape peak_shape);
     array::ElementObservations obs;
     Eigen::Vector2d coarse_cosines_xy;
     Eigen::Matrix2d coarse_covariance_xy;
@@ -183,7 +184,7 @@ class PingProcessor {
     Eigen::Matrix3d fine_covariance;
     double wrong_cycle_probability = 1.0;
     bool single_ping_resolved = false;
-    PeakShape compressed = PeakShape::compressed;
+    PeakShape shape = PeakShape::compressed;
   };
   void aid_cycles(const positioning::Navigation* navigation, std::size_t threads);
   // What one fix of the aid pass is decided from (cycle_aid.cpp), and its pose and known
@@ -207,7 +208,8 @@ class PingProcessor {
   // (gate_direction: chi-square, 2 dof) and the fix completed or left ambiguous; returns the
   // solve the decision rests on.
   array::DirectionSolution decide_cycles(positioning::Fix& f, std::size_t transponder, const FixEvidence& ev,
-                                         const array::DirectionPrior* prior, double gate_direction) const;
+                                         const array::DirectionPrior* prior, bool position_prior,
+                                         double gate_direction) const;
   void apply_health(std::vector<positioning::Fix>& fixes);
   // Detections that another transponder's reply explains through this one's filter become
   // no_detection (docs/front-end.md, "Detection, noise floor, SNR").
